@@ -1,0 +1,241 @@
+#pragma once
+// Tape<T>: the flat record of a computation, swept once in reverse by backward().
+//
+//   ad::Tape<double> tape;
+//   auto w = tape.leaf(W);                  // requires a gradient
+//   auto x = tape.constant(X);              // does not
+//   auto loss = ad::sum(ad::square(ad::matmul(x, w)));
+//   tape.backward(loss);                    // seeds d loss / d loss = 1
+//   w.grad();                               // d loss / d W
+//   tape.clear();                           // ready for the next step, memory kept
+//
+// Nodes are stored in creation order, which is already a topological order: an op's inputs
+// exist before it. backward() visits them once, newest first, with a plain loop, so a
+// recurrence of any length costs no stack. Each node's backward adds (+=) into its inputs'
+// gradients, so a value used twice receives both contributions.
+
+#include <cmath>
+#include <deque>
+#include <initializer_list>
+#include <stdexcept>
+#include <vector>
+
+#include "autodiff/tensor.hpp"
+
+namespace ad {
+
+template <typename T>
+class Tape;
+
+// A handle to one node of a tape: a leaf, or the output of an op. Cheap to copy.
+template <typename T>
+class Var {
+ public:
+  Var() = default;
+  Var(Tape<T>* tape, Index id) : tape_(tape), id_(id) {}
+
+  Tape<T>& tape() const { return *tape_; }
+  Index id() const { return id_; }
+  const Tensor<T>& value() const { return tape_->value(id_); }
+  const Tensor<T>& grad() const { return tape_->grad(id_); }
+  Index rows() const { return value().rows(); }
+  Index cols() const { return value().cols(); }
+  bool requires_grad() const { return tape_->requires_grad(id_); }
+
+ private:
+  Tape<T>* tape_ = nullptr;
+  Index id_ = -1;
+};
+
+// One recorded value. An op fills `value` at forward time; its `backward` reads `grad`
+// (d loss / d value) and adds into the gradients of `inputs`.
+template <typename T>
+struct Node {
+  using Backward = void (*)(Tape<T>&, const Node&);
+
+  const char* op = "leaf";
+  Index id = -1;  // its place on the tape
+  Tensor<T> value;
+  Tensor<T> grad;
+  bool requires_grad = false;
+  std::vector<Index> inputs;
+  Backward backward = nullptr;
+  double c = 0;               // the op's real constant, if any (scale factor, exponent)
+  Index i = 0, j = 0;         // the op's integer constants, if any (slice start, group size)
+  std::vector<Tensor<T>> saved;  // what a fused op keeps for its backward, beyond its value
+
+  Index a() const { return inputs[0]; }
+  Index b() const { return inputs[1]; }
+};
+
+template <typename T>
+class Tape {
+ public:
+  using Scalar = T;
+  using Backward = typename Node<T>::Backward;
+
+  Tape() = default;
+  Tape(const Tape&) = delete;  // Vars point at their tape
+  Tape& operator=(const Tape&) = delete;
+
+  // A leaf: an input of the computation. Gradients flow into it when requires_grad.
+  Var<T> leaf(const Tensor<T>& value, bool requires_grad = true) {
+    Node<T>& n = push("leaf", nullptr);
+    n.requires_grad = requires_grad && grad_enabled_;
+    n.value = value;
+    return finish(n);
+  }
+  Var<T> constant(const Tensor<T>& value) { return leaf(value, false); }
+
+  // The same value, cut from the graph: no gradient flows through it. (Under Jets the
+  // derivative parts are kept, since forward mode has no graph to cut: gradcheck therefore
+  // reports a function that detaches, whose tape gradient omits that path.)
+  Var<T> detach(Var<T> x) { return leaf(Tensor<T>(x.value()), false); }
+
+  // Appends an op's node; the op writes its value, then calls finish(). The node requires a
+  // gradient when any input does (and gradients are enabled).
+  Node<T>& record(const char* op, std::initializer_list<Var<T>> inputs, Backward backward) {
+    Node<T>& n = push(op, backward);
+    for (const Var<T>& v : inputs) add_input(n, v, op);
+    return n;
+  }
+  Node<T>& record(const char* op, const std::vector<Var<T>>& inputs, Backward backward) {
+    Node<T>& n = push(op, backward);
+    for (const Var<T>& v : inputs) add_input(n, v, op);
+    return n;
+  }
+
+  Var<T> finish(Node<T>& n) {
+    const Index id = n.id;
+    if (anomaly_ && !n.value.allFinite())
+      throw std::runtime_error(fmt::format("anomaly: op '{}' (node {}) produced a non-finite value, shape {}",
+                                           n.op, id, shape_str(n.value)));
+    return Var<T>(this, id);
+  }
+
+  // Seeds d loss / d loss = 1 and sweeps the tape once, newest node first.
+  void backward(Var<T> loss) {
+    if (loss.rows() != 1 || loss.cols() != 1)
+      throw std::invalid_argument(fmt::format(
+          "backward: the output has shape {}, not [1, 1]; pass an upstream gradient of that shape",
+          shape_str(loss.value())));
+    backward(loss, Tensor<T>::Ones(1, 1));
+  }
+
+  // Seeds d loss / d y = dy for a non-scalar y.
+  void backward(Var<T> y, const Tensor<T>& dy) {
+    check_owned(y, "backward");
+    if (dy.rows() != y.rows() || dy.cols() != y.cols())
+      throw std::invalid_argument(fmt::format("backward: upstream gradient has shape {}, output has shape {}",
+                                              shape_str(dy), shape_str(y.value())));
+    for (Index k = 0; k < size_; ++k) {
+      Node<T>& n = nodes_[k];
+      if (n.requires_grad) n.grad.setZero(n.value.rows(), n.value.cols());  // keeps the memory
+    }
+    Node<T>& out = nodes_[y.id()];
+    if (!out.requires_grad) throw std::invalid_argument("backward: the output does not depend on any leaf that requires a gradient");
+    out.grad = dy;
+    for (Index k = y.id(); k >= 0; --k) {
+      const Node<T>& n = nodes_[k];
+      if (!n.requires_grad || !n.backward) continue;
+      n.backward(*this, n);
+      if (anomaly_) check_input_grads(n, k);
+    }
+  }
+
+  // Forgets every node but keeps their memory: the next step of the same shapes allocates nothing.
+  void clear() { size_ = 0; }
+  Index size() const { return size_; }
+
+  // Anomaly mode: every op's output (and, in backward, every gradient it produces) is checked,
+  // and the first non-finite one throws with the op's name.
+  void set_anomaly_detection(bool on) { anomaly_ = on; }
+  bool grad_enabled() const { return grad_enabled_; }
+  void set_grad_enabled(bool on) { grad_enabled_ = on; }
+
+  const Node<T>& node(Index id) const { return nodes_[id]; }
+  const Tensor<T>& value(Index id) const { return nodes_[id].value; }
+  bool requires_grad(Index id) const { return nodes_[id].requires_grad; }
+  const Tensor<T>& grad(Index id) const {
+    const Node<T>& n = nodes_[id];
+    if (!n.requires_grad)
+      throw std::logic_error(fmt::format("grad: node {} ('{}') does not require a gradient", id, n.op));
+    return n.grad;
+  }
+
+  // For an op's backward: the gradient to add into, or nullptr when that input needs none.
+  Tensor<T>* grad_of(Index id) { return nodes_[id].requires_grad ? &nodes_[id].grad : nullptr; }
+
+  // For an op's backward: grad(id) += g, evaluated only when input id needs a gradient.
+  template <typename Expr>
+  void accumulate(Index id, const Eigen::MatrixBase<Expr>& g) {
+    if (Tensor<T>* d = grad_of(id)) d->noalias() += g;
+  }
+
+  // grad(id) += g summed over the axes along which input id was broadcast.
+  template <typename Expr>
+  void accumulate_reduced(Index id, const Eigen::MatrixBase<Expr>& g) {
+    Tensor<T>* d = grad_of(id);
+    if (!d) return;
+    if (d->rows() == g.rows() && d->cols() == g.cols()) d->noalias() += g;
+    else if (d->rows() == 1 && d->cols() == g.cols()) d->noalias() += g.colwise().sum();
+    else if (d->cols() == 1 && d->rows() == g.rows()) d->noalias() += g.rowwise().sum();
+    else (*d)(0, 0) += g.sum();
+  }
+
+  void check_owned(Var<T> v, const char* op) const {
+    if (&v.tape() != this || v.id() < 0 || v.id() >= size_)
+      throw std::invalid_argument(fmt::format("{}: input is not a live node of this tape", op));
+  }
+
+ private:
+  Node<T>& push(const char* op, Backward backward) {
+    if (size_ == static_cast<Index>(nodes_.size())) nodes_.emplace_back();  // deque: old nodes stay put
+    Node<T>& n = nodes_[size_];
+    n.id = size_++;
+    n.op = op;
+    n.backward = backward;
+    n.requires_grad = false;
+    n.inputs.clear();
+    n.saved.clear();
+    n.c = 0;
+    n.i = n.j = 0;
+    return n;
+  }
+
+  void add_input(Node<T>& n, Var<T> v, const char* op) {
+    if (&v.tape() != this || v.id() < 0 || v.id() >= size_ - 1)
+      throw std::invalid_argument(fmt::format("{}: an input is not a live node of this tape", op));
+    n.inputs.push_back(v.id());
+    n.requires_grad = n.requires_grad || (grad_enabled_ && nodes_[v.id()].requires_grad);
+  }
+
+  void check_input_grads(const Node<T>& n, Index k) const {
+    for (Index in : n.inputs)
+      if (nodes_[in].requires_grad && !nodes_[in].grad.allFinite())
+        throw std::runtime_error(fmt::format(
+            "anomaly: the backward of op '{}' (node {}) produced a non-finite gradient for node {} ('{}')", n.op,
+            k, in, nodes_[in].op));
+  }
+
+  std::deque<Node<T>> nodes_;
+  Index size_ = 0;
+  bool anomaly_ = false;
+  bool grad_enabled_ = true;
+};
+
+// Inside this scope ops record no gradient paths (for evaluation and sampling).
+template <typename T>
+class NoGrad {
+ public:
+  explicit NoGrad(Tape<T>& tape) : tape_(tape), was_(tape.grad_enabled()) { tape_.set_grad_enabled(false); }
+  ~NoGrad() { tape_.set_grad_enabled(was_); }
+  NoGrad(const NoGrad&) = delete;
+  NoGrad& operator=(const NoGrad&) = delete;
+
+ private:
+  Tape<T>& tape_;
+  bool was_;
+};
+
+}  // namespace ad

@@ -1,0 +1,75 @@
+#pragma once
+// Parameters and modules: named, enumerable state, as PyTorch's state_dict.
+//
+// A Parameter lives outside any tape (it persists across training steps); each step places it
+// on the tape as a leaf (Parameter::on) and, after backward, takes its gradient back
+// (Parameter::take_grad). A Module lists its parameters with their full dotted names, e.g.
+// "encoder.weight_ih_l0", so that a model made of modules is saved, loaded, counted and
+// optimized as a whole.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "autodiff/tape.hpp"
+
+namespace nn {
+
+using ad::Index;
+using ad::Tensor;
+
+template <typename T>
+struct Parameter {
+  Tensor<T> value;
+  Tensor<T> grad;                   // same shape as value; zero until a step fills it
+  std::vector<std::int64_t> shape;  // PyTorch's shape: [out] for a bias stored here as [1, out]
+  ad::Var<T> var;                   // its leaf on the current tape, set by on()
+
+  Parameter() = default;
+  Parameter(Tensor<T> v, std::vector<std::int64_t> torch_shape)
+      : value(std::move(v)), grad(Tensor<T>::Zero(value.rows(), value.cols())), shape(std::move(torch_shape)) {}
+
+  // Records this parameter on `tape` as a leaf that needs a gradient.
+  ad::Var<T> on(ad::Tape<T>& tape) {
+    var = tape.leaf(value, true);
+    return var;
+  }
+  // After tape.backward(): grad += d loss / d value (accumulates across calls; zero it per step).
+  void take_grad() {
+    if (var.requires_grad()) grad += var.grad();
+  }
+  Index size() const { return value.size(); }
+};
+
+template <typename T>
+using NamedParameters = std::vector<std::pair<std::string, Parameter<T>*>>;
+
+template <typename T>
+class Module {
+ public:
+  virtual ~Module() = default;
+
+  // Every parameter with its full dotted name, in a fixed order.
+  NamedParameters<T> parameters() {
+    NamedParameters<T> out;
+    collect("", out);
+    return out;
+  }
+  Index parameter_count() {
+    Index n = 0;
+    for (auto& [name, p] : parameters()) n += p->size();
+    return n;
+  }
+  void zero_grad() {
+    for (auto& [name, p] : parameters()) p->grad.setZero(p->value.rows(), p->value.cols());
+  }
+  void take_grads() {
+    for (auto& [name, p] : parameters()) p->take_grad();
+  }
+
+  // Appends this module's parameters, their names prefixed by `prefix` ("" or "encoder.").
+  virtual void collect(const std::string& prefix, NamedParameters<T>& out) = 0;
+};
+
+}  // namespace nn

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Sets up, builds in Release and runs every test; then the same tests under AddressSanitizer and
+# UndefinedBehaviorSanitizer. Usage: scripts/test.sh [--no-sanitize]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+sanitize=1
+for arg in "$@"; do
+  case $arg in
+    --no-sanitize) sanitize=0 ;;
+    *) echo "usage: scripts/test.sh [--no-sanitize]" >&2; exit 2 ;;
+  esac
+done
+
+if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/../shared/data/h36m; fi
+
+scripts/setup.sh build/release -DMWAE_WERROR=ON
+(cd build/release && ctest --output-on-failure -j "$(nproc)")
+# The evidence: per op, the worst relative error of the Jet, Jacobian and finite-difference checks.
+(cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')
+
+if ((sanitize)); then
+  scripts/setup.sh build/sanitize -DMWAE_WERROR=ON -DMWAE_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+     ctest --output-on-failure -j "$(nproc)" -LE slow)
+fi

@@ -1,0 +1,179 @@
+// The tape's own behaviour: accumulation, reuse, gradient switches, long recurrences, errors.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "autodiff/autodiff.hpp"
+
+namespace {
+
+using ad::Tensor;
+using M = Tensor<double>;
+
+M matrix(ad::Index rows, ad::Index cols, std::initializer_list<double> values) {
+  M m(rows, cols);
+  std::copy(values.begin(), values.end(), m.data());
+  return m;
+}
+
+TEST(Tape, ValueUsedTwiceReceivesBothContributions) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 2, {3, -2}));
+  auto y = ad::sum(ad::mul(x, x) + ad::scale(x, 5));  // Σ x² + 5x
+  tape.backward(y);
+  EXPECT_DOUBLE_EQ(x.grad()(0, 0), 2 * 3 + 5);
+  EXPECT_DOUBLE_EQ(x.grad()(0, 1), 2 * -2 + 5);
+}
+
+TEST(Tape, BackwardTwiceGivesTheSameGradientsNotTheirSum) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 1, {2}));
+  auto y = ad::square(x);
+  tape.backward(y);
+  tape.backward(y);
+  EXPECT_DOUBLE_EQ(x.grad()(0, 0), 4);
+}
+
+TEST(Tape, ClearReusesMemoryForTheSameShapes) {
+  ad::Tape<float> tape;
+  const Tensor<float> W = Tensor<float>::Random(8, 8);
+  const float* first_value = nullptr;
+  const float* first_grad = nullptr;
+  for (int step = 0; step < 3; ++step) {
+    tape.clear();
+    auto w = tape.leaf(W);
+    auto loss = ad::sum(ad::tanh(ad::matmul(w, w)));
+    tape.backward(loss);
+    EXPECT_EQ(tape.size(), 4);
+    if (step == 0) {
+      first_value = tape.value(2).data();
+      first_grad = tape.node(2).grad.data();
+    } else {
+      EXPECT_EQ(tape.value(2).data(), first_value) << "the value buffer was reallocated";
+      EXPECT_EQ(tape.node(2).grad.data(), first_grad) << "the gradient buffer was reallocated";
+    }
+  }
+}
+
+TEST(Tape, ConstantsAndDetachedValuesGetNoGradient) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 1, {3}));
+  auto c = tape.constant(matrix(1, 1, {4}));
+  auto d = tape.detach(ad::square(x));  // 9, cut from x
+  auto y = ad::mul(x, c) + ad::mul(d, x);  // dy/dx = c + d = 13 (not 13 + 2·x·x)
+  tape.backward(y);
+  EXPECT_DOUBLE_EQ(x.grad()(0, 0), 13);
+  EXPECT_FALSE(c.requires_grad());
+  EXPECT_FALSE(d.requires_grad());
+  EXPECT_THROW(c.grad(), std::logic_error);
+}
+
+TEST(Tape, NoGradScopeRecordsNoGradientPath) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 1, {3}));
+  ad::Var<double> y;
+  {
+    ad::NoGrad<double> guard(tape);
+    y = ad::square(x);
+    EXPECT_FALSE(tape.grad_enabled());
+  }
+  EXPECT_TRUE(tape.grad_enabled());
+  EXPECT_DOUBLE_EQ(y.value()(0, 0), 9);
+  EXPECT_FALSE(y.requires_grad());
+  EXPECT_THROW(tape.backward(y), std::invalid_argument);
+}
+
+// h ← tanh(w·h + x) for 1000 steps: the sweep is a loop, so the stack does not grow with T.
+// d h_T / d h_0 = Π (1 − h_t²)·w, computed here independently.
+TEST(Tape, ThousandStepRecurrenceDoesNotOverflowAndIsExact) {
+  ad::Tape<double> tape;
+  const double w0 = 0.9, x0 = 0.05;
+  auto w = tape.constant(matrix(1, 1, {w0}));
+  auto x = tape.constant(matrix(1, 1, {x0}));
+  auto h0 = tape.leaf(matrix(1, 1, {0.3}));
+  auto h = h0;
+  double expected = 1, hv = 0.3;
+  for (int t = 0; t < 1000; ++t) {
+    h = ad::tanh(ad::mul(w, h) + x);
+    hv = std::tanh(w0 * hv + x0);
+    expected *= (1 - hv * hv) * w0;
+  }
+  tape.backward(h);
+  EXPECT_NEAR(h0.grad()(0, 0), expected, 1e-12 * std::abs(expected) + 1e-300);
+  EXPECT_GT(std::abs(expected), 0);
+}
+
+TEST(Tape, ShapeMismatchNamesTheOpAndBothShapes) {
+  ad::Tape<double> tape;
+  auto a = tape.leaf(M::Zero(2, 3));
+  auto b = tape.leaf(M::Zero(4, 5));
+  try {
+    ad::matmul(a, b);
+    FAIL() << "matmul of [2, 3] and [4, 5] did not throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "matmul: shapes [2, 3] and [4, 5] do not multiply");
+  }
+  try {
+    ad::add(a, b);
+    FAIL() << "add of [2, 3] and [4, 5] did not throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "add: shapes [2, 3] and [4, 5] do not broadcast");
+  }
+  EXPECT_THROW(ad::slice_cols(a, 2, 2), std::invalid_argument);
+  EXPECT_THROW(ad::groupwise_norm(a, 2), std::invalid_argument);
+  EXPECT_THROW(ad::concat_cols(std::vector{a, b}), std::invalid_argument);
+}
+
+TEST(Tape, BackwardFromNonScalarNeedsAnUpstreamGradient) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(M::Ones(2, 2));
+  auto y = ad::square(x);
+  EXPECT_THROW(tape.backward(y), std::invalid_argument);
+  EXPECT_THROW(tape.backward(y, M::Ones(3, 2)), std::invalid_argument);
+  tape.backward(y, M::Ones(2, 2));
+  EXPECT_DOUBLE_EQ(x.grad()(1, 1), 2);
+}
+
+TEST(Tape, InputsFromAnotherTapeAreRejected) {
+  ad::Tape<double> one, two;
+  auto a = one.leaf(M::Ones(1, 1));
+  auto b = two.leaf(M::Ones(1, 1));
+  EXPECT_THROW(ad::add(a, b), std::invalid_argument);
+}
+
+TEST(Tape, AnomalyModeNamesTheFirstNonFiniteOp) {
+  ad::Tape<double> tape;
+  tape.set_anomaly_detection(true);
+  auto x = tape.leaf(matrix(1, 2, {-1, 2}));
+  auto s = ad::square(x);
+  try {
+    ad::log(ad::neg(s));  // log of −1 and −4
+    FAIL() << "no anomaly reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("op 'log'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Tape, AnomalyModeNamesTheOpWhoseBackwardIsNotFinite) {
+  ad::Tape<double> tape;
+  tape.set_anomaly_detection(true);
+  auto x = tape.leaf(matrix(1, 1, {0}));
+  auto y = ad::sqrt(x);  // √0 = 0 is finite; its derivative 1/(2·0) is not
+  try {
+    tape.backward(y);
+    FAIL() << "no anomaly reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("op 'sqrt'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Tape, WithoutAnomalyModeNonFiniteValuesPassThrough) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 1, {-1}));
+  auto y = ad::log(x);
+  EXPECT_TRUE(std::isnan(y.value()(0, 0)));
+}
+
+}  // namespace

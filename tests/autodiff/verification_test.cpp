@@ -1,0 +1,99 @@
+// The verification suite: runs every registered op case, asserts the tape agrees with forward
+// mode, and prints the evidence: per op, the worst relative error seen by each witness.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "tests/autodiff/op_cases.hpp"
+
+namespace ad_test {
+namespace {
+
+struct Evidence {
+  int cases = 0;
+  double jet = 0, jacobian = 0, fd = 0;
+};
+
+std::map<std::string, Evidence>& evidence() {
+  static std::map<std::string, Evidence> e;
+  return e;
+}
+
+class OpCheck : public testing::TestWithParam<size_t> {};
+
+TEST_P(OpCheck, TapeAgreesWithJets) {
+  const OpCase& c = op_cases()[GetParam()];
+  const ad::GradcheckReport r = c.check({});
+  EXPECT_TRUE(r.ops.count(c.op)) << "the case for '" << c.op << "' (" << c.variant << ") never records that op";
+  EXPECT_TRUE(r.ok()) << "op '" << c.op << "' (" << c.variant << "):\n" << r.summary();
+  for (const ad::InputCheck& in : r.inputs) EXPECT_GE(in.jacobian_error, 0) << "full Jacobian not built";
+  Evidence& e = evidence()[c.op];
+  e.cases += 1;
+  e.jet = std::max(e.jet, r.worst_jet());
+  e.jacobian = std::max(e.jacobian, r.worst_jacobian());
+  e.fd = std::max(e.fd, r.worst_fd());
+}
+
+std::string case_name(const testing::TestParamInfo<size_t>& info) {
+  const OpCase& c = op_cases()[info.param];
+  std::string name = c.op + "_" + std::to_string(info.param);
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Ops, OpCheck, testing::Range<size_t>(0, op_cases().size()), case_name);
+
+// The ops that the sources record: every `record("name"` (or `unary("name"`, which records) in
+// autodiff/ and nn/.
+std::set<std::string> ops_in_sources() {
+  namespace fs = std::filesystem;
+  std::set<std::string> ops;
+  const std::regex call(R"((?:record|unary)\(\s*"([A-Za-z0-9_]+)\")");
+  std::vector<fs::path> files;
+  for (const char* dir : {"autodiff", "nn"}) {
+    const fs::path root = fs::path(MWAE_SOURCE_DIR) / dir;
+    if (!fs::exists(root)) continue;
+    for (const auto& entry : fs::recursive_directory_iterator(root))
+      if (entry.path().extension() == ".hpp" || entry.path().extension() == ".cpp") files.push_back(entry.path());
+  }
+  for (const fs::path& file : files) {
+    std::ifstream in(file);
+    if (!in) ADD_FAILURE() << "cannot read " << file;
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string s = text.str();
+    for (std::sregex_iterator m(s.begin(), s.end(), call), end; m != end; ++m) ops.insert((*m)[1]);
+  }
+  return ops;
+}
+
+TEST(OpCoverage, EveryOpInTheSourcesHasAJetCheck) {
+  const std::set<std::string> sources = ops_in_sources();
+  ASSERT_GE(sources.size(), 27u) << "the source scan found almost no ops: is MWAE_SOURCE_DIR right?";
+  std::set<std::string> checked;
+  for (const OpCase& c : op_cases()) checked.insert(c.op);
+  for (const std::string& op : sources) EXPECT_TRUE(checked.count(op)) << "op '" << op << "' has no Jet check";
+  for (const std::string& op : checked) EXPECT_TRUE(sources.count(op)) << "a check names '" << op << "', which no source records";
+}
+
+// Prints the evidence table after the run: one line per op.
+class EvidenceTable : public testing::Environment {
+ public:
+  void TearDown() override {
+    if (evidence().empty()) return;
+    std::printf("\nverification evidence (worst relative error over each op's cases; tolerances 1e-10, fd 1e-5)\n");
+    std::printf("%-16s %6s %12s %12s %12s\n", "op", "cases", "jet", "jacobian", "finite-diff");
+    for (const auto& [op, e] : evidence())
+      std::printf("%-16s %6d %12.2e %12.2e %12.2e\n", op.c_str(), e.cases, e.jet, e.jacobian, e.fd);
+  }
+};
+const auto* const kTable = testing::AddGlobalTestEnvironment(new EvidenceTable);
+
+}  // namespace
+}  // namespace ad_test
