@@ -38,7 +38,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 
 add_subdirectory(autodiff)
-foreach(dir nn wae apps bench)
+foreach(dir nn wae apps bench)  # in dependency order
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -3,7 +3,7 @@
 file(GLOB case_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*/*_cases.cpp ${PROJECT_SOURCE_DIR}/tests/autodiff/op_checks.cpp)
 
 add_executable(verification verification_test.cpp ${case_sources})
-target_link_libraries(verification PRIVATE autodiff_gradcheck ${MWAE_CASE_LIBS} GTest::gtest GTest::gtest_main)
+target_link_libraries(verification PRIVATE autodiff_gradcheck nn GTest::gtest GTest::gtest_main)
 target_include_directories(verification PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(verification PRIVATE MWAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME verification COMMAND verification)

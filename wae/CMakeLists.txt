@@ -1,0 +1,11 @@
+# wae: the sequential WAE, its motion data, skeleton, BVH and pictures.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+file(GLOB wae_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(wae_sources)
+  add_library(wae STATIC ${wae_sources})
+  target_link_libraries(wae PUBLIC nn PkgConfig::CAIRO)
+else()
+  add_library(wae INTERFACE)
+  target_link_libraries(wae INTERFACE nn PkgConfig::CAIRO)
+endif()
