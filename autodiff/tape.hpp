@@ -62,7 +62,8 @@ struct Node {
   Backward backward = nullptr;
   double c = 0;               // the op's real constant, if any (scale factor, exponent)
   Index i = 0, j = 0;         // the op's integer constants, if any (slice start, group size)
-  std::vector<Tensor<T>> saved;  // what a fused op keeps for its backward, beyond its value
+  std::vector<Tensor<T>> saved;  // what a fused op keeps for its backward, beyond its value;
+                                 // kept across clear() so that a step allocates nothing
 
   Index a() const { return inputs[0]; }
   Index b() const { return inputs[1]; }
@@ -196,8 +197,7 @@ class Tape {
     n.op = op;
     n.backward = backward;
     n.requires_grad = false;
-    n.inputs.clear();
-    n.saved.clear();
+    n.inputs.clear();  // keeps its capacity; `saved` is kept whole for the op to resize and reuse
     n.c = 0;
     n.i = n.j = 0;
     return n;

@@ -64,6 +64,10 @@ class Module {
   void zero_grad() {
     for (auto& [name, p] : parameters()) p->grad.setZero(p->value.rows(), p->value.cols());
   }
+  // Places every parameter on `tape` as a leaf; call once per step before forward().
+  void place_on(ad::Tape<T>& tape) {
+    for (auto& [name, p] : parameters()) p->on(tape);
+  }
   void take_grads() {
     for (auto& [name, p] : parameters()) p->take_grad();
   }
