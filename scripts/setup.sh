@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libfmt-dev libgtest-dev libceres-dev libbenchmark-dev
-          nlohmann-json3-dev libcli11-dev libcairo2-dev)
+          nlohmann-json3-dev libcli11-dev libcairo2-dev fonts-dejavu-core pkg-config)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,38 @@
+// tape-example: the library in one screen. Fits y = tanh(x·W1ᵀ + b1)·W2ᵀ to a noisy sine with the
+// tape and plain gradient descent, printing the loss as it falls.
+//   B = 64 points, 1 input, H = 16 hidden units, 1 output.
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "autodiff/autodiff.hpp"
+
+int main() {
+  using M = ad::Tensor<float>;
+  std::mt19937 rng(7);
+  std::normal_distribution<float> normal(0, 1);
+  const int B = 64, H = 16;
+  M X(B, 1), Y(B, 1);
+  for (int i = 0; i < B; ++i) {
+    X(i, 0) = -3 + 6.0f * i / (B - 1);
+    Y(i, 0) = std::sin(X(i, 0)) + 0.05f * normal(rng);
+  }
+  M W1(H, 1), b1 = M::Zero(1, H), W2(1, H);
+  for (int k = 0; k < H; ++k) W1(k, 0) = normal(rng), W2(0, k) = 0.3f * normal(rng);
+
+  ad::Tape<float> tape;
+  const float lr = 0.05f;
+  for (int step = 0; step <= 2000; ++step) {
+    tape.clear();  // same shapes every step: the tape reuses its memory
+    auto w1 = tape.leaf(W1), c1 = tape.leaf(b1), w2 = tape.leaf(W2);
+    auto h = ad::tanh(ad::matmul_nt(tape.constant(X), w1) + c1);  // [B, H]
+    auto err = ad::matmul_nt(h, w2) - tape.constant(Y);            // [B, 1]
+    auto loss = ad::mean(ad::square(err));                          // [1, 1]
+    tape.backward(loss);
+    W1 -= lr * w1.grad();
+    b1 -= lr * c1.grad();
+    W2 -= lr * w2.grad();
+    if (step % 250 == 0) std::printf("step %4d  loss %.5f\n", step, loss.value()(0, 0));
+  }
+}
