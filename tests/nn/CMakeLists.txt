@@ -3,5 +3,5 @@
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
-  mwae_test(${name} SOURCES ${src} LIBS nn autodiff_gradcheck LABELS nn)
+  mwae_test(nn_${name} SOURCES ${src} LIBS nn autodiff_gradcheck LABELS nn)
 endforeach()

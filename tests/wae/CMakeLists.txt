@@ -3,5 +3,5 @@
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
-  mwae_test(${name} SOURCES ${src} LIBS wae autodiff_gradcheck LABELS wae)
+  mwae_test(wae_${name} SOURCES ${src} LIBS wae autodiff_gradcheck LABELS wae)
 endforeach()
