@@ -8,6 +8,7 @@
 // optimized as a whole.
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +42,14 @@ struct Parameter {
   }
   Index size() const { return value.size(); }
 };
+
+// For a layer's forward(): throws unless `p` has been placed on a tape (Module::place_on).
+template <typename T>
+void require_placed(const Parameter<T>& p, const char* layer, const char* name) {
+  if (p.var.id() < 0)
+    throw std::logic_error(fmt::format("{}: parameter '{}' is not on a tape; call place_on(tape) before forward()",
+                                       layer, name));
+}
 
 template <typename T>
 using NamedParameters = std::vector<std::pair<std::string, Parameter<T>*>>;
