@@ -31,6 +31,11 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 if(MWAE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # GCC's manual: the sanitizers' instrumentation makes -Wmaybe-uninitialized report false positives
+  # (seen in libstdc++'s <regex> and <functional> with GCC 12).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 

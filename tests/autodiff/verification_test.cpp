@@ -7,7 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
+#include <cctype>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -54,7 +55,6 @@ INSTANTIATE_TEST_SUITE_P(Ops, OpCheck, testing::Range<size_t>(0, op_cases().size
 std::set<std::string> ops_in_sources() {
   namespace fs = std::filesystem;
   std::set<std::string> ops;
-  const std::regex call(R"((?:record|unary)\(\s*"([A-Za-z0-9_]+)\")");
   std::vector<fs::path> files;
   for (const char* dir : {"autodiff", "nn"}) {
     const fs::path root = fs::path(MWAE_SOURCE_DIR) / dir;
@@ -68,7 +68,15 @@ std::set<std::string> ops_in_sources() {
     std::stringstream text;
     text << in.rdbuf();
     const std::string s = text.str();
-    for (std::sregex_iterator m(s.begin(), s.end(), call), end; m != end; ++m) ops.insert((*m)[1]);
+    for (const char* call : {"record(", "unary("}) {
+      for (std::size_t at = s.find(call); at != std::string::npos; at = s.find(call, at + 1)) {
+        std::size_t begin = at + std::strlen(call);
+        while (begin < s.size() && std::isspace(static_cast<unsigned char>(s[begin]))) ++begin;
+        if (begin >= s.size() || s[begin] != '"') continue;  // a declaration, or a name held in a variable
+        const std::size_t end = s.find('"', begin + 1);
+        if (end != std::string::npos) ops.insert(s.substr(begin + 1, end - begin - 1));
+      }
+    }
   }
   return ops;
 }
