@@ -21,6 +21,7 @@ scripts/setup.sh build/release -DMWAE_WERROR=ON
 
 if ((sanitize)); then
   scripts/setup.sh build/sanitize -DMWAE_WERROR=ON -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
-  (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
+     UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure -j "$(nproc)" -LE slow)
 fi

@@ -11,7 +11,7 @@ function(mwae_test name)
     ENVIRONMENT "MWAE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir autodiff nn wae apps)
+foreach(dir autodiff nn wae apps)  # mirrors the source tree
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,73 @@
+#pragma once
+// The commands of motion-wae, each a function of its parsed options; main.cpp wires them to CLI11.
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/data_source.hpp"
+#include "wae/config.hpp"
+#include "wae/trainer.hpp"
+
+namespace app {
+
+// Eigen's threads for the large products (effective when built with OpenMP); 0 keeps the default.
+void set_threads(int threads);
+
+void add_model_options(CLI::App& command, wae::ModelConfig& config);
+
+struct TrainArgs {
+  DataOptions data;
+  wae::ModelConfig config;
+  wae::TrainOptions options;
+  std::string out = "out/train";
+  long steps = 20000;
+  std::string init, resume;
+  long checkpoint_every = 1000;
+  long log_every = 100;
+  int threads = 0;
+};
+void add_train_options(CLI::App& command, TrainArgs& args);
+int run_train(const TrainArgs& args);
+
+// sample, reconstruct, interpolate: a trained model and where its pictures and files go.
+struct GenerateArgs {
+  DataOptions data;  // reconstruct and interpolate draw their clips from the test subjects
+  std::string checkpoint;
+  std::string out;
+  std::uint64_t seed = 1;
+  long count = 16;      // sample: motions; reconstruct: clips
+  long steps = 7;       // interpolate: codes along the way, ends included
+  long every = 5;       // filmstrip: one figure each `every` frames
+  std::string clips;    // reconstruct/interpolate: "SEQUENCE:START,..." clips of the test part (default random)
+};
+void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
+int run_sample(const GenerateArgs& args);
+int run_reconstruct(const GenerateArgs& args);
+int run_interpolate(const GenerateArgs& args);
+
+}  // namespace app
+
+namespace app {
+
+struct EvaluateArgs {
+  DataOptions data;
+  std::string checkpoint;
+  std::string out = "out/evaluate";
+  std::uint64_t seed = 1;
+  long samples = 256;  // prior samples for diversity and the Fréchet distance
+  bool json = false;   // print one JSON object as the last line of standard output
+};
+void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
+int run_evaluate(const EvaluateArgs& args);
+
+struct DemoArgs {
+  std::string out = "out/demo";
+  long steps = 1500;
+  long hidden = 256;
+  std::uint64_t seed = 1;
+};
+void add_demo_options(CLI::App& command, DemoArgs& args);
+int run_demo(const DemoArgs& args);
+
+}  // namespace app

@@ -1,0 +1,93 @@
+#include "apps/data_source.hpp"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "wae/h36m.hpp"
+#include "wae/synthetic.hpp"
+
+namespace app {
+
+namespace fs = std::filesystem;
+
+void add_data_options(CLI::App& cmd, DataOptions& o) {
+  cmd.add_option("--data", o.data, "Human3.6M folder (S<n>/<action>_<k>.txt); default: the synthetic motions")
+      ->check(CLI::ExistingDirectory);
+  cmd.add_option("--subjects", o.subjects, "training subjects")->capture_default_str();
+  cmd.add_option("--validation-subjects", o.validation, "validation subjects")->capture_default_str();
+  cmd.add_option("--test-subjects", o.test, "held-out subjects")->capture_default_str();
+  cmd.add_option("--actions", o.actions, "actions, comma-separated")->capture_default_str();
+  cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")->capture_default_str();
+}
+
+std::vector<std::string> parse_list(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    std::size_t end = list.find(',', begin);
+    if (end == std::string::npos) end = list.size();
+    if (end > begin) out.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+std::vector<int> parse_subjects(const std::string& option, const std::string& list) {
+  std::vector<int> out;
+  for (const std::string& s : parse_list(list)) {
+    std::size_t used = 0;
+    int n = -1;
+    try {
+      if (s.size() >= 2 && (s[0] == 'S' || s[0] == 's')) n = std::stoi(s.substr(1), &used);
+    } catch (const std::exception&) {
+      n = -1;
+    }
+    if (n < 0 || used + 1 != s.size())
+      throw CLI::ValidationError(option, fmt::format("'{}' is not a subject like S1", s));
+    out.push_back(n);
+  }
+  return out;
+}
+
+namespace {
+
+// The synthetic default, written once into its folder (deterministic, so every command reads the same).
+std::string synthetic_root(const std::string& dir) {
+  if (!fs::exists(fs::path(dir) / "done")) {
+    wae::write_synthetic_dataset(dir, wae::SyntheticOptions{});
+    std::FILE* f = std::fopen((fs::path(dir) / "done").c_str(), "w");
+    if (f) std::fclose(f);
+  }
+  return dir;
+}
+
+wae::Split split_of(const DataOptions& o) {
+  wae::Split s;
+  s.train = parse_subjects("--subjects", o.subjects);
+  s.validation = parse_subjects("--validation-subjects", o.validation);
+  s.test = parse_subjects("--test-subjects", o.test);
+  return s;
+}
+
+}  // namespace
+
+wae::MotionData load_data(const DataOptions& o) {
+  const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
+  DataOptions options = o;
+  return wae::load_motion_data(root, split_of(options), parse_list(options.actions));
+}
+
+wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats) {
+  const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
+  wae::MotionData d;
+  d.split = split_of(o);
+  d.actions = parse_list(o.actions);
+  d.stats = stats;
+  d.test = wae::preprocess(wae::load_h36m(root, d.split.test, d.actions, &d.missing), stats);
+  if (d.test.empty())
+    throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
+  return d;
+}
+
+}  // namespace app

@@ -1,0 +1,35 @@
+#pragma once
+// Where a command's motions come from: Human3.6M files under --data, or, without --data, the
+// embedded synthetic default (written once under the output folder, then read by the same loader).
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "wae/clips.hpp"
+
+namespace app {
+
+struct DataOptions {
+  std::string data;                           // a folder laid out S<n>/<action>_<k>.txt; empty: synthetic
+  std::string subjects = "S1,S6,S7,S8,S9";    // training subjects
+  std::string validation;                     // validation subjects (none by default)
+  std::string test = "S5";                    // held-out subjects
+  std::string actions = "walking";
+  std::string synthetic = "out/synthetic-data";  // where the synthetic default is written
+};
+
+void add_data_options(CLI::App& command, DataOptions& options);
+
+// "S1,S6" → {1, 6}; throws naming the option and the token at fault.
+std::vector<int> parse_subjects(const std::string& option, const std::string& list);
+std::vector<std::string> parse_list(const std::string& list);
+
+// Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
+wae::MotionData load_data(const DataOptions& options);
+
+// Only the test subjects, normalized with a trained model's statistics (not refitted).
+wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats);
+
+}  // namespace app

@@ -1,0 +1,71 @@
+// motion-wae: train, sample, reconstruct, interpolate, evaluate, bench, demo.
+//   motion-wae <command> --help   lists a command's options and their defaults.
+
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+
+#include "apps/commands.hpp"
+
+namespace app {
+
+void set_threads(int threads) {
+  if (threads > 0) Eigen::setNbThreads(threads);
+}
+
+}  // namespace app
+
+int main(int argc, char** argv) {
+  CLI::App cli{"motion-wae: a sequential Wasserstein autoencoder for human motion"};
+  cli.require_subcommand(1);
+
+  app::TrainArgs train;
+  app::add_train_options(*cli.add_subcommand("train", "train a model (synthetic motions unless --data)"), train);
+
+  app::GenerateArgs sample, reconstruct, interpolate;
+  CLI::App* sample_cmd = cli.add_subcommand("sample", "decode random points of the prior into motions");
+  app::add_generate_options(*sample_cmd, sample, "out/sample");
+  sample_cmd->add_option("--count", sample.count, "motions to sample")->check(CLI::PositiveNumber)->capture_default_str();
+
+  reconstruct.count = 4;
+  CLI::App* reconstruct_cmd = cli.add_subcommand("reconstruct", "encode and decode clips of the test subjects");
+  app::add_generate_options(*reconstruct_cmd, reconstruct, "out/reconstruct");
+  app::add_data_options(*reconstruct_cmd, reconstruct.data);
+  reconstruct_cmd->add_option("--count", reconstruct.count, "random clips (without --clips)")->check(CLI::PositiveNumber)->capture_default_str();
+  reconstruct_cmd->add_option("--clips", reconstruct.clips, "clips SEQUENCE:START,... of the test sequences");
+
+  CLI::App* interpolate_cmd = cli.add_subcommand("interpolate", "decode the way between the codes of two clips");
+  app::add_generate_options(*interpolate_cmd, interpolate, "out/interpolate");
+  app::add_data_options(*interpolate_cmd, interpolate.data);
+  interpolate_cmd->add_option("--clips", interpolate.clips, "two clips SEQUENCE:START,SEQUENCE:START (default random)");
+  interpolate_cmd->add_option("--steps", interpolate.steps, "codes along the way, ends included")->check(CLI::Range(2L, 1000L))->capture_default_str();
+
+  app::EvaluateArgs evaluate;
+  app::add_evaluate_options(*cli.add_subcommand("evaluate", "score a model on held-out subjects and its samples"), evaluate);
+  app::DemoArgs demo;
+  app::add_demo_options(*cli.add_subcommand("demo", "train on the synthetic motions, then sample, reconstruct, evaluate"), demo);
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  }
+  try {
+    if (cli.got_subcommand("train")) return app::run_train(train);
+    if (cli.got_subcommand("sample")) return app::run_sample(sample);
+    if (cli.got_subcommand("reconstruct")) return app::run_reconstruct(reconstruct);
+    if (cli.got_subcommand("interpolate")) return app::run_interpolate(interpolate);
+    if (cli.got_subcommand("evaluate")) return app::run_evaluate(evaluate);
+    if (cli.got_subcommand("demo")) return app::run_demo(demo);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

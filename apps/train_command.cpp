@@ -1,0 +1,164 @@
+// motion-wae train: fits the sequential WAE, with a live progress line, a CSV log, the loss-curve
+// PNG, rolling checkpoints, exact resume, a clean stop on Ctrl-C and on a non-finite loss.
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "apps/commands.hpp"
+#include "apps/progress.hpp"
+#include "nn/atomic_file.hpp"
+#include "wae/plot.hpp"
+#include "wae/trainer.hpp"
+
+namespace app {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted = true; }
+
+// The CSV log, rewritten whole (atomically) at each logged step: a crash never leaves half a line.
+class CsvLogFile {
+ public:
+  CsvLogFile(std::string path, bool keep_existing) : path_(std::move(path)) {
+    text_ = "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds\n";
+    if (keep_existing && std::filesystem::exists(path_)) text_ = read_all(path_);
+  }
+  void append(const std::string& line) {
+    text_ += line + "\n";
+    nn::write_file_atomically(path_, text_);
+  }
+  // Drops rows after `step` (when resuming from an earlier checkpoint than the log's end).
+  void truncate_after(long step) {
+    std::string kept;
+    std::size_t begin = 0;
+    bool header = true;
+    while (begin < text_.size()) {
+      std::size_t end = text_.find('\n', begin);
+      if (end == std::string::npos) end = text_.size();
+      const std::string line = text_.substr(begin, end - begin);
+      if (header || std::stol(line.substr(0, line.find(','))) <= step) kept += line + "\n";
+      header = false;
+      begin = end + 1;
+    }
+    text_ = kept;
+  }
+
+ private:
+  static std::string read_all(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw std::runtime_error(fmt::format("{}: cannot read", path));
+    std::string s;
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+    std::fclose(f);
+    return s;
+  }
+  std::string path_, text_;
+};
+
+}  // namespace
+
+void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
+  cmd.add_option("--hidden", c.hidden, "GRU units H")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--latent", c.latent, "latent dims Z")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--frames", c.frames, "frames T a clip (25 Hz)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_flag("--residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1}");
+  cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
+}
+
+void add_train_options(CLI::App& cmd, TrainArgs& a) {
+  add_data_options(cmd, a.data);
+  add_model_options(cmd, a.config);
+  cmd.add_option("--out", a.out, "output folder")->capture_default_str();
+  cmd.add_option("--seed", a.options.seed, "random seed")->capture_default_str();
+  cmd.add_option("--steps", a.steps, "training steps in all (a resumed run continues to this count)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--batch", a.options.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
+  cmd.add_option("--lr", a.options.lr, "learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+  cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--optimizer", a.options.optimizer, "adam or sgd")->check(CLI::IsMember({"adam", "sgd"}))->capture_default_str();
+  cmd.add_option("--init", a.init, "start from the weights of this checkpoint")->check(CLI::ExistingFile);
+  cmd.add_option("--resume", a.resume, "continue the run saved in this checkpoint exactly")->check(CLI::ExistingFile);
+  cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+}
+
+int run_train(const TrainArgs& a) {
+  set_threads(a.threads);
+  if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
+  std::filesystem::create_directories(a.out);
+  const wae::MotionData data = load_data(a.data);
+  for (const std::string& m : data.missing) fmt::print(stderr, "note: no files for {}\n", m);
+  wae::ModelConfig config = a.config;
+  config.dims = data.stats.dims();
+  wae::Trainer trainer(config, a.options, data);
+  if (!a.init.empty()) trainer.init_weights(a.init);
+  if (!a.resume.empty()) trainer.resume(a.resume);
+
+  const std::string last = (std::filesystem::path(a.out) / "last.safetensors").string();
+  const std::string final_path = (std::filesystem::path(a.out) / "final.safetensors").string();
+  const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
+  const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
+  CsvLogFile log(csv, !a.resume.empty());
+  if (!a.resume.empty()) log.truncate_after(trainer.step_count());
+
+  fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch\n",
+             a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
+             config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps());
+  g_interrupted = false;
+  std::signal(SIGINT, on_sigint);
+  Progress progress(trainer.step_count(), a.steps, a.log_every);
+  std::string last_saved;
+  auto save = [&](const std::string& path) {
+    trainer.save(path);
+    last_saved = path;
+  };
+  while (trainer.step_count() < a.steps) {
+    wae::StepLosses l;
+    try {
+      l = trainer.step();
+    } catch (const std::runtime_error& e) {
+      progress.interrupt();
+      fmt::print(stderr, "error: {}; stopped. {}\n", e.what(),
+                 last_saved.empty() ? "No checkpoint was written yet."
+                                    : fmt::format("The last good checkpoint is {}.", last_saved));
+      return 3;
+    }
+    const long s = trainer.step_count();
+    progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}", l.reconstruction, l.mmd));
+    if (s % a.log_every == 0 || s == a.steps) {
+      const wae::StepLosses v = trainer.validate();
+      log.append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.2f}", s,
+                             double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
+                             v.reconstruction, v.mmd, l.grad_norm, progress.seconds()));
+    }
+    if (s % a.checkpoint_every == 0) save(last);
+    if (g_interrupted) {
+      progress.interrupt();
+      save(last);
+      fmt::print(stderr, "interrupted at step {}: saved {}; continue with --resume {}\n", s, last, last);
+      std::signal(SIGINT, SIG_DFL);
+      return 130;
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  save(final_path);
+  wae::PlotOptions plot;
+  plot.title = "training (solid: train, validation where logged)";
+  plot.y_label = "loss";
+  plot.log_y = true;
+  const wae::CsvLog read = wae::read_csv_log(csv);
+  if (read.rows() > 0)
+    wae::plot_csv_log(csv, png, {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"}, plot);
+  fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
+  return 0;
+}
+
+}  // namespace app

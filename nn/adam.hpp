@@ -1,0 +1,133 @@
+#pragma once
+// Adam (Kingma & Ba 2015), with torch.optim.Adam's conventions: L2 weight decay added to the
+// gradient (not AdamW's decoupled decay), ε added to √v̂, one step count for all parameters.
+//
+//   nn::Adam<float>::Options o;                // lr 1e-3, β (0.9, 0.999), ε 1e-8
+//   nn::Adam<float> adam(model.parameters(), o);
+//   for (...) {
+//     model.zero_grad();
+//     ... tape.backward(loss); model.take_grads();
+//     adam.step();                             // θ ← θ − lr·m̂/(√v̂ + ε), every parameter
+//   }
+//
+// step() reads each Parameter's grad and leaves it as it is (zero it yourself, as in torch).
+// state() exposes the moments m, v by name ("exp_avg.<param>", "exp_avg_sq.<param>", torch's
+// names) for a checkpoint to save and restore, with step_count()/set_step_count().
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nn/parameter.hpp"
+
+namespace nn {
+
+template <typename T>
+class Adam {
+ public:
+  struct Options {
+    double lr = 1e-3, beta1 = 0.9, beta2 = 0.999, eps = 1e-8, weight_decay = 0;
+  };
+
+  Adam(NamedParameters<T> params, Options o) : params_(std::move(params)), o_(o) {
+    check_options(o_);
+    for (auto& [name, p] : params_) {
+      if (!p) throw std::invalid_argument(fmt::format("Adam: parameter '{}' is null", name));
+      m_.push_back(Tensor<T>::Zero(p->value.rows(), p->value.cols()));
+      v_.push_back(Tensor<T>::Zero(p->value.rows(), p->value.cols()));
+    }
+  }
+
+  // One update of every parameter from its grad.
+  void step() {
+    check_ready();
+    ++t_;
+    // The bias corrections 1 − βᵗ, in double: they are scalars, and 1 − β₂ᵗ is tiny early on.
+    const double bias1 = 1 - std::pow(o_.beta1, double(t_));
+    const double bias2 = 1 - std::pow(o_.beta2, double(t_));
+    const T beta1(o_.beta1), beta2(o_.beta2), lr(o_.lr), eps(o_.eps), decay(o_.weight_decay);
+    const T one_minus_beta1(1 - o_.beta1), one_minus_beta2(1 - o_.beta2);  // in double, then rounded, as torch
+    const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2));
+    // Each line below is an Eigen expression over whole tensors; g, m_hat and sqrt_v_hat are
+    // evaluated entry by entry where they are used, so a step allocates no temporaries.
+    for (size_t k = 0; k < params_.size(); ++k) {
+      auto theta = params_[k].second->value.array();
+      auto m = m_[k].array();
+      auto v = v_[k].array();
+      // g = ∇θ + λθ  (torch's L2 weight decay)
+      const auto g = params_[k].second->grad.array() + decay * theta;
+      // m ← β₁m + (1 − β₁)g
+      m = beta1 * m + one_minus_beta1 * g;
+      // v ← β₂v + (1 − β₂)g²
+      v = beta2 * v + one_minus_beta2 * g.square();
+      // m̂ = m / (1 − β₁ᵗ)
+      const auto m_hat = m / bias1_t;
+      // √v̂ = √v / √(1 − β₂ᵗ)   (torch's order: the root before the correction)
+      const auto sqrt_v_hat = v.sqrt() / sqrt_bias2;
+      // θ ← θ − lr·m̂/(√v̂ + ε)
+      theta -= lr * m_hat / (sqrt_v_hat + eps);
+    }
+  }
+
+  void set_lr(double lr) {
+    Options o = o_;
+    o.lr = lr;
+    check_options(o);
+    o_.lr = lr;
+  }
+  double lr() const { return o_.lr; }
+  const Options& options() const { return o_; }
+  long step_count() const { return t_; }
+  void set_step_count(long t) {
+    if (t < 0) throw std::invalid_argument(fmt::format("Adam: step count {} is negative", t));
+    t_ = t;
+  }
+
+  // The moments by name, per parameter: "exp_avg.<name>" (m), "exp_avg_sq.<name>" (v). The
+  // pointers stay valid for the optimizer's lifetime; a restored tensor must keep its shape.
+  std::vector<std::pair<std::string, Tensor<T>*>> state() {
+    std::vector<std::pair<std::string, Tensor<T>*>> out;
+    for (size_t k = 0; k < params_.size(); ++k) {
+      out.emplace_back("exp_avg." + params_[k].first, &m_[k]);
+      out.emplace_back("exp_avg_sq." + params_[k].first, &v_[k]);
+    }
+    return out;
+  }
+
+ private:
+  static void check_options(const Options& o) {
+    auto require = [](bool ok, const char* option, double value) {
+      if (!ok) throw std::invalid_argument(fmt::format("Adam: invalid option {} = {}", option, value));
+    };
+    require(o.lr >= 0 && std::isfinite(o.lr), "lr", o.lr);
+    require(o.beta1 >= 0 && o.beta1 < 1, "beta1", o.beta1);
+    require(o.beta2 >= 0 && o.beta2 < 1, "beta2", o.beta2);
+    require(o.eps >= 0 && std::isfinite(o.eps), "eps", o.eps);
+    require(o.weight_decay >= 0 && std::isfinite(o.weight_decay), "weight_decay", o.weight_decay);
+  }
+
+  // Every check before any parameter moves, so that a throw leaves the model and state untouched.
+  void check_ready() const {
+    for (size_t k = 0; k < params_.size(); ++k) {
+      const auto& [name, p] = params_[k];
+      const Index R = p->value.rows(), C = p->value.cols();
+      if (p->grad.rows() != R || p->grad.cols() != C)
+        throw std::invalid_argument(fmt::format("Adam: gradient of '{}' has shape {}, the parameter {}", name,
+                                                ad::shape_str(p->grad), ad::shape_str(p->value)));
+      if (m_[k].rows() != R || m_[k].cols() != C || v_[k].rows() != R || v_[k].cols() != C)
+        throw std::invalid_argument(fmt::format("Adam: state of '{}' has shapes {} and {}, the parameter {}", name,
+                                                ad::shape_str(m_[k]), ad::shape_str(v_[k]), ad::shape_str(p->value)));
+      if (!all_finite(p->grad))
+        throw std::runtime_error(fmt::format("Adam: gradient of '{}' is not finite (NaN or inf)", name));
+    }
+  }
+
+  NamedParameters<T> params_;
+  Options o_;
+  std::vector<Tensor<T>> m_, v_;  // the first and second moments, one per parameter
+  long t_ = 0;                    // steps taken
+};
+
+}  // namespace nn

@@ -1,0 +1,364 @@
+#pragma once
+// Fused GRU ops: one GRU step (gru_cell) or a whole sequence (gru_sequence) as ONE node of the
+// tape, with the backward through time written by hand. The GRU composed from autodiff
+// primitives (nn/gru.hpp) is their reference; these are the ones to train with: one product
+// for the input projections of all frames, one product per frame for the recurrence, and the
+// weight gradients as products over all frames at once.
+//
+// Shapes: B batch, T frames, I input features, H hidden units.
+//   x [B, I], h [B, H];  a sequence X [T·B, I] is time-major: rows t·B … t·B + B − 1 are frame t.
+//   W_ih [3H, I], W_hh [3H, H] (row blocks r, z, n, as torch.nn.GRU);  b_ih, b_hh [1, 3H].
+//
+//   ad::Tape<float> tape;
+//   auto X = tape.constant(clips);                                     // [T·B, I]
+//   auto states = nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, b_hh, B);  // [T·B, H]
+//   auto last = ad::slice_rows(states, (T - 1) * B, B);                // h_T [B, H]
+//   auto h1 = nn::gru_cell(y0, last, w_ih2, w_hh2, b_ih2, b_hh2);      // one step [B, H]
+//
+// One step, with a = x W_ihᵀ + b_ih and g = h W_hhᵀ + b_hh split in thirds (·_r | ·_z | ·_n):
+//   r = σ(a_r + g_r),  z = σ(a_z + g_z),  n = tanh(a_n + r ⊙ g_n),  h' = (1 − z) ⊙ n + z ⊙ h
+// Its backward, from dh' (d loss / d h'), through the gates' pre-activations:
+//   ∂n = dh' ⊙ (1 − z) ⊙ (1 − n²),  ∂z = dh' ⊙ (h − n) ⊙ z(1 − z),  ∂r = ∂n ⊙ g_n ⊙ r(1 − r)
+//   da = [∂r, ∂z, ∂n],  dg = [∂r, ∂z, ∂n ⊙ r]
+//   dh += dh' ⊙ z + dg W_hh;  dx += da W_ih;  dW_ih += daᵀ x;  dW_hh += dgᵀ h;
+//   db_ih += Σ_rows da;  db_hh += Σ_rows dg
+// Through time, dh' of frame t is the upstream gradient of state t plus the dh of frame t + 1.
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "autodiff/tape.hpp"
+
+namespace nn {
+
+using ad::Index;
+using ad::Tensor;
+
+namespace detail {
+
+// A view of rows or columns of a Tensor (a block of a row-major matrix, no copy).
+template <typename T>
+using Rows = Eigen::Ref<Tensor<T>>;
+template <typename T>
+using ConstRows = const Eigen::Ref<const Tensor<T>>&;
+
+// The inputs of a GRU node, by name, in the order both ops record them.
+struct GruInputs {
+  Index x, h, w_ih, w_hh, b_ih, b_hh;
+};
+
+template <typename T>
+GruInputs gru_inputs(const ad::Node<T>& n) {
+  return {n.inputs[0], n.inputs[1], n.inputs[2], n.inputs[3], n.inputs[4], n.inputs[5]};
+}
+
+// The tape hands backward a const node, yet owns it mutably: backward's scratch lives in the
+// node's saved tensors, which clear() keeps, so that a repeated step allocates nothing.
+template <typename T>
+Tensor<T>& scratch(const ad::Node<T>& n, size_t k) {
+  return const_cast<ad::Node<T>&>(n).saved[k];
+}
+
+// x [B, I], h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.
+template <typename T>
+void check_gru_shapes(const char* op, Index B, const ad::Var<T>& x, const ad::Var<T>& h, const ad::Var<T>& w_ih,
+                      const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh) {
+  const Index I = x.cols(), H = h.cols();
+  auto expect = [&](const char* name, const ad::Var<T>& v, Index rows, Index cols, const char* symbolic) {
+    if (v.rows() != rows || v.cols() != cols)
+      throw std::invalid_argument(fmt::format("{}: {} has shape {}, expected {} = {} (B = {}, I = {}, H = {})", op,
+                                              name, ad::shape_str(v.value()), symbolic, ad::shape_str(rows, cols),
+                                              B, I, H));
+  };
+  if (H == 0 || I == 0)
+    throw std::invalid_argument(fmt::format("{}: x has shape {} and h has shape {}: I and H must be positive", op,
+                                            ad::shape_str(x.value()), ad::shape_str(h.value())));
+  expect("h", h, B, H, "[B, H]");
+  expect("weight_ih", w_ih, 3 * H, I, "[3H, I]");
+  expect("weight_hh", w_hh, 3 * H, H, "[3H, H]");
+  expect("bias_ih", b_ih, 1, 3 * H, "[1, 3H]");
+  expect("bias_hh", b_hh, 1, 3 * H, "[1, 3H]");
+}
+
+// The gates of one step. rzn [B, 3H] holds a on entry and r | z | n on return; g [B, 3H].
+// r = σ(a_r + g_r),  z = σ(a_z + g_z),  n = tanh(a_n + r ⊙ g_n),  h' = n + z ⊙ (h − n)
+template <typename T>
+void gru_gates(Rows<T> rzn, ConstRows<T> g, ConstRows<T> h, Rows<T> h_next) {
+  const Index H = h.cols();
+  auto r = rzn.leftCols(H).array();
+  auto z = rzn.middleCols(H, H).array();
+  auto n = rzn.rightCols(H).array();
+  r = (r + g.leftCols(H).array()).logistic();  // Eigen's logistic: vectorized, no overflow
+  z = (z + g.middleCols(H, H).array()).logistic();
+  n = (n + r * g.rightCols(H).array()).tanh();
+  h_next.array() = n + z * (h.array() - n);
+}
+
+// The gradients at the gates' pre-activations of one step, from dh' [B, H]:
+// da_n = dh' ⊙ (1 − z) ⊙ (1 − n²);  dg = [da_n ⊙ g_n ⊙ r(1 − r),  dh' ⊙ (h − n) ⊙ z(1 − z),  da_n ⊙ r]
+// (da, the input side, is dg with da_n in place of its last third.)
+template <typename T>
+void gru_gates_backward(ConstRows<T> dh_next, ConstRows<T> rzn, ConstRows<T> g_n, ConstRows<T> h, Rows<T> dg,
+                        Rows<T> da_n) {
+  const Index H = h.cols();
+  const auto r = rzn.leftCols(H).array();
+  const auto z = rzn.middleCols(H, H).array();
+  const auto n = rzn.rightCols(H).array();
+  const auto dh = dh_next.array();
+  da_n.array() = dh * (T(1) - z) * (T(1) - n.square());
+  dg.leftCols(H).array() = da_n.array() * g_n.array() * r * (T(1) - r);
+  dg.middleCols(H, H).array() = dh * (h.array() - n) * z * (T(1) - z);
+  dg.rightCols(H).array() = da_n.array() * r;
+}
+
+// The input side of every frame at once, da = [dg_r, dg_z, da_n] over all rows:
+// dW_ih += daᵀ X;  db_ih += Σ_rows da;  dX += da W_ih
+template <typename T>
+void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, ConstRows<T> da_n) {
+  const Index H = da_n.cols();
+  if (Tensor<T>* dW = t.grad_of(in.w_ih)) {
+    const Tensor<T>& X = t.value(in.x);
+    dW->topRows(2 * H).noalias() += dg.leftCols(2 * H).transpose() * X;
+    dW->bottomRows(H).noalias() += da_n.transpose() * X;
+  }
+  if (Tensor<T>* db = t.grad_of(in.b_ih)) {
+    db->leftCols(2 * H) += dg.leftCols(2 * H).colwise().sum();
+    db->rightCols(H) += da_n.colwise().sum();
+  }
+  if (Tensor<T>* dX = t.grad_of(in.x)) {
+    const Tensor<T>& W = t.value(in.w_ih);
+    dX->noalias() += dg.leftCols(2 * H) * W.topRows(2 * H);
+    dX->noalias() += da_n * W.bottomRows(H);
+  }
+}
+
+// What a GRU node keeps in `saved`: what the backward reads (r | z | n and g), then scratch:
+// the forward's W_hh and h packed for the products, the backward's W_hhᵀ and dg likewise, and
+// its gradients. Each has a slot of its own, so that every slot keeps one size from step to step.
+enum GruSaved : size_t {
+  kRzn, kG, kPackedW, kPackedH, kPackedWt, kPackedDg, kDg, kDaN, kDh, kCarry, kGruSavedCount
+};
+
+// --- Products with a weight packed once ----------------------------------------------------
+// Eigen's product copies both operands into its kernel's panel layout ("packs" them) on every
+// call. The recurrence multiplies by the same W_hh at every frame, so T calls would repack the
+// same 3H × H numbers T times: a fifth of the op's time at H = 1024. Here the weight is packed
+// once per sweep and every frame calls Eigen's own kernel (gebp) on it, packing only the frame's
+// B rows: the same kernel, blocking and sums as `C.noalias() += x * Aᵀ`, about 25% faster per
+// product. (Eigen::internal: stable since Eigen 3.3; gru_fused_test holds it to the composed GRU.)
+
+namespace ei = Eigen::internal;
+
+// Eigen's cache blocking for C [N, R] += x [N, K] · Aᵀ: panels of mc rows of A by kc of K.
+struct PanelBlocking {
+  Index mc, kc;
+};
+
+template <typename T>
+PanelBlocking panel_blocking(Index R, Index K, Index N) {
+  Index kc = K, mc = R, nc = N;
+  ei::computeProductBlockingSizes<T, T, Index>(kc, mc, nc, 1);
+  return {mc, kc};
+}
+
+// Each panel starts on a 64-byte boundary, as the kernel's aligned loads expect.
+template <typename T>
+Index panel_aligned(Index offset) {
+  constexpr Index step = std::max<Index>(1, 64 / Index(sizeof(T)));
+  return (offset + step - 1) / step * step;
+}
+
+// packed = A [R, K] in the kernel's layout, for products with N rows. `Order` is how A's
+// numbers lie in memory: RowMajor for A = W_hh, ColMajor for A = W_hhᵀ read from W_hh's storage.
+template <typename T, int Order>
+void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed) {
+  using Traits = ei::gebp_traits<T, T>;
+  using Mapper = ei::const_blas_data_mapper<T, Index, Order>;
+  ei::gemm_pack_lhs<T, Index, Mapper, Traits::mr, Traits::LhsProgress, typename Traits::LhsPacket4Packing, Order> pack;
+  const PanelBlocking b = panel_blocking<T>(R, K, N);
+  const Mapper a(A, Order == Eigen::RowMajor ? K : R);
+  const Index panels = ((R + b.mc - 1) / b.mc) * ((K + b.kc - 1) / b.kc);
+  packed.resize(R * K + panels * panel_aligned<T>(1), 1);
+  Index offset = 0;
+  for (Index i = 0; i < R; i += b.mc)
+    for (Index k = 0; k < K; k += b.kc) {
+      const Index mc = std::min(b.mc, R - i), kc = std::min(b.kc, K - k);
+      pack(packed.data() + offset, a.getSubMapper(i, k), kc, mc);
+      offset = panel_aligned<T>(offset + mc * kc);
+    }
+}
+
+// C [N, R] += x [N, K] · Aᵀ, with A packed by pack_weight for these R, K, N; x_packed is scratch.
+template <typename T>
+void add_product(const Tensor<T>& packed, Index R, Index K, ConstRows<T> x, Tensor<T>& x_packed, Rows<T> C) {
+  using Traits = ei::gebp_traits<T, T>;
+  using XMapper = ei::const_blas_data_mapper<T, Index, Eigen::ColMajor>;  // xᵀ [K, N]: x's rows
+  using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, N]
+  ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
+  ei::gebp_kernel<T, T, Index, CMapper, Traits::mr, Traits::nr> kernel;
+  const Index N = x.rows();
+  const PanelBlocking b = panel_blocking<T>(R, K, N);
+  const XMapper xt(x.data(), x.outerStride());
+  const CMapper ct(C.data(), C.outerStride());
+  const Index x_panels = (K + b.kc - 1) / b.kc;
+  x_packed.resize(K * N + x_panels * panel_aligned<T>(1), 1);
+  // x_offset(k) is where the k-th panel of K starts in x_packed
+  auto x_offset = [&](Index k) { return (k / b.kc) * panel_aligned<T>(b.kc * N); };
+  for (Index k = 0; k < K; k += b.kc) pack_x(x_packed.data() + x_offset(k), xt.getSubMapper(k, 0), std::min(b.kc, K - k), N);
+  Index offset = 0;
+  for (Index i = 0; i < R; i += b.mc)
+    for (Index k = 0; k < K; k += b.kc) {
+      const Index mc = std::min(b.mc, R - i), kc = std::min(b.kc, K - k);
+      kernel(ct.getSubMapper(i, 0), packed.data() + offset, x_packed.data() + x_offset(k), mc, kc, N, T(1));
+      offset = panel_aligned<T>(offset + mc * kc);
+    }
+}
+
+// One step's backward (see the header): dh' is the node's gradient.
+template <typename T>
+void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
+  const GruInputs in = gru_inputs(node);
+  const Tensor<T>& rzn = node.saved[kRzn];
+  const Tensor<T>& g = node.saved[kG];
+  const Tensor<T>& h = t.value(in.h);
+  const Index B = h.rows(), H = h.cols();
+  Tensor<T>& dg = scratch(node, kDg);
+  Tensor<T>& da_n = scratch(node, kDaN);
+  dg.resize(B, 3 * H);
+  da_n.resize(B, H);
+  gru_gates_backward<T>(node.grad, rzn, g.rightCols(H), h, dg, da_n);
+  // dh += dh' ⊙ z + dg W_hh
+  if (Tensor<T>* dh = t.grad_of(in.h)) {
+    *dh += node.grad.cwiseProduct(rzn.middleCols(H, H));
+    dh->noalias() += dg * t.value(in.w_hh);
+  }
+  if (Tensor<T>* dW = t.grad_of(in.w_hh)) dW->noalias() += dg.transpose() * h;
+  if (Tensor<T>* db = t.grad_of(in.b_hh)) *db += dg.colwise().sum();
+  gru_input_backward<T>(t, in, dg, da_n);
+}
+
+// Backward through time: frames T − 1 … 0, each step's dh' the upstream gradient of its state
+// plus the carry dh from the step after it; then the weight gradients over all frames at once.
+template <typename T>
+void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
+  const GruInputs in = gru_inputs(node);
+  const Tensor<T>& states = node.value;  // [T·B, H]
+  const Tensor<T>& d_states = node.grad;
+  const Tensor<T>& rzn = node.saved[kRzn];
+  const Tensor<T>& G = node.saved[kG];
+  const Tensor<T>& h0 = t.value(in.h);
+  const Index B = node.i, H = h0.cols(), TB = states.rows(), frames = TB / B;
+  // carry += dg W_hh = dg · (W_hhᵀ)ᵀ: W_hhᵀ [H, 3H] is W_hh's storage read column-major
+  Tensor<T>& W_hhT_packed = scratch(node, kPackedWt);
+  Tensor<T>& dg_packed = scratch(node, kPackedDg);
+  pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, W_hhT_packed);
+  Tensor<T>& dg = scratch(node, kDg);        // [T·B, 3H], every frame's, for the weight products
+  Tensor<T>& da_n = scratch(node, kDaN);     // [T·B, H]
+  Tensor<T>& dh = scratch(node, kDh);        // [B, H], the current frame's dh'
+  Tensor<T>& carry = scratch(node, kCarry);  // [B, H], dh of the previous state
+  dg.resize(TB, 3 * H);
+  da_n.resize(TB, H);
+  dh.resize(B, H);
+  carry.setZero(B, H);
+  Tensor<T>* dh0 = t.grad_of(in.h);
+  for (Index f = frames - 1; f >= 0; --f) {
+    const Index row = f * B;
+    dh = d_states.middleRows(row, B) + carry;
+    auto dg_f = dg.middleRows(row, B);
+    auto rzn_f = rzn.middleRows(row, B);
+    if (f > 0)
+      gru_gates_backward<T>(dh, rzn_f, G.middleRows(row, B).rightCols(H), states.middleRows(row - B, B), dg_f,
+                            da_n.middleRows(row, B));
+    else
+      gru_gates_backward<T>(dh, rzn_f, G.topRows(B).rightCols(H), h0, dg_f, da_n.topRows(B));
+    if (f == 0 && !dh0) break;  // the last carry would only feed h0's gradient
+    // carry = dh' ⊙ z + dg W_hh
+    carry = dh.cwiseProduct(rzn_f.middleCols(H, H));
+    add_product<T>(W_hhT_packed, H, 3 * H, dg_f, dg_packed, carry);
+  }
+  if (dh0) *dh0 += carry;
+  // dW_hh += Σ_f dg_fᵀ h_{f−1}: frame 0 reads h0, the others the states before them.
+  if (Tensor<T>* dW = t.grad_of(in.w_hh)) {
+    dW->noalias() += dg.topRows(B).transpose() * h0;
+    if (frames > 1) dW->noalias() += dg.bottomRows(TB - B).transpose() * states.topRows(TB - B);
+  }
+  if (Tensor<T>* db = t.grad_of(in.b_hh)) *db += dg.colwise().sum();
+  gru_input_backward<T>(t, in, dg, da_n);
+}
+
+}  // namespace detail
+
+// One GRU step (torch.nn.GRUCell): x [B, I], h [B, H] → h' [B, H]. Used by the self-feeding decoder.
+// Saves r | z | n and g = h W_hhᵀ + b_hh for its backward.
+template <typename T>
+ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih,
+                    ad::Var<T> b_hh) {
+  const Index B = h.rows(), H = h.cols();
+  if (x.rows() != B)
+    throw std::invalid_argument(fmt::format("gru_cell: x has shape {} and h has shape {}: their batches differ",
+                                            ad::shape_str(x.value()), ad::shape_str(h.value())));
+  detail::check_gru_shapes("gru_cell", B, x, h, w_ih, w_hh, b_ih, b_hh);
+  ad::Tape<T>& tape = x.tape();
+  ad::Node<T>& y = tape.record("gru_cell", {x, h, w_ih, w_hh, b_ih, b_hh}, &detail::gru_cell_backward<T>);
+  y.saved.resize(detail::kGruSavedCount);
+  Tensor<T>& rzn = y.saved[detail::kRzn];
+  Tensor<T>& g = y.saved[detail::kG];
+  // a = x W_ihᵀ + b_ih (in rzn, until the gates overwrite it);  g = h W_hhᵀ + b_hh
+  rzn.resize(B, 3 * H);
+  rzn.rowwise() = b_ih.value().row(0);
+  rzn.noalias() += x.value() * w_ih.value().transpose();
+  g.resize(B, 3 * H);
+  g.rowwise() = b_hh.value().row(0);
+  g.noalias() += h.value() * w_hh.value().transpose();
+  y.value.resize(B, H);
+  detail::gru_gates<T>(rzn, g, h.value(), y.value);
+  return tape.finish(y);
+}
+
+// A whole sequence (torch.nn.GRU, one layer): X [T·B, I] time-major, h0 [B, H] → every state
+// [T·B, H] in the same layout (h_T is its last B rows). Saves every frame's r | z | n and g.
+template <typename T>
+ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih,
+                        ad::Var<T> b_hh, Index batch) {
+  const Index B = batch, H = h0.cols(), TB = X.rows();
+  if (B <= 0 || TB == 0 || TB % B != 0)
+    throw std::invalid_argument(fmt::format(
+        "gru_sequence: X has shape {}, which is not [T·B, I] for T ≥ 1 frames of batch B = {}",
+        ad::shape_str(X.value()), B));
+  detail::check_gru_shapes("gru_sequence", B, X, h0, w_ih, w_hh, b_ih, b_hh);
+  const Index frames = TB / B;
+  ad::Tape<T>& tape = X.tape();
+  ad::Node<T>& y =
+      tape.record("gru_sequence", {X, h0, w_ih, w_hh, b_ih, b_hh}, &detail::gru_sequence_backward<T>);
+  y.i = B;
+  y.saved.resize(detail::kGruSavedCount);
+  Tensor<T>& rzn = y.saved[detail::kRzn];  // [T·B, 3H]
+  Tensor<T>& G = y.saved[detail::kG];      // [T·B, 3H]
+  Tensor<T>& states = y.value;             // [T·B, H]
+  // A = X W_ihᵀ + b_ih for all frames in one product (in rzn, until the gates overwrite it)
+  rzn.resize(TB, 3 * H);
+  rzn.rowwise() = b_ih.value().row(0);
+  rzn.noalias() += X.value() * w_ih.value().transpose();
+  G.resize(TB, 3 * H);
+  G.rowwise() = b_hh.value().row(0);
+  states.resize(TB, H);
+  Tensor<T>& W_hh_packed = y.saved[detail::kPackedW];
+  Tensor<T>& h_packed = y.saved[detail::kPackedH];
+  detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, W_hh_packed);
+  for (Index f = 0; f < frames; ++f) {
+    const Index row = f * B;
+    auto g = G.middleRows(row, B);
+    // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
+    if (f == 0) {
+      detail::add_product<T>(W_hh_packed, 3 * H, H, h0.value(), h_packed, g);
+      detail::gru_gates<T>(rzn.middleRows(row, B), g, h0.value(), states.middleRows(row, B));
+    } else {
+      detail::add_product<T>(W_hh_packed, 3 * H, H, states.middleRows(row - B, B), h_packed, g);
+      detail::gru_gates<T>(rzn.middleRows(row, B), g, states.middleRows(row - B, B), states.middleRows(row, B));
+    }
+  }
+  return tape.finish(y);
+}
+
+}  // namespace nn

@@ -1,0 +1,151 @@
+// The motion-wae program end to end, at small sizes: every command runs on the synthetic default
+// and writes its files; bad options and bad files give clear errors and a non-zero exit.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "wae/plot.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string(MWAE_BINARY) + " " + args + " 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+class Commands : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = (fs::temp_directory_path() / fs::path("motion-wae-commands-" + std::to_string(::getpid()))).string();
+    fs::remove_all(root_);
+    const Result r = run(train_args(root_ + "/train", 6));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static std::string train_args(const std::string& out, int steps) {
+    return "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps " + std::to_string(steps) +
+           " --log-every 2 --checkpoint-every 3 --actions walking,greeting --synthetic-dir " + root_ + "/synthetic --out " + out;
+  }
+  static std::string data() { return " --actions walking --synthetic-dir " + root_ + "/synthetic"; }
+  static std::string checkpoint() { return root_ + "/train/final.safetensors"; }
+  static std::string root_;
+};
+std::string Commands::root_;
+
+TEST_F(Commands, TrainWritesCheckpointsLogAndCurves) {
+  for (const char* f : {"final.safetensors", "last.safetensors", "train_log.csv", "loss.png"})
+    EXPECT_TRUE(fs::exists(fs::path(root_) / "train" / f)) << f;
+  const wae::CsvLog log = wae::read_csv_log(root_ + "/train/train_log.csv");
+  EXPECT_EQ(log.rows(), 3u);  // steps 2, 4, 6
+  EXPECT_EQ(log.column("step").back(), 6);
+}
+
+TEST_F(Commands, ResumeContinuesExactly) {
+  // 6 steps straight against 3 steps, stop, resume to 6: the same log, bit for bit.
+  const std::string out = root_ + "/resumed";
+  ASSERT_EQ(run(train_args(out, 3)).status, 0);
+  const Result r = run(train_args(out, 6) + " --resume " + out + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const wae::CsvLog a = wae::read_csv_log(root_ + "/train/train_log.csv"), b = wae::read_csv_log(out + "/train_log.csv");
+  // The stopped run also logged its last step (3); compare the steps both logged (2, 4, 6).
+  const std::vector<double>& steps_b = b.column("step");
+  ASSERT_EQ(steps_b, (std::vector<double>{2, 3, 4, 6}));
+  for (const char* c : {"train_reconstruction", "train_mmd", "val_reconstruction", "grad_norm"}) {
+    std::vector<double> common;
+    for (size_t r = 0; r < steps_b.size(); ++r)
+      if (steps_b[r] != 3) common.push_back(b.column(c)[r]);
+    EXPECT_EQ(a.column(c), common) << c;
+  }
+}
+
+TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
+  const std::string out = root_ + "/sample";
+  const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"sample_00.bvh", "sample_02.txt", "samples.png"}) EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  std::ifstream txt(out + "/sample_00.txt");
+  std::string line;
+  int lines = 0;
+  while (std::getline(txt, line)) {
+    ++lines;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 98);
+  }
+  EXPECT_EQ(lines, 10);  // --frames 10
+  // --seed makes it repeatable
+  ASSERT_EQ(run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out + "2").status, 0);
+  std::ifstream a(out + "/sample_01.txt"), b(out + "2/sample_01.txt");
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+}
+
+TEST_F(Commands, ReconstructAndInterpolate) {
+  Result r = run("reconstruct --count 2 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/rec");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(root_ + "/rec/reconstructions.png"));
+  r = run("interpolate --steps 3 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/int");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(root_ + "/int/linear_02.bvh"));
+  EXPECT_TRUE(fs::exists(root_ + "/int/spherical_00.txt"));
+  EXPECT_TRUE(fs::exists(root_ + "/int/interpolation.png"));
+}
+
+TEST_F(Commands, EvaluatePrintsATableAndJson) {
+  const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/eval");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("reconstruction (Euler angle)"), std::string::npos) << r.output;
+  const std::string last = r.output.substr(r.output.rfind('{'));
+  EXPECT_NE(last.find("\"frechet_distance\""), std::string::npos) << last;
+  EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
+}
+
+TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
+  Result r = run("train --batch 1 --out " + root_ + "/bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--batch"), std::string::npos) << r.output;
+  r = run("train --optimizer adagrad --out " + root_ + "/bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--optimizer"), std::string::npos) << r.output;
+  r = run("train --subjects X1 --steps 1 --out " + root_ + "/bad" + data());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("X1"), std::string::npos) << r.output;
+  r = run("sample --checkpoint /nonexistent.safetensors");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("nonexistent"), std::string::npos) << r.output;
+  std::ofstream(root_ + "/junk.safetensors") << "not a checkpoint";
+  r = run("sample --checkpoint " + root_ + "/junk.safetensors --out " + root_ + "/bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("junk.safetensors"), std::string::npos) << r.output;
+  r = run("nosuchcommand");
+  EXPECT_NE(r.status, 0);
+}
+
+TEST_F(Commands, EveryCommandHasHelp) {
+  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "demo"}) {
+    const Result r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.status, 0) << c;
+    EXPECT_NE(r.output.find("--out"), std::string::npos) << c << ": " << r.output;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,296 @@
+// The fused GRU ops against the GRU composed from autodiff primitives (nn/gru.hpp): the same
+// states and the same gradients for every input, in double and in float; a repeated training
+// step reuses its memory; inputs that need no gradient get none and change nothing else; bad
+// shapes throw naming the op. (The Jet checks of the ops are in gru_fused_cases.cpp.)
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "autodiff/autodiff.hpp"
+#include "nn/gru.hpp"
+#include "nn/gru_fused.hpp"
+
+namespace {
+
+using ad::Index;
+using ad::Tensor;
+
+template <typename S>
+Tensor<S> normal(Index rows, Index cols, std::mt19937_64& rng) {
+  std::normal_distribution<double> n;
+  Tensor<S> t(rows, cols);
+  for (Index e = 0; e < t.size(); ++e) t.data()[e] = S(n(rng));
+  return t;
+}
+
+// max |expected − actual| ≤ tolerance · max(1, max |expected|), printing both sides when not.
+template <typename S>
+void expect_close(const Tensor<S>& expected, const Tensor<S>& actual, double tolerance, const std::string& what) {
+  ASSERT_EQ(expected.rows(), actual.rows()) << what;
+  ASSERT_EQ(expected.cols(), actual.cols()) << what;
+  const double scale = std::max(1.0, double(expected.cwiseAbs().maxCoeff()));
+  Index worst = 0;
+  double diff = 0;
+  for (Index e = 0; e < expected.size(); ++e) {
+    const double d = std::abs(double(expected.data()[e]) - double(actual.data()[e]));
+    if (d > diff) diff = d, worst = e;
+  }
+  EXPECT_LE(diff, tolerance * scale) << what << ": entry " << worst << " expected " << double(expected.data()[worst])
+                                     << ", actual " << double(actual.data()[worst]) << ", difference " << diff
+                                     << " (scale " << scale << ")";
+}
+
+// The fused and the composed GRU differ only in the order of their roundings (and, in float,
+// Eigen's vectorized σ and tanh, exact to a couple of units of the last place): the worst seen
+// over these tests is 3 ε of the tensor's scale, through 50 steps. 32 ε leaves room for other
+// compilers and vector widths (float 3.8e-6, double 7.1e-15); a wrong term is off by O(1).
+template <typename S>
+double rounding_tolerance() {
+  return 32 * std::numeric_limits<S>::epsilon();
+}
+
+struct Sizes {
+  Index B = 3, I = 5, H = 8;
+};
+
+// The states and every input's gradient, for one seeded upstream gradient V.
+template <typename S>
+struct Result {
+  Tensor<S> states, dX, dh0, dW_ih, dW_hh, db_ih, db_hh;
+};
+
+template <typename S>
+void expect_same(const Result<S>& composed, const Result<S>& fused, const std::string& what) {
+  const double tol = rounding_tolerance<S>();
+  expect_close(composed.states, fused.states, tol, what + " states");
+  expect_close(composed.dX, fused.dX, tol, what + " dX");
+  expect_close(composed.dh0, fused.dh0, tol, what + " dh0");
+  expect_close(composed.dW_ih, fused.dW_ih, tol, what + " dW_ih");
+  expect_close(composed.dW_hh, fused.dW_hh, tol, what + " dW_hh");
+  expect_close(composed.db_ih, fused.db_ih, tol, what + " db_ih");
+  expect_close(composed.db_hh, fused.db_hh, tol, what + " db_hh");
+}
+
+// A GRU layer with its data: X [T·B, I], h0 [B, H], the upstream gradient V [T·B, H].
+template <typename S>
+struct Problem {
+  Problem(Index frames, Sizes s = {}) : sizes(s), rng(7), gru(s.I, s.H, rng) {
+    X = normal<S>(frames * s.B, s.I, rng);
+    h0 = normal<S>(s.B, s.H, rng);
+    V = normal<S>(frames * s.B, s.H, rng);
+  }
+  Sizes sizes;
+  std::mt19937_64 rng;
+  nn::GRU<S> gru;
+  Tensor<S> X, h0, V;
+
+  Result<S> composed() {
+    ad::Tape<S> tape;
+    gru.place_on(tape);
+    auto X_ = tape.leaf(X);
+    auto h0_ = tape.leaf(h0);
+    auto out = gru.forward(X_, h0_, sizes.B);
+    tape.backward(out.states, V);
+    return {out.states.value(), X_.grad(), h0_.grad(), gru.weight_ih.var.grad(), gru.weight_hh.var.grad(),
+            gru.bias_ih.var.grad(), gru.bias_hh.var.grad()};
+  }
+
+  Result<S> fused() {
+    ad::Tape<S> tape;
+    auto X_ = tape.leaf(X);
+    auto h0_ = tape.leaf(h0);
+    auto w_ih = tape.leaf(gru.weight_ih.value), w_hh = tape.leaf(gru.weight_hh.value);
+    auto b_ih = tape.leaf(gru.bias_ih.value), b_hh = tape.leaf(gru.bias_hh.value);
+    auto states = nn::gru_sequence(X_, h0_, w_ih, w_hh, b_ih, b_hh, sizes.B);
+    tape.backward(states, V);
+    return {states.value(), X_.grad(), h0_.grad(), w_ih.grad(), w_hh.grad(), b_ih.grad(), b_hh.grad()};
+  }
+
+  // The decoder's way: one gru_cell per frame, each fed the state before it (composed: GRUCell).
+  Result<S> cells(bool use_fused) {
+    nn::GRUCell<S> cell(sizes.I, sizes.H, rng);
+    cell.weight_ih.value = gru.weight_ih.value;
+    cell.weight_hh.value = gru.weight_hh.value;
+    cell.bias_ih.value = gru.bias_ih.value;
+    cell.bias_hh.value = gru.bias_hh.value;
+    ad::Tape<S> tape;
+    cell.place_on(tape);
+    auto X_ = tape.leaf(X);
+    auto h = tape.leaf(h0);
+    const auto h0_ = h;
+    std::vector<ad::Var<S>> states;
+    for (Index f = 0; f < X.rows() / sizes.B; ++f) {
+      auto x = ad::slice_rows(X_, f * sizes.B, sizes.B);
+      h = use_fused ? nn::gru_cell(x, h, cell.weight_ih.var, cell.weight_hh.var, cell.bias_ih.var, cell.bias_hh.var)
+                    : cell.forward(x, h);
+      states.push_back(h);
+    }
+    auto all = ad::concat_rows(states);
+    tape.backward(all, V);
+    return {all.value(), X_.grad(), h0_.grad(), cell.weight_ih.var.grad(), cell.weight_hh.var.grad(),
+            cell.bias_ih.var.grad(), cell.bias_hh.var.grad()};
+  }
+};
+
+template <typename S>
+class GruFused : public testing::Test {};
+using Scalars = testing::Types<double, float>;
+TYPED_TEST_SUITE(GruFused, Scalars);
+
+TYPED_TEST(GruFused, SequenceEqualsComposedGruForwardAndGradients) {
+  for (Index frames : {1, 2, 50}) {
+    Problem<TypeParam> p(frames);
+    expect_same(p.composed(), p.fused(), "T = " + std::to_string(frames));
+  }
+}
+
+TYPED_TEST(GruFused, CellEqualsComposedCellForwardAndGradients) {
+  for (Index frames : {1, 2, 50}) {
+    Problem<TypeParam> p(frames);
+    expect_same(p.cells(false), p.cells(true), "cells, T = " + std::to_string(frames));
+  }
+}
+
+// At the model's input size and a wider state, with a batch that is not a multiple of the
+// vector width, so that blocks of every shape go through the products.
+TYPED_TEST(GruFused, SequenceEqualsComposedGruAtModelInputSize) {
+  Problem<TypeParam> p(6, Sizes{5, 54, 37});
+  expect_same(p.composed(), p.fused(), "B 5, I 54, H 37");
+}
+
+// The states of a sequence are the states of its cells, and its last rows are h_T.
+TEST(GruFusedSequence, IsItsCellsChained) {
+  Problem<double> p(4);
+  ad::Tape<double> tape;
+  p.gru.place_on(tape);
+  auto X = tape.constant(p.X);
+  auto states = nn::gru_sequence(X, tape.constant(p.h0), p.gru.weight_ih.var, p.gru.weight_hh.var,
+                                 p.gru.bias_ih.var, p.gru.bias_hh.var, p.sizes.B);
+  auto h = tape.constant(p.h0);
+  for (Index f = 0; f < 4; ++f) {
+    h = nn::gru_cell(ad::slice_rows(X, f * p.sizes.B, p.sizes.B), h, p.gru.weight_ih.var, p.gru.weight_hh.var,
+                     p.gru.bias_ih.var, p.gru.bias_hh.var);
+    expect_close<double>(h.value(), states.value().middleRows(f * p.sizes.B, p.sizes.B), 1e-14,
+                         "frame " + std::to_string(f));
+  }
+}
+
+// Inputs that need no gradient get none, and the others' gradients do not change.
+TEST(GruFusedSequence, SkipsTheGradientsNobodyNeeds) {
+  Problem<double> p(5);
+  const Result<double> all = p.fused();
+  ad::Tape<double> tape;
+  auto X = tape.constant(p.X);
+  auto h0 = tape.constant(p.h0);
+  auto w_ih = tape.leaf(p.gru.weight_ih.value), w_hh = tape.leaf(p.gru.weight_hh.value);
+  auto b_ih = tape.constant(p.gru.bias_ih.value), b_hh = tape.leaf(p.gru.bias_hh.value);
+  auto states = nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, b_hh, p.sizes.B);
+  tape.backward(states, p.V);
+  EXPECT_FALSE(X.requires_grad());
+  EXPECT_THROW(X.grad(), std::logic_error);
+  EXPECT_THROW(h0.grad(), std::logic_error);
+  EXPECT_THROW(b_ih.grad(), std::logic_error);
+  EXPECT_EQ(w_ih.grad(), all.dW_ih);
+  EXPECT_EQ(w_hh.grad(), all.dW_hh);
+  EXPECT_EQ(b_hh.grad(), all.db_hh);
+
+  // Only the data's gradient: the weights are constants.
+  ad::Tape<double> t2;
+  auto X2 = t2.leaf(p.X);
+  auto s2 = nn::gru_sequence(X2, t2.constant(p.h0), t2.constant(p.gru.weight_ih.value),
+                             t2.constant(p.gru.weight_hh.value), t2.constant(p.gru.bias_ih.value),
+                             t2.constant(p.gru.bias_hh.value), p.sizes.B);
+  t2.backward(s2, p.V);
+  EXPECT_EQ(X2.grad(), all.dX);
+}
+
+TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
+  Problem<float> p(3);
+  const Result<float> reference = p.fused();
+  ad::Tape<float> tape;
+  ad::NoGrad<float> no_grad(tape);
+  auto states = nn::gru_sequence(tape.leaf(p.X), tape.leaf(p.h0), tape.leaf(p.gru.weight_ih.value),
+                                 tape.leaf(p.gru.weight_hh.value), tape.leaf(p.gru.bias_ih.value),
+                                 tape.leaf(p.gru.bias_hh.value), p.sizes.B);
+  EXPECT_FALSE(states.requires_grad());
+  EXPECT_EQ(states.value(), reference.states);
+}
+
+// A training step repeated after tape.clear() writes into the same memory: values, gradients,
+// and the op's saved tensors (forward's and backward's scratch) keep their data pointers.
+// (A release build's allocator may hand a freed block straight back; under AddressSanitizer,
+// which never does, a reallocation always shows as a new pointer.)
+template <typename Op>
+void expect_repeated_step_reuses_memory(Op op) {
+  Problem<float> p(5);
+  ad::Tape<float> tape;
+  std::vector<ad::Var<float>> leaves;
+  auto step = [&] {
+    tape.clear();
+    leaves = {tape.leaf(p.X), tape.leaf(p.h0), tape.leaf(p.gru.weight_ih.value), tape.leaf(p.gru.weight_hh.value),
+              tape.leaf(p.gru.bias_ih.value), tape.leaf(p.gru.bias_hh.value)};
+    ad::Var<float> y = op(leaves, p.sizes.B);
+    tape.backward(y, Tensor<float>(p.V.topRows(y.rows())));
+    std::vector<const float*> pointers = {y.value().data(), y.grad().data()};
+    for (const Tensor<float>& s : tape.node(y.id()).saved) pointers.push_back(s.data());
+    for (const auto& v : leaves) pointers.push_back(v.grad().data());
+    return std::make_pair(pointers, Tensor<float>(leaves[3].grad()));
+  };
+  const auto [first, dW_hh_first] = step();
+  const auto [second, dW_hh_second] = step();
+  EXPECT_GE(first.size(), 2u + 6u + 6u);
+  EXPECT_EQ(first, second);
+  EXPECT_EQ(dW_hh_first, dW_hh_second);  // and the same numbers
+}
+
+TEST(GruFusedSequence, RepeatedStepAfterClearDoesNotReallocate) {
+  expect_repeated_step_reuses_memory([](const std::vector<ad::Var<float>>& v, Index B) {
+    return nn::gru_sequence(v[0], v[1], v[2], v[3], v[4], v[5], B);
+  });
+}
+
+TEST(GruFusedCell, RepeatedStepAfterClearDoesNotReallocate) {
+  expect_repeated_step_reuses_memory([](const std::vector<ad::Var<float>>& v, Index B) {
+    return nn::gru_cell(ad::slice_rows(v[0], 0, B), v[1], v[2], v[3], v[4], v[5]);
+  });
+}
+
+// The throw's message names the op, the tensor and the shapes.
+template <typename F>
+void expect_throw_naming(F f, const std::vector<std::string>& words) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    for (const std::string& w : words) EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << e.what();
+  }
+}
+
+TEST(GruFused, BadShapesThrowNamingTheOpAndShapes) {
+  Problem<double> p(2);
+  ad::Tape<double> tape;
+  auto X = tape.constant(p.X);  // [6, 5]
+  auto h0 = tape.constant(p.h0);  // [3, 8]
+  auto w_ih = tape.constant(p.gru.weight_ih.value), w_hh = tape.constant(p.gru.weight_hh.value);
+  auto b_ih = tape.constant(p.gru.bias_ih.value), b_hh = tape.constant(p.gru.bias_hh.value);
+  expect_throw_naming([&] { nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, b_hh, 4); }, {"gru_sequence", "[6, 5]", "B = 4"});
+  expect_throw_naming([&] { nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, b_hh, 0); }, {"gru_sequence", "[6, 5]"});
+  expect_throw_naming([&] { nn::gru_sequence(X, h0, w_hh, w_hh, b_ih, b_hh, 3); },
+                      {"gru_sequence", "weight_ih", "[24, 8]", "[24, 5]"});
+  expect_throw_naming([&] { nn::gru_sequence(X, h0, w_ih, w_ih, b_ih, b_hh, 3); },
+                      {"gru_sequence", "weight_hh", "[24, 5]", "[24, 8]"});
+  expect_throw_naming([&] { nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, tape.constant(Tensor<double>::Zero(24, 1)), 3); },
+                      {"gru_sequence", "bias_hh", "[24, 1]", "[1, 24]"});
+  expect_throw_naming([&] { nn::gru_sequence(X, tape.constant(Tensor<double>::Zero(2, 8)), w_ih, w_hh, b_ih, b_hh, 3); },
+                      {"gru_sequence", "h", "[2, 8]", "[3, 8]"});
+  expect_throw_naming([&] { nn::gru_cell(X, h0, w_ih, w_hh, b_ih, b_hh); }, {"gru_cell", "[6, 5]", "[3, 8]"});
+  expect_throw_naming([&] { nn::gru_cell(ad::slice_rows(X, 0, 3), h0, w_ih, w_hh, b_hh, tape.constant(Tensor<double>::Zero(1, 3))); },
+                      {"gru_cell", "bias_hh", "[1, 3]", "[1, 24]"});
+}
+
+}  // namespace
