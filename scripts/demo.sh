@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Sets up, builds in Release and runs the demo.
+# Sets up, builds in Release and runs the demo: trains on the embedded synthetic motions for a few
+# minutes, then samples, reconstructs, interpolates and evaluates (files under out/demo/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh build/release
-build/release/apps/tape-example
+build/release/apps/motion-wae demo "$@"
