@@ -36,6 +36,7 @@
 #include "autodiff/ops/matmul.hpp"
 #include "autodiff/ops/shape.hpp"
 #include "autodiff/ops/unary.hpp"
+#include "nn/gru_fused.hpp"
 #include "nn/init.hpp"
 #include "nn/parameter.hpp"
 
@@ -79,7 +80,7 @@ class GRUCell : public Module<T> {
   }
 
   Parameter<T> weight_ih, weight_hh, bias_ih, bias_hh;  // [3H, I], [3H, H], [1, 3H], [1, 3H]
-  bool fused = false;  // reserved for the fused GRU op (nn/gru_fused.hpp); ignored for now: always composed
+  bool fused = false;  // one fused tape op (nn/gru_fused.hpp) instead of the composed gates: same numbers
 
   Index input_size() const { return weight_ih.value.cols(); }
   Index hidden_size() const { return weight_hh.value.cols(); }
@@ -91,6 +92,7 @@ class GRUCell : public Module<T> {
       throw std::invalid_argument(fmt::format("GRUCell({} → {}): inputs x {} and h {}, expected [B, {}] and [B, {}]",
                                               input_size(), hidden_size(), ad::shape_str(x.value()),
                                               ad::shape_str(h.value()), input_size(), hidden_size()));
+    if (fused) return gru_cell(x, h, weight_ih.var, weight_hh.var, bias_ih.var, bias_hh.var);
     // gi = x W_ihᵀ + b_ih,  gh = h W_hhᵀ + b_hh   [B, 3H]
     const ad::Var<T> gi = ad::matmul_nt(x, weight_ih.var) + bias_ih.var;
     const ad::Var<T> gh = ad::matmul_nt(h, weight_hh.var) + bias_hh.var;
@@ -127,7 +129,7 @@ class GRU : public Module<T> {
   }
 
   Parameter<T> weight_ih, weight_hh, bias_ih, bias_hh;  // torch's weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0
-  bool fused = false;  // reserved for the fused GRU op (nn/gru_fused.hpp); ignored for now: always composed
+  bool fused = false;  // one fused tape op (nn/gru_fused.hpp) instead of the composed gates: same numbers
 
   Index input_size() const { return weight_ih.value.cols(); }
   Index hidden_size() const { return weight_hh.value.cols(); }
@@ -143,6 +145,10 @@ class GRU : public Module<T> {
       throw std::invalid_argument(fmt::format("GRU({} → {}): initial state h0 has shape {}, expected {}", I, H,
                                               ad::shape_str(h0.value()), ad::shape_str(batch, H)));
     const Index frames = X.rows() / batch;
+    if (fused) {
+      const ad::Var<T> states = gru_sequence(X, h0, weight_ih.var, weight_hh.var, bias_ih.var, bias_hh.var, batch);
+      return {states, frames == 1 ? states : ad::slice_rows(states, (frames - 1) * batch, batch)};
+    }
     // The input projections of all frames at once, one product instead of T:
     // Gi = X W_ihᵀ + b_ih   [T·B, 3H]
     const ad::Var<T> Gi = ad::matmul_nt(X, weight_ih.var) + bias_ih.var;

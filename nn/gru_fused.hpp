@@ -145,8 +145,9 @@ enum GruSaved : size_t {
 // call. The recurrence multiplies by the same W_hh at every frame, so T calls would repack the
 // same 3H × H numbers T times: a fifth of the op's time at H = 1024. Here the weight is packed
 // once per sweep and every frame calls Eigen's own kernel (gebp) on it, packing only the frame's
-// B rows: the same kernel, blocking and sums as `C.noalias() += x * Aᵀ`, about 25% faster per
-// product. (Eigen::internal: stable since Eigen 3.3; gru_fused_test holds it to the composed GRU.)
+// B rows: the same kernel, blocking and sums as `C.noalias() += x * Aᵀ`, and 20–45% faster per
+// product (B 32, H 256 and 1024). It uses Eigen 3.4's internal API, which the build requires;
+// gru_fused_test holds the result to the composed GRU.
 
 namespace ei = Eigen::internal;
 

@@ -221,6 +221,28 @@ TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
   EXPECT_EQ(states.value(), reference.states);
 }
 
+// The recurrence's products with a weight packed once (detail::pack_weight, add_product) equal
+// Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and on the model's.
+TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
+  using S = TypeParam;
+  std::mt19937_64 rng(3);
+  struct Shape { Index R, K, N; };
+  for (const Shape& s : {Shape{111, 37, 5}, Shape{37, 111, 5}, Shape{768, 256, 32}, Shape{256, 768, 32}}) {
+    const Tensor<S> A = normal<S>(s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, s.R, rng);
+    const Tensor<S> At = A.transpose();  // the same A, stored column by column
+    Tensor<S> expected = C0;
+    expected.noalias() += x * A.transpose();
+    Tensor<S> packed, x_packed, from_rows = C0, from_cols = C0;
+    nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), s.R, s.K, s.N, packed);
+    nn::detail::add_product<S>(packed, s.R, s.K, x, x_packed, from_rows);
+    nn::detail::pack_weight<S, Eigen::ColMajor>(At.data(), s.R, s.K, s.N, packed);
+    nn::detail::add_product<S>(packed, s.R, s.K, x, x_packed, from_cols);
+    const std::string shape = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " + std::to_string(s.N);
+    expect_close(expected, from_rows, 4 * std::numeric_limits<S>::epsilon(), "A row-major, " + shape);
+    expect_close(expected, from_cols, 4 * std::numeric_limits<S>::epsilon(), "A column-major, " + shape);
+  }
+}
+
 // A training step repeated after tape.clear() writes into the same memory: values, gradients,
 // and the op's saved tensors (forward's and backward's scratch) keep their data pointers.
 // (A release build's allocator may hand a freed block straight back; under AddressSanitizer,

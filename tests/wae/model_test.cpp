@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "autodiff/gradcheck.hpp"
 #include "wae/model.hpp"
@@ -102,5 +103,40 @@ void check_whole_model(long frames, bool residual, bool fused) {
 
 TEST(Model, WholeLossGradientAgreesWithJets) { check_whole_model(50, false, false); }
 TEST(Model, WholeLossGradientAgreesWithJetsResidual) { check_whole_model(50, true, false); }
+
+}  // namespace
+
+namespace {
+
+// The fused GRU ops give the composed reference's loss and gradients to float rounding.
+TEST(Model, FusedEqualsComposed) {
+  std::mt19937_64 rng(5);
+  const ad::Index B = 4, T = 20;
+  const M X = gaussian(T * B, 6, rng), target = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
+  std::vector<std::vector<ad::Tensor<float>>> grads(2);
+  std::vector<float> losses;
+  for (bool fused : {false, true}) {
+    std::mt19937_64 init(7);
+    wae::SequentialWAE<float> model(tiny(T, false, fused), init);
+    ad::Tape<float> tape;
+    model.place_on(tape);
+    auto l = wae::wae_loss(model, tape.constant(X.cast<float>()), tape.constant(target.cast<float>()),
+                           tape.constant(prior.cast<float>()), B);
+    tape.backward(l.total);
+    model.zero_grad();
+    model.take_grads();
+    std::set<std::string> ops;
+    for (ad::Index k = 0; k < tape.size(); ++k) ops.insert(tape.node(k).op);
+    EXPECT_EQ(ops.count("gru_sequence"), fused ? 1u : 0u);
+    EXPECT_EQ(ops.count("gru_cell"), fused ? 1u : 0u);
+    losses.push_back(l.total.value()(0, 0));
+    for (auto& [name, p] : model.parameters()) grads[fused].push_back(p->grad);
+  }
+  EXPECT_NEAR(losses[0], losses[1], 1e-5f * std::abs(losses[0]));
+  for (size_t k = 0; k < grads[0].size(); ++k) {
+    const float scale = std::max(1e-3f, grads[0][k].cwiseAbs().maxCoeff());
+    EXPECT_LT((grads[0][k] - grads[1][k]).cwiseAbs().maxCoeff() / scale, 1e-4f) << "parameter " << k;
+  }
+}
 
 }  // namespace
