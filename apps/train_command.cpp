@@ -151,7 +151,7 @@ int run_train(const TrainArgs& a) {
   std::signal(SIGINT, SIG_DFL);
   save(final_path);
   wae::PlotOptions plot;
-  plot.title = "training (solid: train, validation where logged)";
+  plot.title = "reconstruction and MMD, training and validation";
   plot.y_label = "loss";
   plot.log_y = true;
   const wae::CsvLog read = wae::read_csv_log(csv);
