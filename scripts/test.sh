@@ -20,7 +20,10 @@ scripts/setup.sh build/release -DMWAE_WERROR=ON
 (cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')
 
 if ((sanitize)); then
-  scripts/setup.sh build/sanitize -DMWAE_WERROR=ON -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  # Warnings are enforced by the Release build above; this pass is for runtime errors, at -O1 without
+  # debug info (half the compile time of -O2 -g for the Jet-heavy tests; the stack traces keep names).
+  scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG"
   (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure -j "$(nproc)" -LE slow)
