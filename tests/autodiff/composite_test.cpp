@@ -17,6 +17,7 @@ void expect_ok(const ad::GradcheckReport& r) {
 
 // Two-layer tanh network: y = tanh(tanh(x W1ᵀ + b1) W2ᵀ + b2), mean squared error to targets.
 TEST(Composite, TwoLayerTanhNetwork) {
+  ad_test::input_rng().seed(ad_test::kInputSeed);  // the same inputs whichever tests ran before
   auto f = [](auto& tape, const auto& p) {
     auto x = p[0], w1 = p[1], b1 = p[2], w2 = p[3], b2 = p[4];
     auto h = ad::tanh(ad::matmul_nt(x, w1) + b1);
@@ -30,6 +31,7 @@ TEST(Composite, TwoLayerTanhNetwork) {
 
 // h ← tanh(W h + U x_t) over 20 steps, with x_t the rows of X; the loss reads the last h.
 TEST(Composite, TwentyStepRecurrence) {
+  ad_test::input_rng().seed(ad_test::kInputSeed);
   auto f = [](auto&, const auto& p) {
     auto W = p[0], U = p[1], X = p[2], h = p[3];
     for (int t = 0; t < 20; ++t) h = ad::tanh(ad::matmul_nt(h, W) + ad::matmul_nt(ad::slice_rows(X, t, 1), U));
@@ -42,6 +44,7 @@ TEST(Composite, TwentyStepRecurrence) {
 // The checker must be able to fail: a function whose "derivative" is wrong by construction
 // (the value flows through detach, so the tape misses a path the Jets see) is caught.
 TEST(Composite, GradcheckCatchesAMissingGradientPath) {
+  ad_test::input_rng().seed(ad_test::kInputSeed);
   auto f = [](auto& tape, const auto& x) { return ad::sum(ad::mul(x[0], tape.detach(x[0]))); };
   const ad::GradcheckReport r = ad::gradcheck(f, {input(2, 3)});
   EXPECT_FALSE(r.ok());

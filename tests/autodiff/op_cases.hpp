@@ -38,14 +38,21 @@ OpCase op_case(std::string op, std::string variant, std::vector<Tensor<double>> 
 }
 
 // Inputs: seeded, so each case sees the same numbers on every run.
+inline constexpr unsigned kInputSeed = 20261214;
 enum class Domain {
   normal,          // N(0, 1)
   positive,        // U(0.5, 2): for log, sqrt, fractional powers
   away_from_zero,  // ±U(0.2, 1.5): away from the kinks of relu and the poles of division
 };
 
+// The generator behind input(); a test that must not depend on the tests before it reseeds it.
+inline std::mt19937_64& input_rng() {
+  static std::mt19937_64 rng(kInputSeed);
+  return rng;
+}
+
 inline Tensor<double> input(ad::Index rows, ad::Index cols, Domain domain = Domain::normal) {
-  static std::mt19937_64 rng(20261214);
+  std::mt19937_64& rng = input_rng();
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(0, 1);
   Tensor<double> t(rows, cols);
