@@ -37,7 +37,9 @@ Tensor<float> normal(Index rows, Index cols, std::mt19937_64& rng) {
 struct Layer {
   explicit Layer(Index hidden)
       : rng(1), gru(kInput, hidden, rng), X(normal(kFrames * kBatch, kInput, rng)),
-        h0(Tensor<float>::Zero(kBatch, hidden)), V(normal(kFrames * kBatch, hidden, rng)) {}
+        h0(Tensor<float>::Zero(kBatch, hidden)), V(normal(kFrames * kBatch, hidden, rng)) {
+    gru.fused = false;  // forward() composes; the fused runs call the ops directly
+  }
   std::mt19937_64 rng;
   nn::GRU<float> gru;
   Tensor<float> X, h0, V;
@@ -86,6 +88,7 @@ template <bool kFused>
 void Cells(benchmark::State& state) {
   Layer layer(state.range(0));
   nn::GRUCell<float> cell(kInput, state.range(0), layer.rng);
+  cell.fused = false;
   ad::Tape<float> tape;
   std::vector<ad::Var<float>> states;
   auto step = [&] {

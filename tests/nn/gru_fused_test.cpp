@@ -80,6 +80,7 @@ void expect_same(const Result<S>& composed, const Result<S>& fused, const std::s
 template <typename S>
 struct Problem {
   Problem(Index frames, Sizes s = {}) : sizes(s), rng(7), gru(s.I, s.H, rng) {
+    gru.fused = false;  // the reference: composed from autodiff primitives
     X = normal<S>(frames * s.B, s.I, rng);
     h0 = normal<S>(s.B, s.H, rng);
     V = normal<S>(frames * s.B, s.H, rng);
@@ -114,6 +115,7 @@ struct Problem {
   // The decoder's way: one gru_cell per frame, each fed the state before it (composed: GRUCell).
   Result<S> cells(bool use_fused) {
     nn::GRUCell<S> cell(sizes.I, sizes.H, rng);
+    cell.fused = false;
     cell.weight_ih.value = gru.weight_ih.value;
     cell.weight_hh.value = gru.weight_hh.value;
     cell.bias_ih.value = gru.bias_ih.value;
