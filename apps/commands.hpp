@@ -61,6 +61,21 @@ struct EvaluateArgs {
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
 int run_evaluate(const EvaluateArgs& args);
 
+struct BenchArgs {
+  DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)
+  wae::ModelConfig config;
+  long batch = 32;
+  long steps = 20;
+  long warmup = 3;
+  int threads = 0;
+  long gemm_size = 1024;
+  std::string out = "out/bench";
+  std::uint64_t seed = 1;
+  bool json = false;
+};
+void add_bench_options(CLI::App& command, BenchArgs& args);
+int run_bench(const BenchArgs& args);
+
 struct DemoArgs {
   std::string out = "out/demo";
   long steps = 1500;

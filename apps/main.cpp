@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
 
   app::EvaluateArgs evaluate;
   app::add_evaluate_options(*cli.add_subcommand("evaluate", "score a model on held-out subjects and its samples"), evaluate);
+  app::BenchArgs bench;
+  app::add_bench_options(*cli.add_subcommand("bench", "time a training step against this machine's matrix-product ceiling"), bench);
   app::DemoArgs demo;
   app::add_demo_options(*cli.add_subcommand("demo", "train on the synthetic motions, then sample, reconstruct, evaluate"), demo);
 
@@ -60,6 +62,7 @@ int main(int argc, char** argv) {
     if (cli.got_subcommand("reconstruct")) return app::run_reconstruct(reconstruct);
     if (cli.got_subcommand("interpolate")) return app::run_interpolate(interpolate);
     if (cli.got_subcommand("evaluate")) return app::run_evaluate(evaluate);
+    if (cli.got_subcommand("bench")) return app::run_bench(bench);
     if (cli.got_subcommand("demo")) return app::run_demo(demo);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);

@@ -10,6 +10,7 @@
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
 #include "nn/atomic_file.hpp"
+#include "nn/checkpoint.hpp"
 #include "wae/plot.hpp"
 #include "wae/trainer.hpp"
 
@@ -76,8 +77,8 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   add_model_options(cmd, a.config);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.options.seed, "random seed")->capture_default_str();
-  cmd.add_option("--steps", a.steps, "training steps in all (a resumed run continues to this count)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--steps", a.steps, "training steps in all (a resumed run continues to this count; 0 saves the initial weights)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--batch", a.options.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
   cmd.add_option("--lr", a.options.lr, "learning rate")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
@@ -103,6 +104,8 @@ int run_train(const TrainArgs& a) {
   if (!a.resume.empty()) trainer.resume(a.resume);
 
   const std::string last = (std::filesystem::path(a.out) / "last.safetensors").string();
+  const std::string previous = (std::filesystem::path(a.out) / "previous.safetensors").string();
+  const std::string diverged = (std::filesystem::path(a.out) / "diverged.safetensors").string();
   const std::string final_path = (std::filesystem::path(a.out) / "final.safetensors").string();
   const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
@@ -115,10 +118,15 @@ int run_train(const TrainArgs& a) {
   g_interrupted = false;
   std::signal(SIGINT, on_sigint);
   Progress progress(trainer.step_count(), a.steps, a.log_every);
-  std::string last_saved;
-  auto save = [&](const std::string& path) {
-    trainer.save(path);
-    last_saved = path;
+  // The rolling checkpoint keeps the one before it: when a step fails, the checkpoint written just
+  // before holds the very weights that failed, and the one before it is the last good one.
+  auto save_last = [&] {
+    if (std::filesystem::exists(last)) std::filesystem::rename(last, previous);
+    trainer.save(last);
+  };
+  // Good: some step ran on its weights and gave finite losses.
+  auto good = [&](const std::string& path) {
+    return std::filesystem::exists(path) && nn::checkpoint_step(nn::read_safetensors(path)) < trainer.step_count();
   };
   while (trainer.step_count() < a.steps) {
     wae::StepLosses l;
@@ -126,9 +134,15 @@ int run_train(const TrainArgs& a) {
       l = trainer.step();
     } catch (const std::runtime_error& e) {
       progress.interrupt();
-      fmt::print(stderr, "error: {}; stopped. {}\n", e.what(),
-                 last_saved.empty() ? "No checkpoint was written yet."
-                                    : fmt::format("The last good checkpoint is {}.", last_saved));
+      std::string kept = "No good checkpoint was written yet.";
+      if (std::filesystem::exists(last) && !good(last)) {
+        std::filesystem::rename(last, diverged);
+        if (good(previous)) std::filesystem::rename(previous, last);
+        kept += fmt::format(" The weights that failed are in {}.", diverged);
+      }
+      if (good(last)) kept = fmt::format("The last good checkpoint is {} (step {}).", last,
+                                         nn::checkpoint_step(nn::read_safetensors(last)));
+      fmt::print(stderr, "error: {}; stopped. {}\n", e.what(), kept);
       return 3;
     }
     const long s = trainer.step_count();
@@ -139,17 +153,18 @@ int run_train(const TrainArgs& a) {
                              double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
                              v.reconstruction, v.mmd, l.grad_norm, progress.seconds()));
     }
-    if (s % a.checkpoint_every == 0) save(last);
+    if (s % a.checkpoint_every == 0) save_last();
     if (g_interrupted) {
       progress.interrupt();
-      save(last);
+      save_last();
       fmt::print(stderr, "interrupted at step {}: saved {}; continue with --resume {}\n", s, last, last);
       std::signal(SIGINT, SIG_DFL);
       return 130;
     }
   }
   std::signal(SIGINT, SIG_DFL);
-  save(final_path);
+  trainer.save(final_path);
+  std::filesystem::remove(previous);
   wae::PlotOptions plot;
   plot.title = "reconstruction and MMD, training and validation";
   plot.y_label = "loss";

@@ -2,7 +2,11 @@
 // and writes its files; bad options and bad files give clear errors and a non-zero exit.
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "nn/safetensors.hpp"
 #include "wae/plot.hpp"
 
 namespace {
@@ -32,6 +39,30 @@ Result run(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// Starts the program without waiting for it: its pid, its output going to `log`.
+pid_t start(const std::string& args, const std::string& log) {
+  std::vector<std::string> words{MWAE_BINARY};
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(126);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 class Commands : public testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -41,9 +72,9 @@ class Commands : public testing::Test {
     ASSERT_EQ(r.status, 0) << r.output;
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
-  static std::string train_args(const std::string& out, int steps) {
+  static std::string train_args(const std::string& out, int steps, int checkpoint_every = 3) {
     return "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps " + std::to_string(steps) +
-           " --log-every 2 --checkpoint-every 3 --actions walking,greeting --synthetic-dir " + root_ + "/synthetic --out " + out;
+           " --log-every 2 --checkpoint-every " + std::to_string(checkpoint_every) + " --actions walking,greeting --synthetic-dir " + root_ + "/synthetic --out " + out;
   }
   static std::string data() { return " --actions walking --synthetic-dir " + root_ + "/synthetic"; }
   static std::string checkpoint() { return root_ + "/train/final.safetensors"; }
@@ -140,8 +171,63 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   EXPECT_NE(r.status, 0);
 }
 
+TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
+  const std::string out = root_ + "/interrupted", log = root_ + "/interrupted.txt";
+  const pid_t pid = start(train_args(out, 1000000), log);
+  ASSERT_GT(pid, 0);
+  // Interrupt once training is under way (its first log row is written at step 2).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out + "/train_log.csv") && std::chrono::steady_clock::now() < deadline) usleep(20000);
+  ASSERT_TRUE(fs::exists(out + "/train_log.csv")) << read_text(log);
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << read_text(log);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << read_text(log);
+  EXPECT_NE(read_text(log).find("interrupted at step"), std::string::npos) << read_text(log);
+  EXPECT_FALSE(fs::exists(out + "/final.safetensors"));
+  // The saved run continues (a few steps further) from where it was stopped.
+  const long step = std::stol(nn::read_safetensors(out + "/last.safetensors").metadata().at("step"));
+  EXPECT_GE(step, 2);
+  const Result r = run(train_args(out, int(step) + 2) + " --resume " + out + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/final.safetensors"));
+}
+
+TEST_F(Commands, ANonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
+  // The suite's run (6 steps) resumed with an absurd learning rate: step 7 is computed on good weights
+  // and saved, then its update makes step 8 overflow. The checkpoint of step 7 holds the weights that
+  // failed; the last good one is step 6's.
+  const std::string out = root_ + "/diverged";
+  fs::create_directories(out);
+  fs::copy_file(checkpoint(), out + "/last.safetensors");
+  const Result r = run(train_args(out, 20, 1) + " --lr 1e30 --resume " + out + "/last.safetensors");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("step 8: the loss is not finite"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("last good checkpoint is " + out + "/last.safetensors (step 6)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out + "/final.safetensors"));
+  EXPECT_EQ(nn::read_safetensors(out + "/diverged.safetensors").metadata().at("step"), "7");
+  EXPECT_EQ(run("sample --count 2 --checkpoint " + out + "/last.safetensors --out " + out + "/samples").status, 0);
+  // Diverging at once leaves no good checkpoint, and says so.
+  const Result at_once = run(train_args(root_ + "/diverged-at-once", 20, 1) + " --lr 1e30");
+  EXPECT_EQ(at_once.status, 3) << at_once.output;
+  EXPECT_NE(at_once.output.find("No good checkpoint"), std::string::npos) << at_once.output;
+}
+
+TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
+  const Result r = run("bench --json --hidden 8 --latent 4 --frames 6 --batch 4 --steps 3 --warmup 1 --gemm-size 64" +
+                       data() + " --out " + root_ + "/bench");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.rfind('{')));
+  EXPECT_EQ(j.at("ms_per_step").size(), 3u);
+  for (const char* key : {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops"})
+    EXPECT_GT(j.at(key).get<double>(), 0) << key;
+  EXPECT_LE(j.at("ms_per_step_min").get<double>(), j.at("ms_per_step_median").get<double>());
+  EXPECT_TRUE(fs::exists(root_ + "/bench/bench.json"));
+}
+
 TEST_F(Commands, EveryCommandHasHelp) {
-  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "demo"}) {
+  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "bench", "demo"}) {
     const Result r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_NE(r.output.find("--out"), std::string::npos) << c << ": " << r.output;

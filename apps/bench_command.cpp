@@ -1,0 +1,140 @@
+// motion-wae bench: the time of one training step (forward, backward, clipping, Adam) of the model
+// at a given size, its peak memory, and its arithmetic rate against a matrix-product ceiling measured
+// on this machine in the same run. bench/compare.sh sets it side by side with PyTorch.
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include <Eigen/Core>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "nn/atomic_file.hpp"
+
+namespace app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;  // Linux reports KiB
+}
+
+// Floating-point operations of one training step, counting the matrix products only (they are all
+// but a few percent of the work). Forward, per frame and clip: the encoder's GRU takes 2·3H·(D + H),
+// the decoder's the same plus 2·H·D for its readout; z and h₀ take 2·H·Z each per clip. The backward
+// pass does two products per forward product (one for the input's gradient, one for the weight's),
+// so a step is three times the forward count.
+double step_flop(const wae::ModelConfig& c, long batch) {
+  const double B = double(batch), T = double(c.frames), D = double(c.dims), H = double(c.hidden),
+               Z = double(c.latent);
+  const double gru = 2.0 * 3.0 * H * (D + H);
+  const double forward = B * T * (2.0 * gru + 2.0 * H * D) + B * 2.0 * (2.0 * H * Z);
+  return 3.0 * forward;
+}
+
+// The machine's matrix-product rate: Eigen's float GEMM on square n × n operands (the shape it runs
+// fastest), the median of `repeats` products after one warm-up.
+double gemm_gflops(long n, int repeats) {
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Matrix a = Matrix::Random(n, n), b = Matrix::Random(n, n);
+  Matrix c(n, n);
+  c.noalias() = a * b;
+  std::vector<double> seconds;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    c.noalias() = a * b;
+    seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (!std::isfinite(c(0, 0))) throw std::runtime_error("bench: the GEMM ceiling produced a non-finite value");
+  return 2.0 * double(n) * double(n) * double(n) / median(seconds) / 1e9;
+}
+
+}  // namespace
+
+void add_bench_options(CLI::App& cmd, BenchArgs& a) {
+  add_data_options(cmd, a.data);
+  add_model_options(cmd, a.config);
+  cmd.add_option("--batch", a.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
+  cmd.add_option("--steps", a.steps, "timed training steps")->check(CLI::Range(1L, 1L << 20))->capture_default_str();
+  cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")->check(CLI::Range(64L, 8192L))->capture_default_str();
+  cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
+  cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
+  cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
+}
+
+int run_bench(const BenchArgs& a) {
+  set_threads(a.threads);
+  const wae::MotionData data = load_data(a.data);
+  wae::ModelConfig config = a.config;
+  config.dims = data.stats.dims();
+  wae::TrainOptions options;
+  options.batch = a.batch;
+  options.seed = a.seed;
+  wae::Trainer trainer(config, options, data);
+
+  fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} thread(s), {}\n",
+             config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
+             Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU");
+  for (long s = 0; s < a.warmup; ++s) trainer.step();
+  std::vector<double> ms;
+  for (long s = 0; s < a.steps; ++s) {
+    const auto t0 = Clock::now();
+    trainer.step();
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  const double rss = peak_rss_mb();  // before the ceiling's operands exist
+  const double step_ms = median(ms);
+  const double flop = step_flop(config, a.batch);
+  const double rate = flop / (step_ms * 1e-3) / 1e9;
+  const double ceiling = gemm_gflops(a.gemm_size, 5);
+
+  fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n"
+             "{:<28}{:>11.0f}%\n",
+             "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
+             "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate,
+             fmt::format("GEMM ceiling {}³ GFLOP/s", a.gemm_size), ceiling, "of the ceiling", 100.0 * rate / ceiling);
+
+  const nlohmann::json j = {{"framework", "motion-wae"},
+                            {"hidden", config.hidden},
+                            {"latent", config.latent},
+                            {"frames", config.frames},
+                            {"dims", config.dims},
+                            {"batch", a.batch},
+                            {"fused", config.fused},
+                            {"threads", Eigen::nbThreads()},
+                            {"steps", a.steps},
+                            {"ms_per_step_median", step_ms},
+                            {"ms_per_step_min", *std::min_element(ms.begin(), ms.end())},
+                            {"ms_per_step", ms},
+                            {"peak_rss_mb", rss},
+                            {"gflop_per_step", flop / 1e9},
+                            {"gflops", rate},
+                            {"gemm_size", a.gemm_size},
+                            {"gemm_ceiling_gflops", ceiling},
+                            {"ceiling_fraction", rate / ceiling}};
+  std::filesystem::create_directories(a.out);
+  const std::string path = (std::filesystem::path(a.out) / "bench.json").string();
+  nn::write_file_atomically(path, j.dump(2) + "\n");
+  fmt::print("results in {}\n", path);
+  if (a.json) fmt::print("{}\n", j.dump());
+  return 0;
+}
+
+}  // namespace app
