@@ -169,8 +169,7 @@ int run_train(const TrainArgs& a) {
   plot.title = "reconstruction and MMD, training and validation";
   plot.y_label = "loss";
   plot.log_y = true;
-  const wae::CsvLog read = wae::read_csv_log(csv);
-  if (read.rows() > 0)
+  if (std::filesystem::exists(csv) && wae::read_csv_log(csv).rows() > 0)  // no rows with --steps 0
     wae::plot_csv_log(csv, png, {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"}, plot);
   fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
   return 0;
