@@ -60,11 +60,11 @@ Tensor<T>& scratch(const ad::Node<T>& n, size_t k) {
   return const_cast<ad::Node<T>&>(n).saved[k];
 }
 
-// x [B, I], h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.
+// h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.
 template <typename T>
-void check_gru_shapes(const char* op, Index B, const ad::Var<T>& x, const ad::Var<T>& h, const ad::Var<T>& w_ih,
-                      const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh) {
-  const Index I = x.cols(), H = h.cols();
+void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, const ad::Var<T>& w_ih,
+                       const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh) {
+  const Index H = h.cols();
   auto expect = [&](const char* name, const ad::Var<T>& v, Index rows, Index cols, const char* symbolic) {
     if (v.rows() != rows || v.cols() != cols)
       throw std::invalid_argument(fmt::format("{}: {} has shape {}, expected {} = {} (B = {}, I = {}, H = {})", op,
@@ -72,13 +72,20 @@ void check_gru_shapes(const char* op, Index B, const ad::Var<T>& x, const ad::Va
                                               B, I, H));
   };
   if (H == 0 || I == 0)
-    throw std::invalid_argument(fmt::format("{}: x has shape {} and h has shape {}: I and H must be positive", op,
-                                            ad::shape_str(x.value()), ad::shape_str(h.value())));
+    throw std::invalid_argument(fmt::format("{}: h has shape {} and the input {} features: I and H must be positive",
+                                            op, ad::shape_str(h.value()), I));
   expect("h", h, B, H, "[B, H]");
   expect("weight_ih", w_ih, 3 * H, I, "[3H, I]");
   expect("weight_hh", w_hh, 3 * H, H, "[3H, H]");
   expect("bias_ih", b_ih, 1, 3 * H, "[1, 3H]");
   expect("bias_hh", b_hh, 1, 3 * H, "[1, 3H]");
+}
+
+// The same with x [B, I] (or X [T·B, I]) given.
+template <typename T>
+void check_gru_shapes(const char* op, Index B, const ad::Var<T>& x, const ad::Var<T>& h, const ad::Var<T>& w_ih,
+                      const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh) {
+  check_gru_weights(op, B, x.cols(), h, w_ih, w_hh, b_ih, b_hh);
 }
 
 // The gates of one step. rzn [B, 3H] holds a on entry and r | z | n on return; g [B, 3H].

@@ -25,6 +25,7 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/gru.hpp"
+#include "nn/gru_decoder.hpp"
 #include "nn/linear.hpp"
 #include "wae/config.hpp"
 #include "wae/mmd.hpp"
@@ -61,6 +62,9 @@ class SequentialWAE : public nn::Module<T> {
   ad::Var<T> decode(ad::Var<T> z, ad::Index frames) const {
     const ad::Index B = z.rows();
     ad::Var<T> h = from_latent.forward(z);
+    if (config.fused)  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
+      return nn::gru_decoder(h, decoder.weight_ih.var, decoder.weight_hh.var, decoder.bias_ih.var,
+                             decoder.bias_hh.var, readout.weight.var, readout.bias.var, frames, config.residual);
     ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
     std::vector<ad::Var<T>> ys;
     ys.reserve(static_cast<size_t>(frames));

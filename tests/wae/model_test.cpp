@@ -103,13 +103,14 @@ void check_whole_model(long frames, bool residual, bool fused) {
 
 TEST(Model, WholeLossGradientAgreesWithJets) { check_whole_model(50, false, false); }
 TEST(Model, WholeLossGradientAgreesWithJetsResidual) { check_whole_model(50, true, false); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50, true, true); }
 
 }  // namespace
 
 namespace {
 
 // The fused GRU ops give the composed reference's loss and gradients to float rounding.
-TEST(Model, FusedEqualsComposed) {
+void expect_fused_equals_composed(bool residual) {
   std::mt19937_64 rng(5);
   const ad::Index B = 4, T = 20;
   const M X = gaussian(T * B, 6, rng), target = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
@@ -117,7 +118,7 @@ TEST(Model, FusedEqualsComposed) {
   std::vector<float> losses;
   for (bool fused : {false, true}) {
     std::mt19937_64 init(7);
-    wae::SequentialWAE<float> model(tiny(T, false, fused), init);
+    wae::SequentialWAE<float> model(tiny(T, residual, fused), init);
     ad::Tape<float> tape;
     model.place_on(tape);
     auto l = wae::wae_loss(model, tape.constant(X.cast<float>()), tape.constant(target.cast<float>()),
@@ -128,7 +129,8 @@ TEST(Model, FusedEqualsComposed) {
     std::set<std::string> ops;
     for (ad::Index k = 0; k < tape.size(); ++k) ops.insert(tape.node(k).op);
     EXPECT_EQ(ops.count("gru_sequence"), fused ? 1u : 0u);
-    EXPECT_EQ(ops.count("gru_cell"), fused ? 1u : 0u);
+    EXPECT_EQ(ops.count("gru_decoder"), fused ? 1u : 0u);
+    EXPECT_EQ(ops.count("gru_cell"), 0u);
     losses.push_back(l.total.value()(0, 0));
     for (auto& [name, p] : model.parameters()) grads[fused].push_back(p->grad);
   }
@@ -138,5 +140,8 @@ TEST(Model, FusedEqualsComposed) {
     EXPECT_LT((grads[0][k] - grads[1][k]).cwiseAbs().maxCoeff() / scale, 1e-4f) << "parameter " << k;
   }
 }
+
+TEST(Model, FusedEqualsComposed) { expect_fused_equals_composed(false); }
+TEST(Model, FusedEqualsComposedResidual) { expect_fused_equals_composed(true); }
 
 }  // namespace

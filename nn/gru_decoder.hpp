@@ -1,0 +1,173 @@
+#pragma once
+// The self-feeding GRU decoder as ONE node of the tape: every frame's GRU step and linear readout,
+// each frame's output fed back as the next frame's input, with the backward through time written
+// by hand. Composed from gru_cell and Linear it is T cells and T readouts whose weights are
+// repacked by every product and whose weight gradients are T rank-B updates; here the three
+// weights are packed once per sweep and their gradients are one product over all frames each.
+//
+// Shapes: B batch, T frames, D outputs (= the inputs), H hidden units.
+//   h0 [B, H];  W_ih [3H, D], W_hh [3H, H], b_ih, b_hh [1, 3H] (torch.nn.GRUCell);
+//   W_out [D, H], b_out [1, D] (torch.nn.Linear)  →  Y [T·B, D], time-major: rows t·B … are y_{t+1}.
+//
+//   auto Y = nn::gru_decoder(h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out, /*frames=*/50, /*residual=*/false);
+//
+// Forward, from y_0 = 0:  h_t = GRUCell(y_{t−1}, h_{t−1}),  y_t = h_t W_outᵀ + b_out (+ y_{t−1} if residual)
+// Backward, t = T … 1, with e_t the whole gradient of y_t (its upstream dY_t and what it fed on):
+//   e_t = dY_t + dx_{t+1}                       (dx_{T+1} = 0)
+//   dh'_t = e_t W_out + c_t                     (c_t: h_t's gradient through step t + 1; c_T = 0)
+//   da_t, dg_t from dh'_t as in gru_cell (nn/gru_fused.hpp)
+//   dx_t = da_t W_ih (+ e_t if residual);  c_{t−1} = dh'_t ⊙ z_t + dg_t W_hh;  dh_0 += c_0
+// and over all frames at once, with E, dA, dG the rows of every frame:
+//   dW_out += Eᵀ [h_1 … h_T];  dW_hh += dGᵀ [h_0 … h_{T−1}];  dW_ih += dAᵀ [y_0 … y_{T−1}];
+//   db_out += Σ E;  db_hh += Σ dG;  db_ih += Σ dA
+
+#include "nn/gru_fused.hpp"
+
+namespace nn {
+
+namespace detail {
+
+// What a decoder node keeps: the forward's gates, g and states for the backward, then scratch,
+// each in a slot of its own so that every slot keeps one size from step to step.
+enum DecoderSaved : size_t {
+  kDecRzn, kDecG, kDecStates,                                      // [T·B, 3H], [T·B, 3H], [T·B, H]
+  kDecPackedWih, kDecPackedWhh, kDecPackedWout,                    // forward's packed weights
+  kDecPackedX, kDecPackedH, kDecPackedS,                           // forward's packed rows
+  kDecPackedWihT, kDecPackedWhhT, kDecPackedWoutT,                 // backward's packed weights
+  kDecPackedE, kDecPackedDa, kDecPackedDg,                         // backward's packed rows
+  kDecE, kDecDa, kDecDg, kDecDh, kDecCarry, kDecDx, kDecSavedCount  // backward's gradients
+};
+
+struct DecoderInputs {
+  Index h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out;
+};
+
+template <typename T>
+DecoderInputs decoder_inputs(const ad::Node<T>& n) {
+  return {n.inputs[0], n.inputs[1], n.inputs[2], n.inputs[3], n.inputs[4], n.inputs[5], n.inputs[6]};
+}
+
+template <typename T>
+void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
+  const DecoderInputs in = decoder_inputs(node);
+  const Tensor<T>& Y = node.value;
+  const Tensor<T>& dY = node.grad;
+  const Tensor<T>& rzn = node.saved[kDecRzn];
+  const Tensor<T>& G = node.saved[kDecG];
+  const Tensor<T>& S = node.saved[kDecStates];
+  const Tensor<T>& h0 = t.value(in.h0);
+  const Index B = h0.rows(), H = h0.cols(), D = Y.cols(), TB = Y.rows(), frames = TB / B;
+  const bool residual = node.j != 0;
+  // The products read W_out, W_hh, W_ih transposed: each is its own storage read column-major.
+  Tensor<T>& WoutT = scratch(node, kDecPackedWoutT);
+  Tensor<T>& WhhT = scratch(node, kDecPackedWhhT);
+  Tensor<T>& WihT = scratch(node, kDecPackedWihT);
+  pack_weight<T, Eigen::ColMajor>(t.value(in.w_out).data(), H, D, B, WoutT);
+  pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, WhhT);
+  pack_weight<T, Eigen::ColMajor>(t.value(in.w_ih).data(), D, 3 * H, B, WihT);
+  Tensor<T>& E = scratch(node, kDecE);       // [T·B, D]
+  Tensor<T>& dA = scratch(node, kDecDa);     // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
+  Tensor<T>& dG = scratch(node, kDecDg);     // [T·B, 3H], the hidden side
+  Tensor<T>& dh = scratch(node, kDecDh);     // [B, H]
+  Tensor<T>& carry = scratch(node, kDecCarry);  // [B, H]
+  Tensor<T>& dx = scratch(node, kDecDx);     // [B, D]
+  E.resize(TB, D);
+  dA.resize(TB, 3 * H);
+  dG.resize(TB, 3 * H);
+  dh.resize(B, H);
+  carry.setZero(B, H);
+  dx.setZero(B, D);
+  for (Index f = frames - 1; f >= 0; --f) {
+    const Index row = f * B;
+    auto e = E.middleRows(row, B);
+    auto da = dA.middleRows(row, B);
+    auto dg = dG.middleRows(row, B);
+    auto rzn_f = rzn.middleRows(row, B);
+    e = dY.middleRows(row, B) + dx;
+    dh = carry;
+    add_product<T>(WoutT, H, D, e, scratch(node, kDecPackedE), dh);
+    if (f > 0)
+      gru_gates_backward<T>(dh, rzn_f, G.middleRows(row, B).rightCols(H), S.middleRows(row - B, B), dg, da.rightCols(H));
+    else
+      gru_gates_backward<T>(dh, rzn_f, G.topRows(B).rightCols(H), h0, dg, da.rightCols(H));
+    da.leftCols(2 * H) = dg.leftCols(2 * H);
+    if (f > 0) {  // frame 0's input is the constant y_0 = 0
+      if (residual) dx = e;
+      else dx.setZero();
+      add_product<T>(WihT, D, 3 * H, da, scratch(node, kDecPackedDa), dx);
+    }
+    carry = dh.cwiseProduct(rzn_f.middleCols(H, H));
+    add_product<T>(WhhT, H, 3 * H, dg, scratch(node, kDecPackedDg), carry);
+  }
+  if (Tensor<T>* d = t.grad_of(in.h0)) *d += carry;
+  if (Tensor<T>* d = t.grad_of(in.w_out)) d->noalias() += E.transpose() * S;
+  if (Tensor<T>* d = t.grad_of(in.b_out)) *d += E.colwise().sum();
+  if (Tensor<T>* d = t.grad_of(in.w_hh)) {
+    d->noalias() += dG.topRows(B).transpose() * h0;
+    if (frames > 1) d->noalias() += dG.bottomRows(TB - B).transpose() * S.topRows(TB - B);
+  }
+  if (Tensor<T>* d = t.grad_of(in.b_hh)) *d += dG.colwise().sum();
+  if (Tensor<T>* d = t.grad_of(in.w_ih); d && frames > 1)
+    d->noalias() += dA.bottomRows(TB - B).transpose() * Y.topRows(TB - B);
+  if (Tensor<T>* d = t.grad_of(in.b_ih)) *d += dA.colwise().sum();
+}
+
+}  // namespace detail
+
+// The decoder of the header: h0 [B, H] → Y [T·B, D]. Saves every frame's r | z | n, g and h.
+template <typename T>
+ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih, ad::Var<T> b_hh,
+                       ad::Var<T> w_out, ad::Var<T> b_out, Index frames, bool residual) {
+  const Index B = h0.rows(), H = h0.cols(), D = w_out.rows();
+  if (frames <= 0) throw std::invalid_argument(fmt::format("gru_decoder: frames = {} must be positive", frames));
+  detail::check_gru_weights("gru_decoder", B, D, h0, w_ih, w_hh, b_ih, b_hh);
+  if (w_out.cols() != H || b_out.rows() != 1 || b_out.cols() != D)
+    throw std::invalid_argument(fmt::format(
+        "gru_decoder: weight_out has shape {} and bias_out {}, expected [D, H] = {} and [1, D] = {}",
+        ad::shape_str(w_out.value()), ad::shape_str(b_out.value()), ad::shape_str(D, H), ad::shape_str(1, D)));
+  const Index TB = frames * B;
+  ad::Tape<T>& tape = h0.tape();
+  ad::Node<T>& y =
+      tape.record("gru_decoder", {h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out}, &detail::gru_decoder_backward<T>);
+  y.j = residual ? 1 : 0;
+  y.saved.resize(detail::kDecSavedCount);
+  Tensor<T>& rzn = y.saved[detail::kDecRzn];
+  Tensor<T>& G = y.saved[detail::kDecG];
+  Tensor<T>& S = y.saved[detail::kDecStates];
+  Tensor<T>& Y = y.value;
+  rzn.resize(TB, 3 * H);
+  G.resize(TB, 3 * H);
+  S.resize(TB, H);
+  Y.resize(TB, D);
+  rzn.rowwise() = b_ih.value().row(0);
+  G.rowwise() = b_hh.value().row(0);
+  Y.rowwise() = b_out.value().row(0);
+  Tensor<T>& Wih = y.saved[detail::kDecPackedWih];
+  Tensor<T>& Whh = y.saved[detail::kDecPackedWhh];
+  Tensor<T>& Wout = y.saved[detail::kDecPackedWout];
+  detail::pack_weight<T, Eigen::RowMajor>(w_ih.value().data(), 3 * H, D, B, Wih);
+  detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, Whh);
+  detail::pack_weight<T, Eigen::RowMajor>(w_out.value().data(), D, H, B, Wout);
+  for (Index f = 0; f < frames; ++f) {
+    const Index row = f * B;
+    auto a = rzn.middleRows(row, B);
+    auto g = G.middleRows(row, B);
+    auto h = S.middleRows(row, B);
+    auto y_f = Y.middleRows(row, B);
+    // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
+    if (f > 0) detail::add_product<T>(Wih, 3 * H, D, Y.middleRows(row - B, B), y.saved[detail::kDecPackedX], a);
+    if (f == 0) {
+      detail::add_product<T>(Whh, 3 * H, H, h0.value(), y.saved[detail::kDecPackedH], g);
+      detail::gru_gates<T>(a, g, h0.value(), h);
+    } else {
+      detail::add_product<T>(Whh, 3 * H, H, S.middleRows(row - B, B), y.saved[detail::kDecPackedH], g);
+      detail::gru_gates<T>(a, g, S.middleRows(row - B, B), h);
+    }
+    // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
+    detail::add_product<T>(Wout, D, H, h, y.saved[detail::kDecPackedS], y_f);
+    if (residual && f > 0) y_f += Y.middleRows(row - B, B);
+  }
+  return tape.finish(y);
+}
+
+}  // namespace nn
