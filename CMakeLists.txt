@@ -13,6 +13,7 @@ option(MWAE_NATIVE "Optimize for this machine's processor (-march=native); OFF f
 option(MWAE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MWAE_WERROR "Treat warnings as errors" OFF)
 option(MWAE_TESTS "Build the tests" ON)
+option(MWAE_OPENMP "Use both cores (OpenMP) for the large matrix products" ON)
 
 add_compile_options(-Wall -Wextra)
 if(MWAE_WERROR)
@@ -41,6 +42,10 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
+if(MWAE_OPENMP)
+  # Eigen splits its large products over OpenMP's threads, and nn/packed_product.hpp its weight's rows.
+  find_package(OpenMP REQUIRED)
+endif()
 
 add_subdirectory(autodiff)
 foreach(dir nn wae apps bench)  # in dependency order

@@ -29,6 +29,7 @@
 #include <string>
 
 #include "autodiff/tape.hpp"
+#include "nn/packed_product.hpp"
 
 namespace nn {
 
@@ -36,12 +37,6 @@ using ad::Index;
 using ad::Tensor;
 
 namespace detail {
-
-// A view of rows or columns of a Tensor (a block of a row-major matrix, no copy).
-template <typename T>
-using Rows = Eigen::Ref<Tensor<T>>;
-template <typename T>
-using ConstRows = const Eigen::Ref<const Tensor<T>>&;
 
 // The inputs of a GRU node, by name, in the order both ops record them.
 struct GruInputs {
@@ -146,82 +141,6 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
 enum GruSaved : size_t {
   kRzn, kG, kPackedW, kPackedH, kPackedWt, kPackedDg, kDg, kDaN, kDh, kCarry, kGruSavedCount
 };
-
-// --- Products with a weight packed once ----------------------------------------------------
-// Eigen's product copies both operands into its kernel's panel layout ("packs" them) on every
-// call. The recurrence multiplies by the same W_hh at every frame, so T calls would repack the
-// same 3H × H numbers T times: a fifth of the op's time at H = 1024. Here the weight is packed
-// once per sweep and every frame calls Eigen's own kernel (gebp) on it, packing only the frame's
-// B rows: the same kernel, blocking and sums as `C.noalias() += x * Aᵀ`, and 20–45% faster per
-// product (B 32, H 256 and 1024). It uses Eigen 3.4's internal API, which the build requires;
-// gru_fused_test holds the result to the composed GRU.
-
-namespace ei = Eigen::internal;
-
-// Eigen's cache blocking for C [N, R] += x [N, K] · Aᵀ: panels of mc rows of A by kc of K.
-struct PanelBlocking {
-  Index mc, kc;
-};
-
-template <typename T>
-PanelBlocking panel_blocking(Index R, Index K, Index N) {
-  Index kc = K, mc = R, nc = N;
-  ei::computeProductBlockingSizes<T, T, Index>(kc, mc, nc, 1);
-  return {mc, kc};
-}
-
-// Each panel starts on a 64-byte boundary, as the kernel's aligned loads expect.
-template <typename T>
-Index panel_aligned(Index offset) {
-  constexpr Index step = std::max<Index>(1, 64 / Index(sizeof(T)));
-  return (offset + step - 1) / step * step;
-}
-
-// packed = A [R, K] in the kernel's layout, for products with N rows. `Order` is how A's
-// numbers lie in memory: RowMajor for A = W_hh, ColMajor for A = W_hhᵀ read from W_hh's storage.
-template <typename T, int Order>
-void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed) {
-  using Traits = ei::gebp_traits<T, T>;
-  using Mapper = ei::const_blas_data_mapper<T, Index, Order>;
-  ei::gemm_pack_lhs<T, Index, Mapper, Traits::mr, Traits::LhsProgress, typename Traits::LhsPacket4Packing, Order> pack;
-  const PanelBlocking b = panel_blocking<T>(R, K, N);
-  const Mapper a(A, Order == Eigen::RowMajor ? K : R);
-  const Index panels = ((R + b.mc - 1) / b.mc) * ((K + b.kc - 1) / b.kc);
-  packed.resize(R * K + panels * panel_aligned<T>(1), 1);
-  Index offset = 0;
-  for (Index i = 0; i < R; i += b.mc)
-    for (Index k = 0; k < K; k += b.kc) {
-      const Index mc = std::min(b.mc, R - i), kc = std::min(b.kc, K - k);
-      pack(packed.data() + offset, a.getSubMapper(i, k), kc, mc);
-      offset = panel_aligned<T>(offset + mc * kc);
-    }
-}
-
-// C [N, R] += x [N, K] · Aᵀ, with A packed by pack_weight for these R, K, N; x_packed is scratch.
-template <typename T>
-void add_product(const Tensor<T>& packed, Index R, Index K, ConstRows<T> x, Tensor<T>& x_packed, Rows<T> C) {
-  using Traits = ei::gebp_traits<T, T>;
-  using XMapper = ei::const_blas_data_mapper<T, Index, Eigen::ColMajor>;  // xᵀ [K, N]: x's rows
-  using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, N]
-  ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
-  ei::gebp_kernel<T, T, Index, CMapper, Traits::mr, Traits::nr> kernel;
-  const Index N = x.rows();
-  const PanelBlocking b = panel_blocking<T>(R, K, N);
-  const XMapper xt(x.data(), x.outerStride());
-  const CMapper ct(C.data(), C.outerStride());
-  const Index x_panels = (K + b.kc - 1) / b.kc;
-  x_packed.resize(K * N + x_panels * panel_aligned<T>(1), 1);
-  // x_offset(k) is where the k-th panel of K starts in x_packed
-  auto x_offset = [&](Index k) { return (k / b.kc) * panel_aligned<T>(b.kc * N); };
-  for (Index k = 0; k < K; k += b.kc) pack_x(x_packed.data() + x_offset(k), xt.getSubMapper(k, 0), std::min(b.kc, K - k), N);
-  Index offset = 0;
-  for (Index i = 0; i < R; i += b.mc)
-    for (Index k = 0; k < K; k += b.kc) {
-      const Index mc = std::min(b.mc, R - i), kc = std::min(b.kc, K - k);
-      kernel(ct.getSubMapper(i, 0), packed.data() + offset, x_packed.data() + x_offset(k), mc, kc, N, T(1));
-      offset = panel_aligned<T>(offset + mc * kc);
-    }
-}
 
 // One step's backward (see the header): dh' is the node's gradient.
 template <typename T>

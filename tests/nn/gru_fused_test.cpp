@@ -223,17 +223,36 @@ TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
   EXPECT_EQ(states.value(), reference.states);
 }
 
+// Eigen's product on one thread: the blocking (and so the order of the sums) the packed product
+// copies. With more threads Eigen cuts K differently.
+class OneEigenThread {
+ public:
+  OneEigenThread() : threads_(Eigen::nbThreads()) { Eigen::setNbThreads(1); }
+  ~OneEigenThread() { Eigen::setNbThreads(threads_); }
+
+ private:
+  int threads_;
+};
+
+template <typename S>
+Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>& A) {
+  OneEigenThread one;
+  Tensor<S> C = C0;
+  C.noalias() += x * A.transpose();
+  return C;
+}
+
 // The recurrence's products with a weight packed once (detail::pack_weight, add_product) equal
 // Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and on the model's.
 TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   using S = TypeParam;
+  OneEigenThread one;
   std::mt19937_64 rng(3);
   struct Shape { Index R, K, N; };
   for (const Shape& s : {Shape{111, 37, 5}, Shape{37, 111, 5}, Shape{768, 256, 32}, Shape{256, 768, 32}}) {
     const Tensor<S> A = normal<S>(s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, s.R, rng);
     const Tensor<S> At = A.transpose();  // the same A, stored column by column
-    Tensor<S> expected = C0;
-    expected.noalias() += x * A.transpose();
+    const Tensor<S> expected = eigen_product(C0, x, A);
     Tensor<S> packed, x_packed, from_rows = C0, from_cols = C0;
     nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), s.R, s.K, s.N, packed);
     nn::detail::add_product<S>(packed, s.R, s.K, x, x_packed, from_rows);
@@ -243,6 +262,28 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     expect_close(expected, from_rows, 4 * std::numeric_limits<S>::epsilon(), "A row-major, " + shape);
     expect_close(expected, from_cols, 4 * std::numeric_limits<S>::epsilon(), "A column-major, " + shape);
   }
+}
+
+// With two threads the weight's rows are cut in two parts, each thread running one: the numbers
+// are the one-thread numbers, bit for bit (each entry is summed over the same blocks of K).
+TYPED_TEST(GruFused, PackedWeightProductDoesNotDependOnThreads) {
+  using S = TypeParam;
+  std::mt19937_64 rng(4);
+  const Index R = 3 * 1024, K = 1024, N = 32;
+  const Tensor<S> A = normal<S>(R, K, rng), x = normal<S>(N, K, rng), C0 = normal<S>(N, R, rng);
+  const int threads = Eigen::nbThreads();
+  std::vector<Tensor<S>> results;
+  for (int n : {1, 2}) {
+    Eigen::setNbThreads(n);
+    EXPECT_EQ(nn::detail::panel_blocking<S>(R, K, N).parts, n == 1 ? 1 : std::min(2, Eigen::nbThreads()));
+    Tensor<S> packed, x_packed, C = C0;
+    nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), R, K, N, packed);
+    nn::detail::add_product<S>(packed, R, K, x, x_packed, C);
+    results.push_back(C);
+  }
+  Eigen::setNbThreads(threads);
+  EXPECT_TRUE(results[0] == results[1]) << "max difference " << (results[0] - results[1]).cwiseAbs().maxCoeff();
+  expect_close(eigen_product(C0, x, A), results[1], 4 * std::numeric_limits<S>::epsilon(), "two parts");
 }
 
 // A training step repeated after tape.clear() writes into the same memory: values, gradients,
