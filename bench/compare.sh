@@ -15,7 +15,7 @@
 # The two sides alternate, ours then torch, ROUNDS times, so that a change in the machine's load
 # (it is shared) falls on both rather than on whichever ran second. Each side's figure is the median
 # over rounds of its per-run median. PyTorch's thread setting is chosen in the first round of each H
-# (bench/torch_wae.py tries its default, 1 and 2) and reused after, so later rounds time one setting.
+# (bench/torch_wae.py tries its default and torch:BLAS threads 1:1, 2:2, 2:1) and reused after.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -58,9 +58,8 @@ for H in 256 1024; do
       > "$out/torch-$H-$r.log"
     last_json "$out/torch-$H-$r.log" "$out/torch-$H-$r.json"
     if ((r == 1)); then
-      # the winner's setting; -1 keeps torch's default environment rather than forcing its count
-      torch_threads=$($py -c 'import json, sys; j = json.load(open(sys.argv[1]))
-print(-1 if j.get("setting") == "default" else j["threads"])' "$out/torch-$H-1.json")
+      # the winner: "default" keeps the environment as it is, "t:b" sets torch and BLAS threads
+      torch_threads=$($py -c 'import json, sys; print(json.load(open(sys.argv[1]))["setting"])' "$out/torch-$H-1.json")
     fi
   done
 done
@@ -79,18 +78,17 @@ for H in (256, 1024):
     med = lambda runs: statistics.median(j["ms_per_step_median"] for j in runs)
     o, t = med(ours), med(torch)
     per_round = lambda runs: ", ".join("%.1f" % j["ms_per_step_median"] for j in runs)
-    cand = ", ".join("%s%s: %.0f" % (c["threads"], " (default)" if c.get("setting") == "default" else "",
-                                      c["ms_per_step_median"]) for c in torch[0].get("candidates", []))
+    cand = ", ".join("%s: %.0f" % (c["setting"], c["ms_per_step_median"]) for c in torch[0].get("candidates", []))
     print(f"H {H}: ours {o:.1f} ms ({ours[0]['threads']} threads; rounds {per_round(ours)}), "
-          f"pytorch {t:.1f} ms ({torch[-1]['threads']} threads; rounds {per_round(torch)}; "
-          f"round 1 tried threads {cand or '-'})")
+          f"pytorch {t:.1f} ms (threads torch:BLAS {torch[-1]['setting']}; rounds {per_round(torch)}; "
+          f"round 1 tried {cand or '-'})")
     print(f"      ours at {ours[0].get('gflops', float('nan')):.1f} GFLOP/s, "
           f"{100 * ours[0].get('ceiling_fraction', float('nan')):.0f}% of its GEMM ceiling; "
           f"torch's BLAS: {', '.join(torch[0].get('blas', [])) or '?'}")
     rss_o, rss_t = max(j["peak_rss_mb"] for j in ours), max(j["peak_rss_mb"] for j in torch)
     rows.append(f"| {H} | {o:.1f} | {t:.1f} | {o / t:.2f} | {t / o:.2f}× | {rss_o:.0f} | {rss_t:.0f} |")
     summary["sizes"].append({"hidden": H, "ours_ms": o, "pytorch_ms": t, "ratio_ours_over_pytorch": o / t,
-                             "ours_threads": ours[0]["threads"], "pytorch_threads": torch[-1]["threads"],
+                             "ours_threads": ours[0]["threads"], "pytorch_threads": torch[-1]["setting"],
                              "ours_peak_rss_mb": rss_o, "pytorch_peak_rss_mb": rss_t,
                              "pytorch_version": torch[0]["version"], "pytorch_blas": torch[0].get("blas")})
     blas = sorted({os.path.basename(b) for b in torch[0].get("blas", []) if "dnnl" not in b}) or ["?"]

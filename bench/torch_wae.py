@@ -16,9 +16,11 @@ The data are fixed random tensors: the time of a step does not depend on their v
 Threads: torch 1.13 defaults to OMP_NUM_THREADS, else hardware_concurrency() / 2 on x86-64 (it
 assumes two hyper-threads a core), which is 1 on a 2-vCPU machine. Its float matrix products go
 to whatever libblas.so.3 is (Debian's alternatives: ATLAS here, serial, so torch's threads only
-split the elementwise work; OpenBLAS if installed, which has its own pool). --threads 0 therefore
-measures the default, 1 and 2, each in a fresh process (so that thread pools, allocator state and
-the peak RSS of one setting do not leak into the next), and reports the fastest.
+split the elementwise work; OpenBLAS if installed, which has its own pool of as many threads as
+cores). Two pools of two threads each on two cores fight, so the settings are pairs: torch's
+threads and the BLAS's. --threads 0 therefore measures the default (torch 1, OpenBLAS 2), 1:1, 2:2
+and 2:1, each in a fresh process (so that thread pools, allocator state and the peak RSS of one
+setting do not leak into the next), and reports the fastest.
 """
 import argparse
 import json
@@ -148,10 +150,19 @@ def check(args):
     return 0 if ok else 1
 
 
+def thread_setting(text):
+    """"-1" or "default": the environment as it is; "n": n threads for torch and the BLAS; "t:b"."""
+    if text in ("-1", "default"):
+        return None
+    torch_threads, _, blas_threads = text.partition(":")
+    return int(torch_threads), int(blas_threads or torch_threads)
+
+
 def run_steps(args):
-    """The timed loop at one thread setting, in this process. threads < 0: leave torch's default."""
-    if args.threads > 0:
-        torch.set_num_threads(args.threads)
+    """The timed loop at one thread setting, in this process (its BLAS read its variable at load)."""
+    setting = thread_setting(args.threads)
+    if setting:
+        torch.set_num_threads(setting[0])
     torch.manual_seed(1)
     T, B, D, Z = args.frames, args.batch, args.dims, args.latent
     model = SequentialWAE(D, args.hidden, Z)
@@ -172,7 +183,8 @@ def run_steps(args):
             ms.append(1e3 * (time.perf_counter() - t0))
     return {
         "threads": torch.get_num_threads(),
-        "setting": "default" if args.threads < 0 else "set_num_threads",
+        "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS", "default"),
+        "setting": "default" if setting is None else f"{setting[0]}:{setting[1]}",
         "ms_per_step_median": statistics.median(ms),
         "ms_per_step_min": min(ms),
         "ms_per_step": ms,
@@ -191,8 +203,10 @@ def run_in_subprocess(args, threads):
     # (they read their variable once, at load: one more reason for a fresh process). The default
     # leaves the environment as it is.
     env = dict(os.environ)
-    if threads > 0:
-        env.update({v: str(threads) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")})
+    setting = thread_setting(threads)
+    if setting:
+        env["OMP_NUM_THREADS"] = str(setting[0])
+        env.update({v: str(setting[1]) for v in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")})
     out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -206,9 +220,9 @@ def main():
     ap.add_argument("--latent", type=int, default=64)
     ap.add_argument("--steps", type=int, default=None, help="timed steps (default 20 at H ≤ 256, else 5)")
     ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=0,
-                    help="0: try torch's default, 1 and 2, each in its own process, report the fastest; "
-                         "-1: torch's default only; n > 0: torch.set_num_threads(n)")
+    ap.add_argument("--threads", default="0",
+                    help="0: try torch's default, 1, 2 and 2:1, each in its own process, report the fastest; "
+                         "-1: torch's default only; n: n threads for torch and for the BLAS; t:b: t and b")
     ap.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     ap.add_argument("--check", action="store_true", help="verify the parameter set is ours, then exit")
     ap.add_argument("--checkpoint", help="with --check: a motion-wae .safetensors to compare names and shapes with")
@@ -226,9 +240,9 @@ def main():
     if args.in_process:
         runs = [run_steps(args)]
     else:  # even one setting gets its own process, so that n threads means the same as a candidate's n
-        runs = [run_in_subprocess(args, t) for t in ((-1, 1, 2) if args.threads == 0 else (args.threads,))]
+        runs = [run_in_subprocess(args, t) for t in (("-1", "1", "2", "2:1") if args.threads == "0" else (args.threads,))]
     for r in runs:
-        print(f"  threads {r['threads']} ({r['setting']:15s}) median {r['ms_per_step_median']:9.1f} ms  "
+        print(f"  threads {r['setting']:8s} (torch:BLAS) median {r['ms_per_step_median']:9.1f} ms  "
               f"min {r['ms_per_step_min']:9.1f} ms  peak RSS {r['peak_rss_mb']:7.1f} MiB")
     best = min(runs, key=lambda r: r["ms_per_step_median"])
     print(f"{best['parameters']} parameters; BLAS: {', '.join(best['blas']) or 'none mapped'}")
@@ -236,12 +250,13 @@ def main():
     if args.json:
         result = {"framework": "pytorch", "version": torch.__version__, "hidden": args.hidden,
                   "batch": args.batch, "frames": args.frames, "dims": args.dims, "latent": args.latent,
-                  "threads": best["threads"], "setting": best["setting"], "steps": args.steps,
+                  "threads": best["threads"], "blas_threads": best["blas_threads"], "setting": best["setting"],
+                  "steps": args.steps,
                   "ms_per_step_median": best["ms_per_step_median"], "ms_per_step_min": best["ms_per_step_min"],
                   "ms_per_step": best["ms_per_step"], "peak_rss_mb": best["peak_rss_mb"],
                   "parameters": best["parameters"], "blas": best["blas"]}
         if len(runs) > 1:
-            result["candidates"] = [{"threads": r["threads"], "setting": r["setting"],
+            result["candidates"] = [{"threads": r["threads"], "setting": r["setting"], "blas_threads": r["blas_threads"],
                                      "ms_per_step_median": r["ms_per_step_median"],
                                      "peak_rss_mb": r["peak_rss_mb"]} for r in runs]
         print(json.dumps(result))

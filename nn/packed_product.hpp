@@ -40,7 +40,7 @@ template <typename T>
 using ConstRows = const Eigen::Ref<const Tensor<T>>&;
 
 // Below this many rows a part's product is too short to be worth a thread's start.
-inline constexpr Index kMinPartRows = 256;
+inline constexpr Index kMinPartRows = 96;
 
 // Eigen's cache blocking for the whole product, shared by all parts: panels of mc rows of A by
 // kc of K. Each part's rows start at a multiple of the kernel's mr rows.
