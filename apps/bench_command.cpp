@@ -48,7 +48,8 @@ double step_flop(const wae::ModelConfig& c, long batch) {
 }
 
 // The machine's matrix-product rate: Eigen's float GEMM on square n × n operands (the shape it runs
-// fastest), the median of `repeats` products after one warm-up.
+// fastest), the best of `repeats` products after one warm-up (a ceiling: what the machine can do
+// when nothing else in the shared machine gets in the way).
 double gemm_gflops(long n, int repeats) {
   using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const Matrix a = Matrix::Random(n, n), b = Matrix::Random(n, n);
@@ -61,7 +62,7 @@ double gemm_gflops(long n, int repeats) {
     seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
   if (!std::isfinite(c(0, 0))) throw std::runtime_error("bench: the GEMM ceiling produced a non-finite value");
-  return 2.0 * double(n) * double(n) * double(n) / median(seconds) / 1e9;
+  return 2.0 * double(n) * double(n) * double(n) / *std::min_element(seconds.begin(), seconds.end()) / 1e9;
 }
 
 }  // namespace
@@ -103,7 +104,7 @@ int run_bench(const BenchArgs& a) {
   const double step_ms = median(ms);
   const double flop = step_flop(config, a.batch);
   const double rate = flop / (step_ms * 1e-3) / 1e9;
-  const double ceiling = gemm_gflops(a.gemm_size, 5);
+  const double ceiling = gemm_gflops(a.gemm_size, 10);
 
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n"
              "{:<28}{:>11.0f}%\n",

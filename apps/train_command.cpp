@@ -156,7 +156,7 @@ int run_train(const TrainArgs& a) {
     if (s % a.checkpoint_every == 0) save_last();
     if (g_interrupted) {
       progress.interrupt();
-      save_last();
+      if (s % a.checkpoint_every != 0) save_last();  // else saved just above
       fmt::print(stderr, "interrupted at step {}: saved {}; continue with --resume {}\n", s, last, last);
       std::signal(SIGINT, SIG_DFL);
       return 130;

@@ -24,7 +24,9 @@ if ((sanitize)); then
   # debug info (half the compile time of -O2 -g for the Jet-heavy tests; the stack traces keep names).
   scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG"
-  (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
+  # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
+  # the threaded products, and the tests that need two threads ask for them explicitly.
+  (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure -j "$(nproc)" -LE slow)
 fi

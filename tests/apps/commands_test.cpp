@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -224,6 +225,27 @@ TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
     EXPECT_GT(j.at(key).get<double>(), 0) << key;
   EXPECT_LE(j.at("ms_per_step_min").get<double>(), j.at("ms_per_step_median").get<double>());
   EXPECT_TRUE(fs::exists(root_ + "/bench/bench.json"));
+}
+
+// The same commands on the real Human3.6M files (H36M_DIR), at a tiny size: train, then evaluate,
+// sample and reconstruct from its checkpoint.
+TEST_F(Commands, TrainEvaluateSampleReconstructOnRealData) {
+  const char* dir = std::getenv("H36M_DIR");
+  if (!dir) GTEST_SKIP() << "H36M_DIR is not set";
+  const std::string real = std::string(" --data ") + dir + "/dataset --actions walking", out = root_ + "/real";
+  Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 3 --log-every 3" + real + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("10 training sequences, 54 dims"), std::string::npos) << r.output;
+  const std::string model = " --checkpoint " + out + "/final.safetensors";
+  r = run("evaluate --json --samples 8" + model + real + " --out " + out + "/eval");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("held-out clips of S5 (walking)"), std::string::npos) << r.output;
+  r = run("sample --count 2" + model + " --out " + out + "/samples");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/samples/sample_01.bvh"));
+  r = run("reconstruct --count 2" + model + real + " --out " + out + "/rec");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/rec/reconstructions.png"));
 }
 
 TEST_F(Commands, EveryCommandHasHelp) {
