@@ -228,8 +228,8 @@ TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
 }
 
 // The same commands on the real Human3.6M files (H36M_DIR), at a tiny size: train, then evaluate,
-// sample and reconstruct from its checkpoint.
-TEST_F(Commands, TrainEvaluateSampleReconstructOnRealData) {
+// sample, reconstruct and interpolate from its checkpoint.
+TEST_F(Commands, EveryCommandRunsOnRealData) {
   const char* dir = std::getenv("H36M_DIR");
   if (!dir) GTEST_SKIP() << "H36M_DIR is not set";
   const std::string real = std::string(" --data ") + dir + "/dataset --actions walking", out = root_ + "/real";
@@ -246,6 +246,9 @@ TEST_F(Commands, TrainEvaluateSampleReconstructOnRealData) {
   r = run("reconstruct --count 2" + model + real + " --out " + out + "/rec");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(out + "/rec/reconstructions.png"));
+  r = run("interpolate --steps 3" + model + real + " --out " + out + "/int");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/int/interpolation.png"));
 }
 
 TEST_F(Commands, EveryCommandHasHelp) {
