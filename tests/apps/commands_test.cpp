@@ -50,7 +50,8 @@ pid_t start(const std::string& args, const std::string& log) {
     std::vector<char*> argv;
     for (std::string& w : words) argv.push_back(w.data());
     argv.push_back(nullptr);
-    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(126);
+    // stderr shares stdout's open file (and so its offset): neither overwrites the other's lines
+    if (!std::freopen(log.c_str(), "w", stdout) || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(126);
     execv(argv[0], argv.data());
     _exit(127);
   }
