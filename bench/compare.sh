@@ -24,17 +24,7 @@ py=/usr/bin/python3  # Debian's, the one with torch
 rounds=${ROUNDS:-3}
 threads=${THREADS:-0}
 out=${OUT:-out/compare}
-missing=()
-for p in python3-torch libopenblas0-pthread; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "installing: ${missing[*]}"
-  sudo=""
-  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+scripts/install-packages.sh python3-torch libopenblas0-pthread
 [[ -x $bin ]] || { echo "no $bin: build first (scripts/setup.sh build/release) or set MWAE_BINARY" >&2; exit 2; }
 $py -c 'import torch' 2>/dev/null || { echo "$py has no torch: apt-get install python3-torch" >&2; exit 2; }
 mkdir -p "$out"

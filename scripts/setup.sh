@@ -6,17 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libfmt-dev libgtest-dev libceres-dev libbenchmark-dev
           nlohmann-json3-dev libcli11-dev libcairo2-dev fonts-dejavu-core pkg-config)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "installing: ${missing[*]}"
-  sudo=""
-  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+scripts/install-packages.sh "${packages[@]}"
 
 build_dir=$1
 mkdir -p "$(dirname "$build_dir")"
