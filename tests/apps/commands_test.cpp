@@ -175,7 +175,7 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
 
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   const std::string out = root_ + "/interrupted", log = root_ + "/interrupted.txt";
-  const pid_t pid = start(train_args(out, 1000000), log);
+  const pid_t pid = start(train_args(out, 1000000, 1000000), log);  // no rolling checkpoint: Ctrl-C's own
   ASSERT_GT(pid, 0);
   // Interrupt once training is under way (its first log row is written at step 2).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -189,7 +189,12 @@ TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   EXPECT_NE(read_text(log).find("interrupted at step"), std::string::npos) << read_text(log);
   EXPECT_FALSE(fs::exists(out + "/final.safetensors"));
   // The saved run continues (a few steps further) from where it was stopped.
+  // It saved the step it stopped at, not only the rolling checkpoint before it.
+  const std::string text = read_text(log);
+  const std::size_t at = text.find("interrupted at step ");
+  ASSERT_NE(at, std::string::npos) << text;
   const long step = std::stol(nn::read_safetensors(out + "/last.safetensors").metadata().at("step"));
+  EXPECT_EQ(step, std::stol(text.substr(at + std::string("interrupted at step ").size()))) << text;
   EXPECT_GE(step, 2);
   const Result r = run(train_args(out, int(step) + 2) + " --resume " + out + "/last.safetensors");
   ASSERT_EQ(r.status, 0) << r.output;
