@@ -30,11 +30,9 @@ namespace detail {
 // What a decoder node keeps: the forward's gates, g and states for the backward, then scratch,
 // each in a slot of its own so that every slot keeps one size from step to step.
 enum DecoderSaved : size_t {
-  kDecRzn, kDecG, kDecStates,                                      // [T·B, 3H], [T·B, 3H], [T·B, H]
-  kDecPackedWih, kDecPackedWhh, kDecPackedWout,                    // forward's packed weights
-  kDecPackedX, kDecPackedH, kDecPackedS,                           // forward's packed rows
-  kDecPackedWihT, kDecPackedWhhT, kDecPackedWoutT,                 // backward's packed weights
-  kDecPackedE, kDecPackedDa, kDecPackedDg,                         // backward's packed rows
+  kDecRzn, kDecG, kDecStates,                         // [T·B, 3H], [T·B, 3H], [T·B, H]
+  kDecPackedWih, kDecPackedWhh, kDecPackedWout,       // forward's packed weights
+  kDecPackedWihT, kDecPackedWhhT, kDecPackedWoutT,    // backward's packed weights
   kDecE, kDecDa, kDecDg, kDecDh, kDecCarry, kDecDx, kDecSavedCount  // backward's gradients
 };
 
@@ -77,28 +75,32 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dh.resize(B, H);
   carry.setZero(B, H);
   dx.setZero(B, D);
-  for (Index f = frames - 1; f >= 0; --f) {
-    const Index row = f * B;
-    auto e = E.middleRows(row, B);
-    auto da = dA.middleRows(row, B);
-    auto dg = dG.middleRows(row, B);
-    auto rzn_f = rzn.middleRows(row, B);
-    e = dY.middleRows(row, B) + dx;
-    dh = carry;
-    add_product<T>(WoutT, H, D, e, scratch(node, kDecPackedE), dh);
-    if (f > 0)
-      gru_gates_backward<T>(dh, rzn_f, G.middleRows(row, B).rightCols(H), S.middleRows(row - B, B), dg, da.rightCols(H));
-    else
-      gru_gates_backward<T>(dh, rzn_f, G.topRows(B).rightCols(H), h0, dg, da.rightCols(H));
-    da.leftCols(2 * H) = dg.leftCols(2 * H);
-    if (f > 0) {  // frame 0's input is the constant y_0 = 0
-      if (residual) dx = e;
-      else dx.setZero();
-      add_product<T>(WihT, D, 3 * H, da, scratch(node, kDecPackedDa), dx);
+  // Each part of the batch runs its rows back through every frame (nn/batch_parts.hpp).
+  for_each_part(batch_parts<T>(B), [&](Index b0, Index n) {
+    auto dh_p = dh.middleRows(b0, n);
+    auto carry_p = carry.middleRows(b0, n);
+    auto dx_p = dx.middleRows(b0, n);
+    for (Index f = frames - 1; f >= 0; --f) {
+      const Index row = f * B + b0;
+      auto e = E.middleRows(row, n);
+      auto da = dA.middleRows(row, n);
+      auto dg = dG.middleRows(row, n);
+      auto rzn_f = rzn.middleRows(row, n);
+      e = dY.middleRows(row, n) + dx_p;
+      dh_p = carry_p;
+      add_product<T>(WoutT, H, D, B, e, dh_p);
+      gru_gates_backward<T>(dh_p, rzn_f, G.middleRows(row, n).rightCols(H),
+                            f > 0 ? S.middleRows(row - B, n) : h0.middleRows(b0, n), dg, da.rightCols(H));
+      da.leftCols(2 * H) = dg.leftCols(2 * H);
+      if (f > 0) {  // frame 0's input is the constant y_0 = 0
+        if (residual) dx_p = e;
+        else dx_p.setZero();
+        add_product<T>(WihT, D, 3 * H, B, da, dx_p);
+      }
+      carry_p = dh_p.cwiseProduct(rzn_f.middleCols(H, H));
+      add_product<T>(WhhT, H, 3 * H, B, dg, carry_p);
     }
-    carry = dh.cwiseProduct(rzn_f.middleCols(H, H));
-    add_product<T>(WhhT, H, 3 * H, dg, scratch(node, kDecPackedDg), carry);
-  }
+  });
   if (Tensor<T>* d = t.grad_of(in.h0)) *d += carry;
   if (Tensor<T>* d = t.grad_of(in.w_out)) d->noalias() += E.transpose() * S;
   if (Tensor<T>* d = t.grad_of(in.b_out)) *d += E.colwise().sum();
@@ -139,34 +141,34 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   G.resize(TB, 3 * H);
   S.resize(TB, H);
   Y.resize(TB, D);
-  rzn.rowwise() = b_ih.value().row(0);
-  G.rowwise() = b_hh.value().row(0);
-  Y.rowwise() = b_out.value().row(0);
   Tensor<T>& Wih = y.saved[detail::kDecPackedWih];
   Tensor<T>& Whh = y.saved[detail::kDecPackedWhh];
   Tensor<T>& Wout = y.saved[detail::kDecPackedWout];
   detail::pack_weight<T, Eigen::RowMajor>(w_ih.value().data(), 3 * H, D, B, Wih);
   detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, Whh);
   detail::pack_weight<T, Eigen::RowMajor>(w_out.value().data(), D, H, B, Wout);
-  for (Index f = 0; f < frames; ++f) {
-    const Index row = f * B;
-    auto a = rzn.middleRows(row, B);
-    auto g = G.middleRows(row, B);
-    auto h = S.middleRows(row, B);
-    auto y_f = Y.middleRows(row, B);
-    // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
-    if (f > 0) detail::add_product<T>(Wih, 3 * H, D, Y.middleRows(row - B, B), y.saved[detail::kDecPackedX], a);
-    if (f == 0) {
-      detail::add_product<T>(Whh, 3 * H, H, h0.value(), y.saved[detail::kDecPackedH], g);
-      detail::gru_gates<T>(a, g, h0.value(), h);
-    } else {
-      detail::add_product<T>(Whh, 3 * H, H, S.middleRows(row - B, B), y.saved[detail::kDecPackedH], g);
-      detail::gru_gates<T>(a, g, S.middleRows(row - B, B), h);
+  const Tensor<T>& h0v = h0.value();
+  // Each part of the batch runs its rows through every frame (nn/batch_parts.hpp).
+  detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
+    for (Index f = 0; f < frames; ++f) {
+      const Index row = f * B + b0;
+      auto a = rzn.middleRows(row, n);
+      auto g = G.middleRows(row, n);
+      auto h = S.middleRows(row, n);
+      auto y_f = Y.middleRows(row, n);
+      const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows(f > 0 ? row - B : b0, n);
+      // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
+      a.rowwise() = b_ih.value().row(0);
+      g.rowwise() = b_hh.value().row(0);
+      if (f > 0) detail::add_product<T>(Wih, 3 * H, D, B, Y.middleRows(row - B, n), a);
+      detail::add_product<T>(Whh, 3 * H, H, B, h_prev, g);
+      detail::gru_gates<T>(a, g, h_prev, h);
+      // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
+      y_f.rowwise() = b_out.value().row(0);
+      detail::add_product<T>(Wout, D, H, B, h, y_f);
+      if (residual && f > 0) y_f += Y.middleRows(row - B, n);
     }
-    // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
-    detail::add_product<T>(Wout, D, H, h, y.saved[detail::kDecPackedS], y_f);
-    if (residual && f > 0) y_f += Y.middleRows(row - B, B);
-  }
+  });
   return tape.finish(y);
 }
 

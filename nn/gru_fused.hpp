@@ -27,8 +27,10 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "autodiff/tape.hpp"
+#include "nn/batch_parts.hpp"
 #include "nn/packed_product.hpp"
 
 namespace nn {
@@ -136,11 +138,9 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
 }
 
 // What a GRU node keeps in `saved`: what the backward reads (r | z | n and g), then scratch:
-// the forward's W_hh and h packed for the products, the backward's W_hhᵀ and dg likewise, and
-// its gradients. Each has a slot of its own, so that every slot keeps one size from step to step.
-enum GruSaved : size_t {
-  kRzn, kG, kPackedW, kPackedH, kPackedWt, kPackedDg, kDg, kDaN, kDh, kCarry, kGruSavedCount
-};
+// the forward's W_hh packed for the products, the backward's W_hhᵀ likewise, and its
+// gradients. Each has a slot of its own, so that every slot keeps one size from step to step.
+enum GruSaved : size_t { kRzn, kG, kPackedW, kPackedWt, kDg, kDaN, kDh, kCarry, kGruSavedCount };
 
 // One step's backward (see the header): dh' is the node's gradient.
 template <typename T>
@@ -166,7 +166,8 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
 }
 
 // Backward through time: frames T − 1 … 0, each step's dh' the upstream gradient of its state
-// plus the carry dh from the step after it; then the weight gradients over all frames at once.
+// plus the carry dh from the step after it, each part of the batch on its own thread; then the
+// weight gradients over all frames at once.
 template <typename T>
 void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const GruInputs in = gru_inputs(node);
@@ -178,7 +179,6 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Index B = node.i, H = h0.cols(), TB = states.rows(), frames = TB / B;
   // carry += dg W_hh = dg · (W_hhᵀ)ᵀ: W_hhᵀ [H, 3H] is W_hh's storage read column-major
   Tensor<T>& W_hhT_packed = scratch(node, kPackedWt);
-  Tensor<T>& dg_packed = scratch(node, kPackedDg);
   pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, W_hhT_packed);
   Tensor<T>& dg = scratch(node, kDg);        // [T·B, 3H], every frame's, for the weight products
   Tensor<T>& da_n = scratch(node, kDaN);     // [T·B, H]
@@ -189,21 +189,23 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dh.resize(B, H);
   carry.setZero(B, H);
   Tensor<T>* dh0 = t.grad_of(in.h);
-  for (Index f = frames - 1; f >= 0; --f) {
-    const Index row = f * B;
-    dh = d_states.middleRows(row, B) + carry;
-    auto dg_f = dg.middleRows(row, B);
-    auto rzn_f = rzn.middleRows(row, B);
-    if (f > 0)
-      gru_gates_backward<T>(dh, rzn_f, G.middleRows(row, B).rightCols(H), states.middleRows(row - B, B), dg_f,
-                            da_n.middleRows(row, B));
-    else
-      gru_gates_backward<T>(dh, rzn_f, G.topRows(B).rightCols(H), h0, dg_f, da_n.topRows(B));
-    if (f == 0 && !dh0) break;  // the last carry would only feed h0's gradient
-    // carry = dh' ⊙ z + dg W_hh
-    carry = dh.cwiseProduct(rzn_f.middleCols(H, H));
-    add_product<T>(W_hhT_packed, H, 3 * H, dg_f, dg_packed, carry);
-  }
+  for_each_part(batch_parts<T>(B), [&](Index b0, Index n) {
+    auto dh_p = dh.middleRows(b0, n);
+    auto carry_p = carry.middleRows(b0, n);
+    for (Index f = frames - 1; f >= 0; --f) {
+      const Index row = f * B + b0;
+      dh_p = d_states.middleRows(row, n) + carry_p;
+      auto dg_f = dg.middleRows(row, n);
+      auto rzn_f = rzn.middleRows(row, n);
+      gru_gates_backward<T>(dh_p, rzn_f, G.middleRows(row, n).rightCols(H),
+                            f > 0 ? states.middleRows(row - B, n) : h0.middleRows(b0, n), dg_f,
+                            da_n.middleRows(row, n));
+      if (f == 0 && !dh0) break;  // the last carry would only feed h0's gradient
+      // carry = dh' ⊙ z + dg W_hh
+      carry_p = dh_p.cwiseProduct(rzn_f.middleCols(H, H));
+      add_product<T>(W_hhT_packed, H, 3 * H, B, dg_f, carry_p);
+    }
+  });
   if (dh0) *dh0 += carry;
   // dW_hh += Σ_f dg_fᵀ h_{f−1}: frame 0 reads h0, the others the states before them.
   if (Tensor<T>* dW = t.grad_of(in.w_hh)) {
@@ -268,23 +270,22 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   rzn.rowwise() = b_ih.value().row(0);
   rzn.noalias() += X.value() * w_ih.value().transpose();
   G.resize(TB, 3 * H);
-  G.rowwise() = b_hh.value().row(0);
   states.resize(TB, H);
   Tensor<T>& W_hh_packed = y.saved[detail::kPackedW];
-  Tensor<T>& h_packed = y.saved[detail::kPackedH];
   detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, W_hh_packed);
-  for (Index f = 0; f < frames; ++f) {
-    const Index row = f * B;
-    auto g = G.middleRows(row, B);
-    // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
-    if (f == 0) {
-      detail::add_product<T>(W_hh_packed, 3 * H, H, h0.value(), h_packed, g);
-      detail::gru_gates<T>(rzn.middleRows(row, B), g, h0.value(), states.middleRows(row, B));
-    } else {
-      detail::add_product<T>(W_hh_packed, 3 * H, H, states.middleRows(row - B, B), h_packed, g);
-      detail::gru_gates<T>(rzn.middleRows(row, B), g, states.middleRows(row - B, B), states.middleRows(row, B));
+  const Tensor<T>& h0v = h0.value();
+  const Tensor<T>& b = b_hh.value();
+  detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
+    for (Index f = 0; f < frames; ++f) {
+      const Index row = f * B + b0;
+      auto g = G.middleRows(row, n);
+      const auto h = (f > 0 ? std::as_const(states) : h0v).middleRows(f > 0 ? row - B : b0, n);
+      // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
+      g.rowwise() = b.row(0);
+      detail::add_product<T>(W_hh_packed, 3 * H, H, B, h, g);
+      detail::gru_gates<T>(rzn.middleRows(row, n), g, h, states.middleRows(row, n));
     }
-  }
+  });
   return tape.finish(y);
 }
 

@@ -13,6 +13,7 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/gru.hpp"
+#include "nn/gru_decoder.hpp"
 #include "nn/gru_fused.hpp"
 
 namespace {
@@ -243,7 +244,8 @@ Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>
 }
 
 // The recurrence's products with a weight packed once (detail::pack_weight, add_product) equal
-// Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and on the model's.
+// Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and on the model's; and so do
+// the products of a part of the rows (rows 4 … N − 1) against the weight packed for all N.
 TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   using S = TypeParam;
   OneEigenThread one;
@@ -253,37 +255,73 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     const Tensor<S> A = normal<S>(s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, s.R, rng);
     const Tensor<S> At = A.transpose();  // the same A, stored column by column
     const Tensor<S> expected = eigen_product(C0, x, A);
-    Tensor<S> packed, x_packed, from_rows = C0, from_cols = C0;
+    Tensor<S> packed, from_rows = C0, from_cols = C0, part = C0;
     nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), s.R, s.K, s.N, packed);
-    nn::detail::add_product<S>(packed, s.R, s.K, x, x_packed, from_rows);
+    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x, from_rows);
+    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x.bottomRows(s.N - 4), part.bottomRows(s.N - 4));
     nn::detail::pack_weight<S, Eigen::ColMajor>(At.data(), s.R, s.K, s.N, packed);
-    nn::detail::add_product<S>(packed, s.R, s.K, x, x_packed, from_cols);
+    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x, from_cols);
     const std::string shape = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " + std::to_string(s.N);
     expect_close(expected, from_rows, 4 * std::numeric_limits<S>::epsilon(), "A row-major, " + shape);
     expect_close(expected, from_cols, 4 * std::numeric_limits<S>::epsilon(), "A column-major, " + shape);
+    expect_close(Tensor<S>(expected.bottomRows(s.N - 4)), Tensor<S>(part.bottomRows(s.N - 4)),
+                 4 * std::numeric_limits<S>::epsilon(), "rows 4 … N − 1, " + shape);
+    EXPECT_TRUE(part.topRows(4) == C0.topRows(4)) << "rows outside the part changed, " << shape;
   }
 }
 
-// With two threads the weight's rows are cut in two parts, each thread running one: the numbers
-// are the one-thread numbers, bit for bit (each entry is summed over the same blocks of K).
-TYPED_TEST(GruFused, PackedWeightProductDoesNotDependOnThreads) {
+// With two threads the batch is cut in two parts (12 and 8 of 20 rows), each run by its own
+// thread through every frame: the states and h0's gradient, which only the parts compute, are
+// the one-thread numbers bit for bit; the weights' gradients are Eigen's products over all
+// frames, which cut K by the number of threads, and agree to rounding. Both match the composed
+// GRU.
+TYPED_TEST(GruFused, SequenceDoesNotDependOnThreads) {
   using S = TypeParam;
-  std::mt19937_64 rng(4);
-  const Index R = 3 * 1024, K = 1024, N = 32;
-  const Tensor<S> A = normal<S>(R, K, rng), x = normal<S>(N, K, rng), C0 = normal<S>(N, R, rng);
+  Problem<S> p(6, Sizes{20, 5, 40});
   const int threads = Eigen::nbThreads();
-  std::vector<Tensor<S>> results;
+  std::vector<Result<S>> results;
   for (int n : {1, 2}) {
     Eigen::setNbThreads(n);
-    EXPECT_EQ(nn::detail::panel_blocking<S>(R, K, N).parts, n == 1 ? 1 : std::min(2, Eigen::nbThreads()));
-    Tensor<S> packed, x_packed, C = C0;
-    nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), R, K, N, packed);
-    nn::detail::add_product<S>(packed, R, K, x, x_packed, C);
-    results.push_back(C);
+    EXPECT_EQ(nn::detail::batch_parts<S>(20).count, std::min(n, Eigen::nbThreads()));
+    results.push_back(p.fused());
   }
   Eigen::setNbThreads(threads);
-  EXPECT_TRUE(results[0] == results[1]) << "max difference " << (results[0] - results[1]).cwiseAbs().maxCoeff();
-  expect_close(eigen_product(C0, x, A), results[1], 4 * std::numeric_limits<S>::epsilon(), "two parts");
+  EXPECT_TRUE(results[0].states == results[1].states)
+      << "max difference " << (results[0].states - results[1].states).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(results[0].dh0 == results[1].dh0)
+      << "max difference " << (results[0].dh0 - results[1].dh0).cwiseAbs().maxCoeff();
+  expect_same(results[0], results[1], "1 against 2 threads:");
+  expect_same(p.composed(), results[1], "2 threads:");
+}
+
+// The same for the decoder: its outputs and h0's gradient do not depend on the threads.
+TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
+  using S = TypeParam;
+  const Index B = 20, D = 5, H = 40, frames = 6;
+  std::mt19937_64 rng(8);
+  const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
+                                         normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
+                                         normal<S>(1, D, rng)};
+  const Tensor<S> V = normal<S>(frames * B, D, rng);
+  const int threads = Eigen::nbThreads();
+  std::vector<std::vector<Tensor<S>>> results;
+  for (int n : {1, 2}) {
+    Eigen::setNbThreads(n);
+    ad::Tape<S> tape;
+    std::vector<ad::Var<S>> v;
+    for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(0.3) * x));
+    auto Y = nn::gru_decoder(v[0], v[1], v[2], v[3], v[4], v[5], v[6], frames, /*residual=*/true);
+    tape.backward(Y, V);
+    results.push_back({Y.value()});
+    for (const auto& x : v) results.back().push_back(x.grad());
+  }
+  Eigen::setNbThreads(threads);
+  EXPECT_TRUE(results[0][0] == results[1][0]) << "Y, max difference "
+                                              << (results[0][0] - results[1][0]).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(results[0][1] == results[1][1]) << "dh0, max difference "
+                                              << (results[0][1] - results[1][1]).cwiseAbs().maxCoeff();
+  for (size_t k = 2; k < results[0].size(); ++k)
+    expect_close(results[0][k], results[1][k], rounding_tolerance<S>(), "input " + std::to_string(k - 1) + "'s gradient");
 }
 
 // A training step repeated after tape.clear() writes into the same memory: values, gradients,

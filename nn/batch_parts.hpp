@@ -1,0 +1,52 @@
+#pragma once
+// The rows of a batch never meet in a recurrence: clip b's state at frame t depends on clip b's
+// inputs and states only, forward and backward. So a fused GRU op cuts its batch into one part
+// per thread, and each thread runs its rows through every frame, against the whole packed
+// weight (nn/packed_product.hpp), with no synchronization until the last frame. Cutting the
+// weight's rows instead would need a barrier at every frame, and leave the gates, the readout and
+// the small products to one thread between them.
+//
+//   const nn::detail::BatchParts parts = nn::detail::batch_parts(B);
+//   nn::detail::for_each_part(parts, [&](Index begin, Index rows) { ...rows begin … begin + rows − 1... });
+//
+// Parts are multiples of the product kernel's nr rows, so each row meets the same arithmetic
+// whatever the number of threads, and the results do not depend on it (gru_fused_test).
+
+#include <algorithm>
+
+#include <Eigen/Core>
+
+#include "autodiff/tensor.hpp"
+
+namespace nn::detail {
+
+using ad::Index;
+
+// Below this many rows a part is not worth a thread.
+inline constexpr Index kMinPartRows = 8;
+
+struct BatchParts {
+  Index B, count, rows;  // count parts of `rows` rows each, the last of what remains of B
+  Index begin(Index p) const { return p * rows; }
+  Index size(Index p) const { return std::min(B, (p + 1) * rows) - p * rows; }
+};
+
+// As many parts as Eigen has threads (Eigen::nbThreads(): --threads, or OMP_NUM_THREADS).
+template <typename T = float>
+BatchParts batch_parts(Index B) {
+  constexpr Index nr = Eigen::internal::gebp_traits<T, T>::nr;
+  const Index wanted = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), B / kMinPartRows));
+  const Index rows = ((B + wanted - 1) / wanted + nr - 1) / nr * nr;
+  return {B, (B + rows - 1) / rows, rows};
+}
+
+// body(begin, rows) for every part, each on a thread of its own. body must not throw.
+template <typename F>
+void for_each_part(const BatchParts& parts, F&& body) {
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(parts.count) schedule(static, 1) if (parts.count > 1)
+#endif
+  for (Index p = 0; p < parts.count; ++p) body(parts.begin(p), parts.size(p));
+}
+
+}  // namespace nn::detail
