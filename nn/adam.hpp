@@ -14,6 +14,7 @@
 // state() exposes the moments m, v by name ("exp_avg.<param>", "exp_avg_sq.<param>", torch's
 // names) for a checkpoint to save and restore, with step_count()/set_step_count().
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -50,24 +51,34 @@ class Adam {
     const T beta1(o_.beta1), beta2(o_.beta2), lr(o_.lr), eps(o_.eps), decay(o_.weight_decay);
     const T one_minus_beta1(1 - o_.beta1), one_minus_beta2(1 - o_.beta2);  // in double, then rounded, as torch
     const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2));
-    // Each line below is an Eigen expression over whole tensors; g, m_hat and sqrt_v_hat are
-    // evaluated entry by entry where they are used, so a step allocates no temporaries.
+    // Each line below is an Eigen expression over a chunk of a tensor; g, m_hat and sqrt_v_hat
+    // are evaluated entry by entry where they are used, so a step allocates no temporaries. The
+    // chunks are independent, and large tensors' chunks share the threads.
     for (size_t k = 0; k < params_.size(); ++k) {
-      auto theta = params_[k].second->value.array();
-      auto m = m_[k].array();
-      auto v = v_[k].array();
-      // g = ∇θ + λθ  (torch's L2 weight decay)
-      const auto g = params_[k].second->grad.array() + decay * theta;
-      // m ← β₁m + (1 − β₁)g
-      m = beta1 * m + one_minus_beta1 * g;
-      // v ← β₂v + (1 − β₂)g²
-      v = beta2 * v + one_minus_beta2 * g.square();
-      // m̂ = m / (1 − β₁ᵗ)
-      const auto m_hat = m / bias1_t;
-      // √v̂ = √v / √(1 − β₂ᵗ)   (torch's order: the root before the correction)
-      const auto sqrt_v_hat = v.sqrt() / sqrt_bias2;
-      // θ ← θ − lr·m̂/(√v̂ + ε)
-      theta -= lr * m_hat / (sqrt_v_hat + eps);
+      T* const theta_data = params_[k].second->value.data();
+      const T* const grad_data = params_[k].second->grad.data();
+      const Index size = params_[k].second->value.size(), chunks = (size + kChunk - 1) / kChunk;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (chunks > 1)
+#endif
+      for (Index c = 0; c < chunks; ++c) {
+        const Index begin = c * kChunk, n = std::min(kChunk, size - begin);
+        auto theta = Chunk(theta_data + begin, n);
+        auto m = Chunk(m_[k].data() + begin, n);
+        auto v = Chunk(v_[k].data() + begin, n);
+        // g = ∇θ + λθ  (torch's L2 weight decay)
+        const auto g = ConstChunk(grad_data + begin, n) + decay * theta;
+        // m ← β₁m + (1 − β₁)g
+        m = beta1 * m + one_minus_beta1 * g;
+        // v ← β₂v + (1 − β₂)g²
+        v = beta2 * v + one_minus_beta2 * g.square();
+        // m̂ = m / (1 − β₁ᵗ)
+        const auto m_hat = m / bias1_t;
+        // √v̂ = √v / √(1 − β₂ᵗ)   (torch's order: the root before the correction)
+        const auto sqrt_v_hat = v.sqrt() / sqrt_bias2;
+        // θ ← θ − lr·m̂/(√v̂ + ε)
+        theta -= lr * m_hat / (sqrt_v_hat + eps);
+      }
     }
   }
 
@@ -123,6 +134,10 @@ class Adam {
         throw std::runtime_error(fmt::format("Adam: gradient of '{}' is not finite (NaN or inf)", name));
     }
   }
+
+  using Chunk = Eigen::Map<Eigen::Array<T, Eigen::Dynamic, 1>>;
+  using ConstChunk = Eigen::Map<const Eigen::Array<T, Eigen::Dynamic, 1>>;
+  static constexpr Index kChunk = Index(1) << 16;  // entries a chunk: 256 kB of floats
 
   NamedParameters<T> params_;
   Options o_;

@@ -22,11 +22,7 @@ double clip_grad_norm(NamedParameters<T>& params, double max_norm) {
     throw std::invalid_argument(fmt::format("clip_grad_norm: max_norm = {} must be finite and > 0", max_norm));
   double sum_sq = 0;  // in double: a float sum of millions of squares would lose the small ones
   for (auto& [name, p] : params) {
-    double s = 0;
-    for (Index e = 0; e < p->grad.size(); ++e) {
-      const double g = double(p->grad.data()[e]);
-      s += g * g;
-    }
+    const double s = p->grad.template cast<double>().squaredNorm();
     if (!std::isfinite(s))
       throw std::runtime_error(fmt::format("clip_grad_norm: the gradient of '{}' is not finite (NaN or inf)", name));
     sum_sq += s;

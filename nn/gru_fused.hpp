@@ -116,6 +116,25 @@ void gru_gates_backward(ConstRows<T> dh_next, ConstRows<T> rzn, ConstRows<T> g_n
   dg.rightCols(H).array() = da_n.array() * r;
 }
 
+// out [1, C] += Σ_rows M [R, C], a bias's gradient over all frames: each thread adds up the rows
+// of its own columns. Every column is summed in row order whatever the threads. (Eigen's
+// colwise().sum() of a row-major matrix took 6× as long at [1600, 3072].)
+template <typename T>
+void add_column_sums(ConstRows<T> M, Rows<T> out) {
+  constexpr Index kAlign = 16;
+  const Index C = M.cols(), R = M.rows();
+  const Index parts = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), C / (4 * kAlign)));
+  const Index width = ((C + parts - 1) / parts + kAlign - 1) / kAlign * kAlign;
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(parts) schedule(static, 1) if (parts > 1 && R * C >= (Index(1) << 16))
+#endif
+  for (Index p = 0; p < parts; ++p) {
+    const Index c0 = std::min(C, p * width), w = std::min(C, c0 + width) - c0;
+    auto o = out.middleCols(c0, w);
+    for (Index r = 0; r < R; ++r) o += M.row(r).segment(c0, w);
+  }
+}
+
 // The input side of every frame at once, da = [dg_r, dg_z, da_n] over all rows:
 // dW_ih += daᵀ X;  db_ih += Σ_rows da;  dX += da W_ih
 template <typename T>
@@ -127,8 +146,8 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
     dW->bottomRows(H).noalias() += da_n.transpose() * X;
   }
   if (Tensor<T>* db = t.grad_of(in.b_ih)) {
-    db->leftCols(2 * H) += dg.leftCols(2 * H).colwise().sum();
-    db->rightCols(H) += da_n.colwise().sum();
+    add_column_sums<T>(dg.leftCols(2 * H), db->leftCols(2 * H));
+    add_column_sums<T>(da_n, db->rightCols(H));
   }
   if (Tensor<T>* dX = t.grad_of(in.x)) {
     const Tensor<T>& W = t.value(in.w_ih);
@@ -161,7 +180,7 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
     dh->noalias() += dg * t.value(in.w_hh);
   }
   if (Tensor<T>* dW = t.grad_of(in.w_hh)) dW->noalias() += dg.transpose() * h;
-  if (Tensor<T>* db = t.grad_of(in.b_hh)) *db += dg.colwise().sum();
+  if (Tensor<T>* db = t.grad_of(in.b_hh)) add_column_sums<T>(dg, *db);
   gru_input_backward<T>(t, in, dg, da_n);
 }
 
@@ -212,7 +231,7 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
     dW->noalias() += dg.topRows(B).transpose() * h0;
     if (frames > 1) dW->noalias() += dg.bottomRows(TB - B).transpose() * states.topRows(TB - B);
   }
-  if (Tensor<T>* db = t.grad_of(in.b_hh)) *db += dg.colwise().sum();
+  if (Tensor<T>* db = t.grad_of(in.b_hh)) add_column_sums<T>(dg, *db);
   gru_input_backward<T>(t, in, dg, da_n);
 }
 
