@@ -13,6 +13,7 @@ option(MWAE_NATIVE "Optimize for this machine's processor (-march=native); OFF f
 option(MWAE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MWAE_WERROR "Treat warnings as errors" OFF)
 option(MWAE_TESTS "Build the tests" ON)
+option(MWAE_BENCH "Build the Google Benchmark binaries (bench/)" ON)
 option(MWAE_OPENMP "Use both cores (OpenMP) for the large matrix products" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -48,11 +49,12 @@ if(MWAE_OPENMP)
 endif()
 
 add_subdirectory(autodiff)
-foreach(dir nn wae apps bench)  # in dependency order
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir nn wae apps)  # in dependency order
+  add_subdirectory(${dir})
 endforeach()
+if(MWAE_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(MWAE_TESTS)
   enable_testing()

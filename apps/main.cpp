@@ -4,6 +4,10 @@
 #include <cstdio>
 #include <exception>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -17,9 +21,21 @@ void set_threads(int threads) {
   if (threads > 0) Eigen::setNbThreads(threads);
 }
 
+// Eigen's products allocate their packing buffers (up to a few MB) at every call. By default glibc
+// maps the larger ones fresh and trims freed memory back to the system, so every training step
+// page-faults those buffers in again: about 200 faults and 9% of a step at H = 256 on this VM.
+// Keeping them in the heap makes a repeated step fault nothing (perf stat -e page-faults).
+void keep_freed_memory() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 }  // namespace app
 
 int main(int argc, char** argv) {
+  app::keep_freed_memory();
   CLI::App cli{"motion-wae: a sequential Wasserstein autoencoder for human motion"};
   cli.require_subcommand(1);
 

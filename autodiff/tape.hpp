@@ -62,8 +62,10 @@ struct Node {
   Backward backward = nullptr;
   double c = 0;               // the op's real constant, if any (scale factor, exponent)
   Index i = 0, j = 0;         // the op's integer constants, if any (slice start, group size)
-  std::vector<Tensor<T>> saved;  // what a fused op keeps for its backward, beyond its value;
-                                 // kept across clear() so that a step allocates nothing
+  // What a fused op keeps for its backward, beyond its value, and its backward's scratch: kept
+  // across clear() so that a step allocates nothing. Mutable because backward, which receives
+  // the node const, writes its scratch there.
+  mutable std::vector<Tensor<T>> saved;
 
   Index a() const { return inputs[0]; }
   Index b() const { return inputs[1]; }

@@ -50,11 +50,11 @@ GruInputs gru_inputs(const ad::Node<T>& n) {
   return {n.inputs[0], n.inputs[1], n.inputs[2], n.inputs[3], n.inputs[4], n.inputs[5]};
 }
 
-// The tape hands backward a const node, yet owns it mutably: backward's scratch lives in the
-// node's saved tensors, which clear() keeps, so that a repeated step allocates nothing.
+// Backward's scratch lives in the node's saved tensors (mutable), which clear() keeps, so that
+// a repeated step allocates nothing.
 template <typename T>
 Tensor<T>& scratch(const ad::Node<T>& n, size_t k) {
-  return const_cast<ad::Node<T>&>(n).saved[k];
+  return n.saved[k];
 }
 
 // h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.

@@ -21,8 +21,9 @@ scripts/setup.sh build/release -DMWAE_WERROR=ON
 
 if ((sanitize)); then
   # Warnings are enforced by the Release build above; this pass is for runtime errors, at -O1 without
-  # debug info (half the compile time of -O2 -g for the Jet-heavy tests; the stack traces keep names).
-  scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  # debug info (half the compile time of -O2 -g for the Jet-heavy tests; the stack traces keep names),
+  # and without the benchmarks, which no test runs.
+  scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DMWAE_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG"
   # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
   # the threaded products, and the tests that need two threads ask for them explicitly.
