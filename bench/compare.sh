@@ -3,7 +3,7 @@
 # batch 32, T 50: median ms a step, the ratio, peak memory, and the machine it ran on.
 #
 # Usage: bench/compare.sh
-# Environment: ROUNDS (3), STEPS_256 (20), STEPS_1024 (5), THREADS (ours' --threads; 0: its default),
+# Environment: ROUNDS (5), STEPS_256 (40), STEPS_1024 (10), THREADS (ours' --threads; 0: its default),
 #   MWAE_BINARY (build/release/apps/motion-wae), OUT (out/compare: the raw JSON and the table),
 #   TORCH_LD_LIBRARY_PATH (torch's runs only: another libblas.so.3 to try).
 #
@@ -21,7 +21,7 @@ cd "$(dirname "$0")/.."
 
 bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 py=/usr/bin/python3  # Debian's, the one with torch
-rounds=${ROUNDS:-3}
+rounds=${ROUNDS:-5}
 threads=${THREADS:-0}
 out=${OUT:-out/compare}
 scripts/install-packages.sh python3-torch libopenblas0-pthread
@@ -35,7 +35,7 @@ last_json() { tail -n 1 "$1" > "$2"; $py -c 'import json, sys; json.load(open(sy
 
 for H in 256 1024; do
   steps_var=STEPS_$H
-  steps=${!steps_var:-$([[ $H == 256 ]] && echo 20 || echo 5)}
+  steps=${!steps_var:-$([[ $H == 256 ]] && echo 40 || echo 10)}
   torch_threads=0  # round 1: try the candidates
   for ((r = 1; r <= rounds; r++)); do
     echo "== H $H, round $r of $rounds: ours, $steps steps"
