@@ -62,10 +62,12 @@ struct Node {
   Backward backward = nullptr;
   double c = 0;               // the op's real constant, if any (scale factor, exponent)
   Index i = 0, j = 0;         // the op's integer constants, if any (slice start, group size)
-  // What a fused op keeps for its backward, beyond its value, and its backward's scratch: kept
-  // across clear() so that a step allocates nothing. Mutable because backward, which receives
-  // the node const, writes its scratch there.
-  mutable std::vector<Tensor<T>> saved;
+  // What a fused op keeps for its backward beyond its value (`saved`), and working memory
+  // (`scratch`): packed weights, gradients over all frames. Both are kept across clear() so that
+  // a step allocates nothing. scratch is mutable because backward, which receives the node
+  // const, writes there; what the forward saved stays const.
+  std::vector<Tensor<T>> saved;
+  mutable std::vector<Tensor<T>> scratch;
 
   Index a() const { return inputs[0]; }
   Index b() const { return inputs[1]; }
@@ -199,7 +201,7 @@ class Tape {
     n.op = op;
     n.backward = backward;
     n.requires_grad = false;
-    n.inputs.clear();  // keeps its capacity; `saved` is kept whole for the op to resize and reuse
+    n.inputs.clear();  // keeps its capacity; `saved` and `scratch` are kept whole for the op to reuse
     n.c = 0;
     n.i = n.j = 0;
     return n;

@@ -59,7 +59,7 @@ class Adam {
       const T* const grad_data = params_[k].second->grad.data();
       const Index size = params_[k].second->value.size(), chunks = (size + kChunk - 1) / kChunk;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (chunks > 1)
+#pragma omp parallel for num_threads(Eigen::nbThreads()) schedule(static) if (chunks > 1)
 #endif
       for (Index c = 0; c < chunks; ++c) {
         const Index begin = c * kChunk, n = std::min(kChunk, size - begin);
@@ -123,15 +123,9 @@ class Adam {
   void check_ready() const {
     for (size_t k = 0; k < params_.size(); ++k) {
       const auto& [name, p] = params_[k];
-      const Index R = p->value.rows(), C = p->value.cols();
-      if (p->grad.rows() != R || p->grad.cols() != C)
-        throw std::invalid_argument(fmt::format("Adam: gradient of '{}' has shape {}, the parameter {}", name,
-                                                ad::shape_str(p->grad), ad::shape_str(p->value)));
-      if (m_[k].rows() != R || m_[k].cols() != C || v_[k].rows() != R || v_[k].cols() != C)
-        throw std::invalid_argument(fmt::format("Adam: state of '{}' has shapes {} and {}, the parameter {}", name,
-                                                ad::shape_str(m_[k]), ad::shape_str(v_[k]), ad::shape_str(p->value)));
-      if (!all_finite(p->grad))
-        throw std::runtime_error(fmt::format("Adam: gradient of '{}' is not finite (NaN or inf)", name));
+      check_gradient("Adam", name, *p);
+      check_state_shape("Adam", "exp_avg", name, m_[k], *p);
+      check_state_shape("Adam", "exp_avg_sq", name, v_[k], *p);
     }
   }
 

@@ -9,8 +9,10 @@
 //   const nn::detail::BatchParts parts = nn::detail::batch_parts(B);
 //   nn::detail::for_each_part(parts, [&](Index begin, Index rows) { ...rows begin … begin + rows − 1... });
 //
-// Parts are multiples of the product kernel's nr rows, so each row meets the same arithmetic
-// whatever the number of threads, and the results do not depend on it (gru_fused_test).
+// Every part starts on a multiple of the product kernel's nr rows, so each row meets the same
+// arithmetic whatever the number of threads, and the recurrence's results do not depend on it
+// (gru_fused_test). (Eigen's kernel sums a group of nr rows with other accumulators than a lone
+// row: parts cut elsewhere change the last bits.)
 
 #include <algorithm>
 
@@ -34,13 +36,17 @@ struct BatchParts {
 // As many parts as Eigen has threads (Eigen::nbThreads(): --threads, or OMP_NUM_THREADS).
 template <typename T = float>
 BatchParts batch_parts(Index B) {
+  if (B <= 0) return {B, 0, 0};  // nothing to run
   constexpr Index nr = Eigen::internal::gebp_traits<T, T>::nr;
   const Index wanted = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), B / kMinPartRows));
   const Index rows = ((B + wanted - 1) / wanted + nr - 1) / nr * nr;
   return {B, (B + rows - 1) / rows, rows};
 }
 
-// body(begin, rows) for every part, each on a thread of its own. body must not throw.
+// body(begin, rows) for every part, each on a thread of its own. An exception cannot leave an
+// OpenMP region (it would end the program), so body must not throw: the ops check their shapes
+// and size their tensors before they call it. (The one allocation left inside, add_product's
+// buffer for x, happens in a thread's first products only.)
 template <typename F>
 void for_each_part(const BatchParts& parts, F&& body) {
 #ifdef _OPENMP

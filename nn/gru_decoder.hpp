@@ -27,13 +27,14 @@ namespace nn {
 
 namespace detail {
 
-// What a decoder node keeps: the forward's gates, g and states for the backward, then scratch,
-// each in a slot of its own so that every slot keeps one size from step to step.
-enum DecoderSaved : size_t {
-  kDecRzn, kDecG, kDecStates,                         // [T·B, 3H], [T·B, 3H], [T·B, H]
+// What a decoder node keeps in `saved` for its backward: the forward's gates, g and states.
+// Its `scratch`: the packed weights and the backward's gradients, each in a slot of its own so
+// that every slot keeps one size from step to step.
+enum DecoderSaved : size_t { kDecRzn, kDecG, kDecStates, kDecSavedCount };  // [T·B, 3H], [T·B, 3H], [T·B, H]
+enum DecoderScratch : size_t {
   kDecPackedWih, kDecPackedWhh, kDecPackedWout,       // forward's packed weights
   kDecPackedWihT, kDecPackedWhhT, kDecPackedWoutT,    // backward's packed weights
-  kDecE, kDecDa, kDecDg, kDecDh, kDecCarry, kDecDx, kDecSavedCount  // backward's gradients
+  kDecE, kDecDa, kDecDg, kDecDh, kDecCarry, kDecDx, kDecScratchCount  // backward's gradients
 };
 
 struct DecoderInputs {
@@ -57,18 +58,18 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Index B = h0.rows(), H = h0.cols(), D = Y.cols(), TB = Y.rows(), frames = TB / B;
   const bool residual = node.j != 0;
   // The products read W_out, W_hh, W_ih transposed: each is its own storage read column-major.
-  Tensor<T>& WoutT = scratch(node, kDecPackedWoutT);
-  Tensor<T>& WhhT = scratch(node, kDecPackedWhhT);
-  Tensor<T>& WihT = scratch(node, kDecPackedWihT);
+  Tensor<T>& WoutT = node.scratch[kDecPackedWoutT];
+  Tensor<T>& WhhT = node.scratch[kDecPackedWhhT];
+  Tensor<T>& WihT = node.scratch[kDecPackedWihT];
   pack_weight<T, Eigen::ColMajor>(t.value(in.w_out).data(), H, D, B, WoutT);
   pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, WhhT);
   pack_weight<T, Eigen::ColMajor>(t.value(in.w_ih).data(), D, 3 * H, B, WihT);
-  Tensor<T>& E = scratch(node, kDecE);       // [T·B, D]
-  Tensor<T>& dA = scratch(node, kDecDa);     // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
-  Tensor<T>& dG = scratch(node, kDecDg);     // [T·B, 3H], the hidden side
-  Tensor<T>& dh = scratch(node, kDecDh);     // [B, H]
-  Tensor<T>& carry = scratch(node, kDecCarry);  // [B, H]
-  Tensor<T>& dx = scratch(node, kDecDx);     // [B, D]
+  Tensor<T>& E = node.scratch[kDecE];       // [T·B, D]
+  Tensor<T>& dA = node.scratch[kDecDa];     // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
+  Tensor<T>& dG = node.scratch[kDecDg];     // [T·B, 3H], the hidden side
+  Tensor<T>& dh = node.scratch[kDecDh];     // [B, H]
+  Tensor<T>& carry = node.scratch[kDecCarry];  // [B, H]
+  Tensor<T>& dx = node.scratch[kDecDx];     // [B, D]
   E.resize(TB, D);
   dA.resize(TB, 3 * H);
   dG.resize(TB, 3 * H);
@@ -133,6 +134,7 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
       tape.record("gru_decoder", {h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out}, &detail::gru_decoder_backward<T>);
   y.j = residual ? 1 : 0;
   y.saved.resize(detail::kDecSavedCount);
+  y.scratch.resize(detail::kDecScratchCount);
   Tensor<T>& rzn = y.saved[detail::kDecRzn];
   Tensor<T>& G = y.saved[detail::kDecG];
   Tensor<T>& S = y.saved[detail::kDecStates];
@@ -141,9 +143,9 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   G.resize(TB, 3 * H);
   S.resize(TB, H);
   Y.resize(TB, D);
-  Tensor<T>& Wih = y.saved[detail::kDecPackedWih];
-  Tensor<T>& Whh = y.saved[detail::kDecPackedWhh];
-  Tensor<T>& Wout = y.saved[detail::kDecPackedWout];
+  Tensor<T>& Wih = y.scratch[detail::kDecPackedWih];
+  Tensor<T>& Whh = y.scratch[detail::kDecPackedWhh];
+  Tensor<T>& Wout = y.scratch[detail::kDecPackedWout];
   detail::pack_weight<T, Eigen::RowMajor>(w_ih.value().data(), 3 * H, D, B, Wih);
   detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, Whh);
   detail::pack_weight<T, Eigen::RowMajor>(w_out.value().data(), D, H, B, Wout);

@@ -50,13 +50,6 @@ GruInputs gru_inputs(const ad::Node<T>& n) {
   return {n.inputs[0], n.inputs[1], n.inputs[2], n.inputs[3], n.inputs[4], n.inputs[5]};
 }
 
-// Backward's scratch lives in the node's saved tensors (mutable), which clear() keeps, so that
-// a repeated step allocates nothing.
-template <typename T>
-Tensor<T>& scratch(const ad::Node<T>& n, size_t k) {
-  return n.saved[k];
-}
-
 // h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.
 template <typename T>
 void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, const ad::Var<T>& w_ih,
@@ -156,10 +149,11 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
   }
 }
 
-// What a GRU node keeps in `saved`: what the backward reads (r | z | n and g), then scratch:
-// the forward's W_hh packed for the products, the backward's W_hhᵀ likewise, and its
-// gradients. Each has a slot of its own, so that every slot keeps one size from step to step.
-enum GruSaved : size_t { kRzn, kG, kPackedW, kPackedWt, kDg, kDaN, kDh, kCarry, kGruSavedCount };
+// What a GRU node keeps in `saved` for its backward: r | z | n and g. Its `scratch`: the
+// forward's W_hh packed for the products, the backward's W_hhᵀ likewise, and its gradients,
+// each in a slot of its own, so that every slot keeps one size from step to step.
+enum GruSaved : size_t { kRzn, kG, kGruSavedCount };
+enum GruScratch : size_t { kPackedW, kPackedWt, kDg, kDaN, kDh, kCarry, kGruScratchCount };
 
 // One step's backward (see the header): dh' is the node's gradient.
 template <typename T>
@@ -169,8 +163,8 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Tensor<T>& g = node.saved[kG];
   const Tensor<T>& h = t.value(in.h);
   const Index B = h.rows(), H = h.cols();
-  Tensor<T>& dg = scratch(node, kDg);
-  Tensor<T>& da_n = scratch(node, kDaN);
+  Tensor<T>& dg = node.scratch[kDg];
+  Tensor<T>& da_n = node.scratch[kDaN];
   dg.resize(B, 3 * H);
   da_n.resize(B, H);
   gru_gates_backward<T>(node.grad, rzn, g.rightCols(H), h, dg, da_n);
@@ -197,12 +191,12 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Tensor<T>& h0 = t.value(in.h);
   const Index B = node.i, H = h0.cols(), TB = states.rows(), frames = TB / B;
   // carry += dg W_hh = dg · (W_hhᵀ)ᵀ: W_hhᵀ [H, 3H] is W_hh's storage read column-major
-  Tensor<T>& W_hhT_packed = scratch(node, kPackedWt);
+  Tensor<T>& W_hhT_packed = node.scratch[kPackedWt];
   pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, W_hhT_packed);
-  Tensor<T>& dg = scratch(node, kDg);        // [T·B, 3H], every frame's, for the weight products
-  Tensor<T>& da_n = scratch(node, kDaN);     // [T·B, H]
-  Tensor<T>& dh = scratch(node, kDh);        // [B, H], the current frame's dh'
-  Tensor<T>& carry = scratch(node, kCarry);  // [B, H], dh of the previous state
+  Tensor<T>& dg = node.scratch[kDg];        // [T·B, 3H], every frame's, for the weight products
+  Tensor<T>& da_n = node.scratch[kDaN];     // [T·B, H]
+  Tensor<T>& dh = node.scratch[kDh];        // [B, H], the current frame's dh'
+  Tensor<T>& carry = node.scratch[kCarry];  // [B, H], dh of the previous state
   dg.resize(TB, 3 * H);
   da_n.resize(TB, H);
   dh.resize(B, H);
@@ -250,6 +244,7 @@ ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh
   ad::Tape<T>& tape = x.tape();
   ad::Node<T>& y = tape.record("gru_cell", {x, h, w_ih, w_hh, b_ih, b_hh}, &detail::gru_cell_backward<T>);
   y.saved.resize(detail::kGruSavedCount);
+  y.scratch.resize(detail::kGruScratchCount);
   Tensor<T>& rzn = y.saved[detail::kRzn];
   Tensor<T>& g = y.saved[detail::kG];
   // a = x W_ihᵀ + b_ih (in rzn, until the gates overwrite it);  g = h W_hhᵀ + b_hh
@@ -281,6 +276,7 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
       tape.record("gru_sequence", {X, h0, w_ih, w_hh, b_ih, b_hh}, &detail::gru_sequence_backward<T>);
   y.i = B;
   y.saved.resize(detail::kGruSavedCount);
+  y.scratch.resize(detail::kGruScratchCount);
   Tensor<T>& rzn = y.saved[detail::kRzn];  // [T·B, 3H]
   Tensor<T>& G = y.saved[detail::kG];      // [T·B, 3H]
   Tensor<T>& states = y.value;             // [T·B, H]
@@ -290,7 +286,7 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   rzn.noalias() += X.value() * w_ih.value().transpose();
   G.resize(TB, 3 * H);
   states.resize(TB, H);
-  Tensor<T>& W_hh_packed = y.saved[detail::kPackedW];
+  Tensor<T>& W_hh_packed = y.scratch[detail::kPackedW];
   detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, W_hh_packed);
   const Tensor<T>& h0v = h0.value();
   const Tensor<T>& b = b_hh.value();

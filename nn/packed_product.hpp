@@ -38,7 +38,8 @@ using Rows = Eigen::Ref<Tensor<T>>;
 template <typename T>
 using ConstRows = const Eigen::Ref<const Tensor<T>>&;
 
-// Each panel starts on a 64-byte boundary, as the kernel's aligned loads expect.
+// Each panel starts 64 bytes after a multiple of the packed buffer's start (which Eigen's
+// allocator aligns to the widest packet), so that every panel is as aligned as the buffer.
 template <typename T>
 Index panel_aligned(Index offset) {
   constexpr Index step = std::max<Index>(1, 64 / Index(sizeof(T)));
@@ -87,7 +88,7 @@ void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed) {
   packed.resize(b.size<T>(), 1);
   const Index panels = b.row_blocks() * b.k_blocks();
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (panels > 1 && R * K >= (Index(1) << 16))
+#pragma omp parallel for num_threads(Eigen::nbThreads()) schedule(static) if (panels > 1 && R * K >= (Index(1) << 16))
 #endif
   for (Index p = 0; p < panels; ++p) {
     ei::gemm_pack_lhs<T, Index, Mapper, Traits::mr, Traits::LhsProgress, typename Traits::LhsPacket4Packing, Order> pack;
@@ -105,6 +106,7 @@ void add_product(const Tensor<T>& packed, Index R, Index K, Index N, ConstRows<T
   using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, n]
   const Index n = x.rows();
   const PanelBlocking b = panel_blocking<T>(R, K, N);
+  eigen_assert(packed.size() == b.size<T>() && n <= N && "add_product: the weight was packed for another R, K or N");
   const XMapper xt(x.data(), x.outerStride());
   const CMapper ct(C.data(), C.outerStride());
   // x's k-th panel of K starts at x_offset(k).

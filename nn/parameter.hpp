@@ -63,6 +63,26 @@ bool all_finite(const Tensor<T>& t) {
 template <typename T>
 using NamedParameters = std::vector<std::pair<std::string, Parameter<T>*>>;
 
+// An optimizer's checks before a step, each throwing with the optimizer's name (`who`), the
+// parameter's and the shapes: the gradient has the parameter's shape and is finite, and a state
+// tensor (`what`: "state", "momentum buffer") has its shape.
+template <typename T>
+void check_gradient(const char* who, const std::string& name, const Parameter<T>& p) {
+  if (p.grad.rows() != p.value.rows() || p.grad.cols() != p.value.cols())
+    throw std::invalid_argument(fmt::format("{}: gradient of '{}' has shape {}, the parameter {}", who, name,
+                                            ad::shape_str(p.grad), ad::shape_str(p.value)));
+  if (!all_finite(p.grad))
+    throw std::runtime_error(fmt::format("{}: gradient of '{}' is not finite (NaN or inf)", who, name));
+}
+
+template <typename T>
+void check_state_shape(const char* who, const char* what, const std::string& name, const Tensor<T>& state,
+                       const Parameter<T>& p) {
+  if (state.rows() != p.value.rows() || state.cols() != p.value.cols())
+    throw std::invalid_argument(fmt::format("{}: {} of '{}' has shape {}, the parameter {}", who, what, name,
+                                            ad::shape_str(state), ad::shape_str(p.value)));
+}
+
 template <typename T>
 class Module {
  public:

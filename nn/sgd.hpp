@@ -94,15 +94,8 @@ class SGD {
   void check_ready() const {
     for (size_t k = 0; k < params_.size(); ++k) {
       const auto& [name, p] = params_[k];
-      const Index R = p->value.rows(), C = p->value.cols();
-      if (p->grad.rows() != R || p->grad.cols() != C)
-        throw std::invalid_argument(fmt::format("SGD: gradient of '{}' has shape {}, the parameter {}", name,
-                                                ad::shape_str(p->grad), ad::shape_str(p->value)));
-      if (!b_.empty() && (b_[k].rows() != R || b_[k].cols() != C))
-        throw std::invalid_argument(fmt::format("SGD: momentum buffer of '{}' has shape {}, the parameter {}", name,
-                                                ad::shape_str(b_[k]), ad::shape_str(p->value)));
-      if (!all_finite(p->grad))
-        throw std::runtime_error(fmt::format("SGD: gradient of '{}' is not finite (NaN or inf)", name));
+      check_gradient("SGD", name, *p);
+      if (!b_.empty()) check_state_shape("SGD", "momentum buffer", name, b_[k], *p);
     }
   }
 

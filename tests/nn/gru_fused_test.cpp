@@ -224,20 +224,30 @@ TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
   EXPECT_EQ(states.value(), reference.states);
 }
 
-// Eigen's product on one thread: the blocking (and so the order of the sums) the packed product
-// copies. With more threads Eigen cuts K differently.
-class OneEigenThread {
+// Eigen (and our ops) on n threads for the guard's life. One thread gives Eigen's product the
+// blocking (and so the order of the sums) the packed product copies: with more threads Eigen
+// chooses other blocks of K.
+class EigenThreads {
  public:
-  OneEigenThread() : threads_(Eigen::nbThreads()) { Eigen::setNbThreads(1); }
-  ~OneEigenThread() { Eigen::setNbThreads(threads_); }
+  explicit EigenThreads(int n) : threads_(Eigen::nbThreads()) { Eigen::setNbThreads(n); }
+  ~EigenThreads() { Eigen::setNbThreads(threads_); }
+  EigenThreads(const EigenThreads&) = delete;
+  EigenThreads& operator=(const EigenThreads&) = delete;
 
  private:
   int threads_;
 };
 
+// The thread tests need two parts of a batch of 20, which a build without OpenMP cannot give.
+template <typename S>
+bool two_parts_possible() {
+  EigenThreads two(2);
+  return nn::detail::batch_parts<S>(20).count == 2;
+}
+
 template <typename S>
 Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>& A) {
-  OneEigenThread one;
+  EigenThreads one(1);
   Tensor<S> C = C0;
   C.noalias() += x * A.transpose();
   return C;
@@ -248,7 +258,7 @@ Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>
 // the products of a part of the rows (rows 4 … N − 1) against the weight packed for all N.
 TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   using S = TypeParam;
-  OneEigenThread one;
+  EigenThreads one(1);
   std::mt19937_64 rng(3);
   struct Shape { Index R, K, N; };
   for (const Shape& s : {Shape{111, 37, 5}, Shape{37, 111, 5}, Shape{768, 256, 32}, Shape{256, 768, 32}}) {
@@ -264,49 +274,49 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     const std::string shape = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " + std::to_string(s.N);
     expect_close(expected, from_rows, 4 * std::numeric_limits<S>::epsilon(), "A row-major, " + shape);
     expect_close(expected, from_cols, 4 * std::numeric_limits<S>::epsilon(), "A column-major, " + shape);
-    expect_close(Tensor<S>(expected.bottomRows(s.N - 4)), Tensor<S>(part.bottomRows(s.N - 4)),
-                 4 * std::numeric_limits<S>::epsilon(), "rows 4 … N − 1, " + shape);
+    // A part starting on a multiple of nr (4) meets the whole product's arithmetic exactly.
+    EXPECT_TRUE(part.bottomRows(s.N - 4) == from_rows.bottomRows(s.N - 4)) << "rows 4 … N − 1, " << shape;
     EXPECT_TRUE(part.topRows(4) == C0.topRows(4)) << "rows outside the part changed, " << shape;
   }
 }
 
 // With two threads the batch is cut in two parts (12 and 8 of 20 rows), each run by its own
 // thread through every frame: the states and h0's gradient, which only the parts compute, are
-// the one-thread numbers bit for bit; the weights' gradients are Eigen's products over all
-// frames, which cut K by the number of threads, and agree to rounding. Both match the composed
-// GRU.
+// the one-thread numbers bit for bit. The weights' gradients are Eigen's products over all
+// frames, whose blocking of K depends on the number of threads: they agree to rounding. Both
+// runs match the composed GRU.
 TYPED_TEST(GruFused, SequenceDoesNotDependOnThreads) {
   using S = TypeParam;
+  if (!two_parts_possible<S>()) GTEST_SKIP() << "one thread only (built without OpenMP)";
   Problem<S> p(6, Sizes{20, 5, 40});
-  const int threads = Eigen::nbThreads();
   std::vector<Result<S>> results;
   for (int n : {1, 2}) {
-    Eigen::setNbThreads(n);
-    EXPECT_EQ(nn::detail::batch_parts<S>(20).count, std::min(n, Eigen::nbThreads()));
+    EigenThreads threads(n);
+    EXPECT_EQ(nn::detail::batch_parts<S>(20).count, n);
     results.push_back(p.fused());
   }
-  Eigen::setNbThreads(threads);
   EXPECT_TRUE(results[0].states == results[1].states)
       << "max difference " << (results[0].states - results[1].states).cwiseAbs().maxCoeff();
   EXPECT_TRUE(results[0].dh0 == results[1].dh0)
       << "max difference " << (results[0].dh0 - results[1].dh0).cwiseAbs().maxCoeff();
   expect_same(results[0], results[1], "1 against 2 threads:");
+  EigenThreads two(2);
   expect_same(p.composed(), results[1], "2 threads:");
 }
 
 // The same for the decoder: its outputs and h0's gradient do not depend on the threads.
 TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
   using S = TypeParam;
+  if (!two_parts_possible<S>()) GTEST_SKIP() << "one thread only (built without OpenMP)";
   const Index B = 20, D = 5, H = 40, frames = 6;
   std::mt19937_64 rng(8);
   const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
                                          normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
                                          normal<S>(1, D, rng)};
   const Tensor<S> V = normal<S>(frames * B, D, rng);
-  const int threads = Eigen::nbThreads();
   std::vector<std::vector<Tensor<S>>> results;
   for (int n : {1, 2}) {
-    Eigen::setNbThreads(n);
+    EigenThreads threads(n);
     ad::Tape<S> tape;
     std::vector<ad::Var<S>> v;
     for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(0.3) * x));
@@ -315,13 +325,31 @@ TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
     results.push_back({Y.value()});
     for (const auto& x : v) results.back().push_back(x.grad());
   }
-  Eigen::setNbThreads(threads);
   EXPECT_TRUE(results[0][0] == results[1][0]) << "Y, max difference "
                                               << (results[0][0] - results[1][0]).cwiseAbs().maxCoeff();
   EXPECT_TRUE(results[0][1] == results[1][1]) << "dh0, max difference "
                                               << (results[0][1] - results[1][1]).cwiseAbs().maxCoeff();
   for (size_t k = 2; k < results[0].size(); ++k)
     expect_close(results[0][k], results[1][k], rounding_tolerance<S>(), "input " + std::to_string(k - 1) + "'s gradient");
+}
+
+// A bias's gradient over all frames: each thread sums its own columns, every column in row
+// order, so two threads give the one-thread numbers bit for bit; both are the column sums.
+TYPED_TEST(GruFused, ColumnSumsDoNotDependOnThreads) {
+  using S = TypeParam;
+  std::mt19937_64 rng(9);
+  const Tensor<S> M = normal<S>(300, 1000, rng), out0 = normal<S>(1, 1000, rng);
+  std::vector<Tensor<S>> results;
+  for (int n : {1, 2}) {
+    EigenThreads threads(n);
+    Tensor<S> out = out0;
+    nn::detail::add_column_sums<S>(M, out);
+    results.push_back(out);
+  }
+  EXPECT_TRUE(results[0] == results[1]) << "max difference " << (results[0] - results[1]).cwiseAbs().maxCoeff();
+  const Tensor<double> expected = out0.template cast<double>() + M.template cast<double>().colwise().sum();
+  expect_close(expected, Tensor<double>(results[1].template cast<double>()), 300 * std::numeric_limits<S>::epsilon(),
+               "Σ rows");
 }
 
 // A training step repeated after tape.clear() writes into the same memory: values, gradients,
@@ -341,12 +369,13 @@ void expect_repeated_step_reuses_memory(Op op) {
     tape.backward(y, Tensor<float>(p.V.topRows(y.rows())));
     std::vector<const float*> pointers = {y.value().data(), y.grad().data()};
     for (const Tensor<float>& s : tape.node(y.id()).saved) pointers.push_back(s.data());
+    for (const Tensor<float>& s : tape.node(y.id()).scratch) pointers.push_back(s.data());
     for (const auto& v : leaves) pointers.push_back(v.grad().data());
     return std::make_pair(pointers, Tensor<float>(leaves[3].grad()));
   };
   const auto [first, dW_hh_first] = step();
   const auto [second, dW_hh_second] = step();
-  EXPECT_GE(first.size(), 2u + 6u + 6u);
+  EXPECT_EQ(first.size(), 2u + nn::detail::kGruSavedCount + nn::detail::kGruScratchCount + 6u);
   EXPECT_EQ(first, second);
   EXPECT_EQ(dW_hh_first, dW_hh_second);  // and the same numbers
 }

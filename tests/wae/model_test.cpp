@@ -109,13 +109,26 @@ TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50
 
 namespace {
 
+// Eigen and the fused ops on n threads (0: as they are) for the guard's life.
+class EigenThreads {
+ public:
+  explicit EigenThreads(int n) : threads_(Eigen::nbThreads()) {
+    if (n > 0) Eigen::setNbThreads(n);
+  }
+  ~EigenThreads() { Eigen::setNbThreads(threads_); }
+  EigenThreads(const EigenThreads&) = delete;
+  EigenThreads& operator=(const EigenThreads&) = delete;
+
+ private:
+  int threads_;
+};
+
 // The fused GRU ops give the composed reference's loss and gradients to float rounding; with
 // `threads` 2 and a batch of 20 the fused ops run their batch in two parts.
-void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 1) {
+void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0) {
   std::mt19937_64 rng(5);
   const ad::Index T = 20;
-  const int default_threads = Eigen::nbThreads();
-  Eigen::setNbThreads(threads);
+  EigenThreads guard(threads);
   const M X = gaussian(T * B, 6, rng), target = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
   std::vector<std::vector<ad::Tensor<float>>> grads(2);
   std::vector<float> losses;
@@ -137,7 +150,6 @@ void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 
     losses.push_back(l.total.value()(0, 0));
     for (auto& [name, p] : model.parameters()) grads[fused].push_back(p->grad);
   }
-  Eigen::setNbThreads(default_threads);
   EXPECT_NEAR(losses[0], losses[1], 1e-5f * std::abs(losses[0]));
   for (size_t k = 0; k < grads[0].size(); ++k) {
     const float scale = std::max(1e-3f, grads[0][k].cwiseAbs().maxCoeff());
