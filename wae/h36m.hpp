@@ -21,10 +21,9 @@
 #include <string_view>
 #include <vector>
 
-namespace wae {
+#include "wae/frames.hpp"
 
-// Frames × values, one frame a row (the same alias as in skeleton.hpp).
-using Frames = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+namespace wae {
 
 // Values per frame in the H3.6M exponential-map files: translation + 32 joints × 3.
 inline constexpr int kH36mValues = 99;

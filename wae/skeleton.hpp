@@ -34,13 +34,13 @@
 #include <utility>
 #include <vector>
 
+#include "wae/frames.hpp"
+
 namespace wae {
 
 inline constexpr int kNumJoints = 32;
 inline constexpr int kFrameDims = 99;
 
-// T × 99 (or T × D) frames, one per row; the same alias as h36m.hpp's.
-using Frames = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 // 32 × 3 joint positions in mm, one joint per row.
 using Pose = Eigen::Matrix<double, kNumJoints, 3, Eigen::RowMajor>;
 

@@ -11,34 +11,16 @@
 #include "autodiff/autodiff.hpp"
 #include "autodiff/gradcheck.hpp"
 #include "nn/gru.hpp"
+#include "tests/nn/torch_reference.hpp"
 
 namespace {
 
 using nn::Index;
 using nn::Tensor;
 
-// Entry e (row-major) = amp · sin(phase + 0.7 e): the same inputs make_torch_reference.py gives torch.
-template <typename T>
-Tensor<T> filled(Index rows, Index cols, double phase, double amp) {
-  Tensor<T> t(rows, cols);
-  for (Index e = 0; e < t.size(); ++e) t.data()[e] = T(amp * std::sin(phase + 0.7 * double(e)));
-  return t;
-}
-
-Tensor<double> reference(Index rows, Index cols, const std::vector<double>& values) {
-  EXPECT_EQ(Index(values.size()), rows * cols);
-  return Eigen::Map<const Tensor<double>>(values.data(), rows, cols);
-}
-
-// max |actual − expected| ≤ tol
-template <typename T>
-void expect_close(const Tensor<T>& actual, const Tensor<double>& expected, double tol, const std::string& what) {
-  ASSERT_EQ(actual.rows(), expected.rows()) << what;
-  ASSERT_EQ(actual.cols(), expected.cols()) << what;
-  const Tensor<double> a = actual.template cast<double>();
-  const double err = (a - expected).cwiseAbs().maxCoeff();
-  EXPECT_LE(err, tol) << what << ": max difference " << err << "\nexpected\n" << expected << "\nactual\n" << a;
-}
+using torch_reference::expect_close;
+using torch_reference::filled;
+using torch_reference::reference;
 
 // Printed by tests/nn/make_torch_reference.py. Both modules: I = 3, H = 4, weight_ih = filled(12, 3, 0.5, 0.5),
 // weight_hh = filled(12, 4, 0.6, 0.5), bias_ih = filled(1, 12, 0.7, 0.5), bias_hh = filled(1, 12, 0.8, 0.5).

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -14,34 +15,16 @@
 #include "nn/clip.hpp"
 #include "nn/schedule.hpp"
 #include "nn/sgd.hpp"
+#include "tests/nn/torch_reference.hpp"
 
 namespace {
 
 using nn::Index;
 using nn::Tensor;
 
-// Entry e (row-major) = amp · sin(phase + 0.7 e): the same inputs make_torch_reference.py gives torch.
-template <typename T>
-Tensor<T> filled(Index rows, Index cols, double phase, double amp) {
-  Tensor<T> t(rows, cols);
-  for (Index e = 0; e < t.size(); ++e) t.data()[e] = T(amp * std::sin(phase + 0.7 * double(e)));
-  return t;
-}
-
-Tensor<double> reference(Index rows, Index cols, const std::vector<double>& values) {
-  EXPECT_EQ(Index(values.size()), rows * cols);
-  return Eigen::Map<const Tensor<double>>(values.data(), rows, cols);
-}
-
-// max |actual − expected| ≤ tol
-template <typename T>
-void expect_close(const Tensor<T>& actual, const Tensor<double>& expected, double tol, const std::string& what) {
-  ASSERT_EQ(actual.rows(), expected.rows()) << what;
-  ASSERT_EQ(actual.cols(), expected.cols()) << what;
-  const Tensor<double> a = actual.template cast<double>();
-  const double err = (a - expected).cwiseAbs().maxCoeff();
-  EXPECT_LE(err, tol) << what << ": max difference " << err << "\nexpected\n" << expected << "\nactual\n" << a;
-}
+using torch_reference::expect_close;
+using torch_reference::filled;
+using torch_reference::reference;
 
 template <typename T>
 nn::Parameter<T> parameter(const Tensor<T>& value) {
@@ -214,6 +197,40 @@ TEST(Adam, SecondStepFollowsThePaper) {
   EXPECT_NEAR(theta.value(0, 0), theta2, 1e-15);
   EXPECT_NEAR((*adam.state()[0].second)(0, 0), m2, 1e-16) << "m";
   EXPECT_NEAR((*adam.state()[1].second)(0, 0), v2, 1e-16) << "v";
+}
+
+// A tensor of more than one chunk (65536 entries) is updated chunk by chunk on both cores: every
+// entry as the paper's two steps computed in double, and the same numbers on one thread.
+TEST(Adam, LargeTensorsFollowThePaperOnEveryThread) {
+  const Index n = 2 * 65536 + 123;
+  const double lr = 0.01, b1 = 0.9, b2 = 0.999, eps = 1e-8;
+  const Tensor<float> theta0 = filled<float>(1, n, 0.1, 1.0), g1 = filled<float>(1, n, 0.2, 1.0),
+                      g2 = filled<float>(1, n, 0.3, 2.0);
+  std::vector<Tensor<float>> results;
+  for (int threads : {1, 2}) {
+    const int before = Eigen::nbThreads();
+    Eigen::setNbThreads(threads);
+    nn::Parameter<float> theta = parameter<float>(theta0);
+    nn::Adam<float>::Options o;
+    o.lr = lr;
+    nn::Adam<float> adam({{"theta", &theta}}, o);
+    theta.grad = g1;
+    adam.step();
+    theta.grad = g2;
+    adam.step();
+    Eigen::setNbThreads(before);
+    results.push_back(theta.value);
+  }
+  EXPECT_TRUE(results[0] == results[1]) << "max difference " << (results[0] - results[1]).cwiseAbs().maxCoeff();
+  double worst = 0;
+  for (Index e = 0; e < n; ++e) {
+    const double a = g1(0, e), b = g2(0, e);
+    const double theta1 = theta0(0, e) - lr * a / (std::abs(a) + eps);
+    const double m = b1 * (1 - b1) * a + (1 - b1) * b, v = b2 * (1 - b2) * a * a + (1 - b2) * b * b;
+    const double theta2 = theta1 - lr * (m / (1 - b1 * b1)) / (std::sqrt(v / (1 - b2 * b2)) + eps);
+    worst = std::max(worst, std::abs(double(results[1](0, e)) - theta2));
+  }
+  EXPECT_LT(worst, 1e-6) << "worst entry's distance from the two steps in double";
 }
 
 // torch's L2 decay joins the gradient before the moments (Adam, not AdamW): with g = 0 and

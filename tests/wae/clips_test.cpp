@@ -8,17 +8,9 @@
 #include <cstdlib>
 #include <map>
 
-namespace {
+#include "tests/expect_error.hpp"
 
-template <typename F>
-void expect_error(F f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << part << "'";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message: " << e.what() << "\nlacks: " << part;
-  }
-}
+namespace {
 
 // Sequence `id` of n frames, D = 3: value (t, d) = 100·id + t + d/10, so every entry names itself.
 wae::Sequence numbered(int id, int n) {

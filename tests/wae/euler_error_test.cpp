@@ -10,17 +10,9 @@
 
 #include "wae/rotation.hpp"
 
-namespace {
+#include "tests/expect_error.hpp"
 
-template <typename F>
-void expect_error(F f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << part << "'";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message: " << e.what() << "\nlacks: " << part;
-  }
-}
+namespace {
 
 // F frames of 99 values: every triple a random rotation of up to ~1 rad, except dims listed as
 // fixed, which stay 0 in every frame (as the 45 unused H3.6M dims).

@@ -11,6 +11,8 @@
 #include <random>
 #include <string>
 
+#include "tests/expect_error.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,17 +31,6 @@ std::string frames_text(int n) {
 }
 
 // Expects `f` to throw std::exception whose message contains every one of `parts`.
-template <typename F>
-void expect_error(F f, std::initializer_list<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << *parts.begin() << "'";
-  } catch (const std::exception& e) {
-    const std::string what = e.what();
-    for (const auto& p : parts) EXPECT_NE(what.find(p), std::string::npos) << "message: " << what << "\nlacks: " << p;
-  }
-}
-
 class H36mFolder : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -9,19 +9,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "tests/expect_error.hpp"
+
 namespace {
 
 wae::Sequence seq(const wae::Frames& f, int index = 1) { return {1, "walking", index, "mem", f}; }
 
-template <typename F>
-void expect_error(F f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << part << "'";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message: " << e.what() << "\nlacks: " << part;
-  }
-}
 
 // Two sequences, 4 values a frame: dim 0 varies, dim 1 is constant, dim 2 varies by 5e-5 (below
 // the 1e-4 threshold), dim 3 varies by 2e-4 (above it).
