@@ -20,11 +20,12 @@ scripts/setup.sh build/release -DMWAE_WERROR=ON
 (cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')
 
 if ((sanitize)); then
-  # Warnings are enforced by the Release build above; this pass is for runtime errors, at -O1 without
-  # debug info (half the compile time of -O2 -g for the Jet-heavy tests; the stack traces keep names),
-  # and without the benchmarks, which no test runs.
+  # Warnings are enforced by the Release build above; this pass is for runtime errors, at -O0 without
+  # debug info (the stack traces keep names), and without the benchmarks, which no test runs. The
+  # sanitizers' instrumentation makes the optimizer slow: tests/nn/gru_test.cpp took 184 s to compile
+  # at -O1 and 76 s at -O0; the whole pass took about 20 minutes at -O1 and 13 at -O0, tests included.
   scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DMWAE_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG"
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -DNDEBUG"
   # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
   # the threaded products, and the tests that need two threads ask for them explicitly.
   (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
