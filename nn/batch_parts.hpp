@@ -33,14 +33,20 @@ struct BatchParts {
   Index size(Index p) const { return std::min(B, (p + 1) * rows) - p * rows; }
 };
 
-// As many parts as Eigen has threads (Eigen::nbThreads(): --threads, or OMP_NUM_THREADS).
+// n items (rows, or columns for add_column_sums) cut into as many parts as Eigen has threads
+// (Eigen::nbThreads(): --threads, or OMP_NUM_THREADS), each a multiple of `align` items and
+// none smaller than `min_part`, so that a short range stays on one thread.
+inline BatchParts split_for_threads(Index n, Index align, Index min_part) {
+  if (n <= 0) return {n, 0, 0};  // nothing to run
+  const Index wanted = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), n / min_part));
+  const Index each = ((n + wanted - 1) / wanted + align - 1) / align * align;
+  return {n, (n + each - 1) / each, each};
+}
+
+// A batch's parts: multiples of the product kernel's nr rows, at least kMinPartRows each.
 template <typename T = float>
 BatchParts batch_parts(Index B) {
-  if (B <= 0) return {B, 0, 0};  // nothing to run
-  constexpr Index nr = Eigen::internal::gebp_traits<T, T>::nr;
-  const Index wanted = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), B / kMinPartRows));
-  const Index rows = ((B + wanted - 1) / wanted + nr - 1) / nr * nr;
-  return {B, (B + rows - 1) / rows, rows};
+  return split_for_threads(B, Eigen::internal::gebp_traits<T, T>::nr, kMinPartRows);
 }
 
 // body(begin, rows) for every part, each on a thread of its own. An exception cannot leave an

@@ -115,17 +115,12 @@ void gru_gates_backward(ConstRows<T> dh_next, ConstRows<T> rzn, ConstRows<T> g_n
 template <typename T>
 void add_column_sums(ConstRows<T> M, Rows<T> out) {
   constexpr Index kAlign = 16;
-  const Index C = M.cols(), R = M.rows();
-  const Index parts = std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), C / (4 * kAlign)));
-  const Index width = ((C + parts - 1) / parts + kAlign - 1) / kAlign * kAlign;
-#ifdef _OPENMP
-#pragma omp parallel for num_threads(parts) schedule(static, 1) if (parts > 1 && R * C >= (Index(1) << 16))
-#endif
-  for (Index p = 0; p < parts; ++p) {
-    const Index c0 = std::min(C, p * width), w = std::min(C, c0 + width) - c0;
+  // Parts of at least 64 columns, and a matrix under 2¹⁶ entries is not worth a second thread.
+  const Index min_part = M.size() >= (Index(1) << 16) ? 4 * kAlign : M.cols();
+  for_each_part(split_for_threads(M.cols(), kAlign, min_part), [&](Index c0, Index w) {
     auto o = out.middleCols(c0, w);
-    for (Index r = 0; r < R; ++r) o += M.row(r).segment(c0, w);
-  }
+    for (Index r = 0; r < M.rows(); ++r) o += M.row(r).segment(c0, w);
+  });
 }
 
 // The input side of every frame at once, da = [dg_r, dg_z, da_n] over all rows:

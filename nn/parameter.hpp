@@ -65,7 +65,7 @@ using NamedParameters = std::vector<std::pair<std::string, Parameter<T>*>>;
 
 // An optimizer's checks before a step, each throwing with the optimizer's name (`who`), the
 // parameter's and the shapes: the gradient has the parameter's shape and is finite, and a state
-// tensor (`what`: "state", "momentum buffer") has its shape.
+// tensor (`what`: "exp_avg", "momentum buffer") has its shape.
 template <typename T>
 void check_gradient(const char* who, const std::string& name, const Parameter<T>& p) {
   if (p.grad.rows() != p.value.rows() || p.grad.cols() != p.value.cols())

@@ -15,6 +15,7 @@
 #include "nn/gru.hpp"
 #include "nn/gru_decoder.hpp"
 #include "nn/gru_fused.hpp"
+#include "tests/eigen_threads.hpp"
 
 namespace {
 
@@ -224,20 +225,6 @@ TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
   EXPECT_EQ(states.value(), reference.states);
 }
 
-// Eigen (and our ops) on n threads for the guard's life. One thread gives Eigen's product the
-// blocking (and so the order of the sums) the packed product copies: with more threads Eigen
-// chooses other blocks of K.
-class EigenThreads {
- public:
-  explicit EigenThreads(int n) : threads_(Eigen::nbThreads()) { Eigen::setNbThreads(n); }
-  ~EigenThreads() { Eigen::setNbThreads(threads_); }
-  EigenThreads(const EigenThreads&) = delete;
-  EigenThreads& operator=(const EigenThreads&) = delete;
-
- private:
-  int threads_;
-};
-
 // The thread tests need two parts of a batch of 20, which a build without OpenMP cannot give.
 template <typename S>
 bool two_parts_possible() {
@@ -245,6 +232,8 @@ bool two_parts_possible() {
   return nn::detail::batch_parts<S>(20).count == 2;
 }
 
+// Eigen's product on one thread: the blocking, and so the order of the sums, that the packed
+// product copies (with more threads Eigen chooses other blocks of K).
 template <typename S>
 Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>& A) {
   EigenThreads one(1);

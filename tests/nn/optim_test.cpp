@@ -15,6 +15,7 @@
 #include "nn/clip.hpp"
 #include "nn/schedule.hpp"
 #include "nn/sgd.hpp"
+#include "tests/eigen_threads.hpp"
 #include "tests/nn/torch_reference.hpp"
 
 namespace {
@@ -208,8 +209,7 @@ TEST(Adam, LargeTensorsFollowThePaperOnEveryThread) {
                       g2 = filled<float>(1, n, 0.3, 2.0);
   std::vector<Tensor<float>> results;
   for (int threads : {1, 2}) {
-    const int before = Eigen::nbThreads();
-    Eigen::setNbThreads(threads);
+    EigenThreads guard(threads);
     nn::Parameter<float> theta = parameter<float>(theta0);
     nn::Adam<float>::Options o;
     o.lr = lr;
@@ -218,7 +218,6 @@ TEST(Adam, LargeTensorsFollowThePaperOnEveryThread) {
     adam.step();
     theta.grad = g2;
     adam.step();
-    Eigen::setNbThreads(before);
     results.push_back(theta.value);
   }
   EXPECT_TRUE(results[0] == results[1]) << "max difference " << (results[0] - results[1]).cwiseAbs().maxCoeff();

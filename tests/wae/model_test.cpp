@@ -8,6 +8,7 @@
 
 #include "autodiff/gradcheck.hpp"
 #include "wae/model.hpp"
+#include "tests/eigen_threads.hpp"
 
 namespace {
 
@@ -108,20 +109,6 @@ TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50
 }  // namespace
 
 namespace {
-
-// Eigen and the fused ops on n threads (0: as they are) for the guard's life.
-class EigenThreads {
- public:
-  explicit EigenThreads(int n) : threads_(Eigen::nbThreads()) {
-    if (n > 0) Eigen::setNbThreads(n);
-  }
-  ~EigenThreads() { Eigen::setNbThreads(threads_); }
-  EigenThreads(const EigenThreads&) = delete;
-  EigenThreads& operator=(const EigenThreads&) = delete;
-
- private:
-  int threads_;
-};
 
 // The fused GRU ops give the composed reference's loss and gradients to float rounding; with
 // `threads` 2 and a batch of 20 the fused ops run their batch in two parts.
