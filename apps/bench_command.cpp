@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
-#include "nn/atomic_file.hpp"
+#include "nn/io/atomic_file.hpp"
 
 namespace app {
 
@@ -132,7 +132,7 @@ int run_bench(const BenchArgs& a) {
                             {"ceiling_fraction", rate / ceiling}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "bench.json").string();
-  nn::write_file_atomically(path, j.dump(2) + "\n");
+  io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("results in {}\n", path);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;

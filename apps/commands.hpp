@@ -6,8 +6,8 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/data_source.hpp"
-#include "wae/config.hpp"
-#include "wae/trainer.hpp"
+#include "wae/model/config.hpp"
+#include "wae/model/trainer.hpp"
 
 namespace app {
 

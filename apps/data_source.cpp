@@ -4,8 +4,8 @@
 
 #include <fmt/format.h>
 
-#include "wae/h36m.hpp"
-#include "wae/synthetic.hpp"
+#include "wae/motion/h36m.hpp"
+#include "wae/motion/synthetic.hpp"
 
 namespace app {
 

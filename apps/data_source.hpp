@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "wae/clips.hpp"
+#include "wae/motion/clips.hpp"
 
 namespace app {
 

@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
-#include "nn/atomic_file.hpp"
-#include "wae/euler_error.hpp"
-#include "wae/generate.hpp"
-#include "wae/mmd.hpp"
-#include "wae/motion_metrics.hpp"
+#include "nn/io/atomic_file.hpp"
+#include "wae/motion/euler_error.hpp"
+#include "wae/model/trained_model.hpp"
+#include "wae/model/mmd.hpp"
+#include "wae/motion/motion_metrics.hpp"
 
 namespace app {
 
@@ -82,7 +82,7 @@ int run_evaluate(const EvaluateArgs& a) {
                       {"frechet_distance", frechet}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "evaluation.json").string();
-  nn::write_file_atomically(path, j.dump(2) + "\n");
+  io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("{:<34} {:>10}\n", "metric", "value");
   fmt::print("{:<34} {:>10.4f}\n", "reconstruction (normalized, joint)", rec);
   fmt::print("{:<34} {:>10.4f}\n", "reconstruction (Euler angle)", euler);

@@ -8,11 +8,11 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
-#include "wae/bvh.hpp"
-#include "wae/filmstrip.hpp"
-#include "wae/generate.hpp"
-#include "wae/skeleton.hpp"
-#include "wae/synthetic.hpp"
+#include "wae/motion/bvh.hpp"
+#include "wae/pictures/filmstrip.hpp"
+#include "wae/model/trained_model.hpp"
+#include "wae/motion/skeleton.hpp"
+#include "wae/motion/synthetic.hpp"
 
 namespace app {
 

@@ -9,10 +9,10 @@
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
-#include "nn/atomic_file.hpp"
+#include "nn/io/atomic_file.hpp"
 #include "nn/checkpoint.hpp"
-#include "wae/plot.hpp"
-#include "wae/trainer.hpp"
+#include "wae/pictures/plot.hpp"
+#include "wae/model/trainer.hpp"
 
 namespace app {
 
@@ -30,7 +30,7 @@ class CsvLogFile {
   }
   void append(const std::string& line) {
     text_ += line + "\n";
-    nn::write_file_atomically(path_, text_);
+    io::write_file_atomically(path_, text_);
   }
   // Drops rows after `step` (when resuming from an earlier checkpoint than the log's end).
   void truncate_after(long step) {

@@ -4,5 +4,5 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE wae autodiff_gradcheck benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE wae_model autodiff_gradcheck benchmark::benchmark)
 endforeach()

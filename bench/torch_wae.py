@@ -38,7 +38,7 @@ MMD_SCALES = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
 
 
 class SequentialWAE(nn.Module):
-    # The attribute names are ours (wae/model.hpp), so state_dict() names equal our checkpoint's.
+    # The attribute names are ours (wae/model/model.hpp), so state_dict() names equal our checkpoint's.
     def __init__(self, dims, hidden, latent, residual=False):
         super().__init__()
         self.residual = residual
@@ -65,12 +65,12 @@ class SequentialWAE(nn.Module):
 
 def imq_kernel(a, b, latent):
     """Σ_s C_s / (C_s + ‖a_i − b_j‖²), C_s = 2·Z·s   a [n, Z], b [m, Z] → [n, m]"""
-    d2 = (a * a).sum(1, keepdim=True) + (b * b).sum(1)[None, :] - 2.0 * a @ b.t()  # as wae/mmd.hpp
+    d2 = (a * a).sum(1, keepdim=True) + (b * b).sum(1)[None, :] - 2.0 * a @ b.t()  # as wae/model/mmd.hpp
     return sum(C / (C + d2) for C in (2.0 * latent * s for s in MMD_SCALES))
 
 
 def mmd(z, p):
-    """The unbiased estimator of wae/mmd.hpp: i = j terms left out of the within-sample sums.
+    """The unbiased estimator of wae/model/mmd.hpp: i = j terms left out of the within-sample sums.
     k(p, p) does not depend on the parameters, but ours computes it every step, so we do too."""
     n, latent = z.shape
     off_diagonal = 1.0 - torch.eye(n)

@@ -1,10 +1,5 @@
 # nn: layers and training tools. Templates are header-only; file formats live in .cpp files.
+add_subdirectory(io)
 find_package(nlohmann_json 3 REQUIRED)
-file(GLOB nn_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(nn_sources)
-  add_library(nn STATIC ${nn_sources})
-  target_link_libraries(nn PUBLIC autodiff nlohmann_json::nlohmann_json)
-else()
-  add_library(nn INTERFACE)
-  target_link_libraries(nn INTERFACE autodiff nlohmann_json::nlohmann_json)
-endif()
+add_library(nn STATIC checkpoint.cpp safetensors.cpp)
+target_link_libraries(nn PUBLIC autodiff nn_io nlohmann_json::nlohmann_json)

@@ -16,7 +16,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "nn/atomic_file.hpp"
+#include "nn/io/atomic_file.hpp"
 
 namespace nn {
 
@@ -246,7 +246,7 @@ void check_view(const TensorView& t, std::set<std::string>& names, std::uint64_t
 }
 
 // Streams one tensor's values, little-endian, through a bounded buffer.
-void write_values(AtomicFile& out, const TensorView& t, std::size_t count) {
+void write_values(io::AtomicFile& out, const TensorView& t, std::size_t count) {
   constexpr std::size_t kChunk = 1 << 14;  // values per write
   const std::size_t size = dtype_size(t.dtype);
   std::vector<unsigned char> chunk(kChunk * size);
@@ -420,7 +420,7 @@ void write_safetensors(const std::string& path, const std::vector<TensorView>& t
   unsigned char length[kLengthBytes];
   store_u64(text.size(), length);
 
-  AtomicFile out(path);
+  io::AtomicFile out(path);
   out.write(length, kLengthBytes);
   out.write(text);
   for (const TensorView& t : tensors) {

@@ -1,11 +1,7 @@
-# wae: the sequential WAE, its motion data, skeleton, BVH and pictures.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-file(GLOB wae_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(wae_sources)
-  add_library(wae STATIC ${wae_sources})
-  target_link_libraries(wae PUBLIC nn PkgConfig::CAIRO)
-else()
-  add_library(wae INTERFACE)
-  target_link_libraries(wae INTERFACE nn PkgConfig::CAIRO)
-endif()
+# wae: the sequential WAE for human motion, in three libraries that point down only:
+#   wae_model    (model/)    the model, its MMD, trainer and trained-model inference   → nn, wae_motion
+#   wae_motion   (motion/)   Human3.6M data, skeleton, rotations, BVH, metrics, synthetic motions → nn_io
+#   wae_pictures (pictures/) PNG line plots and filmstrips: the only part that links Cairo → wae_motion
+add_subdirectory(motion)
+add_subdirectory(pictures)
+add_subdirectory(model)

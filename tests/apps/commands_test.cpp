@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nn/safetensors.hpp"
-#include "wae/plot.hpp"
+#include "wae/pictures/plot.hpp"
 
 namespace {
 

@@ -14,7 +14,7 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/adam.hpp"
-#include "nn/atomic_file.hpp"
+#include "nn/io/atomic_file.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/init.hpp"
 #include "nn/linear.hpp"
@@ -193,7 +193,7 @@ TEST_F(Checkpoint, AFileThatDoesNotFitTheModelChangesNothing) {
                        {file("huge.safetensors"), "'encoder.bias'", "non-finite", "as F32"});
 
   // A damaged file.
-  nn::write_file_atomically(file("junk.safetensors"), "not a safetensors file");
+  io::write_file_atomically(file("junk.safetensors"), "not a safetensors file");
   expect_runtime_error([&] { nn::load_parameters(file("junk.safetensors"), model); }, {file("junk.safetensors")});
 
   expect_same_parameters(model, original);

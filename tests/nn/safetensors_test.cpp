@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include "nn/atomic_file.hpp"
+#include "nn/io/atomic_file.hpp"
 #include "nn/safetensors.hpp"
 
 namespace {
@@ -472,9 +472,9 @@ TEST_F(Safetensors, EveryTruncationOfAValidFileIsRejectedCleanly) {
 
 TEST_F(Safetensors, AtomicFileReplacesOnlyOnCommit) {
   const std::string path = file("out.txt");
-  nn::write_file_atomically(path, "old contents");
+  io::write_file_atomically(path, "old contents");
   {
-    nn::AtomicFile out(path);
+    io::AtomicFile out(path);
     out.write(std::string_view("new"));
     EXPECT_TRUE(fs::exists(path + ".tmp"));
     EXPECT_EQ(file_bytes(path).size(), 12u);  // untouched until commit
@@ -484,7 +484,7 @@ TEST_F(Safetensors, AtomicFileReplacesOnlyOnCommit) {
   const std::vector<unsigned char> kept = file_bytes(path);
   EXPECT_EQ(std::string(kept.begin(), kept.end()), "old contents");
 
-  nn::write_file_atomically(path, "new contents");
+  io::write_file_atomically(path, "new contents");
   const std::vector<unsigned char> now = file_bytes(path);
   EXPECT_EQ(std::string(now.begin(), now.end()), "new contents");
   EXPECT_FALSE(fs::exists(path + ".tmp"));
@@ -493,7 +493,7 @@ TEST_F(Safetensors, AtomicFileReplacesOnlyOnCommit) {
 TEST_F(Safetensors, AtomicFileInAMissingDirectoryThrowsNamingIt) {
   const std::string path = file("no/such/dir/out.txt");
   try {
-    nn::write_file_atomically(path, "x");
+    io::write_file_atomically(path, "x");
     ADD_FAILURE() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();

@@ -1,7 +1,9 @@
-# One binary per *_test.cpp file (a broken test file stays its own failure);
-# *_cases.cpp files are op checks and join the verification binary (tests/autodiff).
-file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src ${test_sources})
-  get_filename_component(name ${src} NAME_WE)
-  mwae_test(wae_${name} SOURCES ${src} LIBS wae autodiff_gradcheck LABELS wae)
+# One binary per *_test.cpp file (a broken test file stays its own failure), each linked to the
+# library it tests: tests/wae/<part>/ mirrors wae/<part>/.
+foreach(part model motion pictures)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cpp)
+  foreach(src ${test_sources})
+    get_filename_component(name ${src} NAME_WE)
+    mwae_test(wae_${name} SOURCES ${src} LIBS wae_${part} autodiff_gradcheck LABELS wae)
+  endforeach()
 endforeach()

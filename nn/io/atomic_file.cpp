@@ -1,0 +1,111 @@
+#include "nn/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace io {
+
+namespace {
+
+constexpr std::size_t kBufferSize = std::size_t(1) << 20;  // large writes go straight through
+
+std::string system_reason() { return std::strerror(errno); }
+
+// The directory holding `path`, whose entry rename() changes.
+std::string directory_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp") {
+  if (path_.empty()) throw std::invalid_argument("AtomicFile: empty file name");
+  fd_ = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw std::runtime_error(fmt::format("{}: cannot create the temporary file {}: {}", path_, tmp_path_,
+                                         system_reason()));
+  buffer_.reserve(kBufferSize);
+}
+
+AtomicFile::~AtomicFile() {
+  if (!done_) discard();
+}
+
+void AtomicFile::write(const void* data, std::size_t size) {
+  if (done_) throw std::logic_error(fmt::format("{}: write after commit or after a failed write", path_));
+  const char* bytes = static_cast<const char*>(data);
+  if (buffer_.size() + size > kBufferSize) flush_buffer();
+  if (size >= kBufferSize) write_fully(bytes, size);
+  else buffer_.insert(buffer_.end(), bytes, bytes + size);
+}
+
+void AtomicFile::commit() {
+  if (done_) throw std::logic_error(fmt::format("{}: commit after commit or after a failed write", path_));
+  flush_buffer();
+  // The data must be on disk before the name points at it, or a crash could leave an empty file.
+  if (::fsync(fd_) != 0) fail(fmt::format("cannot flush {} to disk: {}", tmp_path_, system_reason()));
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) fail(fmt::format("cannot close {}: {}", tmp_path_, system_reason()));
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0)
+    fail(fmt::format("cannot rename {} to {}: {}", tmp_path_, path_, system_reason()));
+  done_ = true;
+  // Makes the rename itself durable. The file is already complete under its name, so a failure
+  // here (some file systems refuse to fsync a directory) is not an error.
+  const int dir = ::open(directory_of(path_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    (void)::fsync(dir);
+    ::close(dir);
+  }
+}
+
+void AtomicFile::flush_buffer() {
+  if (buffer_.empty()) return;
+  write_fully(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+void AtomicFile::write_fully(const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail(fmt::format("cannot write {}: {}", tmp_path_, system_reason()));
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::fail(const std::string& what) {
+  const std::string message = fmt::format("{}: {}; the file was left unchanged", path_, what);
+  discard();
+  throw std::runtime_error(message);
+}
+
+void AtomicFile::discard() noexcept {
+  done_ = true;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_path_.c_str());
+}
+
+void write_file_atomically(const std::string& path, std::string_view contents) {
+  AtomicFile out(path);
+  out.write(contents);
+  out.commit();
+}
+
+}  // namespace io

@@ -1,0 +1,55 @@
+#pragma once
+// AtomicFile: writes a file so that a crash, a full disk or an exception never leaves it half-written.
+//
+//   io::AtomicFile out("model.safetensors");   // the bytes go to model.safetensors.tmp
+//   out.write(header.data(), header.size());
+//   out.write(data.data(), data.size());
+//   out.commit();                              // flush, fsync, rename over model.safetensors
+//
+// Until commit() returns, `path` keeps its old contents (or stays absent): rename() replaces a
+// file in one step, and the fsync before it makes sure the new bytes are on disk before the name
+// points at them. An AtomicFile destroyed without commit() (an exception on the way) removes its
+// .tmp file. Every failure throws std::runtime_error naming the file and the system's reason.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace io {
+
+class AtomicFile {
+ public:
+  // Creates (or truncates) `path`.tmp for writing.
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  // Appends bytes (buffered). After a failed write the file is abandoned: only the destructor remains.
+  void write(const void* data, std::size_t size);
+  void write(std::string_view bytes) { write(bytes.data(), bytes.size()); }
+
+  // Flushes, fsyncs and closes the .tmp file, then renames it over `path`.
+  void commit();
+
+  const std::string& path() const { return path_; }
+  const std::string& tmp_path() const { return tmp_path_; }
+
+ private:
+  void flush_buffer();
+  void write_fully(const char* data, std::size_t size);
+  [[noreturn]] void fail(const std::string& what);
+  void discard() noexcept;
+
+  std::string path_;
+  std::string tmp_path_;
+  int fd_ = -1;
+  bool done_ = false;  // committed, or failed and discarded
+  std::vector<char> buffer_;
+};
+
+// The whole of `contents`, written atomically to `path`.
+void write_file_atomically(const std::string& path, std::string_view contents);
+
+}  // namespace io

@@ -1,0 +1,151 @@
+// The sequential WAE: shapes, parameter names, and the gradient of the whole loss, end to end
+// through the self-feeding decoder and the MMD, against Jets.
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "autodiff/gradcheck.hpp"
+#include "wae/model/model.hpp"
+#include "tests/eigen_threads.hpp"
+
+namespace {
+
+using M = ad::Tensor<double>;
+
+M gaussian(ad::Index rows, ad::Index cols, std::mt19937_64& rng, double sd = 1) {
+  std::normal_distribution<double> normal(0, sd);
+  M m(rows, cols);
+  for (ad::Index k = 0; k < m.size(); ++k) m.data()[k] = normal(rng);
+  return m;
+}
+
+wae::ModelConfig tiny(long frames, bool residual, bool fused) {
+  wae::ModelConfig c;
+  c.dims = 6, c.hidden = 5, c.latent = 3, c.frames = frames, c.residual = residual, c.fused = fused;
+  return c;
+}
+
+TEST(Model, ParametersCarryPyTorchStyleNames) {
+  std::mt19937_64 rng(1);
+  wae::SequentialWAE<float> model(tiny(4, false, false), rng);
+  std::vector<std::string> names;
+  for (auto& [name, p] : model.parameters()) names.push_back(name);
+  const std::vector<std::string> expected = {
+      "encoder.weight_ih_l0", "encoder.weight_hh_l0", "encoder.bias_ih_l0", "encoder.bias_hh_l0",
+      "to_latent.weight",     "to_latent.bias",       "from_latent.weight", "from_latent.bias",
+      "decoder.weight_ih",    "decoder.weight_hh",    "decoder.bias_ih",    "decoder.bias_hh",
+      "readout.weight",       "readout.bias"};
+  EXPECT_EQ(names, expected);
+  // GRU: 3H(D + H) + 6H twice; Linears: H·Z + Z, Z·H + H, H·D + D
+  EXPECT_EQ(model.parameter_count(), 2 * (15 * (6 + 5) + 30) + (5 * 3 + 3) + (3 * 5 + 5) + (5 * 6 + 6));
+}
+
+TEST(Model, ShapesOfCodesAndReconstruction) {
+  std::mt19937_64 rng(2);
+  wae::SequentialWAE<float> model(tiny(7, false, false), rng);
+  ad::Tape<float> tape;
+  model.place_on(tape);
+  const ad::Tensor<float> X = gaussian(7 * 4, 6, rng).cast<float>();
+  auto z = model.encode(tape.constant(X), 4);
+  EXPECT_EQ(z.rows(), 4);
+  EXPECT_EQ(z.cols(), 3);
+  auto Y = model.decode(z, 7);
+  EXPECT_EQ(Y.rows(), 28);
+  EXPECT_EQ(Y.cols(), 6);
+}
+
+TEST(Model, RejectsBadConfigurations) {
+  std::mt19937_64 rng(3);
+  wae::ModelConfig c = tiny(4, false, false);
+  c.dims = 7;
+  EXPECT_THROW(wae::SequentialWAE<float>(c, rng), std::invalid_argument);
+  c = tiny(4, false, false);
+  c.hidden = 0;
+  EXPECT_THROW(wae::SequentialWAE<float>(c, rng), std::invalid_argument);
+}
+
+TEST(Model, ConfigRoundTripsThroughJson) {
+  wae::ModelConfig c = tiny(9, true, false);
+  c.mmd_weight = 0.25;
+  const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
+  EXPECT_EQ(back.dims, 6);
+  EXPECT_EQ(back.frames, 9);
+  EXPECT_TRUE(back.residual);
+  EXPECT_DOUBLE_EQ(back.mmd_weight, 0.25);
+  EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
+}
+
+// The whole loss as a function of the clip, the prior samples and every parameter: checked with
+// Jets through the 50-frame self-feeding decoder (its own outputs are its inputs) and the MMD.
+void check_whole_model(long frames, bool residual, bool fused) {
+  std::mt19937_64 rng(4);
+  const wae::ModelConfig config = tiny(frames, residual, fused);
+  const ad::Index B = 3;
+  wae::SequentialWAE<double> reference(config, rng);
+  std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
+  for (auto& [name, p] : reference.parameters()) inputs.push_back(p->value);
+  auto f = [config, B](auto& tape, const auto& x) {
+    using S = typename std::decay_t<decltype(tape)>::Scalar;
+    std::mt19937_64 unused(0);
+    wae::SequentialWAE<S> model(config, unused);
+    size_t k = 3;
+    for (auto& [name, p] : model.parameters()) p->var = x[k++];
+    return wae::wae_loss(model, x[0], x[1], x[2], B).total;
+  };
+  ad::GradcheckOptions options;
+  options.rounds = 1;
+  options.jacobian_max_entries = 0;  // the adjoint identity per input; the full Jacobian is for tiny ops
+  const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
+  EXPECT_TRUE(r.ok()) << r.summary();
+  EXPECT_TRUE(r.ops.count("groupwise_norm"));
+}
+
+TEST(Model, WholeLossGradientAgreesWithJets) { check_whole_model(50, false, false); }
+TEST(Model, WholeLossGradientAgreesWithJetsResidual) { check_whole_model(50, true, false); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50, true, true); }
+
+}  // namespace
+
+namespace {
+
+// The fused GRU ops give the composed reference's loss and gradients to float rounding; with
+// `threads` 2 and a batch of 20 the fused ops run their batch in two parts.
+void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0) {
+  std::mt19937_64 rng(5);
+  const ad::Index T = 20;
+  EigenThreads guard(threads);
+  const M X = gaussian(T * B, 6, rng), target = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
+  std::vector<std::vector<ad::Tensor<float>>> grads(2);
+  std::vector<float> losses;
+  for (bool fused : {false, true}) {
+    std::mt19937_64 init(7);
+    wae::SequentialWAE<float> model(tiny(T, residual, fused), init);
+    ad::Tape<float> tape;
+    model.place_on(tape);
+    auto l = wae::wae_loss(model, tape.constant(X.cast<float>()), tape.constant(target.cast<float>()),
+                           tape.constant(prior.cast<float>()), B);
+    tape.backward(l.total);
+    model.zero_grad();
+    model.take_grads();
+    std::set<std::string> ops;
+    for (ad::Index k = 0; k < tape.size(); ++k) ops.insert(tape.node(k).op);
+    EXPECT_EQ(ops.count("gru_sequence"), fused ? 1u : 0u);
+    EXPECT_EQ(ops.count("gru_decoder"), fused ? 1u : 0u);
+    EXPECT_EQ(ops.count("gru_cell"), 0u);
+    losses.push_back(l.total.value()(0, 0));
+    for (auto& [name, p] : model.parameters()) grads[fused].push_back(p->grad);
+  }
+  EXPECT_NEAR(losses[0], losses[1], 1e-5f * std::abs(losses[0]));
+  for (size_t k = 0; k < grads[0].size(); ++k) {
+    const float scale = std::max(1e-3f, grads[0][k].cwiseAbs().maxCoeff());
+    EXPECT_LT((grads[0][k] - grads[1][k]).cwiseAbs().maxCoeff() / scale, 1e-4f) << "parameter " << k;
+  }
+}
+
+TEST(Model, FusedEqualsComposed) { expect_fused_equals_composed(false); }
+TEST(Model, FusedEqualsComposedResidual) { expect_fused_equals_composed(true); }
+TEST(Model, FusedEqualsComposedTwoThreads) { expect_fused_equals_composed(true, 20, 2); }
+
+}  // namespace

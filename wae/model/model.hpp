@@ -1,0 +1,125 @@
+#pragma once
+// The sequential Wasserstein autoencoder for motion (DESIGN.md §3).
+//
+// Shapes: B batch, T frames, D dims, H hidden, Z latent. Clips are time-major: X [T·B, D], rows
+// t·B … t·B + B − 1 are frame t of every clip.
+//
+//   encoder:  h_t = GRU(x_t, h_{t−1}), h_0 = 0;           z = Linear_{H→Z}(h_T)          z [B, Z]
+//   decoder:  h_0 = Linear_{Z→H}(z), y_0 = 0;
+//             h_t = GRUCell(y_{t−1}, h_{t−1}),  y_t = Linear_{H→D}(h_t) (+ y_{t−1} if residual)
+//             its own output is its next input, in training as in sampling       Y [T·B, D]
+//   target:   the clip reversed, y_t ≈ x_{T+1−t}
+//   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
+//
+//   std::mt19937_64 rng(1);
+//   wae::SequentialWAE<float> model(config, rng);
+//   ad::Tape<float> tape;
+//   model.place_on(tape);
+//   auto losses = wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B);
+//   tape.backward(losses.total);
+//   model.take_grads();
+
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "autodiff/autodiff.hpp"
+#include "nn/gru.hpp"
+#include "nn/gru_decoder.hpp"
+#include "nn/linear.hpp"
+#include "wae/model/config.hpp"
+#include "wae/model/mmd.hpp"
+
+namespace wae {
+
+template <typename T>
+class SequentialWAE : public nn::Module<T> {
+ public:
+  SequentialWAE(const ModelConfig& c, std::mt19937_64& rng)
+      : config(checked(c)),
+        encoder(c.dims, c.hidden, rng),
+        to_latent(c.hidden, c.latent, rng),
+        from_latent(c.latent, c.hidden, rng),
+        decoder(c.dims, c.hidden, rng),
+        readout(c.hidden, c.dims, rng) {
+    encoder.fused = decoder.fused = c.fused;
+  }
+
+  ModelConfig config;
+  nn::GRU<T> encoder;         // "encoder.weight_ih_l0", …
+  nn::Linear<T> to_latent;    // h_T → z
+  nn::Linear<T> from_latent;  // z → the decoder's h_0
+  nn::GRUCell<T> decoder;     // "decoder.weight_ih", …
+  nn::Linear<T> readout;      // h_t → y_t
+
+  // X [T·B, D] → z [B, Z]
+  ad::Var<T> encode(ad::Var<T> X, ad::Index batch) const {
+    auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, config.hidden));
+    return to_latent.forward(encoder.forward(X, h0, batch).last);
+  }
+
+  // z [B, Z] → Y [T·B, D], the clip in reverse time order
+  ad::Var<T> decode(ad::Var<T> z, ad::Index frames) const {
+    const ad::Index B = z.rows();
+    ad::Var<T> h = from_latent.forward(z);
+    if (config.fused)  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
+      return nn::gru_decoder(h, decoder.weight_ih.var, decoder.weight_hh.var, decoder.bias_ih.var,
+                             decoder.bias_hh.var, readout.weight.var, readout.bias.var, frames, config.residual);
+    ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
+    std::vector<ad::Var<T>> ys;
+    ys.reserve(static_cast<size_t>(frames));
+    for (ad::Index t = 0; t < frames; ++t) {
+      h = decoder.forward(y, h);
+      y = config.residual ? readout.forward(h) + y : readout.forward(h);
+      ys.push_back(y);
+    }
+    return ad::concat_rows(ys);
+  }
+
+  void collect(const std::string& prefix, nn::NamedParameters<T>& out) override {
+    encoder.collect(prefix + "encoder.", out);
+    to_latent.collect(prefix + "to_latent.", out);
+    from_latent.collect(prefix + "from_latent.", out);
+    decoder.collect(prefix + "decoder.", out);
+    readout.collect(prefix + "readout.", out);
+  }
+
+ private:
+  static const ModelConfig& checked(const ModelConfig& c) {
+    if (c.dims <= 0 || c.dims % 3 != 0)
+      throw std::invalid_argument(fmt::format("model: dims = {} must be a positive multiple of 3 (joint triples)", c.dims));
+    if (c.hidden <= 0 || c.latent <= 0 || c.frames <= 0)
+      throw std::invalid_argument(fmt::format("model: hidden = {}, latent = {}, frames = {} must be positive", c.hidden,
+                                              c.latent, c.frames));
+    return c;
+  }
+};
+
+// The mean per-joint Euclidean distance  Y, target [T·B, D] → [1, 1]
+template <typename T>
+ad::Var<T> reconstruction_loss(ad::Var<T> Y, ad::Var<T> target) {
+  return ad::mean(ad::groupwise_norm(Y - target, 3));
+}
+
+template <typename T>
+struct Losses {
+  ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
+  ad::Var<T> z;                           // the codes [B, Z]
+};
+
+// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I)
+template <typename T>
+Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch) {
+  if (X.rows() != target.rows() || X.cols() != target.cols())
+    throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
+                                            ad::shape_str(target.value())));
+  Losses<T> l;
+  l.z = model.encode(X, batch);
+  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch);
+  l.reconstruction = reconstruction_loss(Y, target);
+  l.mmd = mmd(l.z, prior);
+  l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);
+  return l;
+}
+
+}  // namespace wae

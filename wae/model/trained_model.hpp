@@ -1,0 +1,48 @@
+#pragma once
+// A trained model as the commands use it: loaded from a checkpoint with its configuration and data
+// statistics, encoding clips to codes and decoding codes to motions a person can watch.
+//
+// Shapes: N motions, T frames, D normalized dims, Z latent; motions come out as [T, 99] exp-map
+// frames at 25 Hz, in forward time order (the decoder's reversed output turned back).
+//
+//   wae::TrainedModel m = wae::load_trained_model("run/final.safetensors");
+//   ad::Tensor<float> z = wae::prior_samples(16, m.config.latent, rng);   // [16, Z]
+//   std::vector<wae::Frames> motions = m.decode(z);                      // 16 × [T, 99]
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "wae/model/config.hpp"
+#include "wae/model/model.hpp"
+#include "wae/motion/normalization.hpp"
+
+namespace wae {
+
+struct TrainedModel {
+  ModelConfig config;
+  Normalization stats;
+  std::vector<std::string> actions;  // what it was trained on
+  std::unique_ptr<SequentialWAE<float>> model;
+
+  // Clips [T, D] normalized (forward time) → codes [N, Z]
+  ad::Tensor<float> encode(const std::vector<Frames>& clips) const;
+  // Codes [N, Z] → N motions, each [T, 99] raw exp-map frames in forward time
+  std::vector<Frames> decode(const ad::Tensor<float>& z) const;
+  // Codes [N, Z] → N clips, each [T, D] normalized, forward time
+  std::vector<Frames> decode_normalized(const ad::Tensor<float>& z) const;
+};
+
+// Reads a checkpoint written by Trainer::save (or a weights file with the same metadata); throws
+// naming the file and the field when the metadata is missing or malformed.
+TrainedModel load_trained_model(const std::string& path);
+
+// [n, Z] draws of N(0, I)
+ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng);
+
+// z_a + α(z_b − z_a), and the great-circle path between them (norms interpolated linearly)
+Eigen::RowVectorXf lerp(const Eigen::RowVectorXf& a, const Eigen::RowVectorXf& b, double alpha);
+Eigen::RowVectorXf slerp(const Eigen::RowVectorXf& a, const Eigen::RowVectorXf& b, double alpha);
+
+}  // namespace wae

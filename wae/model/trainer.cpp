@@ -1,0 +1,204 @@
+#include "wae/model/trainer.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "nn/checkpoint.hpp"
+#include "nn/clip.hpp"
+
+namespace wae {
+
+namespace {
+
+// At most this many held-out clips are scored by validate(), evenly spread over the held-out frames.
+constexpr std::size_t kValidationClips = 256;
+
+nlohmann::json options_json(const TrainOptions& o) {
+  return {{"batch", o.batch}, {"lr", o.lr},           {"lr_decay", o.lr_decay}, {"clip", o.clip},
+          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed}};
+}
+
+void check_options(const ModelConfig& c, const TrainOptions& o) {
+  if (o.batch < 2) throw std::invalid_argument(fmt::format("--batch {}: the MMD needs at least 2 clips a batch", o.batch));
+  if (!(o.lr > 0) || !std::isfinite(o.lr)) throw std::invalid_argument(fmt::format("--lr {}: must be > 0", o.lr));
+  if (!(o.lr_decay > 0 && o.lr_decay <= 1))
+    throw std::invalid_argument(fmt::format("--lr-decay {}: must be in (0, 1]", o.lr_decay));
+  if (!(o.clip >= 0) || !std::isfinite(o.clip))
+    throw std::invalid_argument(fmt::format("--clip {}: must be ≥ 0 (0 disables clipping)", o.clip));
+  if (o.optimizer != "adam" && o.optimizer != "sgd")
+    throw std::invalid_argument(fmt::format("--optimizer '{}': expected adam or sgd", o.optimizer));
+  if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
+}
+
+std::vector<Clip> spread(std::vector<Clip> clips, std::size_t n) {
+  if (clips.size() <= n) return clips;
+  std::vector<Clip> out;
+  for (std::size_t k = 0; k < n; ++k) out.push_back(clips[k * clips.size() / n]);
+  return out;
+}
+
+}  // namespace
+
+Trainer::Optimizer Trainer::make_optimizer(SequentialWAE<float>& model, const TrainOptions& o) {
+  if (o.optimizer == "sgd") {
+    typename nn::SGD<float>::Options s;
+    s.lr = o.lr;
+    s.momentum = o.momentum;
+    return Optimizer(std::in_place_type<nn::SGD<float>>, model.parameters(), s);
+  }
+  typename nn::Adam<float>::Options a;
+  a.lr = o.lr;
+  return Optimizer(std::in_place_type<nn::Adam<float>>, model.parameters(), a);
+}
+
+Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data)
+    : config_((check_options(config, options), config)),
+      options_(options),
+      data_(data),
+      rng_(options.seed),
+      model_(config, rng_),
+      optimizer_(make_optimizer(model_, options)),
+      sampler_(data.train, static_cast<int>(config.frames), options.seed) {
+  if (sampler_.dims() != config.dims)
+    throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
+  long frames = 0;
+  for (const Sequence& s : sampler_.sequences()) frames += static_cast<long>(s.frames.rows());
+  epoch_steps_ = std::max(1L, frames / (options.batch * config.frames));
+  const std::vector<Sequence>& held = data.validation.empty() ? data.test : data.validation;
+  try {
+    if (!held.empty()) held_out_ = std::make_unique<ClipSampler>(held, static_cast<int>(config.frames), 0);
+  } catch (const std::invalid_argument&) {
+    held_out_.reset();  // no held-out sequence is long enough: validate() reports NaN
+  }
+  if (held_out_) validation_clips_ = spread(held_out_->grid(static_cast<int>(config.frames)), kValidationClips);
+  X_.resize(config.frames * options.batch, config.dims);
+  target_.resize(config.frames * options.batch, config.dims);
+  prior_.resize(options.batch, config.latent);
+}
+
+long Trainer::step_count() const {
+  return std::visit([](const auto& o) { return o.step_count(); }, optimizer_);
+}
+
+double Trainer::lr() const {
+  return options_.lr * std::pow(options_.lr_decay, double(step_count() / epoch_steps_));
+}
+
+void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
+  std::normal_distribution<double> normal;
+  for (ad::Index k = 0; k < prior.size(); ++k) prior.data()[k] = float(normal(rng));
+}
+
+StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
+                        bool train) {
+  tape_.clear();
+  ad::NoGrad<float> maybe_off(tape_);
+  tape_.set_grad_enabled(train);
+  model_.place_on(tape_);
+  const Losses<float> l =
+      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows());
+  StepLosses out;
+  out.reconstruction = l.reconstruction.value()(0, 0);
+  out.mmd = l.mmd.value()(0, 0);
+  out.total = l.total.value()(0, 0);
+  out.lr = lr();
+  if (!train) return out;
+  if (!std::isfinite(out.total))
+    throw std::runtime_error(fmt::format("step {}: the loss is not finite (reconstruction {}, mmd {})", step_count() + 1,
+                                         out.reconstruction, out.mmd));
+  tape_.backward(l.total);
+  model_.zero_grad();
+  model_.take_grads();
+  nn::NamedParameters<float> params = model_.parameters();
+  if (options_.clip > 0) {
+    out.grad_norm = nn::clip_grad_norm(params, options_.clip);  // throws on a non-finite gradient
+  } else {
+    double sq = 0;
+    for (auto& [name, p] : params) sq += p->grad.template cast<double>().squaredNorm();
+    out.grad_norm = std::sqrt(sq);
+    if (!std::isfinite(out.grad_norm))
+      throw std::runtime_error(fmt::format("step {}: the gradient is not finite", step_count() + 1));
+  }
+  std::visit(
+      [&](auto& o) {
+        o.set_lr(out.lr);
+        o.step();
+      },
+      optimizer_);
+  return out;
+}
+
+StepLosses Trainer::step() {
+  std::vector<Clip> clips;
+  for (long b = 0; b < options_.batch; ++b) clips.push_back(sampler_.draw(rng_));
+  sampler_.fill(clips, X_, target_);
+  draw_prior(prior_, rng_);
+  return run(X_, target_, prior_, true);
+}
+
+StepLosses Trainer::validate() {
+  StepLosses mean;
+  if (validation_clips_.size() < 2) {
+    mean.reconstruction = mean.mmd = mean.total = std::nan("");
+    return mean;
+  }
+  std::mt19937_64 rng(options_.seed ^ 0x5eed);  // the same prior samples at every validation
+  double weight = 0;
+  for (std::size_t begin = 0; begin + 1 < validation_clips_.size(); begin += std::size_t(options_.batch)) {
+    const std::size_t end = std::min(validation_clips_.size(), begin + std::size_t(options_.batch));
+    const std::vector<Clip> clips(validation_clips_.begin() + long(begin), validation_clips_.begin() + long(end));
+    const ad::Index B = ad::Index(clips.size());
+    if (B < 2) break;
+    ad::Tensor<float> X(config_.frames * B, config_.dims), target(config_.frames * B, config_.dims), prior(B, config_.latent);
+    held_out_->fill(clips, X, target);
+    draw_prior(prior, rng);
+    const StepLosses l = run(X, target, prior, false);
+    mean.reconstruction += double(B) * l.reconstruction;
+    mean.mmd += double(B) * l.mmd;
+    mean.total += double(B) * l.total;
+    weight += double(B);
+  }
+  mean.reconstruction /= weight;
+  mean.mmd /= weight;
+  mean.total /= weight;
+  mean.lr = lr();
+  return mean;
+}
+
+std::map<std::string, std::string> Trainer::metadata() const {
+  return {{"format", "motion-wae checkpoint 1"},
+          {"config", to_json(config_).dump()},
+          {"normalization", data_.stats.to_json()},
+          {"train_options", options_json(options_).dump()},
+          {"actions", nlohmann::json(data_.actions).dump()}};
+}
+
+void Trainer::save(const std::string& path) const {
+  std::visit([&](auto& o) { nn::save_checkpoint(path, const_cast<SequentialWAE<float>&>(model_), o, rng_, metadata()); },
+             const_cast<Optimizer&>(optimizer_));
+}
+
+void Trainer::resume(const std::string& path) {
+  const nn::SafetensorsFile file = nn::read_safetensors(path);
+  const auto meta = file.metadata();
+  auto field = [&](const char* key) {
+    auto it = meta.find(key);
+    if (it == meta.end()) throw std::runtime_error(fmt::format("{}: not a motion-wae training checkpoint (no '{}')", path, key));
+    return it->second;
+  };
+  const ModelConfig saved = config_from_json(nlohmann::json::parse(field("config")));
+  if (to_json(saved) != to_json(config_))
+    throw std::runtime_error(fmt::format("{}: it was trained with configuration {}, this run has {}", path,
+                                         to_json(saved).dump(), to_json(config_).dump()));
+  const std::string optimizer = nlohmann::json::parse(field("train_options")).at("optimizer").get<std::string>();
+  if (optimizer != options_.optimizer)
+    throw std::runtime_error(fmt::format("{}: it was trained with --optimizer {}, not {}", path, optimizer, options_.optimizer));
+  std::visit([&](auto& o) { nn::load_checkpoint(path, model_, o, rng_); }, optimizer_);
+}
+
+void Trainer::init_weights(const std::string& path) { nn::load_parameters(path, model_); }
+
+}  // namespace wae

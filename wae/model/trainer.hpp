@@ -1,0 +1,103 @@
+#pragma once
+// One training run of the sequential WAE: the model, its optimizer, the data and the random
+// generator, stepped one batch at a time, checkpointed and resumed exactly.
+//
+// Shapes: B batch, T frames, D dims, Z latent; clips are time-major [T·B, D] (wae/motion/clips.hpp).
+//
+//   wae::Trainer trainer(config, options, data);
+//   for (long s = 0; s < 1000; ++s) {
+//     wae::StepLosses l = trainer.step();        // forward, backward, clipping, Adam
+//     if (s % 100 == 0) fmt::print("{} {}\n", l.reconstruction, l.mmd);
+//   }
+//   trainer.save("run/last.safetensors");       // weights, optimizer, step, generator, config, statistics
+//
+// Every random draw of a run (clips and prior samples) comes from one generator that the checkpoint
+// stores, so a run resumed from a checkpoint continues exactly as if it had not stopped.
+
+#include <cstdint>
+#include <map>
+#include <random>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "autodiff/autodiff.hpp"
+#include "nn/adam.hpp"
+#include "nn/sgd.hpp"
+#include "wae/motion/clips.hpp"
+#include "wae/model/config.hpp"
+#include "wae/model/model.hpp"
+
+namespace wae {
+
+struct TrainOptions {
+  long batch = 32;
+  double lr = 1e-3;
+  double lr_decay = 0.999;     // multiplied into the learning rate once per epoch
+  double clip = 5;             // global gradient-norm bound (Martinez et al.); 0 disables clipping
+  std::string optimizer = "adam";  // or "sgd"
+  double momentum = 0.9;       // for sgd
+  std::uint64_t seed = 1;
+};
+
+struct StepLosses {
+  double reconstruction = 0, mmd = 0, total = 0;
+  double grad_norm = 0;  // before clipping (0 when not training)
+  double lr = 0;
+};
+
+class Trainer {
+ public:
+  // Builds a fresh model from `seed`. data.train must hold clips of config.frames frames.
+  Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data);
+
+  // One step on a fresh batch: forward, backward, clipping, optimizer update. Throws
+  // std::runtime_error when a loss or gradient is not finite; the model is then left unchanged.
+  StepLosses step();
+  // Mean losses over the validation clips (or the test clips when the split has no validation
+  // subject), without gradients; fresh prior samples from a generator of its own, so evaluating
+  // does not disturb training's random stream.
+  StepLosses validate();
+
+  long step_count() const;
+  // Steps in one epoch: as many clips as fit in the training frames, over the batch.
+  long epoch_steps() const { return epoch_steps_; }
+  double lr() const;
+
+  // Weights, optimizer state, step, generator, and as metadata the model configuration
+  // ("config"), the normalization ("normalization"), the options ("train_options") and "actions".
+  void save(const std::string& path) const;
+  // Continues the run saved at `path`: its configuration must equal this trainer's.
+  void resume(const std::string& path);
+  // Starts from the weights of `path` (a checkpoint or a weights file), nothing else.
+  void init_weights(const std::string& path);
+
+  SequentialWAE<float>& model() { return model_; }
+  const MotionData& data() const { return data_; }
+  const ModelConfig& config() const { return config_; }
+  const TrainOptions& options() const { return options_; }
+
+ private:
+  using Optimizer = std::variant<nn::Adam<float>, nn::SGD<float>>;
+  static Optimizer make_optimizer(SequentialWAE<float>& model, const TrainOptions& o);
+  std::map<std::string, std::string> metadata() const;
+  StepLosses run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
+                 bool train);
+  void draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const;
+
+  ModelConfig config_;
+  TrainOptions options_;
+  MotionData data_;
+  std::mt19937_64 rng_;
+  SequentialWAE<float> model_;
+  Optimizer optimizer_;
+  ClipSampler sampler_;
+  std::vector<Clip> validation_clips_;
+  const ClipSampler* validation_sampler_ = nullptr;
+  std::unique_ptr<ClipSampler> held_out_;
+  long epoch_steps_ = 1;
+  ad::Tape<float> tape_;
+  ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step
+};
+
+}  // namespace wae

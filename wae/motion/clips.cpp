@@ -1,0 +1,129 @@
+// Splits and training clips; see clips.hpp.
+#include "wae/motion/clips.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace wae {
+
+Split martinez_split() { return {{1, 6, 7, 8, 9}, {}, {5}}; }
+
+void check_split(const Split& split) {
+  if (split.train.empty()) throw std::invalid_argument("split: the training part has no subject");
+  std::vector<std::pair<int, const char*>> all;
+  for (int s : split.train) all.emplace_back(s, "train");
+  for (int s : split.validation) all.emplace_back(s, "validation");
+  for (int s : split.test) all.emplace_back(s, "test");
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (all[i].first == all[j].first) {
+        throw std::invalid_argument(
+            fmt::format("split: subject S{} is in {} and in {}", all[i].first, all[j].second, all[i].second));
+      }
+    }
+  }
+}
+
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions) {
+  check_split(split);
+  MotionData data;
+  data.split = split;
+  data.actions = actions;
+  const std::vector<Sequence> train = load_h36m(root, split.train, actions, &data.missing);
+  // Statistics from the 50 Hz training frames, before downsampling (Martinez et al.).
+  data.stats = Normalization::fit(train);
+  data.train = preprocess(train, data.stats);
+  if (!split.validation.empty()) {
+    data.validation = preprocess(load_h36m(root, split.validation, actions, &data.missing), data.stats);
+  }
+  if (!split.test.empty()) data.test = preprocess(load_h36m(root, split.test, actions, &data.missing), data.stats);
+  return data;
+}
+
+ClipSampler::ClipSampler(const std::vector<Sequence>& sequences, int frames, std::uint64_t seed)
+    : frames_(frames), rng_(seed) {
+  if (frames < 1) throw std::invalid_argument(fmt::format("ClipSampler: clips of {} frames; need at least 1", frames));
+  if (sequences.empty()) throw std::invalid_argument("ClipSampler: no sequences");
+  dims_ = static_cast<int>(sequences.front().frames.cols());
+  cumulative_.push_back(0);
+  for (const Sequence& s : sequences) {
+    if (s.frames.cols() != dims_) {
+      throw std::invalid_argument(fmt::format("ClipSampler: {} has {} dims, {} has {}", sequence_name(s),
+                                              s.frames.cols(), sequence_name(sequences.front()), dims_));
+    }
+    if (s.frames.rows() < frames) {
+      too_short_.push_back(fmt::format("{}: {} frames, fewer than T = {}", sequence_name(s), s.frames.rows(), frames));
+      continue;
+    }
+    sequences_.push_back(s);
+    cumulative_.push_back(cumulative_.back() + s.frames.rows() - frames + 1);
+  }
+  if (sequences_.empty()) {
+    throw std::invalid_argument(
+        fmt::format("ClipSampler: none of the {} sequences has T = {} frames", sequences.size(), frames));
+  }
+}
+
+Clip ClipSampler::draw() { return draw(rng_); }
+
+Clip ClipSampler::draw(std::mt19937_64& rng) const {
+  std::uniform_int_distribution<std::int64_t> pick(0, clip_count() - 1);
+  const std::int64_t k = pick(rng);
+  // The sequence i with cumulative_[i] ≤ k < cumulative_[i + 1].
+  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), k);
+  const auto i = static_cast<std::size_t>(it - cumulative_.begin()) - 1;
+  return {static_cast<int>(i), static_cast<int>(k - cumulative_[i])};
+}
+
+std::vector<Clip> ClipSampler::grid(int stride) const {
+  if (stride < 1) throw std::invalid_argument(fmt::format("ClipSampler::grid: stride {}; need at least 1", stride));
+  std::vector<Clip> out;
+  for (std::size_t i = 0; i < sequences_.size(); ++i) {
+    const auto last = sequences_[i].frames.rows() - frames_;
+    for (Eigen::Index s = 0; s <= last; s += stride) out.push_back({static_cast<int>(i), static_cast<int>(s)});
+  }
+  return out;
+}
+
+Frames ClipSampler::frames_of(const Clip& clip) const {
+  if (clip.sequence < 0 || static_cast<std::size_t>(clip.sequence) >= sequences_.size() || clip.start < 0 ||
+      clip.start + frames_ > sequences_[static_cast<std::size_t>(clip.sequence)].frames.rows()) {
+    throw std::out_of_range(fmt::format("ClipSampler: clip (sequence {}, start {}) of T = {} frames is out of range",
+                                        clip.sequence, clip.start, frames_));
+  }
+  return sequences_[static_cast<std::size_t>(clip.sequence)].frames.middleRows(clip.start, frames_);
+}
+
+std::vector<Clip> ClipSampler::fill(ad::Tensor<float>& inputs, ad::Tensor<float>& targets) {
+  if (inputs.rows() % frames_ != 0 || inputs.rows() == 0) {
+    throw std::invalid_argument(
+        fmt::format("ClipSampler::fill: inputs {} must have T·B rows, T = {}", ad::shape_str(inputs), frames_));
+  }
+  std::vector<Clip> clips(static_cast<std::size_t>(inputs.rows() / frames_));
+  for (Clip& c : clips) c = draw();
+  fill(clips, inputs, targets);
+  return clips;
+}
+
+void ClipSampler::fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets) const {
+  const Eigen::Index B = static_cast<Eigen::Index>(clips.size());
+  const Eigen::Index T = frames_;
+  if (B == 0 || inputs.rows() != T * B || inputs.cols() != dims_ || targets.rows() != T * B ||
+      targets.cols() != dims_) {
+    throw std::invalid_argument(fmt::format("ClipSampler::fill: inputs {} and targets {} must both be [T·B, D] = {}",
+                                            ad::shape_str(inputs), ad::shape_str(targets),
+                                            ad::shape_str(T * B, dims_)));
+  }
+  for (Eigen::Index b = 0; b < B; ++b) {
+    const Frames x = frames_of(clips[static_cast<std::size_t>(b)]);
+    // Time-major: frame t of clip b at row t·B + b; the target is the clip reversed.
+    for (Eigen::Index t = 0; t < T; ++t) {
+      inputs.row(t * B + b) = x.row(t).cast<float>();
+      targets.row(t * B + b) = x.row(T - 1 - t).cast<float>();
+    }
+  }
+}
+
+}  // namespace wae

@@ -1,0 +1,104 @@
+#pragma once
+// Training data for the model: subjects split into train / validation / test, and random clips of
+// T frames from the training sequences, batched in the model's time-major layout.
+//
+// Shapes: B clips a batch, T frames a clip (50 = 2 s at 25 Hz), D normalized dims (54).
+//   inputs  [T·B, D]: row t·B + b is frame t of clip b (rows t·B .. t·B + B − 1 are time step t)
+//   targets [T·B, D]: row t·B + b is frame T − 1 − t of clip b (the clip reversed, DESIGN.md §3)
+//
+// Worked example:
+//   wae::MotionData data = wae::load_motion_data(dir, wae::martinez_split(), {"walking", "walkingdog"});
+//   wae::ClipSampler sampler(data.train, /*frames=*/50, /*seed=*/1);
+//   ad::Tensor<float> x(50 * 32, 54), y(50 * 32, 54);
+//   sampler.fill(x, y);      // 32 random clips; x.row(0) is frame 0 of clip 0, y.row(0) its frame 49
+//
+// A sequence shorter than T frames holds no clip: the sampler lists it in too_short() for the caller
+// to report, and throws only when no sequence is long enough.
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "autodiff/tensor.hpp"
+#include "wae/motion/h36m.hpp"
+#include "wae/motion/normalization.hpp"
+
+namespace wae {
+
+// Subjects of each part; a subject is in at most one list.
+struct Split {
+  std::vector<int> train;
+  std::vector<int> validation;
+  std::vector<int> test;
+};
+
+// Martinez et al.: train S1, S6, S7, S8, S9; no validation; test S5.
+Split martinez_split();
+
+// Throws std::invalid_argument when train is empty or a subject is listed twice (in one list or two).
+void check_split(const Split& split);
+
+// Every part of a split, preprocessed (25 Hz, normalized, [N, D]) with statistics fitted on the raw
+// 50 Hz training frames.
+struct MotionData {
+  Split split;
+  std::vector<std::string> actions;
+  Normalization stats;
+  std::vector<Sequence> train, validation, test;
+  std::vector<std::string> missing;  // "S5/waiting": subject × action without files (reported, not read)
+};
+
+// Loads the actions of every subject of `split` (see load_h36m; absent subject × action pairs go to
+// MotionData::missing), fits the statistics on the training part and preprocesses all three parts.
+// Throws as load_h36m and check_split, and when the training part is empty.
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions);
+
+// One clip: frames start .. start + T − 1 of sampler.sequences()[sequence].
+struct Clip {
+  int sequence = 0;
+  int start = 0;
+};
+
+class ClipSampler {
+ public:
+  // sequences: preprocessed, [N, D] each, all of one D. Keeps those with at least `frames` frames.
+  // Throws when frames < 1, the sequences disagree on D, or none is long enough.
+  ClipSampler(const std::vector<Sequence>& sequences, int frames = 50, std::uint64_t seed = 0);
+
+  int frames() const { return frames_; }  // T
+  int dims() const { return dims_; }      // D
+  const std::vector<Sequence>& sequences() const { return sequences_; }
+  // "S1/walking_1: 40 frames, fewer than T = 50" for each sequence left out.
+  const std::vector<std::string>& too_short() const { return too_short_; }
+  // The number of distinct clips (start positions over all kept sequences).
+  std::int64_t clip_count() const { return cumulative_.back(); }
+
+  // A clip drawn uniformly over all clip_count() start positions (so a long sequence is drawn
+  // more often than a short one, and every frame is equally likely to be seen).
+  Clip draw();
+  // The same, from the caller's generator (a training run keeps all its draws in one generator,
+  // which its checkpoints store).
+  Clip draw(std::mt19937_64& rng) const;
+  // Every clip whose start is a multiple of `stride`, in order: a fixed set for validation.
+  std::vector<Clip> grid(int stride) const;
+  // [T, D] frames of one clip, as stored (double).
+  Frames frames_of(const Clip& clip) const;
+
+  // Draws B = inputs.rows() / T clips and writes them into inputs and targets, both preallocated
+  // [T·B, D] (see the header comment for the layout). Returns the clips drawn.
+  std::vector<Clip> fill(ad::Tensor<float>& inputs, ad::Tensor<float>& targets);
+  // Writes the given clips (B = clips.size()) into inputs and targets, preallocated [T·B, D].
+  // Throws when a shape is wrong or a clip is out of range.
+  void fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets) const;
+
+ private:
+  int frames_;
+  int dims_ = 0;
+  std::vector<Sequence> sequences_;
+  std::vector<std::string> too_short_;
+  std::vector<std::int64_t> cumulative_;  // cumulative_[i] = clips in sequences 0..i−1; back() = all
+  std::mt19937_64 rng_;
+};
+
+}  // namespace wae

@@ -1,0 +1,72 @@
+#include "wae/motion/motion_metrics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
+namespace wae {
+
+double joint_distance(const Frames& a, const Frames& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || a.cols() % 3 != 0 || a.size() == 0)
+    throw std::invalid_argument(fmt::format("joint_distance: clips [{}, {}] and [{}, {}] must share a shape [T, 3J]",
+                                            a.rows(), a.cols(), b.rows(), b.cols()));
+  double sum = 0;
+  for (Eigen::Index t = 0; t < a.rows(); ++t)
+    for (Eigen::Index g = 0; g < a.cols(); g += 3) sum += (a.row(t).segment(g, 3) - b.row(t).segment(g, 3)).norm();
+  return sum / double(a.rows() * (a.cols() / 3));
+}
+
+double diversity(const std::vector<Frames>& clips) {
+  if (clips.size() < 2) throw std::invalid_argument("diversity: needs at least 2 clips");
+  double sum = 0;
+  long pairs = 0;
+  for (size_t i = 0; i < clips.size(); ++i)
+    for (size_t j = i + 1; j < clips.size(); ++j, ++pairs) sum += joint_distance(clips[i], clips[j]);
+  return sum / double(pairs);
+}
+
+Eigen::RowVectorXd clip_features(const Frames& clip) {
+  const Eigen::RowVectorXd mean = clip.colwise().mean();
+  const Eigen::RowVectorXd std = ((clip.rowwise() - mean).array().square().colwise().mean()).sqrt();
+  Eigen::RowVectorXd f(2 * clip.cols());
+  f << mean, std;
+  return f;
+}
+
+namespace {
+
+// The symmetric square root of a symmetric positive semi-definite matrix (negative rounding → 0).
+Eigen::MatrixXd sqrt_psd(const Eigen::MatrixXd& m) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace
+
+double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  if (a.rows() < 2 || b.rows() < 2 || a.cols() != b.cols())
+    throw std::invalid_argument(fmt::format("frechet_distance: feature sets [{}, {}] and [{}, {}]: need ≥ 2 rows each, equal width",
+                                            a.rows(), a.cols(), b.rows(), b.cols()));
+  const Eigen::RowVectorXd ma = a.colwise().mean(), mb = b.colwise().mean();
+  const Eigen::MatrixXd ca = a.rowwise() - ma, cb = b.rowwise() - mb;
+  const Eigen::MatrixXd sa = ca.transpose() * ca / double(a.rows() - 1);
+  const Eigen::MatrixXd sb = cb.transpose() * cb / double(b.rows() - 1);
+  // tr((Σa Σb)^½) = tr((Σa^½ Σb Σa^½)^½): the second is a symmetric PSD root, stable to compute
+  const Eigen::MatrixXd ra = sqrt_psd(sa);
+  const double cross = sqrt_psd(ra * sb * ra).trace();
+  return (ma - mb).squaredNorm() + sa.trace() + sb.trace() - 2 * cross;
+}
+
+double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b) {
+  auto features = [](const std::vector<Frames>& clips) {
+    if (clips.empty()) throw std::invalid_argument("frechet_distance: no clips");
+    Eigen::MatrixXd f(Eigen::Index(clips.size()), 2 * clips[0].cols());
+    for (size_t k = 0; k < clips.size(); ++k) f.row(Eigen::Index(k)) = clip_features(clips[k]);
+    return f;
+  };
+  return frechet_distance(features(a), features(b));
+}
+
+}  // namespace wae
