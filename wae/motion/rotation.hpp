@@ -70,9 +70,11 @@ inline Eigen::Vector3d matrix_to_expmap(const Eigen::Matrix3d& R) {
 //   E2 = −asin R₀₂,  E1 = atan2(R₁₂/cos E2, R₂₂/cos E2),  E3 = atan2(R₀₁/cos E2, R₀₀/cos E2);
 // in gimbal lock (R₀₂ = ±1 exactly, as SRNN tests it) E3 = 0, δ = atan2(R₀₁, R₀₂) and
 //   R₀₂ = −1: E2 = π/2,  E1 = E3 + δ;     R₀₂ = +1: E2 = −π/2,  E1 = −E3 + δ.
+// A product of rotations can round R₀₂ a few ulps past ±1, where asin is NaN: it is clamped
+// first, so such a matrix takes the gimbal branch it is next to.
 inline Eigen::Vector3d matrix_to_euler(const Eigen::Matrix3d& R) {
   constexpr double half_pi = 1.57079632679489661923;
-  const double r02 = R(0, 2);
+  const double r02 = std::clamp(R(0, 2), -1.0, 1.0);
   if (r02 == 1.0 || r02 == -1.0) {
     const double e3 = 0.0;
     const double delta = std::atan2(R(0, 1), r02);

@@ -160,4 +160,22 @@ TEST(Rotation, EulerGimbalCases) {
   EXPECT_TRUE(e.allFinite());
 }
 
+TEST(Rotation, EulerOfAnEntryRoundedPastOne) {
+  // A product of rotations can leave R02 a few ulps outside [−1, 1]; asin would give NaN there.
+  // Such a matrix is the gimbal case next to it: the same angles as with R02 = ±1 exactly.
+  const double s = std::sin(0.3), c = std::cos(0.3);
+  for (const double sign : {1.0, -1.0}) {
+    double past = sign;
+    for (int ulp = 0; ulp < 3; ++ulp) past = std::nextafter(past, 2.0 * sign);
+    Eigen::Matrix3d R, exact;
+    exact << 0, 0, sign, s, c, 0, -sign * c, sign * s, 0;
+    R = exact;
+    R(0, 2) = past;
+    const Eigen::Vector3d e = wae::matrix_to_euler(R);
+    ASSERT_TRUE(e.allFinite()) << "R02 = " << past;
+    EXPECT_EQ(e, wae::matrix_to_euler(exact)) << "R02 = " << past;
+    EXPECT_EQ(e(1), -sign * kPi / 2);
+  }
+}
+
 }  // namespace
