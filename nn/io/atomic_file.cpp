@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
@@ -30,12 +31,20 @@ std::string directory_of(const std::string& path) {
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp") {
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   if (path_.empty()) throw std::invalid_argument("AtomicFile: empty file name");
-  fd_ = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // mkostemps replaces the six X's with a name no other file in the directory has and creates it
+  // exclusively, so two writers of one path never share a temporary file. It sits next to `path`
+  // because rename() replaces a name in one step only within one file system.
+  const std::string suffix = ".tmp";
+  std::string name = path_ + ".XXXXXX" + suffix;
+  fd_ = ::mkostemps(name.data(), static_cast<int>(suffix.size()), O_CLOEXEC);
   if (fd_ < 0)
-    throw std::runtime_error(fmt::format("{}: cannot create the temporary file {}: {}", path_, tmp_path_,
+    throw std::runtime_error(fmt::format("{}: cannot create the temporary file {}: {}", path_, name,
                                          system_reason()));
+  tmp_path_ = std::move(name);
+  // mkostemps makes the file private (0600); the finished file is readable as an open() would make it.
+  if (::fchmod(fd_, 0644) != 0) fail(fmt::format("cannot set the mode of {}: {}", tmp_path_, system_reason()));
   buffer_.reserve(kBufferSize);
 }
 

@@ -1,15 +1,18 @@
 #pragma once
 // AtomicFile: writes a file so that a crash, a full disk or an exception never leaves it half-written.
 //
-//   io::AtomicFile out("model.safetensors");   // the bytes go to model.safetensors.tmp
+//   io::AtomicFile out("model.safetensors");   // the bytes go to model.safetensors.Ab12Cd.tmp
 //   out.write(header.data(), header.size());
 //   out.write(data.data(), data.size());
 //   out.commit();                              // flush, fsync, rename over model.safetensors
 //
 // Until commit() returns, `path` keeps its old contents (or stays absent): rename() replaces a
 // file in one step, and the fsync before it makes sure the new bytes are on disk before the name
-// points at them. An AtomicFile destroyed without commit() (an exception on the way) removes its
-// .tmp file. Every failure throws std::runtime_error naming the file and the system's reason.
+// points at them. The temporary file's name is `path`.XXXXXX.tmp with six characters no other
+// file there has, so two AtomicFiles for one path (two threads or programs) never write into each
+// other's bytes: each commit installs one complete file, and the last rename wins. An AtomicFile
+// destroyed without commit() (an exception on the way) removes its temporary file. Every failure
+// throws std::runtime_error naming the file and the system's reason.
 
 #include <cstddef>
 #include <string>
@@ -20,7 +23,7 @@ namespace io {
 
 class AtomicFile {
  public:
-  // Creates (or truncates) `path`.tmp for writing.
+  // Creates a new temporary file `path`.XXXXXX.tmp (mode 0644) for writing.
   explicit AtomicFile(std::string path);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
@@ -30,7 +33,7 @@ class AtomicFile {
   void write(const void* data, std::size_t size);
   void write(std::string_view bytes) { write(bytes.data(), bytes.size()); }
 
-  // Flushes, fsyncs and closes the .tmp file, then renames it over `path`.
+  // Flushes, fsyncs and closes the temporary file, then renames it over `path`.
   void commit();
 
   const std::string& path() const { return path_; }

@@ -19,6 +19,7 @@
 #include "nn/init.hpp"
 #include "nn/linear.hpp"
 #include "nn/sgd.hpp"
+#include "tests/temporary_files.hpp"
 
 namespace {
 
@@ -205,7 +206,7 @@ TEST_F(Checkpoint, ALayerWithAnInconsistentTorchShapeIsRefusedBeforeWriting) {
   model.decoder.bias.shape = {kOut + 1};
   EXPECT_THROW(nn::save_parameters(file("m.safetensors"), model), std::invalid_argument);
   EXPECT_FALSE(fs::exists(file("m.safetensors")));
-  EXPECT_FALSE(fs::exists(file("m.safetensors.tmp")));
+  EXPECT_TRUE(temporary_files(file("m.safetensors")).empty());
 }
 
 // ---- training checkpoints ----

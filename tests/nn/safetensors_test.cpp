@@ -23,6 +23,7 @@
 
 #include "nn/io/atomic_file.hpp"
 #include "nn/safetensors.hpp"
+#include "tests/temporary_files.hpp"
 
 namespace {
 
@@ -328,7 +329,7 @@ TEST_F(Safetensors, WriterRefusesBadTensorsAndWritesNothing) {
   EXPECT_THROW(nn::write_safetensors(path, V{{"a", {2}, static_cast<const float*>(nullptr)}}), std::invalid_argument);
   EXPECT_THROW(nn::write_safetensors(path, V{{"\xff\xfe", {2}, x}}), std::invalid_argument);  // not UTF-8
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_TRUE(temporary_files(path).empty());
 }
 
 // ---- damaged and foreign files ----
@@ -476,18 +477,38 @@ TEST_F(Safetensors, AtomicFileReplacesOnlyOnCommit) {
   {
     io::AtomicFile out(path);
     out.write(std::string_view("new"));
-    EXPECT_TRUE(fs::exists(path + ".tmp"));
+    EXPECT_EQ(temporary_files(path), std::vector<std::string>{out.tmp_path()});
     EXPECT_EQ(file_bytes(path).size(), 12u);  // untouched until commit
     // destroyed without commit(), as when an exception unwinds past it
   }
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_TRUE(temporary_files(path).empty());
   const std::vector<unsigned char> kept = file_bytes(path);
   EXPECT_EQ(std::string(kept.begin(), kept.end()), "old contents");
 
   io::write_file_atomically(path, "new contents");
   const std::vector<unsigned char> now = file_bytes(path);
   EXPECT_EQ(std::string(now.begin(), now.end()), "new contents");
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_TRUE(temporary_files(path).empty());
+}
+
+TEST_F(Safetensors, TwoAtomicFilesForOnePathNeverMix) {
+  // Two writers of one path at once (two threads, or two programs): each has a temporary file of
+  // its own, both commit, and the file is one writer's complete bytes, the last to rename.
+  const std::string path = file("shared.txt");
+  const std::string a(3000000, 'a'), b(2000000, 'b');  // past the 1 MiB buffer: the writes interleave on disk
+  io::AtomicFile first(path), second(path);
+  EXPECT_NE(first.tmp_path(), second.tmp_path());
+  for (std::size_t k = 0; k < 100; ++k) {
+    first.write(std::string_view(a).substr(k * 30000, 30000));
+    second.write(std::string_view(b).substr(k * 20000, 20000));
+  }
+  first.commit();
+  second.commit();
+  const std::vector<unsigned char> bytes = file_bytes(path);
+  EXPECT_EQ(std::string(bytes.begin(), bytes.end()), b);
+  EXPECT_TRUE(temporary_files(path).empty());
+  EXPECT_EQ(fs::status(path).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
 }
 
 TEST_F(Safetensors, AtomicFileInAMissingDirectoryThrowsNamingIt) {
@@ -538,7 +559,7 @@ TEST_F(Safetensors, AFailingWriteLeavesTheOldFileIntactAndNoTmp) {
     }
   }
   EXPECT_EQ(file_bytes(path), before);
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_TRUE(temporary_files(path).empty());
   const nn::SafetensorsFile f = nn::read_safetensors(path);
   EXPECT_EQ(f.metadata().at("version"), "old");
   EXPECT_EQ(f.values("w"), (std::vector<double>{1, 2, 3}));

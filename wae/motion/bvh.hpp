@@ -22,7 +22,7 @@
 //
 // Worked example:
 //   wae::Frames clip = ...;                                    // [T, 99] exp-map frames, 25 Hz
-//   wae::write_bvh("walk.bvh", clip);                          // atomically: walk.bvh.tmp, rename
+//   wae::write_bvh("walk.bvh", clip);                          // atomically: a temporary file, rename
 //   wae::Bvh bvh = wae::read_bvh("walk.bvh");                  // bvh.nodes.size() == 32, 78 channels
 //   std::vector<wae::JointPositions> p = wae::bvh_positions(bvh);   // T × [32, 3], mm
 //
@@ -92,7 +92,7 @@ Eigen::Vector3d matrix_to_euler_order(const Eigen::Matrix3d& R, const std::strin
 // on frames without 99 columns or with a non-finite value, and on bad options.
 std::string h36m_to_bvh(const Frames& frames, const BvhWriteOptions& options = {});
 
-// Writes h36m_to_bvh(frames, options) to `path` atomically (io::AtomicFile: path.tmp, fsync, rename). Throws
+// Writes h36m_to_bvh(frames, options) to `path` atomically (io::AtomicFile: a temporary file, fsync, rename). Throws
 // std::runtime_error naming the path when it cannot be written.
 void write_bvh(const std::string& path, const Frames& frames, const BvhWriteOptions& options = {});
 

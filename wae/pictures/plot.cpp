@@ -114,7 +114,7 @@ cairo_status_t write_png_chunk(void* closure, const unsigned char* data, unsigne
 void Canvas::write_png(const std::string& path) const {
   check(path);
   cairo_surface_flush(surface_);
-  io::AtomicFile file(path);  // path.tmp until commit(); removed if we throw first
+  io::AtomicFile file(path);  // a temporary file until commit(); removed if we throw first
   PngSink sink{&file, nullptr};
   const cairo_status_t status = cairo_surface_write_to_png_stream(surface_, write_png_chunk, &sink);
   if (sink.error) std::rethrow_exception(sink.error);

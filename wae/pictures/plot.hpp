@@ -54,8 +54,8 @@ class Canvas {
 
   // Throws std::runtime_error if Cairo has failed while drawing; `what` names the picture.
   void check(const std::string& what) const;
-  // Writes the image as PNG to `path` atomically (io::AtomicFile: `path.tmp`, fsync, rename).
-  // Throws std::runtime_error naming the path on any failure, and leaves no `path.tmp` behind.
+  // Writes the image as PNG to `path` atomically (io::AtomicFile: a temporary file, fsync, rename).
+  // Throws std::runtime_error naming the path on any failure, and leaves no temporary file behind.
   void write_png(const std::string& path) const;
 
  private:

@@ -16,6 +16,7 @@
 
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/rotation.hpp"
+#include "tests/temporary_files.hpp"
 
 namespace {
 
@@ -62,7 +63,7 @@ void remove_temp(const std::string& path) {
 void expect_round_trip(const Frames& frames, const wae::BvhWriteOptions& options, const std::string& what) {
   const std::string path = temp_path("round_trip.bvh");
   wae::write_bvh(path, frames, options);
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp")) << what;
+  EXPECT_TRUE(temporary_files(path).empty()) << what;
   const wae::Bvh bvh = wae::read_bvh(path);
   ASSERT_EQ(bvh.nodes.size(), static_cast<std::size_t>(kNumJoints)) << what;
   ASSERT_EQ(bvh.channels(), 6 + 3 * 24) << what;
@@ -239,7 +240,7 @@ TEST(Bvh, WriterRejectsBadInputAndWritesAtomically) {
   wae::write_bvh(path, f);
   wae::write_bvh(path, f.topRows(2));
   EXPECT_EQ(wae::read_bvh(path).motion.rows(), 2);
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_TRUE(temporary_files(path).empty());
   remove_temp(path);
 }
 

@@ -17,6 +17,7 @@
 
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/normalization.hpp"
+#include "tests/temporary_files.hpp"
 
 namespace {
 
@@ -217,7 +218,7 @@ TEST(Synthetic, DatasetSurvivesTheLoaderAndTheStatistics) {
   o.other_seconds = 5.0;
   wae::write_synthetic_dataset(dir, o);
   EXPECT_TRUE(std::filesystem::exists(dir + "/S5/sittingdown_2.txt"));
-  EXPECT_FALSE(std::filesystem::exists(dir + "/S5/sittingdown_2.txt.tmp"));
+  EXPECT_TRUE(temporary_files(dir + "/S5/sittingdown_2.txt").empty());
   const auto seqs = wae::load_h36m(dir, {1, 6}, {"walking", "greeting", "sittingdown"});
   ASSERT_EQ(seqs.size(), 12u);
   for (const wae::Sequence& s : seqs) {

@@ -17,6 +17,7 @@
 #include "wae/pictures/filmstrip.hpp"
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/skeleton.hpp"
+#include "tests/temporary_files.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -43,7 +44,7 @@ class FilmstripTest : public ::testing::Test {
   wae::RgbImage draw(const std::vector<wae::FilmstripRow>& rows, const wae::FilmstripOptions& opt,
                      const std::string& name = "strip.png") const {
     wae::write_filmstrip(path(name), rows, opt);
-    EXPECT_FALSE(fs::exists(path(name) + ".tmp"));
+    EXPECT_TRUE(temporary_files(path(name)).empty());
     return wae::read_png(path(name));
   }
 
@@ -301,7 +302,7 @@ TEST_F(FilmstripTest, BadInputIsAnErrorThatSaysWhat) {
 
   const std::string nowhere = path("no/such/folder/strip.png");
   EXPECT_NE(message({{"a", {standing_pose()}}}, opt, nowhere).find(nowhere), std::string::npos);
-  EXPECT_FALSE(fs::exists(nowhere + ".tmp"));
+  EXPECT_TRUE(temporary_files(nowhere).empty());
 }
 
 // Real walking: 2 s of S1 at 25 Hz, every 5th frame, from the front and the side.

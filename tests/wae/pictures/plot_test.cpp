@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "wae/pictures/plot.hpp"
+#include "tests/temporary_files.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -189,7 +190,7 @@ TEST_F(PlotTest, PngHasTheSizeAndShowsEachSeriesWhereItsDataIs) {
   opt.y_label = "loss";
   const std::string png = path("plot.png");
   wae::write_line_plot(png, {up, down}, opt);
-  EXPECT_FALSE(fs::exists(png + ".tmp"));
+  EXPECT_TRUE(temporary_files(png).empty());
   const wae::RgbImage im = wae::read_png(png);
   ASSERT_EQ(im.width, 640);
   ASSERT_EQ(im.height, 420);
@@ -282,7 +283,7 @@ TEST_F(PlotTest, WritingIntoAMissingFolderThrowsNamingThePathAndLeavesNothing) {
   } catch (const std::runtime_error& e) {
     EXPECT_TRUE(contains(e.what(), png)) << e.what();
   }
-  EXPECT_FALSE(fs::exists(png + ".tmp"));
+  EXPECT_TRUE(temporary_files(png).empty());
   EXPECT_THROW(wae::read_png(png), std::runtime_error);
 }
 
