@@ -7,11 +7,12 @@
 #include <random>
 
 #include "autodiff/autodiff.hpp"
+#include "autodiff/random.hpp"
 
 int main() {
   using M = ad::Tensor<float>;
-  std::mt19937 rng(7);
-  std::normal_distribution<float> normal(0, 1);
+  std::mt19937_64 rng(7);
+  auto normal = [](std::mt19937_64& r) { return float(ad::standard_normal(r)); };
   const int B = 64, H = 16;
   M X(B, 1), Y(B, 1);
   for (int i = 0; i < B; ++i) {

@@ -24,6 +24,7 @@
 #include <ceres/jet.h>
 
 #include "autodiff/tape.hpp"
+#include "autodiff/random.hpp"
 
 namespace ad {
 
@@ -100,9 +101,8 @@ Var<S> run(const F& f, Tape<S>& tape, const std::vector<Tensor<S>>& xs, bool req
 }
 
 inline Tensor<double> random_like(Index rows, Index cols, std::mt19937_64& rng) {
-  std::normal_distribution<double> normal;
   Tensor<double> t(rows, cols);
-  for (Index k = 0; k < t.size(); ++k) t.data()[k] = normal(rng);
+  for (Index k = 0; k < t.size(); ++k) t.data()[k] = standard_normal(rng);
   return t;
 }
 

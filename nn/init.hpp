@@ -7,15 +7,17 @@
 //   std::mt19937_64 rng(42);
 //   nn::Tensor<float> W = nn::uniform<float>(4, 3, 1.0 / std::sqrt(3.0), rng);  // [4, 3]
 //
-// The draws are made in double and rounded to T, so a float and a double model built from the
-// same seed hold the same numbers (up to that rounding). They do not reproduce torch's own
-// random stream: to compare with torch, copy the weights.
+// The draws are made in double (ad::uniform_real: the same numbers with every standard library)
+// and rounded to T, so a float and a double model built from the same seed hold the same numbers
+// (up to that rounding). They do not reproduce torch's own random stream: to compare with torch,
+// copy the weights.
 
 #include <cmath>
 #include <random>
 #include <stdexcept>
 
 #include "autodiff/tensor.hpp"
+#include "autodiff/random.hpp"
 
 namespace nn {
 
@@ -29,9 +31,8 @@ Tensor<T> uniform(Index rows, Index cols, double k, std::mt19937_64& rng) {
     throw std::invalid_argument(fmt::format("nn::uniform: negative shape {}", ad::shape_str(rows, cols)));
   if (!(k >= 0) || !std::isfinite(k))
     throw std::invalid_argument(fmt::format("nn::uniform: the bound k = {} must be finite and ≥ 0", k));
-  std::uniform_real_distribution<double> u(-k, k);
   Tensor<T> t(rows, cols);
-  for (Index e = 0; e < t.size(); ++e) t.data()[e] = T(u(rng));
+  for (Index e = 0; e < t.size(); ++e) t.data()[e] = T(ad::uniform_real(rng, -k, k));
   return t;
 }
 

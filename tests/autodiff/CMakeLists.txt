@@ -10,3 +10,4 @@ add_test(NAME verification COMMAND verification)
 set_tests_properties(verification PROPERTIES LABELS verification)
 
 mwae_test(autodiff_test SOURCES tape_test.cpp composite_test.cpp LIBS autodiff_gradcheck LABELS autodiff)
+mwae_test(autodiff_random_test SOURCES random_test.cpp LIBS autodiff LABELS autodiff)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "autodiff/autodiff.hpp"
+#include "autodiff/random.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
 
@@ -83,9 +84,8 @@ std::vector<Frames> TrainedModel::decode(const ad::Tensor<float>& z) const {
 }
 
 ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng) {
-  std::normal_distribution<double> normal;
   ad::Tensor<float> z(n, latent);
-  for (ad::Index k = 0; k < z.size(); ++k) z.data()[k] = float(normal(rng));
+  for (ad::Index k = 0; k < z.size(); ++k) z.data()[k] = float(ad::standard_normal(rng));
   return z;
 }
 

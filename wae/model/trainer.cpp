@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "autodiff/random.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/clip.hpp"
 
@@ -88,8 +89,7 @@ double Trainer::lr() const {
 }
 
 void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
-  std::normal_distribution<double> normal;
-  for (ad::Index k = 0; k < prior.size(); ++k) prior.data()[k] = float(normal(rng));
+  for (ad::Index k = 0; k < prior.size(); ++k) prior.data()[k] = float(ad::standard_normal(rng));
 }
 
 StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,

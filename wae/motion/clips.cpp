@@ -4,7 +4,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
+
+#include "autodiff/random.hpp"
 
 namespace wae {
 
@@ -69,8 +72,7 @@ ClipSampler::ClipSampler(const std::vector<Sequence>& sequences, int frames, std
 Clip ClipSampler::draw() { return draw(rng_); }
 
 Clip ClipSampler::draw(std::mt19937_64& rng) const {
-  std::uniform_int_distribution<std::int64_t> pick(0, clip_count() - 1);
-  const std::int64_t k = pick(rng);
+  const auto k = static_cast<std::int64_t>(ad::uniform_index(rng, static_cast<std::uint64_t>(clip_count())));
   // The sequence i with cumulative_[i] ≤ k < cumulative_[i + 1].
   const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), k);
   const auto i = static_cast<std::size_t>(it - cumulative_.begin()) - 1;
