@@ -4,12 +4,13 @@
 #include <atomic>
 #include <csignal>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
-#include "nn/io/atomic_file.hpp"
+#include "apps/train_log.hpp"
 #include "nn/checkpoint.hpp"
 #include "wae/pictures/plot.hpp"
 #include "wae/model/trainer.hpp"
@@ -20,46 +21,6 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
-
-// The CSV log, rewritten whole (atomically) at each logged step: a crash never leaves half a line.
-class CsvLogFile {
- public:
-  CsvLogFile(std::string path, bool keep_existing) : path_(std::move(path)) {
-    text_ = "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds\n";
-    if (keep_existing && std::filesystem::exists(path_)) text_ = read_all(path_);
-  }
-  void append(const std::string& line) {
-    text_ += line + "\n";
-    io::write_file_atomically(path_, text_);
-  }
-  // Drops rows after `step` (when resuming from an earlier checkpoint than the log's end).
-  void truncate_after(long step) {
-    std::string kept;
-    std::size_t begin = 0;
-    bool header = true;
-    while (begin < text_.size()) {
-      std::size_t end = text_.find('\n', begin);
-      if (end == std::string::npos) end = text_.size();
-      const std::string line = text_.substr(begin, end - begin);
-      if (header || std::stol(line.substr(0, line.find(','))) <= step) kept += line + "\n";
-      header = false;
-      begin = end + 1;
-    }
-    text_ = kept;
-  }
-
- private:
-  static std::string read_all(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw std::runtime_error(fmt::format("{}: cannot read", path));
-    std::string s;
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
-    std::fclose(f);
-    return s;
-  }
-  std::string path_, text_;
-};
 
 }  // namespace
 
@@ -109,8 +70,8 @@ int run_train(const TrainArgs& a) {
   const std::string final_path = (std::filesystem::path(a.out) / "final.safetensors").string();
   const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
-  CsvLogFile log(csv, !a.resume.empty());
-  if (!a.resume.empty()) log.truncate_after(trainer.step_count());
+  TrainLog log(csv, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds",
+               a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
 
   fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch\n",
              a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,

@@ -179,8 +179,14 @@ TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   ASSERT_GT(pid, 0);
   // Interrupt once training is under way (its first log row is written at step 2).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out + "/train_log.csv") && std::chrono::steady_clock::now() < deadline) usleep(20000);
-  ASSERT_TRUE(fs::exists(out + "/train_log.csv")) << read_text(log);
+  // The log holds its header from the start, so wait for a second line.
+  auto has_a_row = [&] {
+    const std::string text = fs::exists(out + "/train_log.csv") ? read_text(out + "/train_log.csv") : "";
+    const std::size_t header_end = text.find('\n');
+    return header_end != std::string::npos && header_end + 1 < text.size();
+  };
+  while (!has_a_row() && std::chrono::steady_clock::now() < deadline) usleep(20000);
+  ASSERT_TRUE(has_a_row()) << read_text(log);
   kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);

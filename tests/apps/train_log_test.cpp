@@ -1,0 +1,98 @@
+// The training log: rows appended to one open file, and a resume that keeps the rows up to the
+// resumed step, so the log holds each step once, in order.
+#include "apps/train_log.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tests/expect_error.hpp"
+#include "tests/temporary_files.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kHeader = "step,loss";
+
+class TrainLogTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("mwae_train_log_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "train_log.csv").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string text() const {
+    std::ifstream in(path_, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  void write(const std::string& contents) const { std::ofstream(path_, std::ios::binary) << contents; }
+  fs::path dir_;
+  std::string path_;
+};
+
+TEST_F(TrainLogTest, ANewLogHasItsHeaderAndEachRowAtOnce) {
+  write("old,contents\n1,9\n");
+  app::TrainLog log(path_, kHeader, std::nullopt);
+  EXPECT_EQ(text(), "step,loss\n");
+  log.append("1,0.5");
+  EXPECT_EQ(text(), "step,loss\n1,0.5\n");  // on file before the next row, not at the end of the run
+  log.append("2,0.25");
+  EXPECT_EQ(text(), "step,loss\n1,0.5\n2,0.25\n");
+}
+
+TEST_F(TrainLogTest, AResumeHoldsEachStepOnceInOrder) {
+  {
+    app::TrainLog log(path_, kHeader, std::nullopt);
+    for (int s = 1; s <= 6; ++s) log.append(std::to_string(s) + ",0." + std::to_string(s));
+  }
+  // The run stopped at step 6, its last checkpoint at step 4: steps 5 and 6 are done again.
+  {
+    app::TrainLog log(path_, kHeader, 4);
+    EXPECT_EQ(text(), "step,loss\n1,0.1\n2,0.2\n3,0.3\n4,0.4\n");
+    for (int s = 5; s <= 8; ++s) log.append(std::to_string(s) + ",1." + std::to_string(s));
+  }
+  EXPECT_EQ(text(), "step,loss\n1,0.1\n2,0.2\n3,0.3\n4,0.4\n5,1.5\n6,1.6\n7,1.7\n8,1.8\n");
+  EXPECT_TRUE(temporary_files(path_).empty());
+  // Resumed at its end, the log continues as it is.
+  {
+    app::TrainLog log(path_, kHeader, 8);
+    log.append("9,1.9");
+  }
+  EXPECT_EQ(text(), "step,loss\n1,0.1\n2,0.2\n3,0.3\n4,0.4\n5,1.5\n6,1.6\n7,1.7\n8,1.8\n9,1.9\n");
+}
+
+TEST_F(TrainLogTest, AResumeDropsARowACrashCutShort) {
+  write("step,loss\n1,0.1\n2,0.2\n3,0.");
+  app::TrainLog log(path_, kHeader, 10);
+  log.append("3,0.3");
+  EXPECT_EQ(text(), "step,loss\n1,0.1\n2,0.2\n3,0.3\n");
+}
+
+TEST_F(TrainLogTest, AResumeWithoutALogStartsOne) {
+  app::TrainLog log(path_, kHeader, 5);
+  log.append("6,0.6");
+  EXPECT_EQ(text(), "step,loss\n6,0.6\n");
+}
+
+TEST_F(TrainLogTest, AForeignLogIsRefusedNamingTheFileAndLine) {
+  write("step,loss\n1,0.1\nx,0.2\n");
+  expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":3", "'x'"});
+  write("time,loss\n1,0.1\n");
+  expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":1", "header"});
+  EXPECT_EQ(text(), "time,loss\n1,0.1\n");  // left as it was
+  expect_error([&] { app::TrainLog log((dir_ / "no" / "log.csv").string(), kHeader, std::nullopt); },
+               {(dir_ / "no" / "log.csv").string()});
+}
+
+}  // namespace
