@@ -15,6 +15,7 @@
 // row: parts cut elsewhere change the last bits.)
 
 #include <algorithm>
+#include <exception>
 
 #include <Eigen/Core>
 
@@ -50,15 +51,27 @@ BatchParts batch_parts(Index B) {
 }
 
 // body(begin, rows) for every part, each on a thread of its own. An exception cannot leave an
-// OpenMP region (it would end the program), so body must not throw: the ops check their shapes
-// and size their tensors before they call it. (The one allocation left inside, add_product's
-// buffer for x, happens in a thread's first products only.)
+// OpenMP region (the runtime would end the program), so each part's is caught on its thread and
+// the first is rethrown here, after every thread has finished. The ops check their shapes and size
+// their tensors before they call this; what can still throw inside is add_product's buffer for x,
+// allocated in a thread's first products: its std::bad_alloc reaches the caller like any other.
 template <typename F>
 void for_each_part(const BatchParts& parts, F&& body) {
+  std::exception_ptr error;
 #ifdef _OPENMP
 #pragma omp parallel for num_threads(parts.count) schedule(static, 1) if (parts.count > 1)
 #endif
-  for (Index p = 0; p < parts.count; ++p) body(parts.begin(p), parts.size(p));
+  for (Index p = 0; p < parts.count; ++p) {
+    try {
+      body(parts.begin(p), parts.size(p));
+    } catch (...) {
+#ifdef _OPENMP
+#pragma omp critical(mwae_for_each_part_error)
+#endif
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace nn::detail
