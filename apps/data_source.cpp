@@ -1,15 +1,11 @@
 #include "apps/data_source.hpp"
 
-#include <filesystem>
-
 #include <fmt/format.h>
 
 #include "wae/motion/h36m.hpp"
-#include "wae/motion/synthetic.hpp"
+#include "wae/motion/synthetic_folder.hpp"
 
 namespace app {
-
-namespace fs = std::filesystem;
 
 void add_data_options(CLI::App& cmd, DataOptions& o) {
   cmd.add_option("--data", o.data, "Human3.6M folder (S<n>/<action>_<k>.txt); default: the synthetic motions")
@@ -52,15 +48,9 @@ std::vector<int> parse_subjects(const std::string& option, const std::string& li
 
 namespace {
 
-// The synthetic default, written once into its folder (deterministic, so every command reads the same).
-std::string synthetic_root(const std::string& dir) {
-  if (!fs::exists(fs::path(dir) / "done")) {
-    wae::write_synthetic_dataset(dir, wae::SyntheticOptions{});
-    std::FILE* f = std::fopen((fs::path(dir) / "done").c_str(), "w");
-    if (f) std::fclose(f);
-  }
-  return dir;
-}
+// The synthetic default, written once into its folder and again when the generator changes
+// (wae/motion/synthetic_folder.hpp), so every command reads the same motions.
+std::string synthetic_root(const std::string& dir) { return wae::synthetic_folder(dir, wae::SyntheticOptions{}); }
 
 wae::Split split_of(const DataOptions& o) {
   wae::Split s;
