@@ -1,6 +1,7 @@
 #pragma once
 // The commands of motion-wae, each a function of its parsed options; main.cpp wires them to CLI11.
 
+#include <cstdint>
 #include <string>
 
 #include <CLI/CLI.hpp>

@@ -16,3 +16,19 @@ foreach(dir autodiff nn wae apps)  # mirrors the source tree
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Every header compiles on its own (includes what it uses): one translation unit per header holding
+# only its #include, built with the tests. -O0: nothing is instantiated, so it costs the parsing only.
+find_package(CLI11 REQUIRED)
+file(GLOB_RECURSE project_headers RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/autodiff/*.hpp ${PROJECT_SOURCE_DIR}/nn/*.hpp ${PROJECT_SOURCE_DIR}/wae/*.hpp
+     ${PROJECT_SOURCE_DIR}/apps/*.hpp)
+set(header_units)
+foreach(header ${project_headers})
+  string(MAKE_C_IDENTIFIER ${header} unit)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/headers/${unit}.cpp CONTENT "#include \"${header}\"\n")
+  list(APPEND header_units ${CMAKE_CURRENT_BINARY_DIR}/headers/${unit}.cpp)
+endforeach()
+add_library(headers_alone OBJECT ${header_units})
+target_link_libraries(headers_alone PRIVATE wae_model wae_pictures autodiff_gradcheck CLI11::CLI11)
+target_compile_options(headers_alone PRIVATE -O0)

@@ -1,5 +1,6 @@
 #include "wae/model/trained_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
