@@ -7,3 +7,6 @@ foreach(part model motion pictures)
     mwae_test(wae_${name} SOURCES ${src} LIBS wae_${part} autodiff_gradcheck LABELS wae)
   endforeach()
 endforeach()
+# The Human3.6M test writes its .txt.gz files with zlib itself.
+find_package(ZLIB REQUIRED)
+target_link_libraries(wae_h36m_test PRIVATE ZLIB::ZLIB)

@@ -3,4 +3,4 @@
 find_package(nlohmann_json 3 REQUIRED)
 file(GLOB wae_motion_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(wae_motion STATIC ${wae_motion_sources})
-target_link_libraries(wae_motion PUBLIC autodiff nn_io nlohmann_json::nlohmann_json)
+target_link_libraries(wae_motion PUBLIC autodiff nn_io nlohmann_json::nlohmann_json PRIVATE nn_io_gzip)

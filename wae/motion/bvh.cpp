@@ -4,14 +4,12 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
-#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "nn/io/atomic_file.hpp"
+#include "nn/io/read_file.hpp"
+#include "nn/io/text.hpp"
 #include "wae/motion/rotation.hpp"
 
 namespace wae {
@@ -73,38 +71,7 @@ struct Token {
   throw std::runtime_error(fmt::format("{}:{}: {}", source, line, what));
 }
 
-std::vector<std::string_view> split_lines(std::string_view text) {
-  std::vector<std::string_view> lines;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(begin, end - begin);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    lines.push_back(line);
-    if (end == text.size()) break;
-    begin = end + 1;
-  }
-  return lines;
-}
-
-std::vector<std::string_view> split_words(std::string_view line) {
-  std::vector<std::string_view> words;
-  std::size_t n = 0;
-  while (n < line.size()) {
-    while (n < line.size() && std::isspace(static_cast<unsigned char>(line[n]))) ++n;
-    const std::size_t begin = n;
-    while (n < line.size() && !std::isspace(static_cast<unsigned char>(line[n]))) ++n;
-    if (n > begin) words.push_back(line.substr(begin, n - begin));
-  }
-  return words;
-}
-
-bool parse_number(std::string_view word, double& x) {
-  if (!word.empty() && word.front() == '+') word.remove_prefix(1);
-  const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), x);
-  return ec == std::errc() && end == word.data() + word.size() && std::isfinite(x);
-}
+bool parse_number(std::string_view word, double& x) { return io::to_number(word, x) == io::NumberStatus::ok; }
 
 class HierarchyParser {
  public:
@@ -320,13 +287,13 @@ void write_bvh(const std::string& path, const Frames& frames, const BvhWriteOpti
 }
 
 Bvh parse_bvh(std::string_view text, const std::string& source) {
-  const std::vector<std::string_view> lines = split_lines(text);
+  const std::vector<io::Line> lines = io::lines(text);
   // Tokens of the hierarchy, up to and including the MOTION keyword.
   std::vector<Token> tokens;
   std::size_t motion_line = lines.size();
   for (std::size_t n = 0; n < lines.size() && motion_line == lines.size(); ++n) {
-    for (std::string_view w : split_words(lines[n])) {
-      tokens.push_back({w, static_cast<int>(n) + 1});
+    for (std::string_view w : io::split_words(lines[n].text)) {
+      tokens.push_back({w, static_cast<int>(lines[n].number)});
       if (w == "MOTION") {
         motion_line = n;
         break;
@@ -334,8 +301,7 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
     }
   }
   // End-of-file errors name the last line (a final newline does not start another).
-  const int last_line =
-      std::max(1, static_cast<int>(lines.size()) - (lines.size() > 1 && lines.back().empty() ? 1 : 0));
+  const int last_line = std::max(1, static_cast<int>(lines.size()));
   Bvh bvh;
   HierarchyParser(std::move(tokens), source, last_line).parse(bvh.nodes);
   int channels = 0;
@@ -348,7 +314,7 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
   std::size_t n = motion_line + 1;
   auto next_line = [&]() -> std::vector<std::string_view> {
     while (n < lines.size()) {
-      std::vector<std::string_view> words = split_words(lines[n++]);
+      std::vector<std::string_view> words = io::split_words(lines[n++].text);
       if (!words.empty()) return words;
     }
     return {};
@@ -388,13 +354,7 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
   return bvh;
 }
 
-Bvh read_bvh(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(fmt::format("read_bvh: cannot open {}", path));
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_bvh(ss.str(), path);
-}
+Bvh read_bvh(const std::string& path) { return parse_bvh(io::read_file(path), path); }
 
 std::vector<JointPositions> bvh_positions(const Bvh& bvh) {
   const int J = static_cast<int>(bvh.nodes.size());

@@ -20,10 +20,10 @@ constexpr int kReserved = 100;
 constexpr std::uint32_t kSeed = 1234567890u;
 
 void check_frames(const Frames& pred, const Frames& truth) {
-  if (pred.rows() != truth.rows() || pred.cols() != truth.cols() || truth.cols() != kH36mValues) {
+  if (pred.rows() != truth.rows() || pred.cols() != truth.cols() || truth.cols() != kFrameDims) {
     throw std::invalid_argument(
         fmt::format("euler_error: prediction [{}, {}] and ground truth [{}, {}] must both be [F, {}]", pred.rows(),
-                    pred.cols(), truth.rows(), truth.cols(), kH36mValues));
+                    pred.cols(), truth.rows(), truth.cols(), kFrameDims));
   }
 }
 
@@ -37,13 +37,13 @@ Frames euler_without_root(const Frames& expmap) {
 }  // namespace
 
 Frames expmap_frames_to_euler(const Frames& expmap) {
-  if (expmap.cols() != kH36mValues) {
+  if (expmap.cols() != kFrameDims) {
     throw std::invalid_argument(
-        fmt::format("expmap_frames_to_euler: frames have {} values, expected {}", expmap.cols(), kH36mValues));
+        fmt::format("expmap_frames_to_euler: frames have {} values, expected {}", expmap.cols(), kFrameDims));
   }
   Frames out = expmap;
   for (Eigen::Index t = 0; t < expmap.rows(); ++t) {
-    for (int d = 3; d < kH36mValues; d += 3) {
+    for (int d = 3; d < kFrameDims; d += 3) {
       out.row(t).segment<3>(d) = expmap_to_euler(expmap.row(t).segment<3>(d).transpose()).transpose();
     }
   }
@@ -64,7 +64,7 @@ std::vector<int> varying_dims(const Frames& truth_euler) {
 Eigen::VectorXd euler_error(const Frames& pred, const Frames& truth, const std::vector<int>& dims) {
   check_frames(pred, truth);
   for (int d : dims) {
-    if (d < 6 || d >= kH36mValues) throw std::invalid_argument(fmt::format("euler_error: dim {} is not in [6, 99)", d));
+    if (d < 6 || d >= kFrameDims) throw std::invalid_argument(fmt::format("euler_error: dim {} is not in [6, 99)", d));
   }
   const Frames ep = euler_without_root(pred);
   const Frames et = euler_without_root(truth);
@@ -137,9 +137,9 @@ std::vector<TestWindow> martinez_test_windows(const std::vector<Sequence>& raw, 
           "martinez_test_windows: expected sub-sequences 1 and 2 of one subject and action, got {} among {} sequences",
           sequence_name(s), raw.size()));
     }
-    if (s.frames.cols() != kH36mValues) {
+    if (s.frames.cols() != kFrameDims) {
       throw std::invalid_argument(fmt::format("martinez_test_windows: {} has {} values a frame, expected the raw {}",
-                                              sequence_name(s), s.frames.cols(), kH36mValues));
+                                              sequence_name(s), s.frames.cols(), kFrameDims));
     }
     sub[s.index - 1] = &s;
   }

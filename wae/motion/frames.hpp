@@ -6,6 +6,10 @@
 
 namespace wae {
 
+// Values a frame of the Human3.6M exponential-map files holds: the root translation (3) and 32
+// joints × 3 (skeleton.hpp holds the joints). Normalized frames have fewer dims (D, normalization.hpp).
+inline constexpr int kFrameDims = 99;
+
 using Frames = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 }  // namespace wae

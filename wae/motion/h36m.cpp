@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <system_error>
+
+#include "nn/io/gzip_file.hpp"
+#include "nn/io/read_file.hpp"
+#include "nn/io/text.hpp"
 
 namespace wae {
 
@@ -23,30 +25,6 @@ const std::vector<std::string>& h36m_actions() {
 }
 
 namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-// One value of a line; `column` is 1-based for the message.
-double parse_value(std::string_view field, const std::string& source, std::size_t line, std::size_t column) {
-  const std::string_view v = trim(field);
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (v.empty() || ec == std::errc::invalid_argument || end != v.data() + v.size()) {
-    throw std::runtime_error(fmt::format("{}:{}: value {} '{}' is not a number", source, line, column, v));
-  }
-  if (ec == std::errc::result_out_of_range) {
-    throw std::runtime_error(
-        fmt::format("{}:{}: value {} '{}' is out of the range of a double", source, line, column, v));
-  }
-  if (!std::isfinite(x)) {
-    throw std::runtime_error(fmt::format("{}:{}: value {} is '{}', not a finite number", source, line, column, v));
-  }
-  return x;
-}
 
 bool is_subject_folder(const fs::directory_entry& e) {
   const std::string name = e.path().filename().string();
@@ -83,60 +61,39 @@ bool ends_with(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+bool is_gzip_name(const std::string& name) { return ends_with(name, ".txt.gz"); }
+
+// The length of a motion file's ending, ".txt" (4) or ".txt.gz" (7); 0 for any other file.
+std::size_t motion_suffix(const std::string& name) {
+  if (is_gzip_name(name)) return 7;
+  return ends_with(name, ".txt") ? 4 : 0;
+}
+
 }  // namespace
 
 Frames parse_expmap_text(std::string_view text, const std::string& source) {
   if (text.empty()) throw std::runtime_error(fmt::format("{}: the file is empty (no frames)", source));
+  const std::vector<io::Line> lines = io::lines(text);
   std::vector<double> values;
-  values.reserve(text.size() / 9);  // "-0.1234567," is about 10 characters a value
-  std::size_t line = 0;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    ++line;
-    std::size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    std::string_view row = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
-    if (trim(row).empty()) {
+  values.reserve(lines.size() * kFrameDims);
+  for (const io::Line& line : lines) {
+    if (io::trim(line.text).empty()) {
       throw std::runtime_error(
-          fmt::format("{}:{}: empty line (expected {} comma-separated values)", source, line, kH36mValues));
+          fmt::format("{}:{}: empty line (expected {} comma-separated values)", source, line.number, kFrameDims));
     }
-    std::size_t column = 0;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = row.find(',', start);
-      const std::string_view field =
-          row.substr(start, comma == std::string_view::npos ? row.size() - start : comma - start);
-      ++column;
-      if (column > static_cast<std::size_t>(kH36mValues)) {
-        const std::size_t found = static_cast<std::size_t>(std::count(row.begin(), row.end(), ',')) + 1;
-        throw std::runtime_error(
-            fmt::format("{}:{}: expected {} comma-separated values, found {}", source, line, kH36mValues, found));
-      }
-      values.push_back(parse_value(field, source, line, column));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
+    const std::vector<std::string_view> fields = io::split_fields(line.text, ',');
+    if (fields.size() != static_cast<std::size_t>(kFrameDims)) {
+      throw std::runtime_error(fmt::format("{}:{}: expected {} comma-separated values, found {}", source, line.number,
+                                           kFrameDims, fields.size()));
     }
-    if (column != static_cast<std::size_t>(kH36mValues)) {
-      throw std::runtime_error(
-          fmt::format("{}:{}: expected {} comma-separated values, found {}", source, line, kH36mValues, column));
-    }
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      values.push_back(io::parse_number(fields[k], source, line.number, k + 1));
   }
-  const Eigen::Index n = static_cast<Eigen::Index>(line);
-  return Eigen::Map<const Frames>(values.data(), n, kH36mValues);
+  return Eigen::Map<const Frames>(values.data(), static_cast<Eigen::Index>(lines.size()), kFrameDims);
 }
 
 Frames read_expmap_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open the file", path));
-  std::string text;
-  in.seekg(0, std::ios::end);
-  text.resize(static_cast<std::size_t>(in.tellg()));
-  in.seekg(0, std::ios::beg);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!in) throw std::runtime_error(fmt::format("{}: read error", path));
-  return parse_expmap_text(text, path);
+  return parse_expmap_text(is_gzip_name(path) ? io::read_gzip_file(path) : io::read_file(path), path);
 }
 
 std::string h36m_dataset_dir(const std::string& root) {
@@ -188,14 +145,15 @@ std::vector<Sequence> load_h36m(const std::string& root, const std::vector<int>&
       const std::string prefix = action + "_";
       std::vector<std::pair<int, fs::path>> files;
       for (const std::string& name : names) {
-        if (name.rfind(prefix, 0) != 0 || !ends_with(name, ".txt")) continue;
-        const std::string_view number(name.data() + prefix.size(), name.size() - prefix.size() - 4);
+        const std::size_t suffix = motion_suffix(name);
+        if (name.rfind(prefix, 0) != 0 || suffix == 0 || name.size() < prefix.size() + suffix) continue;
+        const std::string_view number(name.data() + prefix.size(), name.size() - prefix.size() - suffix);
         const fs::path path = sdir / name;
         int n = 0;
         const auto [end, err] = std::from_chars(number.data(), number.data() + number.size(), n);
         if (number.empty() || err != std::errc() || end != number.data() + number.size() || n < 1) {
           throw std::runtime_error(
-              fmt::format("{}: expected the name {}_<n>.txt with n a positive integer", path.string(), action));
+              fmt::format("{}: expected the name {}_<n>.txt or .txt.gz with n a positive integer", path.string(), action));
         }
         for (const auto& f : files) {
           if (f.first == n) {
@@ -213,13 +171,13 @@ std::vector<Sequence> load_h36m(const std::string& root, const std::vector<int>&
         std::vector<std::string> present;
         for (const std::string& name : names) {
           const std::size_t us = name.rfind('_');
-          if (us == std::string::npos || !ends_with(name, ".txt")) continue;
+          if (us == std::string::npos || motion_suffix(name) == 0) continue;
           const std::string a = name.substr(0, us);
           if (std::find(present.begin(), present.end(), a) == present.end()) present.push_back(a);
         }
         throw std::runtime_error(
-            fmt::format("no file {}_<n>.txt in '{}' (S{} has: {})", action, sdir.string(), subject,
-                        present.empty() ? std::string("no <action>_<n>.txt files") : join(present)));
+            fmt::format("no file {}_<n>.txt or .txt.gz in '{}' (S{} has: {})", action, sdir.string(), subject,
+                        present.empty() ? std::string("no <action>_<n>.txt or .txt.gz files") : join(present)));
       }
       std::sort(files.begin(), files.end());
       for (const auto& [n, path] : files) {

@@ -3,7 +3,8 @@
 //
 // A file is text, one frame a line, 99 comma-separated numbers, 50 Hz (DESIGN.md §4): dims 0–2 the
 // root translation, dims 3+3j..5+3j the exponential map of joint j (0..31). A folder is laid out
-// S<subject>/<action>_<n>.txt, e.g. S5/walking_2.txt is subject 5, action "walking", sub-sequence 2.
+// S<subject>/<action>_<n>.txt, e.g. S5/walking_2.txt is subject 5, action "walking", sub-sequence 2;
+// <action>_<n>.txt.gz is the same text gzip-compressed (the release ships twelve actions so).
 //
 // Shapes: N frames of a sequence, 99 values a frame. Frames are rows (row-major), so frame t is
 // frames.row(t).
@@ -25,9 +26,6 @@
 
 namespace wae {
 
-// Values per frame in the H3.6M exponential-map files: translation + 32 joints × 3.
-inline constexpr int kH36mValues = 99;
-
 struct Sequence {
   int subject = 0;     // 5 for S5
   std::string action;  // "walking"
@@ -44,16 +42,18 @@ const std::vector<std::string>& h36m_actions();
 // a value that is not a number, or a NaN / infinity.
 Frames parse_expmap_text(std::string_view text, const std::string& source);
 
-// Reads one file: [N, 99]. Throws when the file cannot be opened, and as parse_expmap_text.
+// Reads one file, a .txt or a .txt.gz: [N, 99]. Throws naming the file when it cannot be read, when a
+// .gz is not gzip, corrupt or cut short, and as parse_expmap_text (naming the file and the line).
 Frames read_expmap_file(const std::string& path);
 
 // The folder that holds the S<subject> folders: `root` itself, or root/dataset (the layout of the
 // released archive). Throws when neither holds an S<n> folder.
 std::string h36m_dataset_dir(const std::string& root);
 
-// Reads every <action>_<n>.txt of each subject and action requested, ordered by subject, then
-// action as listed, then n. Throws on an unknown action (listing the known ones), a missing subject
-// folder, a file name <action>_<x>.txt whose x is not a positive integer, and on any unreadable file.
+// Reads every <action>_<n>.txt and <action>_<n>.txt.gz of each subject and action requested, ordered
+// by subject, then action as listed, then n. Throws on an unknown action (listing the known ones), a
+// missing subject folder, a file name <action>_<x>.txt(.gz) whose x is not a positive integer, two
+// files for one n (walking_1.txt and walking_1.txt.gz, naming both), and on any unreadable file.
 // A subject with no file for an action throws (listing the actions it has), unless `missing` is
 // given: then "S7/waiting" is appended to it and the rest is read (this copy of the data lacks
 // S5 and S7 waiting). Throws when nothing at all is found.

@@ -39,7 +39,7 @@
 namespace wae {
 
 inline constexpr int kNumJoints = 32;
-inline constexpr int kFrameDims = 99;
+static_assert(kFrameDims == 3 + 3 * kNumJoints, "a frame is the root translation and each joint's exponential map");
 
 // 32 × 3 joint positions in mm, one joint per row.
 using Pose = Eigen::Matrix<double, kNumJoints, 3, Eigen::RowMajor>;

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tests/expect_error.hpp"
+#include "tests/gzip_bytes.hpp"
 
 namespace {
 
@@ -133,7 +134,7 @@ TEST_F(H36mFolder, FolderErrors) {
   const std::string root = root_.string();
   expect_error([&] { wae::load_h36m(root, {1}, {"jogging"}); }, {"unknown H3.6M action 'jogging'", "walkingdog"});
   expect_error([&] { wae::load_h36m(root, {5}, {"walking"}); }, {"no folder S5", "S1"});
-  expect_error([&] { wae::load_h36m(root, {1}, {"waiting"}); }, {"no file waiting_<n>.txt", "eating, walking"});
+  expect_error([&] { wae::load_h36m(root, {1}, {"waiting"}); }, {"no file waiting_<n>.txt or .txt.gz", "eating, walking"});
   expect_error([&] { wae::load_h36m(root, {1, 1}, {"walking"}); }, {"S1 is listed twice"});
   expect_error([&] { wae::load_h36m(root, {1}, {"walking", "walking"}); }, {"'walking' is listed twice"});
   expect_error([&] { wae::load_h36m((root_ / "nowhere").string(), {1}, {"walking"}); }, {"nowhere", "does not exist"});
@@ -155,6 +156,60 @@ TEST_F(H36mFolder, FolderErrors) {
   expect_error([&] { wae::load_h36m(root, {1}, {"walking"}); }, {"walking_2.txt", "empty"});
 }
 
+TEST_F(H36mFolder, ReadsGzipFilesAsTheirText) {
+  const std::string text = frames_text(40);
+  write("S1/eating_1.txt", text);
+  write("S1/eating_2.txt.gz", gzip_bytes(text));
+  const auto seqs = wae::load_h36m(root_.string(), {1}, {"eating"});
+  ASSERT_EQ(seqs.size(), 2u);
+  EXPECT_EQ(seqs[1].index, 2);
+  EXPECT_EQ(fs::path(seqs[1].path).filename().string(), "eating_2.txt.gz");
+  ASSERT_EQ(seqs[1].frames.rows(), 40);
+  EXPECT_EQ(seqs[1].frames, seqs[0].frames);
+  EXPECT_EQ(wae::read_expmap_file((root_ / "S1/eating_2.txt.gz").string()), wae::parse_expmap_text(text, "x"));
+  // Listed by its action when another action is asked for.
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"posing"}); }, {"no file posing_<n>", "S1 has: eating"});
+}
+
+TEST_F(H36mFolder, BrokenGzipFilesNameTheFile) {
+  const std::string gz = gzip_bytes(frames_text(40));
+  write("S1/eating_1.txt.gz", gz.substr(0, gz.size() / 2));
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); }, {"S1/eating_1.txt.gz", "cut short"});
+  std::string corrupt = gz;
+  corrupt[gz.size() / 2] = static_cast<char>(corrupt[gz.size() / 2] ^ 0x55);
+  write("S1/eating_1.txt.gz", corrupt);
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); }, {"S1/eating_1.txt.gz", "corrupt"});
+  write("S1/eating_1.txt.gz", frames_text(2));  // text under a .gz name
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); }, {"S1/eating_1.txt.gz", "not a gzip file"});
+  // Errors inside the decompressed text name the file and the line, as for a .txt.
+  std::string bad = frames_text(3);
+  bad.replace(bad.find("2.0050000"), 9, "2.00x5000");
+  write("S1/eating_1.txt.gz", gzip_bytes(bad));
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); },
+               {"S1/eating_1.txt.gz:3", "value 6", "'2.00x5000'", "not a number"});
+  write("S1/eating_1.txt.gz", gzip_bytes(frames_text(2) + frame_line(2, 12)));
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); }, {"S1/eating_1.txt.gz:3", "found 12"});
+}
+
+TEST_F(H36mFolder, BothFormsOfOneSubSequenceIsAnError) {
+  write("S1/eating_1.txt", frames_text(2));
+  write("S1/eating_1.txt.gz", gzip_bytes(frames_text(2)));
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); },
+               {"S1/eating_1.txt and ", "S1/eating_1.txt.gz", "both sub-sequence 1 of S1 eating"});
+  fs::remove(root_ / "S1/eating_1.txt");
+  write("S1/eating_y.txt.gz", gzip_bytes(frames_text(2)));
+  expect_error([&] { wae::load_h36m(root_.string(), {1}, {"eating"}); }, {"eating_y.txt.gz", "positive integer"});
+}
+
+TEST_F(H36mFolder, UnreadableFilesNameTheFileAndTheReason) {
+  // A folder under a file's name: its stream's tellg() is -1, which the reader used to take for a size.
+  fs::create_directories(root_ / "S1/walking_1.txt");
+  expect_error([&] { wae::read_expmap_file((root_ / "S1/walking_1.txt").string()); },
+               {"S1/walking_1.txt", "Is a directory"});
+  expect_error([&] { wae::read_expmap_file((root_ / "S1/absent.txt").string()); },
+               {"S1/absent.txt", "No such file or directory"});
+}
+
 // The real files: counts from the data's README, and values spot-checked against the text.
 TEST(H36mReal, LoadsTheReleasedFiles) {
   const char* dir = std::getenv("H36M_DIR");
@@ -172,8 +227,27 @@ TEST(H36mReal, LoadsTheReleasedFiles) {
   EXPECT_EQ(seqs[0].frames(0, 3), -1e-7);
   EXPECT_EQ(seqs[0].frames(0, 6), 0.1123065);
   for (const auto& s : seqs) EXPECT_TRUE(s.frames.allFinite()) << wae::sequence_name(s);
-  // S5 has no waiting files in this copy; the error says what it does have.
-  expect_error([&] { wae::load_h36m(dir, {5}, {"waiting"}); }, {"no file waiting_<n>.txt", "walking, walkingdog"});
+  // S5 has no waiting files in this copy; the error says what it does have, its .txt.gz actions too.
+  expect_error([&] { wae::load_h36m(dir, {5}, {"waiting"}); },
+               {"no file waiting_<n>.txt or .txt.gz", "directions, eating, greeting", "walking, walkingdog"});
+}
+
+// A .txt.gz of the release: the frame count its README states, the values as finite as the text's.
+TEST(H36mReal, ReadsTheCompressedFiles) {
+  const char* dir = std::getenv("H36M_DIR");
+  if (dir == nullptr) GTEST_SKIP() << "H36M_DIR is not set";
+  const auto seqs = wae::load_h36m(dir, {1}, {"directions", "greeting"});
+  ASSERT_EQ(seqs.size(), 4u);
+  EXPECT_EQ(wae::sequence_name(seqs[0]), "S1/directions_1");
+  EXPECT_EQ(fs::path(seqs[0].path).filename().string(), "directions_1.txt.gz");
+  EXPECT_EQ(seqs[0].frames.rows(), 1383);  // README: dataset/S1/directions_1.txt.gz, 1383 frames at 50 Hz
+  EXPECT_EQ(seqs[1].frames.rows(), 1612);
+  EXPECT_EQ(seqs[2].frames.rows(), 1265);
+  EXPECT_EQ(seqs[3].frames.rows(), 1149);
+  for (const auto& s : seqs) {
+    EXPECT_EQ(s.frames.cols(), 99);
+    EXPECT_TRUE(s.frames.allFinite()) << wae::sequence_name(s);
+  }
 }
 
 }  // namespace
