@@ -15,8 +15,6 @@ namespace {
 
 constexpr std::size_t kMaxListed = 8;  // problems listed in one error; the rest are counted
 
-std::string shape_text(const std::vector<std::int64_t>& shape) { return fmt::format("[{}]", fmt::join(shape, ", ")); }
-
 const std::string& metadata_value(const SafetensorsFile& file, const std::string& key) {
   const auto it = file.metadata().find(key);
   if (it == file.metadata().end())

@@ -34,8 +34,6 @@ const std::set<std::string>& unsupported_dtypes() {
   return names;
 }
 
-std::string shape_text(const std::vector<std::int64_t>& shape) { return fmt::format("[{}]", fmt::join(shape, ", ")); }
-
 // Little-endian encoding by shifts, so the bytes are right whatever the host's byte order.
 void store_u64(std::uint64_t u, unsigned char* p) {
   for (int k = 0; k < 8; ++k) p[k] = static_cast<unsigned char>(u >> (8 * k));
@@ -264,6 +262,7 @@ void write_values(io::AtomicFile& out, const TensorView& t, std::size_t count) {
 
 const char* dtype_name(DType dtype) { return dtype == DType::F32 ? "F32" : "F64"; }
 std::size_t dtype_size(DType dtype) { return dtype == DType::F32 ? 4 : 8; }
+std::string shape_text(const std::vector<std::int64_t>& shape) { return fmt::format("[{}]", fmt::join(shape, ", ")); }
 
 TensorView::TensorView(std::string name_, std::vector<std::int64_t> shape_, const float* values)
     : name(std::move(name_)), shape(std::move(shape_)), dtype(DType::F32), f32(values) {}

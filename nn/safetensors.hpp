@@ -35,6 +35,9 @@ enum class DType { F32, F64 };
 const char* dtype_name(DType dtype);  // "F32", "F64"
 std::size_t dtype_size(DType dtype);  // bytes per value: 4, 8
 
+// A shape as the error messages write it: {3, 4} → "[3, 4]", {} → "[]".
+std::string shape_text(const std::vector<std::int64_t>& shape);
+
 // A tensor to write, viewed where it lives: shape-product values, row-major, at `f32` or `f64`
 // (whichever the constructor was given); they are stored in that same precision.
 struct TensorView {

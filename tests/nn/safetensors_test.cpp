@@ -172,6 +172,12 @@ class Safetensors : public ::testing::Test {
 
 // ---- writing, read back by the specification ----
 
+TEST(ShapeText, AsTheErrorsWriteIt) {
+  EXPECT_EQ(nn::shape_text({3, 4}), "[3, 4]");
+  EXPECT_EQ(nn::shape_text({7}), "[7]");
+  EXPECT_EQ(nn::shape_text({}), "[]");
+}
+
 TEST_F(Safetensors, WrittenFileReadsBackBySpecificationBitForBit) {
   const std::vector<float> w = {1.5f, -0.0f, 3.14159274f, 1e-40f /* subnormal */, -2.5e30f, 7.0f};
   const std::vector<double> b = {0.1, -1e300, 4.9e-324, 2.0 / 3.0};
