@@ -4,32 +4,16 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 #include <random>
 #include <string>
 
 #include "tests/expect_error.hpp"
+#include "tests/temp_folder.hpp"
 #include "tests/gzip_bytes.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
-
-class GzipFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mwae_gzip_test_" + std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& bytes) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-  }
-  fs::path dir_;
-};
+using GzipFile = TempFolder;
 
 // Text of many lines that does not compress to nothing (several of the reader's output chunks).
 std::string sample_text() {

@@ -3,31 +3,14 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
 #include <string>
 
 #include "tests/expect_error.hpp"
+#include "tests/temp_folder.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
-
-class ReadFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mwae_read_file_test_" + std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& bytes) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-  }
-  fs::path dir_;
-};
+using ReadFile = TempFolder;
 
 TEST_F(ReadFile, ReturnsTheBytesAsWritten) {
   EXPECT_EQ(io::read_file(write("empty", "")), "");
