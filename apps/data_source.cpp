@@ -1,5 +1,6 @@
 #include "apps/data_source.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -17,7 +18,7 @@ void add_data_options(CLI::App& cmd, DataOptions& o) {
   cmd.add_option("--subjects", o.subjects, "training subjects")->capture_default_str();
   cmd.add_option("--validation-subjects", o.validation, "validation subjects")->capture_default_str();
   cmd.add_option("--test-subjects", o.test, "held-out subjects")->capture_default_str();
-  cmd.add_option("--actions", o.actions, "actions, comma-separated")->capture_default_str();
+  cmd.add_option("--actions", o.actions, "actions, comma-separated, or all (the fifteen of Human3.6M)")->capture_default_str();
   cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")->capture_default_str();
 }
 
@@ -31,6 +32,13 @@ std::vector<std::string> parse_list(const std::string& list) {
     begin = end + 1;
   }
   return out;
+}
+
+std::vector<std::string> parse_actions(const std::string& list) {
+  const std::vector<std::string> actions = parse_list(list);
+  if (std::find(actions.begin(), actions.end(), "all") == actions.end()) return actions;
+  if (actions.size() > 1) throw CLI::ValidationError("--actions", fmt::format("'all' stands alone, not in '{}'", list));
+  return wae::h36m_actions();
 }
 
 std::vector<int> parse_subjects(const std::string& option, const std::string& list) {
@@ -75,14 +83,14 @@ wae::Split split_of(const DataOptions& o) {
 wae::MotionData load_data(const DataOptions& o) {
   const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
   DataOptions options = o;
-  return wae::load_motion_data(root, split_of(options), parse_list(options.actions));
+  return wae::load_motion_data(root, split_of(options), parse_actions(options.actions));
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats) {
   const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
   wae::MotionData d;
   d.split = split_of(o);
-  d.actions = parse_list(o.actions);
+  d.actions = parse_actions(o.actions);
   d.stats = stats;
   d.test = wae::preprocess(wae::load_h36m(root, d.split.test, d.actions, &d.missing), stats);
   if (d.test.empty())

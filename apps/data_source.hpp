@@ -16,7 +16,7 @@ struct DataOptions {
   std::string subjects = "S1,S6,S7,S8,S9";    // training subjects
   std::string validation;                     // validation subjects (none by default)
   std::string test = "S5";                    // held-out subjects
-  std::string actions = "walking";
+  std::string actions = "walking";           // or "all"
   std::string synthetic = "out/synthetic-data";  // where the synthetic default is written
 };
 
@@ -25,6 +25,8 @@ void add_data_options(CLI::App& command, DataOptions& options);
 // "S1,S6" → {1, 6}; throws naming the option and the token at fault.
 std::vector<int> parse_subjects(const std::string& option, const std::string& list);
 std::vector<std::string> parse_list(const std::string& list);
+// As parse_list; "all" is the fifteen Human3.6M actions (h36m_actions()), and stands alone.
+std::vector<std::string> parse_actions(const std::string& list);
 
 // Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
 wae::MotionData load_data(const DataOptions& options);

@@ -2,14 +2,19 @@
 // PNG, rolling checkpoints, exact resume, a clean stop on Ctrl-C and on a non-finite loss.
 
 #include <atomic>
+#include <charconv>
 #include <csignal>
 #include <filesystem>
+#include <stdexcept>
+#include <system_error>
 
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "nn/io/read_file.hpp"
+#include "nn/io/text.hpp"
 #include "nn/checkpoint.hpp"
 #include "wae/pictures/plot.hpp"
 #include "wae/model/trainer.hpp"
@@ -26,7 +31,7 @@ class CsvLogFile {
  public:
   CsvLogFile(std::string path, bool keep_existing) : path_(std::move(path)) {
     text_ = "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds\n";
-    if (keep_existing && std::filesystem::exists(path_)) text_ = read_all(path_);
+    if (keep_existing && std::filesystem::exists(path_)) text_ = io::read_file(path_);
   }
   void append(const std::string& line) {
     text_ += line + "\n";
@@ -35,28 +40,21 @@ class CsvLogFile {
   // Drops rows after `step` (when resuming from an earlier checkpoint than the log's end).
   void truncate_after(long step) {
     std::string kept;
-    std::size_t begin = 0;
-    bool header = true;
-    while (begin < text_.size()) {
-      std::size_t end = text_.find('\n', begin);
-      if (end == std::string::npos) end = text_.size();
-      const std::string line = text_.substr(begin, end - begin);
-      if (header || std::stol(line.substr(0, line.find(','))) <= step) kept += line + "\n";
-      header = false;
-      begin = end + 1;
+    for (const io::Line& line : io::lines(text_)) {
+      if (line.number == 1 || row_step(line) <= step) kept += std::string(line.text) + "\n";
     }
     text_ = kept;
   }
 
  private:
-  static std::string read_all(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw std::runtime_error(fmt::format("{}: cannot read", path));
-    std::string s;
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
-    std::fclose(f);
-    return s;
+  // The step, the first field of a row; a row that does not start with one is named with its line.
+  long row_step(const io::Line& line) const {
+    const std::string_view field = io::split_fields(line.text, ',')[0];
+    long step = -1;
+    const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), step);
+    if (error != std::errc() || end != field.data() + field.size())
+      throw std::runtime_error(fmt::format("{}:{}: the row does not start with a step: '{}'", path_, line.number, field));
+    return step;
   }
   std::string path_, text_;
 };

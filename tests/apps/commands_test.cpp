@@ -110,6 +110,17 @@ TEST_F(Commands, ResumeContinuesExactly) {
   }
 }
 
+TEST_F(Commands, ResumeNamesTheLineOfABrokenLog) {
+  const std::string out = root_ + "/broken-log";
+  ASSERT_EQ(run(train_args(out, 4, 2)).status, 0);
+  std::string log = read_text(out + "/train_log.csv");
+  log.replace(log.find('\n') + 1, 1, "x");  // row 2 (step 2) no longer starts with a step
+  std::ofstream(out + "/train_log.csv", std::ios::binary) << log;
+  const Result r = run(train_args(out, 6) + " --resume " + out + "/last.safetensors");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("train_log.csv:2: the row does not start with a step"), std::string::npos) << r.output;
+}
+
 TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
   const std::string out = root_ + "/sample";
   const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);
@@ -169,8 +180,23 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   r = run("sample --checkpoint " + root_ + "/junk.safetensors --out " + root_ + "/bad");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("junk.safetensors"), std::string::npos) << r.output;
+  r = run("train --actions all,walking --steps 1 --out " + root_ + "/bad" + data());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--actions"), std::string::npos) << r.output;
   r = run("nosuchcommand");
   EXPECT_NE(r.status, 0);
+}
+
+TEST_F(Commands, ActionsAllMeansTheFifteen) {
+  // The synthetic data holds three of them: the other twelve are reported missing, by name.
+  const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0 --actions all --synthetic-dir " +
+                       root_ + "/synthetic --out " + root_ + "/all");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* action : {"directions", "discussion", "eating", "phoning", "posing", "purchases", "sitting",
+                             "smoking", "takingphoto", "waiting", "walkingdog", "walkingtogether"})
+    EXPECT_NE(r.output.find(std::string("note: no files for S1/") + action + "\n"), std::string::npos) << action << r.output;
+  for (const char* action : {"walking", "greeting", "sittingdown"})
+    EXPECT_EQ(r.output.find(std::string("note: no files for S1/") + action + "\n"), std::string::npos) << action;
 }
 
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
