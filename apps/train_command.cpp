@@ -2,6 +2,7 @@
 // PNG, rolling checkpoints, exact resume, a clean stop on Ctrl-C and on a non-finite loss.
 
 #include <atomic>
+#include <charconv>
 #include <csignal>
 #include <filesystem>
 #include <optional>

@@ -6,53 +6,38 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "nn/io/atomic_file.hpp"
+#include "nn/io/read_file.hpp"
+#include "nn/io/text.hpp"
 
 namespace app {
 
 namespace {
 
-std::string read_log(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot read the training log", path));
-  return text.str();
-}
-
 // The log's header and its complete rows up to `step`.
 std::string kept_rows(const std::string& path, const std::string& header, long step) {
-  const std::string text = read_log(path);
+  const std::string text = io::read_file(path);
+  std::vector<io::Line> rows = io::lines(text);
+  // A last row without its newline is one a crash cut short: dropped.
+  if (!text.empty() && text.back() != '\n' && !rows.empty()) rows.pop_back();
   std::string kept = header + "\n";
-  std::size_t begin = 0;
-  for (long line = 1;; ++line) {
-    const std::size_t end = text.find('\n', begin);
-    if (end == std::string::npos) break;  // nothing left, or a last row a crash cut short
-    const std::string row = text.substr(begin, end - begin);
-    begin = end + 1;
-    if (line == 1) {
-      if (row != header)
+  for (const io::Line& row : rows) {
+    if (row.number == 1) {
+      if (row.text != header)
         throw std::runtime_error(fmt::format("{}:1: the header is not \"{}\"; move the old log away", path, header));
       continue;
     }
-    const std::string field = row.substr(0, row.find(','));
-    std::size_t used = 0;
-    long row_step = -1;
-    try {
-      row_step = std::stol(field, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != field.size())
-      throw std::runtime_error(fmt::format("{}:{}: the step '{}' is not a number", path, line, field));
-    if (row_step <= step) kept += row + "\n";
+    const std::string_view field = io::split_fields(row.text, ',')[0];
+    double row_step = 0;
+    if (io::to_number(field, row_step) != io::NumberStatus::ok || row_step != double(long(row_step)))
+      throw std::runtime_error(fmt::format("{}:{}: the step '{}' is not a number", path, row.number, field));
+    if (row_step <= double(step)) kept += std::string(row.text) + "\n";
   }
   return kept;
 }
