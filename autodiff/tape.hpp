@@ -15,6 +15,7 @@
 // gradients, so a value used twice receives both contributions.
 
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <initializer_list>
 #include <stdexcept>
@@ -28,23 +29,46 @@ template <typename T>
 class Tape;
 
 // A handle to one node of a tape: a leaf, or the output of an op. Cheap to copy.
+//
+// It also carries the tape's generation at its making. clear() starts a new generation and
+// reuses the node ids, so a handle kept from before a clear() would otherwise silently address
+// whatever node now holds its id; every use below compares the two generations (one integer
+// compare) and throws std::logic_error for such a stale handle, or for an empty Var{}.
 template <typename T>
 class Var {
  public:
   Var() = default;
-  Var(Tape<T>* tape, Index id) : tape_(tape), id_(id) {}
 
-  Tape<T>& tape() const { return *tape_; }
+  Tape<T>& tape() const { return live("tape"); }
   Index id() const { return id_; }
-  const Tensor<T>& value() const { return tape_->value(id_); }
-  const Tensor<T>& grad() const { return tape_->grad(id_); }
+  const Tensor<T>& value() const { return live("value").value(id_); }
+  const Tensor<T>& grad() const { return live("grad").grad(id_); }
   Index rows() const { return value().rows(); }
   Index cols() const { return value().cols(); }
-  bool requires_grad() const { return tape_->requires_grad(id_); }
+  bool requires_grad() const { return live("requires_grad").requires_grad(id_); }
+  // True when this handle addresses a node of `tape`'s current generation.
+  bool is_live_on(const Tape<T>& tape) const { return tape_ == &tape && generation_ == tape.generation(); }
 
  private:
+  friend class Tape<T>;
+  Var(Tape<T>* tape, Index id, std::uint64_t generation) : tape_(tape), id_(id), generation_(generation) {}
+
+  // The tape, after checking that this handle is not empty and not from an earlier generation.
+  Tape<T>& live(const char* use) const {
+    if (!tape_) throw std::logic_error(fmt::format("{}: an empty Var (made by Var{{}}, on no tape)", use));
+    if (generation_ != tape_->generation()) throw stale(use);
+    return *tape_;
+  }
+  std::logic_error stale(const char* use) const {
+    return std::logic_error(fmt::format(
+        "{}: the Var of node {} is from an earlier generation of the tape ({}, now {}): the tape was "
+        "cleared since it was made",
+        use, id_, generation_, tape_->generation()));
+  }
+
   Tape<T>* tape_ = nullptr;
   Index id_ = -1;
+  std::uint64_t generation_ = 0;
 };
 
 // One recorded value. An op fills `value` at forward time; its `backward` reads `grad`
@@ -115,11 +139,12 @@ class Tape {
     if (anomaly_ && !n.value.allFinite())
       throw std::runtime_error(fmt::format("anomaly: op '{}' (node {}) produced a non-finite value, shape {}",
                                            n.op, id, shape_str(n.value)));
-    return Var<T>(this, id);
+    return Var<T>(this, id, generation_);
   }
 
   // Seeds d loss / d loss = 1 and sweeps the tape once, newest node first.
   void backward(Var<T> loss) {
+    check_owned(loss, "backward");
     if (loss.rows() != 1 || loss.cols() != 1)
       throw std::invalid_argument(fmt::format(
           "backward: the output has shape {}, not [1, 1]; pass an upstream gradient of that shape",
@@ -149,8 +174,13 @@ class Tape {
   }
 
   // Forgets every node but keeps their memory: the next step of the same shapes allocates nothing.
-  void clear() { size_ = 0; }
+  // Handles made before it belong to the previous generation and are refused from now on.
+  void clear() {
+    size_ = 0;
+    ++generation_;
+  }
   Index size() const { return size_; }
+  std::uint64_t generation() const { return generation_; }
 
   // Anomaly mode: every op's output (and, in backward, every gradient it produces) is checked,
   // and the first non-finite one throws with the op's name.
@@ -185,13 +215,16 @@ class Tape {
     if (d->rows() == g.rows() && d->cols() == g.cols()) d->noalias() += g;
     else if (d->rows() == 1 && d->cols() == g.cols()) d->noalias() += g.colwise().sum();
     else if (d->cols() == 1 && d->rows() == g.rows()) d->noalias() += g.rowwise().sum();
-    else (*d)(0, 0) += g.sum();
+    else if (d->rows() == 1 && d->cols() == 1) (*d)(0, 0) += g.sum();
+    else  // an op's backward produced a gradient that is no broadcast of its input: a bug in that op
+      throw std::logic_error(fmt::format(
+          "accumulate_reduced: node {} ('{}') has shape {}, the gradient added into it {}: neither the same, "
+          "a broadcast row or column, nor a [1, 1] scalar",
+          id, nodes_[id].op, shape_str(*d), shape_str(g.rows(), g.cols())));
   }
 
-  void check_owned(Var<T> v, const char* op) const {
-    if (&v.tape() != this || v.id() < 0 || v.id() >= size_)
-      throw std::invalid_argument(fmt::format("{}: input is not a live node of this tape", op));
-  }
+  // Throws unless v is a handle of this tape's current generation, naming `op`.
+  void check_owned(Var<T> v, const char* op) const { check_input(v, op, size_); }
 
  private:
   Node<T>& push(const char* op, Backward backward) {
@@ -208,10 +241,15 @@ class Tape {
   }
 
   void add_input(Node<T>& n, Var<T> v, const char* op) {
-    if (&v.tape() != this || v.id() < 0 || v.id() >= size_ - 1)
-      throw std::invalid_argument(fmt::format("{}: an input is not a live node of this tape", op));
+    check_input(v, op, size_ - 1);  // the node being recorded is not its own input
     n.inputs.push_back(v.id());
     n.requires_grad = n.requires_grad || (grad_enabled_ && nodes_[v.id()].requires_grad);
+  }
+
+  void check_input(Var<T> v, const char* op, Index live_nodes) const {
+    if (v.tape_ == this && v.generation_ != generation_) throw v.stale(op);
+    if (v.tape_ != this || v.id_ < 0 || v.id_ >= live_nodes)
+      throw std::invalid_argument(fmt::format("{}: an input is not a live node of this tape", op));
   }
 
   void check_input_grads(const Node<T>& n, Index k) const {
@@ -224,6 +262,7 @@ class Tape {
 
   std::deque<Node<T>> nodes_;
   Index size_ = 0;
+  std::uint64_t generation_ = 0;  // clear()s so far: the Vars made since carry the same number
   bool anomaly_ = false;
   bool grad_enabled_ = true;
 };

@@ -143,6 +143,80 @@ TEST(Tape, InputsFromAnotherTapeAreRejected) {
   EXPECT_THROW(ad::add(a, b), std::invalid_argument);
 }
 
+// clear() reuses node ids: a handle kept from before it would address the new node 0 silently.
+TEST(Tape, AVarFromBeforeClearIsRefusedEverywhereItIsUsed) {
+  ad::Tape<double> tape;
+  auto old = tape.leaf(matrix(1, 1, {3}));
+  auto old_loss = ad::square(old);
+  tape.backward(old_loss);
+  tape.clear();
+  auto fresh = tape.leaf(matrix(1, 1, {5}));
+  auto fresh_square = ad::square(fresh);  // node 1, as old_loss was
+  ASSERT_EQ(old.id(), fresh.id());
+  auto expect_stale = [](auto&& use, const char* what) {
+    try {
+      use();
+      ADD_FAILURE() << what << ": a Var from before clear() was accepted";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("earlier generation of the tape"), std::string::npos) << e.what();
+    }
+  };
+  expect_stale([&] { old.value(); }, "value");
+  expect_stale([&] { old.grad(); }, "grad");
+  expect_stale([&] { old.requires_grad(); }, "requires_grad");
+  expect_stale([&] { ad::square(old); }, "an op's input");
+  expect_stale([&] { tape.backward(old_loss); }, "backward");
+  expect_stale([&] { tape.backward(old_loss, M::Ones(1, 1)); }, "backward with an upstream gradient");
+  try {  // an op that records before reading its input's value is named
+    tape.record("my_op", {fresh, old}, nullptr);
+    ADD_FAILURE() << "record accepted a Var from before clear()";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("my_op"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fresh.is_live_on(tape));
+  EXPECT_FALSE(old.is_live_on(tape));
+  EXPECT_DOUBLE_EQ(fresh_square.value()(0, 0), 25);
+}
+
+TEST(Tape, AnEmptyVarIsRefusedNotDereferenced) {
+  ad::Tape<double> tape;
+  EXPECT_THROW(tape.backward(ad::Var<double>{}), std::invalid_argument);
+  EXPECT_THROW(tape.backward(ad::Var<double>{}, M::Ones(1, 1)), std::invalid_argument);
+  try {
+    ad::Var<double>{}.value();
+    ADD_FAILURE() << "value() of Var{} did not throw";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("empty Var"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ad::square(ad::Var<double>{}), std::logic_error);
+}
+
+// An op whose backward hands its [2, 3] input a [3, 2] gradient: that is neither the input's shape
+// nor a broadcast of it, and used to be summed into entry (0, 0) as if the input were a scalar.
+TEST(Tape, AccumulateReducedRefusesAGradientThatIsNoBroadcastOfItsInput) {
+  ad::Tape<double> tape;
+  auto x = tape.leaf(M::Ones(2, 3));
+  ad::Node<double>& n = tape.record("transposed_by_mistake", {x}, [](ad::Tape<double>& t, const ad::Node<double>& y) {
+    t.accumulate_reduced(y.a(), M::Ones(3, 2));
+  });
+  n.value = M::Ones(2, 3);
+  auto y = tape.finish(n);
+  try {
+    tape.backward(ad::sum(y));
+    ADD_FAILURE() << "a [3, 2] gradient was accumulated into a [2, 3] input";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("[2, 3]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[3, 2]"), std::string::npos) << e.what();
+  }
+  // The broadcasts it does accept: same shape, row, column and a true [1, 1] scalar.
+  for (const auto& [rows, cols] : {std::pair<ad::Index, ad::Index>{2, 3}, {1, 3}, {2, 1}, {1, 1}}) {
+    tape.clear();
+    auto a = tape.leaf(M::Ones(rows, cols));
+    tape.backward(ad::sum(ad::add(a, tape.constant(M::Ones(2, 3)))));
+    EXPECT_EQ(a.grad(), M::Constant(rows, cols, 6.0 / double(rows * cols))) << rows << "x" << cols;
+  }
+}
+
 TEST(Tape, AnomalyModeNamesTheFirstNonFiniteOp) {
   ad::Tape<double> tape;
   tape.set_anomaly_detection(true);
