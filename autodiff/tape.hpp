@@ -27,6 +27,8 @@ namespace ad {
 
 template <typename T>
 class Tape;
+template <typename T>
+class NoGrad;
 
 // A handle to one node of a tape: a leaf, or the output of an op. Cheap to copy.
 //
@@ -46,8 +48,10 @@ class Var {
   Index rows() const { return value().rows(); }
   Index cols() const { return value().cols(); }
   bool requires_grad() const { return live("requires_grad").requires_grad(id_); }
-  // True when this handle addresses a node of `tape`'s current generation.
-  bool is_live_on(const Tape<T>& tape) const { return tape_ == &tape && generation_ == tape.generation(); }
+  bool is_on(const Tape<T>& tape) const { return tape_ == &tape; }
+  // True when this handle addresses a node of its tape's current generation (of `tape`'s).
+  bool is_live() const { return tape_ && generation_ == tape_->generation(); }
+  bool is_live_on(const Tape<T>& tape) const { return is_on(tape) && is_live(); }
 
  private:
   friend class Tape<T>;
@@ -185,8 +189,8 @@ class Tape {
   // Anomaly mode: every op's output (and, in backward, every gradient it produces) is checked,
   // and the first non-finite one throws with the op's name.
   void set_anomaly_detection(bool on) { anomaly_ = on; }
+  // Whether ops record gradient paths; switched off only by a NoGrad scope (below).
   bool grad_enabled() const { return grad_enabled_; }
-  void set_grad_enabled(bool on) { grad_enabled_ = on; }
 
   const Node<T>& node(Index id) const { return nodes_[id]; }
   const Tensor<T>& value(Index id) const { return nodes_[id].value; }
@@ -227,6 +231,8 @@ class Tape {
   void check_owned(Var<T> v, const char* op) const { check_input(v, op, size_); }
 
  private:
+  friend class NoGrad<T>;
+
   Node<T>& push(const char* op, Backward backward) {
     if (size_ == static_cast<Index>(nodes_.size())) nodes_.emplace_back();  // deque: old nodes stay put
     Node<T>& n = nodes_[size_];
@@ -267,12 +273,17 @@ class Tape {
   bool grad_enabled_ = true;
 };
 
-// Inside this scope ops record no gradient paths (for evaluation and sampling).
+// The one way to say "this pass records no gradients" (evaluation, sampling): for the lifetime of
+// the scope, no op on `tape` records a gradient path; the previous setting comes back at its end.
+// `active` = false makes it a no-op, for a pass that records gradients only sometimes:
+//   ad::NoGrad<float> no_grad(tape, /*active=*/!train);
 template <typename T>
 class NoGrad {
  public:
-  explicit NoGrad(Tape<T>& tape) : tape_(tape), was_(tape.grad_enabled()) { tape_.set_grad_enabled(false); }
-  ~NoGrad() { tape_.set_grad_enabled(was_); }
+  explicit NoGrad(Tape<T>& tape, bool active = true) : tape_(tape), was_(tape.grad_enabled_) {
+    if (active) tape_.grad_enabled_ = false;
+  }
+  ~NoGrad() { tape_.grad_enabled_ = was_; }
   NoGrad(const NoGrad&) = delete;
   NoGrad& operator=(const NoGrad&) = delete;
 

@@ -37,9 +37,7 @@ Tensor<float> normal(Index rows, Index cols, std::mt19937_64& rng) {
 struct Layer {
   explicit Layer(Index hidden)
       : rng(1), gru(kInput, hidden, rng), X(normal(kFrames * kBatch, kInput, rng)),
-        h0(Tensor<float>::Zero(kBatch, hidden)), V(normal(kFrames * kBatch, hidden, rng)) {
-    gru.fused = false;  // forward() composes; the fused runs call the ops directly
-  }
+        h0(Tensor<float>::Zero(kBatch, hidden)), V(normal(kFrames * kBatch, hidden, rng)) {}
   std::mt19937_64 rng;
   nn::GRU<float> gru;
   Tensor<float> X, h0, V;
@@ -59,7 +57,7 @@ void ComposedSequence(benchmark::State& state) {
     layer.gru.place_on(tape);
     auto out = layer.gru.forward(tape.constant(layer.X), tape.constant(layer.h0), kBatch);
     tape.backward(out.states, layer.V);
-    benchmark::DoNotOptimize(layer.gru.weight_hh.var.grad().data());
+    benchmark::DoNotOptimize(layer.gru.weight_hh.var(tape).grad().data());
   };
   step();
   for (auto _ : state) step();
@@ -73,10 +71,10 @@ void FusedSequence(benchmark::State& state) {
   auto step = [&] {
     tape.clear();
     g.place_on(tape);
-    auto states = nn::gru_sequence(tape.constant(layer.X), tape.constant(layer.h0), g.weight_ih.var,
-                                   g.weight_hh.var, g.bias_ih.var, g.bias_hh.var, kBatch);
+    auto states = nn::gru_sequence(tape.constant(layer.X), tape.constant(layer.h0), g.weight_ih.var(tape),
+                                   g.weight_hh.var(tape), g.bias_ih.var(tape), g.bias_hh.var(tape), kBatch);
     tape.backward(states, layer.V);
-    benchmark::DoNotOptimize(g.weight_hh.var.grad().data());
+    benchmark::DoNotOptimize(g.weight_hh.var(tape).grad().data());
   };
   step();
   for (auto _ : state) step();
@@ -88,7 +86,6 @@ template <bool kFused>
 void Cells(benchmark::State& state) {
   Layer layer(state.range(0));
   nn::GRUCell<float> cell(kInput, state.range(0), layer.rng);
-  cell.fused = false;
   ad::Tape<float> tape;
   std::vector<ad::Var<float>> states;
   auto step = [&] {
@@ -99,12 +96,11 @@ void Cells(benchmark::State& state) {
     states.clear();
     for (Index f = 0; f < kFrames; ++f) {
       auto x = ad::slice_rows(X, f * kBatch, kBatch);
-      h = kFused ? nn::gru_cell(x, h, cell.weight_ih.var, cell.weight_hh.var, cell.bias_ih.var, cell.bias_hh.var)
-                 : cell.forward(x, h);
+      h = cell.forward(x, h, kFused);
       states.push_back(h);
     }
     tape.backward(ad::concat_rows(states), layer.V);
-    benchmark::DoNotOptimize(cell.weight_hh.var.grad().data());
+    benchmark::DoNotOptimize(cell.weight_hh.var(tape).grad().data());
   };
   step();
   for (auto _ : state) step();

@@ -61,41 +61,43 @@ ad::Var<T> gru_update(ad::Var<T> gi, ad::Var<T> gh, ad::Var<T> h) {
 // Makes the four GRU parameters, all ~ U(−1/√H, 1/√H), drawn in torch's order: weight_ih,
 // weight_hh, bias_ih, bias_hh. Shared by the cell and the sequence layer, which differ in names only.
 template <typename T>
-void init_gru(const char* layer, Index input, Index hidden, std::mt19937_64& rng, Parameter<T>& weight_ih,
-              Parameter<T>& weight_hh, Parameter<T>& bias_ih, Parameter<T>& bias_hh) {
+void init_gru(const char* layer, const std::string& suffix, Index input, Index hidden, std::mt19937_64& rng,
+              Parameter<T>& weight_ih, Parameter<T>& weight_hh, Parameter<T>& bias_ih, Parameter<T>& bias_hh) {
   if (input <= 0 || hidden <= 0)
     throw std::invalid_argument(fmt::format("{}: sizes input = {}, hidden = {} must be positive", layer, input, hidden));
   const double k = 1.0 / std::sqrt(double(hidden));
-  weight_ih = Parameter<T>(uniform<T>(3 * hidden, input, k, rng), {3 * hidden, input});
-  weight_hh = Parameter<T>(uniform<T>(3 * hidden, hidden, k, rng), {3 * hidden, hidden});
-  bias_ih = Parameter<T>(uniform<T>(1, 3 * hidden, k, rng), {3 * hidden});
-  bias_hh = Parameter<T>(uniform<T>(1, 3 * hidden, k, rng), {3 * hidden});
+  weight_ih = Parameter<T>(uniform<T>(3 * hidden, input, k, rng), {3 * hidden, input}, "weight_ih" + suffix);
+  weight_hh = Parameter<T>(uniform<T>(3 * hidden, hidden, k, rng), {3 * hidden, hidden}, "weight_hh" + suffix);
+  bias_ih = Parameter<T>(uniform<T>(1, 3 * hidden, k, rng), {3 * hidden}, "bias_ih" + suffix);
+  bias_hh = Parameter<T>(uniform<T>(1, 3 * hidden, k, rng), {3 * hidden}, "bias_hh" + suffix);
 }
 
 template <typename T>
 class GRUCell : public Module<T> {
  public:
   GRUCell(Index input, Index hidden, std::mt19937_64& rng) {
-    init_gru("GRUCell", input, hidden, rng, weight_ih, weight_hh, bias_ih, bias_hh);
+    init_gru("GRUCell", "", input, hidden, rng, weight_ih, weight_hh, bias_ih, bias_hh);
   }
 
   Parameter<T> weight_ih, weight_hh, bias_ih, bias_hh;  // [3H, I], [3H, H], [1, 3H], [1, 3H]
-  bool fused = false;  // one fused tape op (nn/gru_fused.hpp) instead of the composed gates: same numbers
 
   Index input_size() const { return weight_ih.value.cols(); }
   Index hidden_size() const { return weight_hh.value.cols(); }
 
-  // h' = GRU(x, h)   x [B, I], h [B, H] → h' [B, H]
-  ad::Var<T> forward(ad::Var<T> x, ad::Var<T> h) const {
-    check_placed();
+  // h' = GRU(x, h)   x [B, I], h [B, H] → h' [B, H]. `fused`: one fused tape op (nn/gru_fused.hpp)
+  // instead of the composed gates, the same numbers; the caller's configuration decides.
+  ad::Var<T> forward(ad::Var<T> x, ad::Var<T> h, bool fused = false) const {
+    const ad::Tape<T>& tape = x.tape();  // each parameter must be placed on it (Parameter::var)
+    const ad::Var<T> W_ih = weight_ih.var(tape), W_hh = weight_hh.var(tape);
+    const ad::Var<T> b_ih = bias_ih.var(tape), b_hh = bias_hh.var(tape);
     if (x.cols() != input_size() || h.cols() != hidden_size() || x.rows() != h.rows())
       throw std::invalid_argument(fmt::format("GRUCell({} → {}): inputs x {} and h {}, expected [B, {}] and [B, {}]",
                                               input_size(), hidden_size(), ad::shape_str(x.value()),
                                               ad::shape_str(h.value()), input_size(), hidden_size()));
-    if (fused) return gru_cell(x, h, weight_ih.var, weight_hh.var, bias_ih.var, bias_hh.var);
+    if (fused) return gru_cell(x, h, W_ih, W_hh, b_ih, b_hh);
     // gi = x W_ihᵀ + b_ih,  gh = h W_hhᵀ + b_hh   [B, 3H]
-    const ad::Var<T> gi = ad::matmul_nt(x, weight_ih.var) + bias_ih.var;
-    const ad::Var<T> gh = ad::matmul_nt(h, weight_hh.var) + bias_hh.var;
+    const ad::Var<T> gi = ad::matmul_nt(x, W_ih) + b_ih;
+    const ad::Var<T> gh = ad::matmul_nt(h, W_hh) + b_hh;
     return gru_update(gi, gh, h);
   }
 
@@ -106,13 +108,6 @@ class GRUCell : public Module<T> {
     out.emplace_back(prefix + "bias_hh", &bias_hh);
   }
 
- private:
-  void check_placed() const {
-    require_placed(weight_ih, "GRUCell", "weight_ih");
-    require_placed(weight_hh, "GRUCell", "weight_hh");
-    require_placed(bias_ih, "GRUCell", "bias_ih");
-    require_placed(bias_hh, "GRUCell", "bias_hh");
-  }
 };
 
 template <typename T>
@@ -125,18 +120,20 @@ template <typename T>
 class GRU : public Module<T> {
  public:
   GRU(Index input, Index hidden, std::mt19937_64& rng) {
-    init_gru("GRU", input, hidden, rng, weight_ih, weight_hh, bias_ih, bias_hh);
+    init_gru("GRU", "_l0", input, hidden, rng, weight_ih, weight_hh, bias_ih, bias_hh);
   }
 
   Parameter<T> weight_ih, weight_hh, bias_ih, bias_hh;  // torch's weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0
-  bool fused = false;  // one fused tape op (nn/gru_fused.hpp) instead of the composed gates: same numbers
 
   Index input_size() const { return weight_ih.value.cols(); }
   Index hidden_size() const { return weight_hh.value.cols(); }
 
-  // h_t = GRU(x_t, h_{t−1}) for t = 1 … T   X [T·B, I], h0 [B, H] → states [T·B, H], last [B, H]
-  GRUOutput<T> forward(ad::Var<T> X, ad::Var<T> h0, Index batch) const {
-    check_placed();
+  // h_t = GRU(x_t, h_{t−1}) for t = 1 … T   X [T·B, I], h0 [B, H] → states [T·B, H], last [B, H].
+  // `fused`: one fused tape op (nn/gru_fused.hpp) instead of the composed gates, the same numbers.
+  GRUOutput<T> forward(ad::Var<T> X, ad::Var<T> h0, Index batch, bool fused = false) const {
+    const ad::Tape<T>& tape = X.tape();  // each parameter must be placed on it (Parameter::var)
+    const ad::Var<T> W_ih = weight_ih.var(tape), W_hh = weight_hh.var(tape);
+    const ad::Var<T> b_ih = bias_ih.var(tape), b_hh = bias_hh.var(tape);
     const Index I = input_size(), H = hidden_size();
     if (batch <= 0 || X.rows() == 0 || X.rows() % batch != 0 || X.cols() != I)
       throw std::invalid_argument(fmt::format("GRU({} → {}): input X has shape {}, expected [T·{}, {}] with T ≥ 1", I, H,
@@ -146,18 +143,18 @@ class GRU : public Module<T> {
                                               ad::shape_str(h0.value()), ad::shape_str(batch, H)));
     const Index frames = X.rows() / batch;
     if (fused) {
-      const ad::Var<T> states = gru_sequence(X, h0, weight_ih.var, weight_hh.var, bias_ih.var, bias_hh.var, batch);
+      const ad::Var<T> states = gru_sequence(X, h0, W_ih, W_hh, b_ih, b_hh, batch);
       return {states, frames == 1 ? states : ad::slice_rows(states, (frames - 1) * batch, batch)};
     }
     // The input projections of all frames at once, one product instead of T:
     // Gi = X W_ihᵀ + b_ih   [T·B, 3H]
-    const ad::Var<T> Gi = ad::matmul_nt(X, weight_ih.var) + bias_ih.var;
+    const ad::Var<T> Gi = ad::matmul_nt(X, W_ih) + b_ih;
     std::vector<ad::Var<T>> states;
     states.reserve(static_cast<size_t>(frames));
     ad::Var<T> h = h0;
     for (Index t = 0; t < frames; ++t) {
       // gh = h_{t−1} W_hhᵀ + b_hh   [B, 3H]: the part that must wait for the previous step
-      const ad::Var<T> gh = ad::matmul_nt(h, weight_hh.var) + bias_hh.var;
+      const ad::Var<T> gh = ad::matmul_nt(h, W_hh) + b_hh;
       h = gru_update(ad::slice_rows(Gi, t * batch, batch), gh, h);
       states.push_back(h);
     }
@@ -171,13 +168,6 @@ class GRU : public Module<T> {
     out.emplace_back(prefix + "bias_hh_l0", &bias_hh);
   }
 
- private:
-  void check_placed() const {
-    require_placed(weight_ih, "GRU", "weight_ih_l0");
-    require_placed(weight_hh, "GRU", "weight_hh_l0");
-    require_placed(bias_ih, "GRU", "bias_ih_l0");
-    require_placed(bias_hh, "GRU", "bias_hh_l0");
-  }
 };
 
 }  // namespace nn

@@ -8,7 +8,7 @@
 //   std::mt19937_64 rng(1);
 //   nn::Linear<float> readout(64, 54, rng);      // W, b ~ U(−1/√64, 1/√64)
 //   ad::Tape<float> tape;
-//   readout.place_on(tape);                      // weight.var, bias.var: leaves on this tape
+//   readout.place_on(tape);                      // weight, bias: leaves on this tape until its clear()
 //   auto y = readout.forward(tape.constant(X));  // X [B, 64] → y [B, 54]
 //   ... tape.backward(loss); readout.take_grads();   // weight.grad, bias.grad
 
@@ -32,8 +32,8 @@ class Linear : public Module<T> {
     if (in <= 0 || out <= 0)
       throw std::invalid_argument(fmt::format("Linear: sizes in = {}, out = {} must be positive", in, out));
     const double k = 1.0 / std::sqrt(double(in));
-    weight = Parameter<T>(uniform<T>(out, in, k, rng), {out, in});
-    bias = Parameter<T>(uniform<T>(1, out, k, rng), {out});
+    weight = Parameter<T>(uniform<T>(out, in, k, rng), {out, in}, "weight");
+    bias = Parameter<T>(uniform<T>(1, out, k, rng), {out}, "bias");
   }
 
   Parameter<T> weight;  // W [out, in]
@@ -44,12 +44,11 @@ class Linear : public Module<T> {
 
   // y = x Wᵀ + b   x [B, in] → y [B, out]; b is broadcast over the batch rows
   ad::Var<T> forward(ad::Var<T> x) const {
-    require_placed(weight, "Linear", "weight");
-    require_placed(bias, "Linear", "bias");
+    const ad::Var<T> W = weight.var(x.tape()), b = bias.var(x.tape());  // throw unless placed on x's tape
     if (x.cols() != in_features())
       throw std::invalid_argument(fmt::format("Linear({} → {}): input has shape {}, expected [B, {}]", in_features(),
                                               out_features(), ad::shape_str(x.value()), in_features()));
-    return ad::matmul_nt(x, weight.var) + bias.var;
+    return ad::matmul_nt(x, W) + b;
   }
 
   void collect(const std::string& prefix, NamedParameters<T>& out) override {

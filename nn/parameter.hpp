@@ -1,11 +1,13 @@
 #pragma once
 // Parameters and modules: named, enumerable state, as PyTorch's state_dict.
 //
-// A Parameter lives outside any tape (it persists across training steps); each step places it
-// on the tape as a leaf (Parameter::on) and, after backward, takes its gradient back
-// (Parameter::take_grad). A Module lists its parameters with their full dotted names, e.g.
-// "encoder.weight_ih_l0", so that a model made of modules is saved, loaded, counted and
-// optimized as a whole.
+// A Parameter lives outside any tape (it persists across training steps). Each step places it on
+// the tape as a leaf (Module::place_on, after tape.clear()), which binds it to that tape until the
+// tape's next clear(); a layer's forward() asks for its leaf on its input's tape (Parameter::var),
+// which throws, naming the parameter, when it was not placed there since the last clear(). After
+// backward, the parameter takes its gradient back (Parameter::take_grad). A Module lists its
+// parameters with their full dotted names, e.g. "encoder.weight_ih_l0", so that a model made of
+// modules is saved, loaded, counted and optimized as a whole.
 
 #include <cmath>
 #include <cstdint>
@@ -26,31 +28,64 @@ struct Parameter {
   Tensor<T> value;
   Tensor<T> grad;                   // same shape as value; zero until a step fills it
   std::vector<std::int64_t> shape;  // PyTorch's shape: [out] for a bias stored here as [1, out]
-  ad::Var<T> var;                   // its leaf on the current tape, set by on()
+  std::string name;                 // for errors: its layer's name for it, the full dotted one once placed
 
   Parameter() = default;
-  Parameter(Tensor<T> v, std::vector<std::int64_t> torch_shape)
-      : value(std::move(v)), grad(Tensor<T>::Zero(value.rows(), value.cols())), shape(std::move(torch_shape)) {}
+  Parameter(Tensor<T> v, std::vector<std::int64_t> torch_shape, std::string own_name = "")
+      : value(std::move(v)),
+        grad(Tensor<T>::Zero(value.rows(), value.cols())),
+        shape(std::move(torch_shape)),
+        name(std::move(own_name)) {}
 
-  // Records this parameter on `tape` as a leaf that needs a gradient.
-  ad::Var<T> on(ad::Tape<T>& tape) {
-    var = tape.leaf(value, true);
-    return var;
+  // Records this parameter on `tape` as a leaf that needs a gradient, and binds it to that tape
+  // until the tape's next clear().
+  ad::Var<T> place_on(ad::Tape<T>& tape) {
+    leaf_ = tape.leaf(value, true);
+    return leaf_;
   }
+  // Binds it to a leaf made elsewhere, of its shape: the checked leaves of a gradcheck.
+  void place_as(ad::Var<T> leaf) {
+    if (leaf.rows() != value.rows() || leaf.cols() != value.cols())
+      throw std::invalid_argument(fmt::format("parameter '{}' has shape {}, the leaf placed as it {}", name,
+                                              ad::shape_str(value), ad::shape_str(leaf.value())));
+    leaf_ = leaf;
+  }
+
+  // Its leaf on `tape`, for a layer's forward(). Throws std::logic_error naming the parameter
+  // unless it was placed on `tape` since the tape's last clear().
+  ad::Var<T> var(const ad::Tape<T>& tape) const {
+    if (!leaf_.is_live_on(tape)) throw not_placed(tape);
+    return leaf_;
+  }
+
   // After tape.backward(): grad += d loss / d value (accumulates across calls; zero it per step).
   void take_grad() {
-    if (var.requires_grad()) grad += var.grad();
+    if (!leaf_.is_live()) throw not_placed_since_clear("take_grad");
+    if (leaf_.requires_grad()) grad += leaf_.grad();
   }
   Index size() const { return value.size(); }
-};
 
-// For a layer's forward(): throws unless `p` has been placed on a tape (Module::place_on).
-template <typename T>
-void require_placed(const Parameter<T>& p, const char* layer, const char* name) {
-  if (p.var.id() < 0)
-    throw std::logic_error(fmt::format("{}: parameter '{}' is not on a tape; call place_on(tape) before forward()",
-                                       layer, name));
-}
+ private:
+  std::logic_error not_placed(const ad::Tape<T>& tape) const {
+    if (leaf_.id() >= 0 && !leaf_.is_on(tape))
+      return std::logic_error(fmt::format(
+          "forward: parameter '{}' is placed on another tape than its input's; call place_on(tape) with the "
+          "input's tape",
+          name));
+    return not_placed_since_clear("forward");
+  }
+  std::logic_error not_placed_since_clear(const char* use) const {
+    if (leaf_.id() < 0)
+      return std::logic_error(
+          fmt::format("{}: parameter '{}' is not on a tape; call place_on(tape) before forward()", use, name));
+    return std::logic_error(fmt::format(
+        "{}: parameter '{}' was placed on the tape before its last clear(); call place_on(tape) after each "
+        "clear()",
+        use, name));
+  }
+
+  ad::Var<T> leaf_;  // its leaf on the tape it is placed on
+};
 
 // True when no entry is NaN or ±inf. (x − x is 0 for finite x and NaN otherwise: one vectorized
 // sum, where Eigen's allFinite() runs entry by entry, ~40× slower on a 3M-entry gradient.)
@@ -102,9 +137,13 @@ class Module {
   void zero_grad() {
     for (auto& [name, p] : parameters()) p->grad.setZero(p->value.rows(), p->value.cols());
   }
-  // Places every parameter on `tape` as a leaf; call once per step before forward().
+  // Places every parameter on `tape` as a leaf, binding it there until the tape's next clear();
+  // call once per step, after tape.clear() and before forward().
   void place_on(ad::Tape<T>& tape) {
-    for (auto& [name, p] : parameters()) p->on(tape);
+    for (auto& [name, p] : parameters()) {
+      p->name = name;
+      p->place_on(tape);
+    }
   }
   void take_grads() {
     for (auto& [name, p] : parameters()) p->take_grad();

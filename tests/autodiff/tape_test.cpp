@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 #include "autodiff/autodiff.hpp"
 
@@ -83,6 +85,29 @@ TEST(Tape, NoGradScopeRecordsNoGradientPath) {
   EXPECT_DOUBLE_EQ(y.value()(0, 0), 9);
   EXPECT_FALSE(y.requires_grad());
   EXPECT_THROW(tape.backward(y), std::invalid_argument);
+}
+
+// NoGrad is the one switch: the tape has no setter of its own, and an inactive scope changes nothing.
+template <typename Tape, typename = void>
+struct HasGradSetter : std::false_type {};
+template <typename Tape>
+struct HasGradSetter<Tape, std::void_t<decltype(std::declval<Tape&>().set_grad_enabled(false))>> : std::true_type {};
+
+TEST(Tape, NoGradIsTheOneWayToSwitchGradientsOff) {
+  static_assert(!HasGradSetter<ad::Tape<double>>::value, "a second switch besides NoGrad");
+  ad::Tape<double> tape;
+  auto x = tape.leaf(matrix(1, 1, {3}));
+  for (const bool train : {true, false}) {
+    const ad::NoGrad<double> no_grad(tape, /*active=*/!train);
+    EXPECT_EQ(tape.grad_enabled(), train);
+    EXPECT_EQ(ad::square(x).requires_grad(), train);
+    {
+      const ad::NoGrad<double> inner(tape);
+      EXPECT_FALSE(tape.grad_enabled());
+    }
+    EXPECT_EQ(tape.grad_enabled(), train) << "the inner scope did not restore the outer setting";
+  }
+  EXPECT_TRUE(tape.grad_enabled());
 }
 
 // h ← tanh(w·h + x) for 1000 steps: the sweep is a loop, so the stack does not grow with T.

@@ -82,7 +82,6 @@ void expect_same(const Result<S>& composed, const Result<S>& fused, const std::s
 template <typename S>
 struct Problem {
   Problem(Index frames, Sizes s = {}) : sizes(s), rng(7), gru(s.I, s.H, rng) {
-    gru.fused = false;  // the reference: composed from autodiff primitives
     X = normal<S>(frames * s.B, s.I, rng);
     h0 = normal<S>(s.B, s.H, rng);
     V = normal<S>(frames * s.B, s.H, rng);
@@ -99,8 +98,9 @@ struct Problem {
     auto h0_ = tape.leaf(h0);
     auto out = gru.forward(X_, h0_, sizes.B);
     tape.backward(out.states, V);
-    return {out.states.value(), X_.grad(), h0_.grad(), gru.weight_ih.var.grad(), gru.weight_hh.var.grad(),
-            gru.bias_ih.var.grad(), gru.bias_hh.var.grad()};
+    auto grad = [&](const nn::Parameter<S>& p) { return p.var(tape).grad(); };
+    return {out.states.value(),  X_.grad(),           h0_.grad(),         grad(gru.weight_ih),
+            grad(gru.weight_hh), grad(gru.bias_ih), grad(gru.bias_hh)};
   }
 
   Result<S> fused() {
@@ -117,7 +117,6 @@ struct Problem {
   // The decoder's way: one gru_cell per frame, each fed the state before it (composed: GRUCell).
   Result<S> cells(bool use_fused) {
     nn::GRUCell<S> cell(sizes.I, sizes.H, rng);
-    cell.fused = false;
     cell.weight_ih.value = gru.weight_ih.value;
     cell.weight_hh.value = gru.weight_hh.value;
     cell.bias_ih.value = gru.bias_ih.value;
@@ -130,14 +129,14 @@ struct Problem {
     std::vector<ad::Var<S>> states;
     for (Index f = 0; f < X.rows() / sizes.B; ++f) {
       auto x = ad::slice_rows(X_, f * sizes.B, sizes.B);
-      h = use_fused ? nn::gru_cell(x, h, cell.weight_ih.var, cell.weight_hh.var, cell.bias_ih.var, cell.bias_hh.var)
-                    : cell.forward(x, h);
+      h = cell.forward(x, h, use_fused);
       states.push_back(h);
     }
     auto all = ad::concat_rows(states);
     tape.backward(all, V);
-    return {all.value(), X_.grad(), h0_.grad(), cell.weight_ih.var.grad(), cell.weight_hh.var.grad(),
-            cell.bias_ih.var.grad(), cell.bias_hh.var.grad()};
+    auto grad = [&](const nn::Parameter<S>& p) { return p.var(tape).grad(); };
+    return {all.value(),          X_.grad(),           h0_.grad(),         grad(cell.weight_ih),
+            grad(cell.weight_hh), grad(cell.bias_ih), grad(cell.bias_hh)};
   }
 };
 
@@ -173,12 +172,12 @@ TEST(GruFusedSequence, IsItsCellsChained) {
   ad::Tape<double> tape;
   p.gru.place_on(tape);
   auto X = tape.constant(p.X);
-  auto states = nn::gru_sequence(X, tape.constant(p.h0), p.gru.weight_ih.var, p.gru.weight_hh.var,
-                                 p.gru.bias_ih.var, p.gru.bias_hh.var, p.sizes.B);
+  const auto W_ih = p.gru.weight_ih.var(tape), W_hh = p.gru.weight_hh.var(tape);
+  const auto b_ih = p.gru.bias_ih.var(tape), b_hh = p.gru.bias_hh.var(tape);
+  auto states = nn::gru_sequence(X, tape.constant(p.h0), W_ih, W_hh, b_ih, b_hh, p.sizes.B);
   auto h = tape.constant(p.h0);
   for (Index f = 0; f < 4; ++f) {
-    h = nn::gru_cell(ad::slice_rows(X, f * p.sizes.B, p.sizes.B), h, p.gru.weight_ih.var, p.gru.weight_hh.var,
-                     p.gru.bias_ih.var, p.gru.bias_hh.var);
+    h = nn::gru_cell(ad::slice_rows(X, f * p.sizes.B, p.sizes.B), h, W_ih, W_hh, b_ih, b_hh);
     expect_close<double>(h.value(), states.value().middleRows(f * p.sizes.B, p.sizes.B), 1e-14,
                          "frame " + std::to_string(f));
   }

@@ -207,7 +207,6 @@ TEST(GRUCell, ParametersHaveTorchsNamesAndShapes) {
   EXPECT_EQ(cell.parameter_count(), 3 * 7 * (5 + 7 + 2));
   EXPECT_EQ(cell.input_size(), 5);
   EXPECT_EQ(cell.hidden_size(), 7);
-  EXPECT_FALSE(cell.fused);
 }
 
 TEST(GRU, ParametersHaveTorchsNamesAndShapes) {
@@ -225,7 +224,6 @@ TEST(GRU, ParametersHaveTorchsNamesAndShapes) {
   }
   EXPECT_EQ(ps[1].second, &gru.weight_hh);
   EXPECT_EQ(gru.parameter_count(), 3 * 7 * (5 + 7 + 2));
-  EXPECT_FALSE(gru.fused);
 }
 
 TEST(GRU, InitializationIsUniformWithinOneOverSqrtHidden) {
@@ -324,10 +322,10 @@ TEST(GRUCell, GradcheckInDouble) {
     using S = typename std::decay_t<decltype(tape)>::Scalar;
     std::mt19937_64 rng(0);
     nn::GRUCell<S> cell(3, 4, rng);
-    cell.weight_ih.var = p[2];  // the checked leaves stand in for place_on()
-    cell.weight_hh.var = p[3];
-    cell.bias_ih.var = p[4];
-    cell.bias_hh.var = p[5];
+    cell.weight_ih.place_as(p[2]);  // the checked leaves stand in for place_on()
+    cell.weight_hh.place_as(p[3]);
+    cell.bias_ih.place_as(p[4]);
+    cell.bias_hh.place_as(p[5]);
     return cell.forward(p[0], p[1]);
   };
   const ad::GradcheckReport r = ad::gradcheck(
@@ -346,10 +344,10 @@ TEST(GRU, GradcheckThroughFourFramesInDouble) {
     using S = typename std::decay_t<decltype(tape)>::Scalar;
     std::mt19937_64 rng(0);
     nn::GRU<S> gru(3, 3, rng);
-    gru.weight_ih.var = p[2];
-    gru.weight_hh.var = p[3];
-    gru.bias_ih.var = p[4];
-    gru.bias_hh.var = p[5];
+    gru.weight_ih.place_as(p[2]);
+    gru.weight_hh.place_as(p[3]);
+    gru.bias_ih.place_as(p[4]);
+    gru.bias_hh.place_as(p[5]);
     const nn::GRUOutput<S> out = gru.forward(p[0], p[1], 2);
     return ad::concat_rows(std::vector<ad::Var<S>>{out.states, out.last});
   };

@@ -147,8 +147,8 @@ TEST(Linear, GradcheckInDouble) {
     using S = typename std::decay_t<decltype(tape)>::Scalar;
     std::mt19937_64 rng(0);
     nn::Linear<S> lin(4, 3, rng);
-    lin.weight.var = p[1];  // the checked leaves stand in for place_on()
-    lin.bias.var = p[2];
+    lin.weight.place_as(p[1]);  // the checked leaves stand in for place_on()
+    lin.bias.place_as(p[2]);
     return lin.forward(p[0]);
   };
   const ad::GradcheckReport r =
@@ -157,6 +157,36 @@ TEST(Linear, GradcheckInDouble) {
   EXPECT_LE(r.worst_jet(), 1e-10);
   EXPECT_GE(r.worst_jacobian(), 0) << "the full Jacobian was not built";
   EXPECT_TRUE(r.ops.count("matmul_nt") && r.ops.count("add"));
+}
+
+// A layer's parameters are bound to the tape they were placed on, until its next clear().
+TEST(Linear, AParameterUsedOffItsTapeThrowsNamingIt) {
+  std::mt19937_64 rng(4);
+  nn::Linear<float> lin(3, 2, rng);
+  ad::Tape<float> tape, other;
+  auto message = [&](ad::Var<float> x) -> std::string {
+    try {
+      lin.forward(x);
+    } catch (const std::logic_error& e) {
+      return e.what();
+    }
+    return "forward did not throw";
+  };
+  const Tensor<float> X = Tensor<float>::Ones(4, 3);
+  EXPECT_NE(message(tape.constant(X)).find("parameter 'weight' is not on a tape"), std::string::npos)
+      << message(tape.constant(X));
+  lin.place_on(tape);
+  EXPECT_EQ(lin.forward(tape.constant(X)).rows(), 4);
+  const std::string off = message(other.constant(X));
+  EXPECT_NE(off.find("parameter 'weight' is placed on another tape"), std::string::npos) << off;
+  tape.clear();  // the parameters' leaves went with it, and node 0 is now X's
+  const std::string stale = message(tape.constant(X));
+  EXPECT_NE(stale.find("parameter 'weight' was placed on the tape before its last clear()"), std::string::npos)
+      << stale;
+  EXPECT_THROW(lin.take_grads(), std::logic_error);
+  lin.place_on(tape);
+  EXPECT_EQ(lin.forward(tape.constant(X)).rows(), 4);
+  EXPECT_EQ(lin.weight.name, "weight");
 }
 
 TEST(Linear, BadInputsThrowNamingTheLayer) {

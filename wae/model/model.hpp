@@ -41,11 +41,9 @@ class SequentialWAE : public nn::Module<T> {
         to_latent(c.hidden, c.latent, rng),
         from_latent(c.latent, c.hidden, rng),
         decoder(c.dims, c.hidden, rng),
-        readout(c.hidden, c.dims, rng) {
-    encoder.fused = decoder.fused = c.fused;
-  }
+        readout(c.hidden, c.dims, rng) {}
 
-  ModelConfig config;
+  ModelConfig config;  // read at every forward: config.fused is the one switch of the fused ops
   nn::GRU<T> encoder;         // "encoder.weight_ih_l0", …
   nn::Linear<T> to_latent;    // h_T → z
   nn::Linear<T> from_latent;  // z → the decoder's h_0
@@ -55,16 +53,19 @@ class SequentialWAE : public nn::Module<T> {
   // X [T·B, D] → z [B, Z]
   ad::Var<T> encode(ad::Var<T> X, ad::Index batch) const {
     auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, config.hidden));
-    return to_latent.forward(encoder.forward(X, h0, batch).last);
+    return to_latent.forward(encoder.forward(X, h0, batch, config.fused).last);
   }
 
   // z [B, Z] → Y [T·B, D], the clip in reverse time order
   ad::Var<T> decode(ad::Var<T> z, ad::Index frames) const {
     const ad::Index B = z.rows();
     ad::Var<T> h = from_latent.forward(z);
-    if (config.fused)  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
-      return nn::gru_decoder(h, decoder.weight_ih.var, decoder.weight_hh.var, decoder.bias_ih.var,
-                             decoder.bias_hh.var, readout.weight.var, readout.bias.var, frames, config.residual);
+    if (config.fused) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
+      const ad::Tape<T>& tape = z.tape();
+      return nn::gru_decoder(h, decoder.weight_ih.var(tape), decoder.weight_hh.var(tape), decoder.bias_ih.var(tape),
+                             decoder.bias_hh.var(tape), readout.weight.var(tape), readout.bias.var(tape), frames,
+                             config.residual);
+    }
     ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
     std::vector<ad::Var<T>> ys;
     ys.reserve(static_cast<size_t>(frames));

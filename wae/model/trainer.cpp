@@ -95,8 +95,7 @@ void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
 StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
                         bool train) {
   tape_.clear();
-  ad::NoGrad<float> maybe_off(tape_);
-  tape_.set_grad_enabled(train);
+  const ad::NoGrad<float> no_grad(tape_, /*active=*/!train);  // validation records no gradients
   model_.place_on(tape_);
   const Losses<float> l =
       wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows());

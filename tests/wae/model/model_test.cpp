@@ -91,7 +91,7 @@ void check_whole_model(long frames, bool residual, bool fused) {
     std::mt19937_64 unused(0);
     wae::SequentialWAE<S> model(config, unused);
     size_t k = 3;
-    for (auto& [name, p] : model.parameters()) p->var = x[k++];
+    for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
     return wae::wae_loss(model, x[0], x[1], x[2], B).total;
   };
   ad::GradcheckOptions options;
@@ -141,6 +141,33 @@ void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 
   for (size_t k = 0; k < grads[0].size(); ++k) {
     const float scale = std::max(1e-3f, grads[0][k].cwiseAbs().maxCoeff());
     EXPECT_LT((grads[0][k] - grads[1][k]).cwiseAbs().maxCoeff() / scale, 1e-4f) << "parameter " << k;
+  }
+}
+
+// ModelConfig::fused is the one switch: flipped on a built model, every layer follows it at the
+// next forward (the GRU encoder as well as the decoder's loop).
+TEST(Model, FlippingConfigFusedChangesWhichOpsAreRecorded) {
+  std::mt19937_64 rng(6);
+  wae::SequentialWAE<float> model(tiny(5, false, true), rng);
+  const ad::Tensor<float> X = gaussian(5 * 3, 6, rng).cast<float>();
+  ad::Tape<float> tape, unplaced;
+  for (const bool fused : {true, false, true}) {
+    model.config.fused = fused;
+    tape.clear();
+    model.place_on(tape);
+    model.decode(model.encode(tape.constant(X), 3), 5);
+    std::multiset<std::string> ops;
+    for (ad::Index k = 0; k < tape.size(); ++k) ops.insert(tape.node(k).op);
+    EXPECT_EQ(ops.count("gru_sequence"), fused ? 1u : 0u) << "fused = " << fused;
+    EXPECT_EQ(ops.count("gru_decoder"), fused ? 1u : 0u) << "fused = " << fused;
+    EXPECT_EQ(ops.count("sigmoid"), fused ? 0u : 2u * 5 * 2) << "fused = " << fused;  // r, z: 5 frames, twice
+  }
+  // The parameters are placed on `tape`, not on `unplaced`.
+  try {
+    model.encode(unplaced.constant(X), 3);
+    ADD_FAILURE() << "encode on a tape the parameters were not placed on did not throw";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'encoder.weight_ih_l0'"), std::string::npos) << e.what();
   }
 }
 
