@@ -28,10 +28,29 @@ double diversity(const std::vector<Frames>& clips) {
 }
 
 Eigen::RowVectorXd clip_features(const Frames& clip) {
+  if (clip.rows() < 3 || clip.cols() == 0)
+    throw std::invalid_argument(fmt::format("clip_features: a clip of [{}, {}]: needs at least 3 frames (for an acceleration) and 1 dim",
+                                            clip.rows(), clip.cols()));
+  const Eigen::Index T = clip.rows();
   const Eigen::RowVectorXd mean = clip.colwise().mean();
   const Eigen::RowVectorXd std = ((clip.rowwise() - mean).array().square().colwise().mean()).sqrt();
-  Eigen::RowVectorXd f(2 * clip.cols());
-  f << mean, std;
+  const Frames velocity = clip.bottomRows(T - 1) - clip.topRows(T - 1);
+  const Frames acceleration = velocity.bottomRows(T - 2) - velocity.topRows(T - 2);
+  Eigen::RowVectorXd f(4 * clip.cols());
+  f << mean, std, velocity.cwiseAbs().colwise().mean(), acceleration.cwiseAbs().colwise().mean();
+  return f;
+}
+
+Eigen::MatrixXd feature_matrix(const std::vector<Frames>& clips) {
+  if (clips.empty()) throw std::invalid_argument("feature_matrix: no clips");
+  const Eigen::Index width = clips[0].cols();
+  Eigen::MatrixXd f(Eigen::Index(clips.size()), 4 * width);
+  for (size_t k = 0; k < clips.size(); ++k) {
+    if (clips[k].cols() != width)
+      throw std::invalid_argument(fmt::format("feature_matrix: clip {} has {} dims, clip 0 has {} dims", k,
+                                              clips[k].cols(), width));
+    f.row(Eigen::Index(k)) = clip_features(clips[k]);
+  }
   return f;
 }
 
@@ -60,13 +79,10 @@ double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b) {
-  auto features = [](const std::vector<Frames>& clips) {
-    if (clips.empty()) throw std::invalid_argument("frechet_distance: no clips");
-    Eigen::MatrixXd f(Eigen::Index(clips.size()), 2 * clips[0].cols());
-    for (size_t k = 0; k < clips.size(); ++k) f.row(Eigen::Index(k)) = clip_features(clips[k]);
-    return f;
-  };
-  return frechet_distance(features(a), features(b));
+  if (!a.empty() && !b.empty() && a[0].cols() != b[0].cols())
+    throw std::invalid_argument(fmt::format("frechet_distance: the first set's clips have {} dims, the second's {} dims",
+                                            a[0].cols(), b[0].cols()));
+  return frechet_distance(feature_matrix(a), feature_matrix(b));
 }
 
 }  // namespace wae

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
+#include "tests/expect_error.hpp"
 #include "wae/motion/motion_metrics.hpp"
 
 namespace {
@@ -23,6 +25,35 @@ TEST(MotionMetrics, DiversityIsZeroForIdenticalClips) {
   EXPECT_DOUBLE_EQ(wae::diversity(same), 3 * (3.0 / 6.0) / 6.0);
 }
 
+TEST(MotionMetrics, ClipFeaturesArePoseSpreadSpeedAndAcceleration) {
+  // Dim 0 goes 0, 1, 4, 9 (velocity 1, 3, 5; acceleration 2, 2); dim 1 stands still at −2.
+  wae::Frames clip(4, 2);
+  clip << 0, -2, 1, -2, 4, -2, 9, -2;
+  const Eigen::RowVectorXd f = wae::clip_features(clip);
+  ASSERT_EQ(f.size(), 8);
+  const double mean = 14.0 / 4, var = (0 + 1 + 16 + 81) / 4.0 - mean * mean;
+  EXPECT_DOUBLE_EQ(f(0), mean);
+  EXPECT_DOUBLE_EQ(f(1), -2);
+  EXPECT_DOUBLE_EQ(f(2), std::sqrt(var));
+  EXPECT_DOUBLE_EQ(f(3), 0);
+  EXPECT_DOUBLE_EQ(f(4), 3);  // mean |velocity|
+  EXPECT_DOUBLE_EQ(f(5), 0);
+  EXPECT_DOUBLE_EQ(f(6), 2);  // mean |acceleration|
+  EXPECT_DOUBLE_EQ(f(7), 0);
+  EXPECT_THROW(wae::clip_features(wae::Frames::Zero(2, 3)), std::invalid_argument);  // no acceleration
+}
+
+// 10 clips give a 12-dim covariance of rank 9: the root of its zero eigenvalues' rounding (~1e-16)
+// is ~1e-8, hence the tolerance 1e-6 here where full-rank sets meet 1e-9.
+TEST(MotionMetrics, FrechetDistanceOfClipsToThemselvesIsZero) {
+  std::vector<wae::Frames> clips;
+  for (int k = 0; k < 10; ++k) clips.push_back(wae::Frames::Random(6, 3));
+  EXPECT_NEAR(wae::frechet_distance(clips, clips), 0.0, 1e-6);
+  std::vector<wae::Frames> moved = clips;
+  for (wae::Frames& c : moved) c.col(0).array() += 2;  // every clip's dim-0 mean moves by 2, nothing else
+  EXPECT_NEAR(wae::frechet_distance(clips, moved), 4.0, 1e-6);
+}
+
 TEST(MotionMetrics, FrechetDistanceOfGaussians) {
   std::mt19937_64 rng(1);
   std::normal_distribution<double> normal;
@@ -33,6 +64,16 @@ TEST(MotionMetrics, FrechetDistanceOfGaussians) {
   // N(0, I) against N(μ, 4I) with ‖μ‖² = 2.25: 2.25 + tr(I + 4I − 2·2I) = 2.25 + 3
   EXPECT_NEAR(wae::frechet_distance(a, b), 5.25, 0.1);
   EXPECT_NEAR(wae::frechet_distance(a, a), 0.0, 1e-9);
+}
+
+// Clips of two widths cannot share one feature space: a clear error naming both widths (it used to
+// write a wider feature row into a narrower matrix, an Eigen assert or worse in a Release build).
+TEST(MotionMetrics, FrechetDistanceOfClipsOfMixedWidthsNamesBothWidths) {
+  const std::vector<wae::Frames> narrow(3, wae::Frames::Random(5, 6)), wide(3, wae::Frames::Random(5, 9));
+  std::vector<wae::Frames> mixed = narrow;
+  mixed.push_back(wae::Frames::Random(5, 9));
+  expect_error([&] { wae::frechet_distance(narrow, wide); }, {"6 dims", "9 dims"});
+  expect_error([&] { wae::frechet_distance(mixed, narrow); }, {"clip 3 has 9 dims", "6 dims"});
 }
 
 }  // namespace
