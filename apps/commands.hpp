@@ -55,7 +55,8 @@ struct EvaluateArgs {
   std::string checkpoint;
   std::string out = "out/evaluate";
   std::uint64_t seed = 1;
-  long samples = 256;  // prior samples for diversity and the Fréchet distance
+  long samples = 256;  // prior samples for diversity, the C2ST and the Fréchet distance
+  int nearest_stride = 1;  // the nearest-clip search's grid (1: every start)
   bool json = false;   // print one JSON object as the last line of standard output
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);

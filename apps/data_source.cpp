@@ -78,7 +78,7 @@ wae::MotionData load_data(const DataOptions& o) {
   return wae::load_motion_data(root, split_of(options), parse_list(options.actions));
 }
 
-wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats) {
+wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats, bool with_training) {
   const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
   wae::MotionData d;
   d.split = split_of(o);
@@ -87,6 +87,11 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
   d.test = wae::preprocess(wae::load_h36m(root, d.split.test, d.actions, &d.missing), stats);
   if (d.test.empty())
     throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
+  if (with_training) {
+    d.train = wae::preprocess(wae::load_h36m(root, d.split.train, d.actions, &d.missing), stats);
+    if (d.train.empty())
+      throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.subjects, o.actions));
+  }
   return d;
 }
 

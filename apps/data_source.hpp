@@ -29,7 +29,8 @@ std::vector<std::string> parse_list(const std::string& list);
 // Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
 wae::MotionData load_data(const DataOptions& options);
 
-// Only the test subjects, normalized with a trained model's statistics (not refitted).
-wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats);
+// Only the test subjects (and, with `with_training`, the training subjects too), normalized with a
+// trained model's statistics (not refitted).
+wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats, bool with_training = false);
 
 }  // namespace app

@@ -1,18 +1,26 @@
-// motion-wae evaluate: how well a trained model reconstructs held-out motion, how close its codes
-// are to the prior, and how varied and realistic its samples are. Prints a table, writes JSON.
+// motion-wae evaluate: how well a trained model reconstructs held-out motion, beside what needs no
+// model at all (the mean pose, the nearest training clip); how close its codes are to the prior; and
+// whether its samples pass for real motion, beside the same tests on two halves of real motion, so
+// that each number's scale is in view. Prints two tables, writes the same as JSON.
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <random>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "nn/c2st.hpp"
 #include "nn/io/atomic_file.hpp"
-#include "wae/motion/euler_error.hpp"
-#include "wae/model/trained_model.hpp"
 #include "wae/model/mmd.hpp"
+#include "wae/model/trained_model.hpp"
+#include "wae/motion/euler_error.hpp"
 #include "wae/motion/motion_metrics.hpp"
+#include "wae/motion/nearest_clip.hpp"
 
 namespace app {
 
@@ -21,39 +29,109 @@ namespace {
 // At most this many held-out clips (evenly spread over the held-out frames) are scored.
 constexpr size_t kMaxClips = 512;
 
+// n of the items, evenly spread (all of them when there are no more than n).
+template <typename V>
+V spread(const V& items, size_t n) {
+  if (items.size() <= n) return items;
+  V out;
+  for (size_t k = 0; k < n; ++k) out.push_back(items[k * items.size() / n]);
+  return out;
+}
+
+// Reconstruction sums of one action (or of all): divided by `clips` when reported.
+struct Reconstruction {
+  long clips = 0;
+  double model = 0, mean_pose = 0, nearest = 0, euler = 0, euler_mean_pose = 0;
+
+  void add(const Reconstruction& r) {
+    clips += r.clips, model += r.model, mean_pose += r.mean_pose, nearest += r.nearest;
+    euler += r.euler, euler_mean_pose += r.euler_mean_pose;
+  }
+  nlohmann::json json() const {
+    const double n = double(clips);
+    return {{"clips", clips},
+            {"reconstruction_error", model / n},
+            {"mean_pose_error", mean_pose / n},
+            {"nearest_clip_error", nearest / n},
+            {"ratio_to_mean_pose", model / mean_pose},
+            {"ratio_to_nearest_clip", model / nearest},
+            {"euler_error", euler / n},
+            {"euler_error_mean_pose", euler_mean_pose / n}};
+  }
+};
+
+// A two-sample comparison and its real-vs-real reference. NaN where there were too few clips.
+struct Realism {
+  long rows = 0;  // clips a side
+  double c2st = std::numeric_limits<double>::quiet_NaN(), frechet = c2st;
+};
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// C2ST accuracy and Fréchet distance of a's and b's clip features, both thinned to n clips.
+Realism compare(const std::vector<wae::Frames>& a, const std::vector<wae::Frames>& b, size_t n, std::uint64_t seed) {
+  Realism r;
+  r.rows = long(n);
+  const nn::C2stOptions defaults;
+  if (n < size_t(defaults.folds)) return r;
+  const Eigen::MatrixXd fa = wae::feature_matrix(spread(a, n)), fb = wae::feature_matrix(spread(b, n));
+  nn::C2stOptions o;
+  o.seed = seed;
+  r.c2st = nn::classifier_two_sample_test(fa, fb, o).accuracy;
+  r.frechet = wae::frechet_distance(fa, fb);
+  return r;
+}
+
+std::string cell(double x, int decimals) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, decimals) : "n/a"; }
+
 }  // namespace
 
 void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
   cmd.add_option("--checkpoint", a.checkpoint, "a trained model")->required()->check(CLI::ExistingFile);
   add_data_options(cmd, a.data);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
-  cmd.add_option("--seed", a.seed, "random seed (prior samples)")->capture_default_str();
+  cmd.add_option("--seed", a.seed, "random seed (prior samples, C2ST folds)")->capture_default_str();
   cmd.add_option("--samples", a.samples, "prior samples for diversity and realism")->check(CLI::Range(2L, 100000L))->capture_default_str();
+  cmd.add_option("--nearest-stride", a.nearest_stride,
+                 "nearest-clip search: score every start on this grid, then refine the best (1: exhaustive)")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
 
 int run_evaluate(const EvaluateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const wae::MotionData data = load_data_with_stats(a.data, m.stats);
-  const wae::ClipSampler test(data.test, int(m.config.frames), 0);
-  std::vector<wae::Clip> grid = test.grid(int(m.config.frames));
-  std::vector<wae::Clip> clips;
-  for (size_t k = 0; k < std::min(grid.size(), kMaxClips); ++k) clips.push_back(grid[k * grid.size() / std::min(grid.size(), kMaxClips)]);
+  const wae::MotionData data = load_data_with_stats(a.data, m.stats, /*with_training=*/true);
+  const int T = int(m.config.frames);
+  const wae::ClipSampler test(data.test, T, 0);
+  const std::vector<wae::Clip> clips = spread(test.grid(T), kMaxClips);
   if (clips.size() < 2) throw std::runtime_error("evaluate: fewer than 2 held-out clips");
   std::vector<wae::Frames> real;
   for (const wae::Clip& c : clips) real.push_back(test.frames_of(c));
 
-  // Reconstruction: normalized joint distance (the training metric) and the Euler-angle error.
+  // Reconstruction, beside the mean pose (0 in normalized units: what an untrained decoder outputs)
+  // and the nearest training clip, per action, in the training loss's units; and the Euler error.
   const ad::Tensor<float> z = m.encode(real);
   const std::vector<wae::Frames> recon = m.decode_normalized(z);
+  const auto nearest_begin = std::chrono::steady_clock::now();
+  const std::vector<wae::NearestClip> nearest = wae::nearest_clips(real, data.train, a.nearest_stride);
+  const double nearest_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - nearest_begin).count();
   const std::vector<int> dims = wae::metric_dims(m.stats);
-  double rec = 0, euler = 0;
+  const wae::Frames mean_pose = wae::Frames::Zero(T, m.config.dims);
+  const wae::Frames mean_pose_raw = m.stats.unnormalize(mean_pose);
+  std::map<std::string, Reconstruction> per_action;
+  Reconstruction all;
   for (size_t k = 0; k < real.size(); ++k) {
-    rec += wae::joint_distance(recon[k], real[k]);
-    euler += wae::euler_error(m.stats.unnormalize(recon[k]), m.stats.unnormalize(real[k]), dims).mean();
+    const wae::Frames truth = m.stats.unnormalize(real[k]);
+    Reconstruction r;
+    r.clips = 1;
+    r.model = wae::joint_distance(recon[k], real[k]);
+    r.mean_pose = wae::joint_distance(mean_pose, real[k]);
+    r.nearest = nearest[k].error;
+    r.euler = wae::euler_error(m.stats.unnormalize(recon[k]), truth, dims).mean();
+    r.euler_mean_pose = wae::euler_error(mean_pose_raw, truth, dims).mean();
+    per_action[test.sequences()[size_t(clips[k].sequence)].action].add(r);
+    all.add(r);
   }
-  rec /= double(real.size());
-  euler /= double(real.size());
 
   // The codes against the prior.
   std::mt19937_64 rng(a.seed);
@@ -63,33 +141,62 @@ int run_evaluate(const EvaluateArgs& a) {
     const ad::Tensor<double> prior = wae::prior_samples(long(clips.size()), m.config.latent, rng).cast<double>();
     code_mmd = wae::mmd(tape.constant(z.cast<double>()), tape.constant(prior)).value()(0, 0);
   }
-  // Samples: diversity against that of real clips, and the Fréchet distance of clip features.
+  // Samples against the held-out clips, and two halves of the training clips against each other
+  // (alternate sequences: each subject's takes 1 and 2 fall in different halves, so the halves share
+  // people but no frame), each side thinned to the same n so that the two are comparable.
   const std::vector<wae::Frames> samples = m.decode_normalized(wae::prior_samples(a.samples, m.config.latent, rng));
   const double sample_diversity = wae::diversity(samples), real_diversity = wae::diversity(real);
-  const double frechet = wae::frechet_distance(samples, real);
+  const wae::ClipSampler train(data.train, T, 0);
+  std::vector<wae::Frames> halves[2];
+  for (const wae::Clip& c : train.grid(T)) halves[c.sequence % 2].push_back(train.frames_of(c));
+  const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
+  const Realism generated = compare(samples, real, n, a.seed), reference = compare(halves[0], halves[1], n, a.seed);
 
-  nlohmann::json j = {{"checkpoint", a.checkpoint},
-                      {"data", a.data.data.empty() ? "synthetic" : a.data.data},
-                      {"test_subjects", a.data.test},
-                      {"actions", a.data.actions},
-                      {"clips", clips.size()},
-                      {"reconstruction_error", rec},
-                      {"euler_error", euler},
-                      {"code_mmd", code_mmd},
-                      {"samples", a.samples},
-                      {"sample_diversity", sample_diversity},
-                      {"real_diversity", real_diversity},
-                      {"frechet_distance", frechet}};
+  nlohmann::json j = all.json();
+  j.update({{"checkpoint", a.checkpoint},
+            {"data", a.data.data.empty() ? "synthetic" : a.data.data},
+            {"test_subjects", a.data.test},
+            {"actions", a.data.actions},
+            {"per_action", nlohmann::json::object()},
+            {"nearest_stride", a.nearest_stride},
+            {"nearest_clip_seconds", nearest_seconds},
+            {"code_mmd", code_mmd},
+            {"samples", a.samples},
+            {"sample_diversity", sample_diversity},
+            {"real_diversity", real_diversity},
+            {"realism_clips", n},
+            {"c2st_accuracy", number_or_null(generated.c2st)},
+            {"c2st_reference", number_or_null(reference.c2st)},
+            {"frechet_distance", number_or_null(generated.frechet)},
+            {"frechet_reference", number_or_null(reference.frechet)}});
+  for (const auto& [action, r] : per_action) j["per_action"][action] = r.json();
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "evaluation.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
-  fmt::print("{:<34} {:>10}\n", "metric", "value");
-  fmt::print("{:<34} {:>10.4f}\n", "reconstruction (normalized, joint)", rec);
-  fmt::print("{:<34} {:>10.4f}\n", "reconstruction (Euler angle)", euler);
-  fmt::print("{:<34} {:>10.4f}\n", "MMD(codes, prior)", code_mmd);
-  fmt::print("{:<34} {:>10.4f}\n", "sample diversity", sample_diversity);
-  fmt::print("{:<34} {:>10.4f}\n", "real-clip diversity", real_diversity);
-  fmt::print("{:<34} {:>10.4f}\n", "Frechet distance (samples, real)", frechet);
+
+  fmt::print("Reconstruction of {} held-out clips of {} (the training loss's units: mean over frames and {} joints\n"
+             "of the Euclidean distance in normalized joint-angle space); Euler: the field's Euler-angle error\n",
+             clips.size(), a.data.test, m.config.dims / 3);
+  fmt::print("{:<16} {:>6} {:>8} {:>10} {:>9} {:>11} {:>14} {:>8} {:>16}\n", "action", "clips", "model", "mean pose",
+             "nearest", "model/mean", "model/nearest", "Euler", "Euler mean pose");
+  auto row = [](const std::string& name, const Reconstruction& r) {
+    const double c = double(r.clips);
+    fmt::print("{:<16} {:>6} {:>8.4f} {:>10.4f} {:>9.4f} {:>11.3f} {:>14.3f} {:>8.4f} {:>16.4f}\n", name, r.clips,
+               r.model / c, r.mean_pose / c, r.nearest / c, r.model / r.mean_pose, r.model / r.nearest, r.euler / c,
+               r.euler_mean_pose / c);
+  };
+  for (const auto& [action, r] : per_action) row(action, r);
+  if (per_action.size() > 1) row("all", all);
+  fmt::print("nearest: the closest clip at any start (grid stride {}) of the training sequences, {:.2f} s\n\n",
+             a.nearest_stride, nearest_seconds);
+  fmt::print("{:<44} {:>10} {:>14}\n", "prior samples against real clips", "samples", "real vs real");
+  fmt::print("{:<44} {:>10} {:>14}\n", "C2ST accuracy (0.5 = indistinguishable)", cell(generated.c2st, 3), cell(reference.c2st, 3));
+  fmt::print("{:<44} {:>10} {:>14}\n", "Frechet distance of clip features", cell(generated.frechet, 2), cell(reference.frechet, 2));
+  fmt::print("{:<44} {:>10.4f} {:>14.4f}\n", "diversity (mean pairwise distance)", sample_diversity, real_diversity);
+  fmt::print("{:<44} {:>10.4f}\n", "MMD(codes of held-out clips, prior)", code_mmd);
+  fmt::print("C2ST and Frechet: {} clips a side; samples against the held-out clips, real vs real: two halves of\n"
+             "the training clips (alternate sequences); diversity: {} samples against the held-out clips\n",
+             n, a.samples);
   fmt::print("{} held-out clips of {} ({}); results in {}\n", clips.size(), a.data.test, a.data.actions, path);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;

@@ -146,9 +146,28 @@ TEST_F(Commands, ReconstructAndInterpolate) {
 TEST_F(Commands, EvaluatePrintsATableAndJson) {
   const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("reconstruction (Euler angle)"), std::string::npos) << r.output;
-  const std::string last = r.output.substr(r.output.rfind('{'));
-  EXPECT_NE(last.find("\"frechet_distance\""), std::string::npos) << last;
+  for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST accuracy", "real vs real"})
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
+  // The last line (the JSON holds nested objects: its last '{' is not its start)
+  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
+  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  // The keys scripts/results.sh reads, and the baselines and realism tests beside them.
+  for (const char* key : {"reconstruction_error", "euler_error", "code_mmd", "sample_diversity", "real_diversity",
+                          "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
+                          "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference"})
+    EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
+  const nlohmann::json& walking = j.at("per_action").at("walking");
+  EXPECT_EQ(walking.at("clips"), j.at("clips"));
+  EXPECT_DOUBLE_EQ(walking.at("reconstruction_error").get<double>(), j.at("reconstruction_error").get<double>());
+  EXPECT_NEAR(walking.at("ratio_to_mean_pose").get<double>(),
+              walking.at("reconstruction_error").get<double>() / walking.at("mean_pose_error").get<double>(), 1e-12);
+  for (const char* key : {"c2st_accuracy", "c2st_reference"}) {
+    EXPECT_GE(j.at(key).get<double>(), 0.0) << key;
+    EXPECT_LE(j.at(key).get<double>(), 1.0) << key;
+  }
+  // The held-out subject is in no training clip: its nearest one is a real distance away.
+  EXPECT_GT(j.at("nearest_clip_error").get<double>(), 0.0);
+  EXPECT_EQ(j.at("realism_clips"), 8);  // --samples 8 is the smallest side
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
 }
 
