@@ -7,7 +7,7 @@
 // in mm, in H3.6M's frame: y up, and in the root's own frame the body faces +z (the toes' offsets
 // point +z) with its right side at −x.
 //
-// FK composes row vectors, as the data was made (DESIGN.md §4):
+// FK composes row vectors, as the data was made (docs/data.md §4):
 //   Rw_0 = expmap(a_0),               p_0 = root translation
 //   Rw_i = expmap(a_i) · Rw_parent,   p_i = offset_i · Rw_parent + p_parent
 // so a column-vector reader (BVH) sees each local rotation transposed.
@@ -40,6 +40,21 @@ namespace wae {
 
 inline constexpr int kNumJoints = 32;
 inline constexpr int kFrameDims = 99;
+
+// The joints' indices by their H3.6M names (h36m_skeleton()[j].name, in snake case), for code that
+// poses particular joints; tests/wae/motion/skeleton_test.cpp checks them against the names.
+namespace joint {
+enum : int {
+  hips, right_up_leg, right_leg, right_foot, right_toe_base, right_toe_base_site,
+  left_up_leg, left_leg, left_foot, left_toe_base, left_toe_base_site,
+  spine, spine1, neck, head, head_site,
+  left_shoulder, left_arm, left_fore_arm, left_hand, left_hand_thumb, left_hand_thumb_site, l_wrist_end,
+  l_wrist_end_site,
+  right_shoulder, right_arm, right_fore_arm, right_hand, right_hand_thumb, right_hand_thumb_site, r_wrist_end,
+  r_wrist_end_site,
+};
+}  // namespace joint
+static_assert(joint::r_wrist_end_site + 1 == kNumJoints);
 
 // 32 × 3 joint positions in mm, one joint per row.
 using Pose = Eigen::Matrix<double, kNumJoints, 3, Eigen::RowMajor>;

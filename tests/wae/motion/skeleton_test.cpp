@@ -74,6 +74,61 @@ TEST(Skeleton, StructureMatchesDesign) {
   EXPECT_EQ(wae::h36m_bones().size(), 26u);
 }
 
+// wae::joint's names are the skeleton's names in snake case ("RightToeBase_Site" → right_toe_base_site),
+// so code that poses a joint by name poses the joint of that name.
+std::string snake_case(const std::string& name) {
+  std::string out;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool upper = c >= 'A' && c <= 'Z';
+    if (upper && i > 0 && name[i - 1] != '_' && !(name[i - 1] >= 'A' && name[i - 1] <= 'Z')) out += '_';
+    out += upper ? static_cast<char>(c - 'A' + 'a') : c;
+  }
+  return out;
+}
+
+TEST(Skeleton, JointNamesAreTheSkeletonsNames) {
+  const auto& joints = wae::h36m_skeleton();
+  EXPECT_EQ(snake_case("RightToeBase_Site"), "right_toe_base_site");
+  EXPECT_EQ(snake_case("L_Wrist_End"), "l_wrist_end");
+  const std::pair<int, const char*> named[] = {
+      {wae::joint::hips, "hips"},
+      {wae::joint::right_up_leg, "right_up_leg"},
+      {wae::joint::right_leg, "right_leg"},
+      {wae::joint::right_foot, "right_foot"},
+      {wae::joint::right_toe_base, "right_toe_base"},
+      {wae::joint::right_toe_base_site, "right_toe_base_site"},
+      {wae::joint::left_up_leg, "left_up_leg"},
+      {wae::joint::left_leg, "left_leg"},
+      {wae::joint::left_foot, "left_foot"},
+      {wae::joint::left_toe_base, "left_toe_base"},
+      {wae::joint::left_toe_base_site, "left_toe_base_site"},
+      {wae::joint::spine, "spine"},
+      {wae::joint::spine1, "spine1"},
+      {wae::joint::neck, "neck"},
+      {wae::joint::head, "head"},
+      {wae::joint::head_site, "head_site"},
+      {wae::joint::left_shoulder, "left_shoulder"},
+      {wae::joint::left_arm, "left_arm"},
+      {wae::joint::left_fore_arm, "left_fore_arm"},
+      {wae::joint::left_hand, "left_hand"},
+      {wae::joint::left_hand_thumb, "left_hand_thumb"},
+      {wae::joint::left_hand_thumb_site, "left_hand_thumb_site"},
+      {wae::joint::l_wrist_end, "l_wrist_end"},
+      {wae::joint::l_wrist_end_site, "l_wrist_end_site"},
+      {wae::joint::right_shoulder, "right_shoulder"},
+      {wae::joint::right_arm, "right_arm"},
+      {wae::joint::right_fore_arm, "right_fore_arm"},
+      {wae::joint::right_hand, "right_hand"},
+      {wae::joint::right_hand_thumb, "right_hand_thumb"},
+      {wae::joint::right_hand_thumb_site, "right_hand_thumb_site"},
+      {wae::joint::r_wrist_end, "r_wrist_end"},
+      {wae::joint::r_wrist_end_site, "r_wrist_end_site"},
+  };
+  ASSERT_EQ(std::size(named), static_cast<std::size_t>(kNumJoints));
+  for (const auto& [j, name] : named) EXPECT_EQ(snake_case(joints[j].name), name) << j;
+}
+
 TEST(Skeleton, SidesAgreeWithRestOffsets) {
   // Facing +z with y up, the body's right is −x: the right leg's joints sit at x < 0.
   const auto& joints = wae::h36m_skeleton();
