@@ -13,12 +13,12 @@
 
 #include "nn/io/atomic_file.hpp"
 #include "wae/motion/rotation.hpp"
+#include "wae/motion/pi.hpp"
 
 namespace wae {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegPerRad = 180.0 / kPi;
 
 // The axes (0 = X, 1 = Y, 2 = Z) of an order such as "ZXY".

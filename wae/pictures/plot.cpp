@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "nn/io/atomic_file.hpp"
+#include "wae/motion/pi.hpp"
 
 namespace wae {
 
@@ -61,7 +62,7 @@ void Canvas::text(const std::string& text, double x, double y, double size, Rgb 
   cairo_font_extents_t font;
   cairo_font_extents(cr_, &font);
   cairo_translate(cr_, x, y);
-  if (rotate_ccw) cairo_rotate(cr_, -M_PI / 2);
+  if (rotate_ccw) cairo_rotate(cr_, -kPi / 2);
   const double left = -ink.x_bearing - anchor_x * ink.width;
   const double baseline = font.ascent - anchor_y * (font.ascent + font.descent);
   cairo_move_to(cr_, left, baseline);
@@ -486,7 +487,7 @@ void write_line_plot(const std::string& png_path, const std::vector<Series>& ser
     for (const Run& run : runs[s]) {
       if (run.size() == 1) {
         cairo_new_sub_path(cr);
-        cairo_arc(cr, run[0].first, run[0].second, options.line_width * 1.2, 0, 2 * M_PI);
+        cairo_arc(cr, run[0].first, run[0].second, options.line_width * 1.2, 0, 2 * kPi);
         cairo_fill(cr);
       } else if (run.size() > 1) {
         cairo_move_to(cr, run[0].first, run[0].second);

@@ -16,6 +16,7 @@
 
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/rotation.hpp"
+#include "wae/motion/pi.hpp"
 
 namespace {
 
@@ -23,7 +24,7 @@ using wae::Frames;
 using wae::kFrameDims;
 using wae::kNumJoints;
 
-constexpr double kPi = 3.14159265358979323846;
+using wae::kPi;
 const char* kOrders[] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"};
 
 // The standing height, ankle to the head's site in the rest pose (1,624 mm): the skeleton's size the
@@ -210,7 +211,7 @@ TEST(Bvh, FileLayoutIsWhatImportersRead) {
   // The stated orders: the root's Y outermost, XYZ elsewhere.
   EXPECT_NE(text.find("CHANNELS 6 Xposition Yposition Zposition Yrotation Zrotation Xrotation\n"), std::string::npos);
   EXPECT_NE(text.find("CHANNELS 3 Xrotation Yrotation Zrotation\n"), std::string::npos);
-  // The right hip's offset, as DESIGN.md gives it.
+  // The right hip's offset, as docs/data.md §4 and wae/motion/skeleton.cpp give it.
   EXPECT_NE(text.find("JOINT RightUpLeg\n  {\n    OFFSET -132.948591 0.000000 0.000000\n"), std::string::npos);
 }
 

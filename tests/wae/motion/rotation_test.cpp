@@ -1,6 +1,7 @@
 // Rotations: Rodrigues' matrix is a rotation, the exponential map round-trips (including near 0 and
 // near π), known rotations give their known matrices and SRNN's Euler angles.
 #include "wae/motion/rotation.hpp"
+#include "wae/motion/pi.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +11,7 @@
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using wae::kPi;
 
 double max_abs(const Eigen::Matrix3d& m) { return m.cwiseAbs().maxCoeff(); }
 

@@ -17,6 +17,7 @@
 
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/normalization.hpp"
+#include "wae/motion/pi.hpp"
 
 namespace {
 
@@ -24,9 +25,9 @@ using wae::Frames;
 using wae::kFrameDims;
 using wae::Pose;
 
-constexpr double kPi = 3.14159265358979323846;
+using wae::kPi;
 
-// The 54 dims that vary in the captured files (DESIGN.md §4, README of the data).
+// The 54 dims that vary in the captured files (docs/data.md §2).
 std::vector<int> real_used_dims() {
   std::vector<int> dims;
   for (auto [a, b] : {std::pair{0, 9}, {12, 15}, {21, 24}, {27, 30}, {36, 47}, {51, 57}, {60, 62}, {75, 81}, {84, 86}})

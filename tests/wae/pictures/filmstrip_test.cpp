@@ -17,6 +17,7 @@
 #include "wae/pictures/filmstrip.hpp"
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/skeleton.hpp"
+#include "wae/motion/pi.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -100,10 +101,10 @@ double mean_x(const wae::RgbImage& im, wae::Rgb c, const Cell& k) {
 // point straight up) with each shoulder turned out to the side and each arm turned down.
 Pose standing_pose() {
   Eigen::RowVectorXd frame = Eigen::RowVectorXd::Zero(wae::kFrameDims);
-  frame(wae::expmap_dim(16) + 2) = M_PI / 2;  // LeftShoulder: +y → +x
-  frame(wae::expmap_dim(17) + 2) = M_PI / 2 - 0.2;  // LeftArm: then down, a little out
-  frame(wae::expmap_dim(24) + 2) = -M_PI / 2;
-  frame(wae::expmap_dim(25) + 2) = -(M_PI / 2 - 0.2);
+  frame(wae::expmap_dim(16) + 2) = wae::kPi / 2;  // LeftShoulder: +y → +x
+  frame(wae::expmap_dim(17) + 2) = wae::kPi / 2 - 0.2;  // LeftArm: then down, a little out
+  frame(wae::expmap_dim(24) + 2) = -wae::kPi / 2;
+  frame(wae::expmap_dim(25) + 2) = -(wae::kPi / 2 - 0.2);
   return wae::forward_kinematics(frame);
 }
 
@@ -157,7 +158,7 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
   // camera by its first figure's hips (Heading::first_frame), so all four look the same.
   const Eigen::Vector3d up(0, 1, 0);
   std::vector<wae::FilmstripRow> rows;
-  for (double yaw : {0.0, M_PI / 2, -M_PI / 2, M_PI}) rows.push_back({"", {turned(standing_pose(), about(up, yaw))}});
+  for (double yaw : {0.0, wae::kPi / 2, -wae::kPi / 2, wae::kPi}) rows.push_back({"", {turned(standing_pose(), about(up, yaw))}});
   const wae::RgbImage im = draw(rows, opt);
   for (int r = 0; r < 4; ++r) {
     const Cell k = cell(opt, r, 0);
@@ -172,7 +173,7 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
   // Heading::world does not turn the body: from +z, a body facing −z shows its back, its left
   // on the image's left.
   opt.heading = wae::Heading::world;
-  const wae::RgbImage back = draw({{"", {turned(standing_pose(), about(up, M_PI))}}}, opt, "back.png");
+  const wae::RgbImage back = draw({{"", {turned(standing_pose(), about(up, wae::kPi))}}}, opt, "back.png");
   const Cell k = cell(opt, 0, 0);
   EXPECT_LT(mean_x(back, opt.left, k), (k.x0 + k.x1) / 2.0 - 5);
   EXPECT_GT(mean_x(back, opt.right, k), (k.x0 + k.x1) / 2.0 + 5);
@@ -198,7 +199,7 @@ TEST_F(FilmstripTest, SideViewIsFromTheBodysRightFacingRightNearerBonesOnTop) {
 
 TEST_F(FilmstripTest, UprightTurnsALeaningRowUpright) {
   // The standing body leant to its side by 30° (about its front–back axis), seen from the front.
-  const Pose leaning = turned(standing_pose(), about(Eigen::Vector3d::UnitZ(), M_PI / 6));
+  const Pose leaning = turned(standing_pose(), about(Eigen::Vector3d::UnitZ(), wae::kPi / 6));
   wae::FilmstripOptions opt;
   opt.view = wae::View::front;
   opt.cell_width = 160;  // wide enough that the height sets the scale
@@ -217,10 +218,10 @@ TEST_F(FilmstripTest, UprightTurnsALeaningRowUpright) {
 TEST_F(FilmstripTest, OnFloorStandsEveryFigureOnTheRowsFloor) {
   // Standing, and with both knees bent by 1 rad (joints 2 and 7, about x): a shorter figure.
   Eigen::RowVectorXd frame = Eigen::RowVectorXd::Zero(wae::kFrameDims);
-  frame(wae::expmap_dim(16) + 2) = M_PI / 2;
-  frame(wae::expmap_dim(17) + 2) = M_PI / 2 - 0.2;
-  frame(wae::expmap_dim(24) + 2) = -M_PI / 2;
-  frame(wae::expmap_dim(25) + 2) = -(M_PI / 2 - 0.2);
+  frame(wae::expmap_dim(16) + 2) = wae::kPi / 2;
+  frame(wae::expmap_dim(17) + 2) = wae::kPi / 2 - 0.2;
+  frame(wae::expmap_dim(24) + 2) = -wae::kPi / 2;
+  frame(wae::expmap_dim(25) + 2) = -(wae::kPi / 2 - 0.2);
   const Pose standing = wae::forward_kinematics(frame);
   EXPECT_TRUE(standing.isApprox(standing_pose()));
   frame(wae::expmap_dim(2)) = 1.0;
