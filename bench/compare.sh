@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One training step of the model (DESIGN.md §3), ours against PyTorch's, at H = 256 and H = 1024,
+# One training step of the model (docs/model.md), ours against PyTorch's, at H = 256 and H = 1024,
 # batch 32, T 50: median ms a step, the ratio, peak memory, and the machine it ran on.
 #
 # Usage: bench/compare.sh

@@ -1,5 +1,5 @@
 // The GRU layer's training cost: forward and backward of a whole sequence at the model's sizes
-// (DESIGN.md §5: B 32, T 50, I = D 54, H 256 and 1024, float), composed from autodiff primitives
+// (docs/model.md §6: B 32, T 50, I = D 54, H 256 and 1024, float), composed from autodiff primitives
 // (nn::GRU) against the fused op (nn::gru_sequence); and the decoder's way, 50 chained cells
 // (nn::GRUCell against nn::gru_cell).
 //

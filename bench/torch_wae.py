@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The PyTorch peer of `motion-wae bench`: one training step of the same model (DESIGN.md §3).
+"""The PyTorch peer of `motion-wae bench`: one training step of the same model (docs/model.md).
 
 Shapes: T frames, B batch, D dims, H hidden, Z latent. Clips are time-major [T, B, D], as ours.
 

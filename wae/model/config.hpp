@@ -1,5 +1,5 @@
 #pragma once
-// The model's configuration: every choice DESIGN.md §3 leaves open, with the literature's value as
+// The model's configuration: every choice docs/model.md leaves open, with the literature's value as
 // default. It travels with the weights, as JSON in the checkpoint's metadata.
 
 #include <string>

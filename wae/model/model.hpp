@@ -1,5 +1,5 @@
 #pragma once
-// The sequential Wasserstein autoencoder for motion (DESIGN.md §3).
+// The sequential Wasserstein autoencoder for motion (docs/model.md).
 //
 // Shapes: B batch, T frames, D dims, H hidden, Z latent. Clips are time-major: X [T·B, D], rows
 // t·B … t·B + B − 1 are frame t of every clip.

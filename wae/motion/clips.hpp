@@ -4,7 +4,7 @@
 //
 // Shapes: B clips a batch, T frames a clip (50 = 2 s at 25 Hz), D normalized dims (54).
 //   inputs  [T·B, D]: row t·B + b is frame t of clip b (rows t·B .. t·B + B − 1 are time step t)
-//   targets [T·B, D]: row t·B + b is frame T − 1 − t of clip b (the clip reversed, DESIGN.md §3)
+//   targets [T·B, D]: row t·B + b is frame T − 1 − t of clip b (the clip reversed, docs/model.md §3)
 //
 // Worked example:
 //   wae::MotionData data = wae::load_motion_data(dir, wae::martinez_split(), {"walking", "walkingdog"});

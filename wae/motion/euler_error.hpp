@@ -22,7 +22,7 @@
 //   auto raw = wae::load_h36m(dir, {5}, {"walking"});            // walking_1, walking_2 at 50 Hz
 //   auto windows = wae::martinez_test_windows(raw, 10);           // 8 windows, starts 1087, 955, ...
 //   Eigen::VectorXd e = wae::mean_euler_error(windows, wae::zero_velocity(windows));   // [10]
-//   e(1), e(3), e(7), e(9)   // 0.394, 0.678, 0.986, 1.152 (DESIGN.md §4)
+//   e(1), e(3), e(7), e(9)   // 0.394, 0.678, 0.986, 1.152 (docs/data.md §5)
 
 #include <cstdint>
 #include <random>

@@ -1,7 +1,7 @@
 #pragma once
 // Human3.6M exponential-map files: reading one file, and a folder of subjects and actions.
 //
-// A file is text, one frame a line, 99 comma-separated numbers, 50 Hz (DESIGN.md §4): dims 0–2 the
+// A file is text, one frame a line, 99 comma-separated numbers, 50 Hz (docs/data.md §1): dims 0–2 the
 // root translation, dims 3+3j..5+3j the exponential map of joint j (0..31). A folder is laid out
 // S<subject>/<action>_<n>.txt, e.g. S5/walking_2.txt is subject 5, action "walking", sub-sequence 2.
 //

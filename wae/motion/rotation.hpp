@@ -3,7 +3,7 @@
 //
 // An exponential map r ∈ R³ is axis × angle (radians): θ = ‖r‖, k = r/θ. Its matrix is Rodrigues'
 // R = I + sin θ K + (1 − cos θ) K², K = [k]× (the cross-product matrix). H3.6M stores one such
-// triple per joint (DESIGN.md §4); the skeleton composes them as row vectors (p · R), and the
+// triple per joint (docs/data.md §4); the skeleton composes them as row vectors (p · R), and the
 // Euler-angle metric converts them with SRNN's RotMat2Euler.
 //
 // Worked example:

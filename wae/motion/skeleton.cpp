@@ -28,7 +28,7 @@ void require_99(Eigen::Index cols, const char* what) {
 }  // namespace
 
 const std::array<Joint, kNumJoints>& h36m_skeleton() {
-  // Parents and offsets from DESIGN.md §4 (Martinez et al.'s _some_variables); names from H3.6M.
+  // Parents and offsets from Martinez et al.'s forward_kinematics.py (_some_variables, docs/data.md §4); names from H3.6M.
   static const std::array<Joint, kNumJoints> joints = {{
       {"Hips", -1, v(0, 0, 0), C},
       {"RightUpLeg", 0, v(-132.948591, 0, 0), R},

@@ -2,7 +2,7 @@
 // Synthetic human motions on the H3.6M skeleton, in the H3.6M text format: the default data set,
 // so that the demo and the tests run without a download.
 //
-// Shapes: T frames at 50 Hz, 99 values a frame with the H3.6M files' meaning (DESIGN.md §4):
+// Shapes: T frames at 50 Hz, 99 values a frame with the H3.6M files' meaning (docs/data.md §1):
 // dims 0-2 the root's translation since the previous frame, in the previous frame's root
 // coordinates, dims 3-5 the root's rotation since the previous frame, dims 3+3j..5+3j joint j's
 // local exponential map (row vectors, skeleton.hpp). The first frame's root is the origin and the

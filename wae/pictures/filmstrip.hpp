@@ -22,7 +22,7 @@
 //   front: the camera faces the body, image right = L, nearer = F (the body's left on the right);
 //   side:  the camera at the body's right, image right = F (the body walks rightwards), nearer = −L.
 // Nearer bones are drawn over farther ones.
-// Upright: the data's root rotations are per-frame increments (DESIGN.md §4), so FK leaves the
+// Upright: the data's root rotations are per-frame increments (docs/data.md §4), so FK leaves the
 // body leaning as its pelvis tilts (S1 walking: the neck up to 25° off vertical). With `upright`,
 // each row is turned, the same for all its figures, so that their mean hips → neck direction is
 // vertical; the lean of one figure against another stays.

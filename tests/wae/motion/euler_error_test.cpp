@@ -1,5 +1,5 @@
 // The Euler-angle metric by hand on synthetic frames, numpy's randint reproducing Martinez et al.'s
-// test starts, and on the real data the published zero-velocity errors of DESIGN.md §4.
+// test starts, and on the real data the published zero-velocity errors of docs/data.md §5.
 #include "wae/motion/euler_error.hpp"
 
 #include <gtest/gtest.h>
@@ -74,7 +74,7 @@ TEST(EulerError, IsTheNormOverVaryingNonRootDims) {
 
 TEST(EulerError, NumpyRandintReproducesMartinezStarts) {
   // The 25 Hz lengths of S5's sub-sequences 1 and 2 (the data README: ⌈3000/2⌉, ⌈2521/2⌉ for
-  // walking, ⌈1937/2⌉, ⌈2135/2⌉ for walking dog); the starts are DESIGN.md §4's.
+  // walking, ⌈1937/2⌉, ⌈2135/2⌉ for walking dog); the starts are docs/data.md §5's.
   EXPECT_EQ(wae::martinez_test_starts(1500, 1261), (std::vector<int>{1087, 955, 1145, 332, 660, 304, 201, 54}));
   EXPECT_EQ(wae::martinez_test_starts(969, 1068), (std::vector<int>{402, 374, 63, 156, 305, 121, 332, 414}));
   expect_error([] { wae::martinez_test_starts(166, 1000); }, "166 frames");
@@ -122,7 +122,7 @@ TEST(EulerError, WindowsFollowMartinezIndexing) {
   expect_error([&] { wae::mean_euler_error(windows, {zv[0]}); }, "1 predictions for 8 windows");
 }
 
-// Zero velocity on S5 (every future frame = frame c − 1): DESIGN.md §4 to the 3 decimals given.
+// Zero velocity on S5 (every future frame = frame c − 1): docs/data.md §5 to the 3 decimals given.
 TEST(EulerErrorReal, ZeroVelocityBaselineMatchesMartinez) {
   const char* dir = std::getenv("H36M_DIR");
   if (dir == nullptr) GTEST_SKIP() << "H36M_DIR is not set";

@@ -1,5 +1,5 @@
 // Martinez et al.'s preprocessing: statistics by hand on tiny sequences, the 50 → 25 Hz even frames,
-// normalize/unnormalize, the JSON form, and on the real data the 54 used dims of DESIGN.md §4.
+// normalize/unnormalize, the JSON form, and on the real data the 54 used dims of docs/data.md §2.
 #include "wae/motion/normalization.hpp"
 
 #include <gtest/gtest.h>
@@ -128,7 +128,7 @@ TEST(Normalization, JsonErrorsNameTheField) {
   expect_error([&] { wae::Normalization::from_json(with("std", {1.5, 2, 1, 3})); }, "ignored dim 1 has std 2");
 }
 
-// Martinez et al.'s training subjects, every action of this copy: exactly DESIGN.md's 54 dims.
+// Martinez et al.'s training subjects, every action of this copy: exactly docs/data.md §2's 54 dims.
 TEST(NormalizationReal, TrainingSetUsesTheFiftyFourDims) {
   const char* dir = std::getenv("H36M_DIR");
   if (dir == nullptr) GTEST_SKIP() << "H36M_DIR is not set";
