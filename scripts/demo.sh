@@ -3,5 +3,6 @@
 # minutes, then samples, reconstructs, interpolates and evaluates (files under out/demo/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh build/release
+# Only the program the demo runs: the tests and benchmarks are scripts/test.sh's to build.
+scripts/setup.sh build/release --target motion-wae
 build/release/apps/motion-wae demo "$@"
