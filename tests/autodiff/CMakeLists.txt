@@ -9,4 +9,4 @@ target_compile_definitions(verification PRIVATE MWAE_SOURCE_DIR="${PROJECT_SOURC
 add_test(NAME verification COMMAND verification)
 set_tests_properties(verification PROPERTIES LABELS verification)
 
-mwae_test(autodiff_test SOURCES tape_test.cpp composite_test.cpp LIBS autodiff_gradcheck LABELS autodiff)
+mwae_test(autodiff_test SOURCES tape_test.cpp composite_test.cpp dropout_test.cpp LIBS autodiff_gradcheck LABELS autodiff)
