@@ -1,8 +1,11 @@
 #pragma once
 // Adam (Kingma & Ba 2015), with torch.optim.Adam's conventions: L2 weight decay added to the
-// gradient (not AdamW's decoupled decay), ε added to √v̂, one step count for all parameters.
+// gradient, ε added to √v̂, one step count for all parameters. With Options::decoupled it is
+// AdamW (Loshchilov & Hutter 2019) as torch.optim.AdamW: the decay shrinks θ directly, before the
+// Adam step, and never enters the moments, so a parameter with large gradients is not decayed less.
 //
 //   nn::Adam<float>::Options o;                // lr 1e-3, β (0.9, 0.999), ε 1e-8
+//   auto w = nn::Adam<float>::Options::adamw(); // the same, decoupled weight decay 0.01 (torch's AdamW)
 //   nn::Adam<float> adam(model.parameters(), o);
 //   for (...) {
 //     model.zero_grad();
@@ -30,6 +33,15 @@ class Adam {
  public:
   struct Options {
     double lr = 1e-3, beta1 = 0.9, beta2 = 0.999, eps = 1e-8, weight_decay = 0;
+    bool decoupled = false;  // weight_decay as AdamW's θ ← θ − lr·λθ rather than L2 in the gradient
+
+    // torch.optim.AdamW's defaults: Adam's, with decoupled weight decay 0.01
+    static Options adamw(double weight_decay = 0.01) {
+      Options o;
+      o.weight_decay = weight_decay;
+      o.decoupled = true;
+      return o;
+    }
   };
 
   Adam(NamedParameters<T> params, Options o) : params_(std::move(params)), o_(o) {
@@ -48,7 +60,9 @@ class Adam {
     // The bias corrections 1 − βᵗ, in double: they are scalars, and 1 − β₂ᵗ is tiny early on.
     const double bias1 = 1 - std::pow(o_.beta1, double(t_));
     const double bias2 = 1 - std::pow(o_.beta2, double(t_));
-    const T beta1(o_.beta1), beta2(o_.beta2), lr(o_.lr), eps(o_.eps), decay(o_.weight_decay);
+    const T beta1(o_.beta1), beta2(o_.beta2), lr(o_.lr), eps(o_.eps);
+    const T decay(o_.decoupled ? 0 : o_.weight_decay);                // L2, into the gradient
+    const T shrink(o_.decoupled ? 1 - o_.lr * o_.weight_decay : 1);   // decoupled: in double, then rounded, as torch
     const T one_minus_beta1(1 - o_.beta1), one_minus_beta2(1 - o_.beta2);  // in double, then rounded, as torch
     const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2));
     // Each line below is an Eigen expression over a chunk of a tensor; g, m_hat and sqrt_v_hat
@@ -66,7 +80,9 @@ class Adam {
         auto theta = Chunk(theta_data + begin, n);
         auto m = Chunk(m_[k].data() + begin, n);
         auto v = Chunk(v_[k].data() + begin, n);
-        // g = ∇θ + λθ  (torch's L2 weight decay)
+        // θ ← θ − lr·λθ = (1 − lr·λ)θ  (AdamW's decoupled decay, before the step; skipped without it)
+        if (o_.decoupled) theta *= shrink;
+        // g = ∇θ + λθ  (torch's L2 weight decay; λ here is 0 when decoupled)
         const auto g = ConstChunk(grad_data + begin, n) + decay * theta;
         // m ← β₁m + (1 − β₁)g
         m = beta1 * m + one_minus_beta1 * g;
