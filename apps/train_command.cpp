@@ -70,6 +70,8 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_flag("--residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1}");
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
+  cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
 }
 
 void add_train_options(CLI::App& cmd, TrainArgs& a) {
@@ -81,7 +83,12 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--batch", a.options.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
   cmd.add_option("--lr", a.options.lr, "learning rate")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+  cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch (or per --lr-decay-every steps)")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+  cmd.add_option("--lr-decay-every", a.options.lr_decay_every, "steps between learning-rate decays (0: once an epoch)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--warmup", a.options.warmup, "steps of linear learning-rate warmup (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay λ (AdamW; L2 with sgd)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--optimizer", a.options.optimizer, "adam or sgd")->check(CLI::IsMember({"adam", "sgd"}))->capture_default_str();
   cmd.add_option("--init", a.init, "start from the weights of this checkpoint")->check(CLI::ExistingFile);

@@ -16,11 +16,13 @@ struct ModelConfig {
   bool residual = false;     // y_t = Linear(h_t) + y_{t−1} (Martinez et al.'s residual form)
   double mmd_weight = 0.1;   // λ (the authors' released configuration)
   bool fused = true;         // fused GRU ops; false runs the composed reference (same numbers)
+  double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
-          {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused}};
+          {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
+          {"dropout", c.dropout}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field throws with its name.
@@ -41,6 +43,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   get("residual", c.residual);
   get("mmd_weight", c.mmd_weight);
   if (j.contains("fused")) get("fused", c.fused);
+  if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
   return c;
 }
 

@@ -10,6 +10,7 @@
 //             its own output is its next input, in training as in sampling       Y [T·B, D]
 //   target:   the clip reversed, y_t ≈ x_{T+1−t}
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
+//   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);
 //   wae::SequentialWAE<float> model(config, rng);
@@ -32,6 +33,16 @@
 
 namespace wae {
 
+// Whether a forward pass trains (dropout on, its masks drawn from `masks`) or evaluates (no
+// dropout: the default). Passed explicitly, so that every call site says which one it is.
+struct ForwardMode {
+  bool training = false;
+  std::mt19937_64* masks = nullptr;
+
+  static ForwardMode evaluation() { return {}; }
+  static ForwardMode train(std::mt19937_64& masks) { return {true, &masks}; }
+};
+
 template <typename T>
 class SequentialWAE : public nn::Module<T> {
  public:
@@ -53,15 +64,15 @@ class SequentialWAE : public nn::Module<T> {
   nn::Linear<T> readout;      // h_t → y_t
 
   // X [T·B, D] → z [B, Z]
-  ad::Var<T> encode(ad::Var<T> X, ad::Index batch) const {
+  ad::Var<T> encode(ad::Var<T> X, ad::Index batch, ForwardMode mode = {}) const {
     auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, config.hidden));
-    return to_latent.forward(encoder.forward(X, h0, batch).last);
+    return to_latent.forward(encoder.forward(drop(X, mode), h0, batch).last);
   }
 
   // z [B, Z] → Y [T·B, D], the clip in reverse time order
-  ad::Var<T> decode(ad::Var<T> z, ad::Index frames) const {
+  ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}) const {
     const ad::Index B = z.rows();
-    ad::Var<T> h = from_latent.forward(z);
+    ad::Var<T> h = drop(from_latent.forward(z), mode);
     if (config.fused)  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
       return nn::gru_decoder(h, decoder.weight_ih.var, decoder.weight_hh.var, decoder.bias_ih.var,
                              decoder.bias_hh.var, readout.weight.var, readout.bias.var, frames, config.residual);
@@ -85,12 +96,29 @@ class SequentialWAE : public nn::Module<T> {
   }
 
  private:
+  // Where dropout goes: where each recurrence takes its input as one tensor. On the clip X, every
+  // joint angle of every frame, before the encoder: it must then infer the motion from partial
+  // poses (a denoising autoencoder's task) rather than key on exact values of the training people.
+  // On the decoder's h_0 = from_latent(z): the decoder cannot lean on a few units of the code's
+  // projection. The decoder's per-frame inputs are its own outputs, fed back inside the fused
+  // recurrence (nn/gru_decoder.hpp); dropping them would need a mask per frame inside that op, and
+  // would corrupt the very outputs it is trained to continue from, so they are left alone. Both
+  // places are one op on a whole tensor outside the fused ops, so fused and composed paths see the
+  // same masks, and the masks are drawn in a fixed order (X's, then h_0's).
+  ad::Var<T> drop(ad::Var<T> x, const ForwardMode& mode) const {
+    if (!mode.training || config.dropout == 0) return x;
+    if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");
+    return ad::dropout(x, config.dropout, *mode.masks, true);
+  }
+
   static const ModelConfig& checked(const ModelConfig& c) {
     if (c.dims <= 0 || c.dims % 3 != 0)
       throw std::invalid_argument(fmt::format("model: dims = {} must be a positive multiple of 3 (joint triples)", c.dims));
     if (c.hidden <= 0 || c.latent <= 0 || c.frames <= 0)
       throw std::invalid_argument(fmt::format("model: hidden = {}, latent = {}, frames = {} must be positive", c.hidden,
                                               c.latent, c.frames));
+    if (!(c.dropout >= 0 && c.dropout < 1))
+      throw std::invalid_argument(fmt::format("model: dropout = {} must be in [0, 1)", c.dropout));
     return c;
   }
 };
@@ -107,15 +135,16 @@ struct Losses {
   ad::Var<T> z;                           // the codes [B, Z]
 };
 
-// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I)
+// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
 template <typename T>
-Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch) {
+Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
+                   ForwardMode mode = {}) {
   if (X.rows() != target.rows() || X.cols() != target.cols())
     throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
                                             ad::shape_str(target.value())));
   Losses<T> l;
-  l.z = model.encode(X, batch);
-  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch);
+  l.z = model.encode(X, batch, mode);
+  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch, mode);
   l.reconstruction = reconstruction_loss(Y, target);
   l.mmd = mmd(l.z, prior);
   l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);

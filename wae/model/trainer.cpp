@@ -8,6 +8,7 @@
 
 #include "nn/checkpoint.hpp"
 #include "nn/clip.hpp"
+#include "nn/schedule.hpp"
 
 namespace wae {
 
@@ -18,7 +19,8 @@ constexpr std::size_t kValidationClips = 256;
 
 nlohmann::json options_json(const TrainOptions& o) {
   return {{"batch", o.batch}, {"lr", o.lr},           {"lr_decay", o.lr_decay}, {"clip", o.clip},
-          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed}};
+          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed},
+          {"lr_decay_every", o.lr_decay_every}, {"warmup", o.warmup}, {"weight_decay", o.weight_decay}};
 }
 
 void check_options(const ModelConfig& c, const TrainOptions& o) {
@@ -31,6 +33,12 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (o.optimizer != "adam" && o.optimizer != "sgd")
     throw std::invalid_argument(fmt::format("--optimizer '{}': expected adam or sgd", o.optimizer));
   if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
+  if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("--dropout {}: must be in [0, 1)", c.dropout));
+  if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
+    throw std::invalid_argument(fmt::format("--weight-decay {}: must be finite and ≥ 0", o.weight_decay));
+  if (o.lr_decay_every < 0)
+    throw std::invalid_argument(fmt::format("--lr-decay-every {}: must be ≥ 0 (0: once an epoch)", o.lr_decay_every));
+  if (o.warmup < 0) throw std::invalid_argument(fmt::format("--warmup {}: must be ≥ 0", o.warmup));
 }
 
 std::vector<Clip> spread(std::vector<Clip> clips, std::size_t n) {
@@ -47,10 +55,13 @@ Trainer::Optimizer Trainer::make_optimizer(SequentialWAE<float>& model, const Tr
     typename nn::SGD<float>::Options s;
     s.lr = o.lr;
     s.momentum = o.momentum;
+    s.weight_decay = o.weight_decay;
     return Optimizer(std::in_place_type<nn::SGD<float>>, model.parameters(), s);
   }
   typename nn::Adam<float>::Options a;
   a.lr = o.lr;
+  a.weight_decay = o.weight_decay;
+  a.decoupled = true;  // AdamW: with weight_decay 0 the same bits as Adam
   return Optimizer(std::in_place_type<nn::Adam<float>>, model.parameters(), a);
 }
 
@@ -84,7 +95,16 @@ long Trainer::step_count() const {
 }
 
 double Trainer::lr() const {
-  return options_.lr * std::pow(options_.lr_decay, double(step_count() / epoch_steps_));
+  const long every = options_.lr_decay_every > 0 ? options_.lr_decay_every : epoch_steps_;
+  return nn::StepDecay(options_.lr, options_.lr_decay, every, options_.warmup).lr(step_count());
+}
+
+std::mt19937_64 Trainer::dropout_generator(std::uint64_t seed, long steps_taken) {
+  const auto step = static_cast<std::uint64_t>(steps_taken);
+  // seed_seq's mixing is specified by the standard: the same masks with any library.
+  std::seed_seq seq{std::uint32_t(seed), std::uint32_t(seed >> 32), std::uint32_t(step), std::uint32_t(step >> 32),
+                    std::uint32_t(0xd20u)};
+  return std::mt19937_64(seq);
 }
 
 void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
@@ -98,8 +118,10 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   ad::NoGrad<float> maybe_off(tape_);
   tape_.set_grad_enabled(train);
   model_.place_on(tape_);
+  std::mt19937_64 masks = dropout_generator(options_.seed, step_count());
+  const ForwardMode mode = train ? ForwardMode::train(masks) : ForwardMode::evaluation();
   const Losses<float> l =
-      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows());
+      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows(), mode);
   StepLosses out;
   out.reconstruction = l.reconstruction.value()(0, 0);
   out.mmd = l.mmd.value()(0, 0);

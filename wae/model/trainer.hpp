@@ -12,7 +12,8 @@
 //   trainer.save("run/last.safetensors");       // weights, optimizer, step, generator, config, statistics
 //
 // Every random draw of a run (clips and prior samples) comes from one generator that the checkpoint
-// stores, so a run resumed from a checkpoint continues exactly as if it had not stopped.
+// stores, so a run resumed from a checkpoint continues exactly as if it had not stopped. The dropout
+// masks of step s come from a generator seeded by (seed, s) alone, so they need no stored state.
 
 #include <cstdint>
 #include <map>
@@ -33,7 +34,10 @@ namespace wae {
 struct TrainOptions {
   long batch = 32;
   double lr = 1e-3;
-  double lr_decay = 0.999;     // multiplied into the learning rate once per epoch
+  double lr_decay = 0.999;     // multiplied into the learning rate once per epoch (or per lr_decay_every steps)
+  long lr_decay_every = 0;     // steps between decays; 0: one epoch (nn/schedule.hpp's StepDecay either way)
+  long warmup = 0;             // steps of linear warmup from lr / warmup to lr; 0: none
+  double weight_decay = 0;     // adam: AdamW's decoupled decay; sgd: L2 (the same without momentum)
   double clip = 5;             // global gradient-norm bound (Martinez et al.); 0 disables clipping
   std::string optimizer = "adam";  // or "sgd"
   double momentum = 0.9;       // for sgd
@@ -63,6 +67,9 @@ class Trainer {
   // Steps in one epoch: as many clips as fit in the training frames, over the batch.
   long epoch_steps() const { return epoch_steps_; }
   double lr() const;
+  // The generator of the dropout masks of the step after `steps_taken`: a function of the seed and
+  // the step alone, so that a resumed run draws the masks it would have drawn.
+  static std::mt19937_64 dropout_generator(std::uint64_t seed, long steps_taken);
 
   // Weights, optimizer state, step, generator, and as metadata the model configuration
   // ("config"), the normalization ("normalization"), the options ("train_options") and "actions".

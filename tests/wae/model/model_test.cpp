@@ -79,9 +79,12 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 
 // The whole loss as a function of the clip, the prior samples and every parameter: checked with
 // Jets through the 50-frame self-feeding decoder (its own outputs are its inputs) and the MMD.
-void check_whole_model(long frames, bool residual, bool fused) {
+// With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
+// the double and the Jet runs (and the finite differences) see the same, fixed masks.
+void check_whole_model(long frames, bool residual, bool fused, double dropout = 0) {
   std::mt19937_64 rng(4);
-  const wae::ModelConfig config = tiny(frames, residual, fused);
+  wae::ModelConfig config = tiny(frames, residual, fused);
+  config.dropout = dropout;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
@@ -92,7 +95,8 @@ void check_whole_model(long frames, bool residual, bool fused) {
     wae::SequentialWAE<S> model(config, unused);
     size_t k = 3;
     for (auto& [name, p] : model.parameters()) p->var = x[k++];
-    return wae::wae_loss(model, x[0], x[1], x[2], B).total;
+    std::mt19937_64 masks(17);
+    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks)).total;
   };
   ad::GradcheckOptions options;
   options.rounds = 1;
@@ -100,11 +104,61 @@ void check_whole_model(long frames, bool residual, bool fused) {
   const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
   EXPECT_TRUE(r.ok()) << r.summary();
   EXPECT_TRUE(r.ops.count("groupwise_norm"));
+  EXPECT_EQ(r.ops.count("dropout"), dropout > 0 ? 1u : 0u);
 }
 
 TEST(Model, WholeLossGradientAgreesWithJets) { check_whole_model(50, false, false); }
 TEST(Model, WholeLossGradientAgreesWithJetsResidual) { check_whole_model(50, true, false); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50, true, true); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithDropout) { check_whole_model(50, false, false, 0.3); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedWithDropout) { check_whole_model(50, true, true, 0.3); }
+
+// Dropout acts in training only: an evaluation pass, or p = 0, gives the plain loss to the bit;
+// a training pass with p > 0 another; and the composed and fused paths see the same masks.
+TEST(Model, DropoutActsOnlyInTrainingAndAlikeOnBothPaths) {
+  std::mt19937_64 rng(6);
+  const ad::Index B = 4, T = 12;
+  const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
+                          prior = gaussian(B, 3, rng).cast<float>();
+  auto loss = [&](double p, bool fused, bool training) {
+    wae::ModelConfig c = tiny(T, false, fused);
+    c.dropout = p;
+    std::mt19937_64 init(7), masks(8);
+    wae::SequentialWAE<float> model(c, init);
+    ad::Tape<float> tape;
+    model.place_on(tape);
+    const wae::ForwardMode mode = training ? wae::ForwardMode::train(masks) : wae::ForwardMode::evaluation();
+    return wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B, mode).total.value()(0, 0);
+  };
+  const float plain = loss(0, true, false);
+  EXPECT_EQ(loss(0, true, true), plain);
+  EXPECT_EQ(loss(0.5, true, false), plain);
+  const float dropped = loss(0.5, true, true);
+  EXPECT_NE(dropped, plain);
+  EXPECT_NEAR(loss(0.5, false, true), dropped, 1e-5f * std::abs(dropped));
+  // A training pass with dropout and no generator is a clear error, not a silent evaluation.
+  wae::ModelConfig c = tiny(T, false, true);
+  c.dropout = 0.5;
+  std::mt19937_64 init(7);
+  wae::SequentialWAE<float> model(c, init);
+  ad::Tape<float> tape;
+  model.place_on(tape);
+  EXPECT_THROW(model.encode(tape.constant(X), B, wae::ForwardMode{true, nullptr}), std::invalid_argument);
+  c.dropout = 1;
+  EXPECT_THROW(wae::SequentialWAE<float>(c, init), std::invalid_argument);
+}
+
+TEST(Model, ConfigWithoutDropoutLoadsAsZeroAndRoundTrips) {
+  wae::ModelConfig c = tiny(9, false, true);
+  nlohmann::json old = wae::to_json(c);
+  old.erase("dropout");  // a checkpoint written before dropout existed
+  EXPECT_EQ(wae::config_from_json(old).dropout, 0.0);
+  c.dropout = 0.25;
+  EXPECT_EQ(wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump())).dropout, 0.25);
+  nlohmann::json bad = wae::to_json(c);
+  bad["dropout"] = "a lot";
+  EXPECT_THROW(wae::config_from_json(bad), std::runtime_error);
+}
 
 }  // namespace
 

@@ -1,0 +1,171 @@
+// The trainer's regularization and schedule options: without them a run keeps its numbers; with
+// dropout it changes and still resumes exactly; the learning rate follows the step schedule; AdamW's
+// decay and bad options reach the optimizer and the user.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "nn/schedule.hpp"
+#include "wae/model/trainer.hpp"
+#include "wae/motion/synthetic.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class TrainerOptions : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = (fs::temp_directory_path() / ("motion-wae-trainer-" + std::to_string(::getpid()))).string();
+    wae::SyntheticOptions s;
+    s.subjects = {1, 5};
+    s.actions = {"walking"};
+    s.sequences = 1;
+    s.walking_seconds = 20;
+    wae::write_synthetic_dataset(dir_, s);
+    wae::Split split;
+    split.train = {1};
+    split.test = {5};
+    data_ = new wae::MotionData(wae::load_motion_data(dir_, split, {"walking"}));
+  }
+  static void TearDownTestSuite() {
+    delete data_;
+    fs::remove_all(dir_);
+  }
+  static wae::ModelConfig config(double dropout = 0) {
+    wae::ModelConfig c;
+    c.dims = data_->stats.dims(), c.hidden = 8, c.latent = 3, c.frames = 10, c.dropout = dropout;
+    return c;
+  }
+  static wae::TrainOptions options() {
+    wae::TrainOptions o;
+    o.batch = 4;
+    o.lr = 1e-2;
+    return o;
+  }
+  static std::vector<double> losses(wae::Trainer& t, int steps) {
+    std::vector<double> out;
+    for (int s = 0; s < steps; ++s) {
+      const wae::StepLosses l = t.step();
+      out.insert(out.end(), {l.reconstruction, l.mmd, l.grad_norm, l.lr});
+    }
+    return out;
+  }
+  static std::vector<float> weights(wae::Trainer& t) {
+    std::vector<float> out;
+    for (auto& [name, p] : t.model().parameters()) out.insert(out.end(), p->value.data(), p->value.data() + p->size());
+    return out;
+  }
+  static std::string dir_;
+  static wae::MotionData* data_;
+};
+std::string TrainerOptions::dir_;
+wae::MotionData* TrainerOptions::data_ = nullptr;
+
+// With p > 0 the training losses and weights differ from p = 0 (the model's own tests show that
+// p = 0 is the plain loss to the bit), and validation, an evaluation pass, is deterministic.
+TEST_F(TrainerOptions, DropoutChangesTheTrainingLossOnly) {
+  wae::Trainer a(config(0), options(), *data_), d(config(0.3), options(), *data_);
+  const std::vector<double> la = losses(a, 4), ld = losses(d, 4);
+  EXPECT_NE(ld[0], la[0]) << "the first reconstruction";
+  EXPECT_NE(weights(d), weights(a));
+  for (double v : ld) EXPECT_TRUE(std::isfinite(v));
+  // Validation is an evaluation pass: no dropout, the same number twice.
+  EXPECT_EQ(d.validate().reconstruction, d.validate().reconstruction);
+}
+
+// The masks of step s come from (seed, s): a run resumed from step 3 continues as the straight run.
+TEST_F(TrainerOptions, ADropoutRunResumesExactly) {
+  const std::string path = dir_ + "/dropout.safetensors";
+  wae::Trainer straight(config(0.3), options(), *data_);
+  const std::vector<double> all = losses(straight, 6);
+  wae::Trainer first(config(0.3), options(), *data_);
+  losses(first, 3);
+  first.save(path);
+  wae::Trainer second(config(0.3), options(), *data_);
+  second.resume(path);
+  const std::vector<double> rest = losses(second, 3);
+  EXPECT_EQ(rest, std::vector<double>(all.begin() + 12, all.end()));
+  EXPECT_EQ(weights(second), weights(straight));
+  // A checkpoint with another dropout is another configuration: refused, naming both.
+  wae::Trainer other(config(0.1), options(), *data_);
+  EXPECT_THROW(other.resume(path), std::runtime_error);
+}
+
+TEST_F(TrainerOptions, DropoutGeneratorIsAFunctionOfSeedAndStep) {
+  EXPECT_EQ(wae::Trainer::dropout_generator(1, 5)(), wae::Trainer::dropout_generator(1, 5)());
+  EXPECT_NE(wae::Trainer::dropout_generator(1, 5)(), wae::Trainer::dropout_generator(1, 6)());
+  EXPECT_NE(wae::Trainer::dropout_generator(1, 5)(), wae::Trainer::dropout_generator(2, 5)());
+  EXPECT_NE(wae::Trainer::dropout_generator(1, 0)(), wae::Trainer::dropout_generator(1ull << 32, 0)());
+}
+
+// The learning rate a step uses: per epoch by default (the formula before StepDecay existed), or
+// every k steps after a warmup.
+TEST_F(TrainerOptions, LearningRateFollowsTheStepSchedule) {
+  wae::TrainOptions o = options();
+  o.lr_decay = 0.5;
+  wae::Trainer per_epoch(config(), o, *data_);
+  const long epoch = per_epoch.epoch_steps();
+  for (long s = 0; s < 3; ++s) {
+    const double expected = o.lr * std::pow(0.5, double(s / epoch));
+    EXPECT_EQ(per_epoch.step().lr, expected) << "step " << s;
+  }
+  o.lr_decay_every = 2;
+  o.warmup = 3;
+  wae::Trainer scheduled(config(), o, *data_);
+  const nn::StepDecay d(o.lr, 0.5, 2, 3);
+  const double expected[] = {o.lr / 3, o.lr * 2 / 3, o.lr * 0.5, o.lr * 0.5, o.lr * 0.25};
+  for (long s = 0; s < 5; ++s) {
+    const double lr = scheduled.step().lr;
+    EXPECT_EQ(lr, d.lr(s)) << "step " << s;
+    EXPECT_DOUBLE_EQ(lr, expected[s]) << "step " << s;
+  }
+}
+
+// --weight-decay reaches the optimizer: a strong decay shrinks the weights within a few steps, and
+// weight decay 0 (AdamW's update with λ = 0) is the default run to the bit.
+TEST_F(TrainerOptions, WeightDecayShrinksTheWeights) {
+  wae::TrainOptions o = options();
+  wae::Trainer plain(config(), o, *data_);
+  o.weight_decay = 0;
+  wae::Trainer zero(config(), o, *data_);
+  o.weight_decay = 5;  // lr·λ = 0.05 a step: visible in a few steps
+  wae::Trainer decayed(config(), o, *data_);
+  losses(plain, 5), losses(zero, 5), losses(decayed, 5);
+  EXPECT_EQ(weights(plain), weights(zero));
+  double norm_plain = 0, norm_decayed = 0;
+  for (float w : weights(plain)) norm_plain += double(w) * w;
+  for (float w : weights(decayed)) norm_decayed += double(w) * w;
+  EXPECT_LT(norm_decayed, 0.8 * norm_plain);
+}
+
+TEST_F(TrainerOptions, BadOptionsNameTheOption) {
+  auto message = [&](const wae::ModelConfig& c, const wae::TrainOptions& o) {
+    try {
+      wae::Trainer t(c, o, *data_);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  wae::TrainOptions o = options();
+  EXPECT_NE(message(config(1.0), o).find("--dropout 1"), std::string::npos);
+  EXPECT_NE(message(config(-0.1), o).find("--dropout -0.1"), std::string::npos);
+  o.weight_decay = -1;
+  EXPECT_NE(message(config(), o).find("--weight-decay -1"), std::string::npos);
+  o = options();
+  o.lr_decay_every = -2;
+  EXPECT_NE(message(config(), o).find("--lr-decay-every -2"), std::string::npos);
+  o = options();
+  o.warmup = -3;
+  EXPECT_NE(message(config(), o).find("--warmup -3"), std::string::npos);
+}
+
+}  // namespace
