@@ -57,7 +57,7 @@ long fit_and_score(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const Eig
     const ad::Var<double> logit = model.forward(tape.constant(xs));  // [N, 1]
     // −log σ(±z): the logistic loss of each row; + (λ/2)‖w‖²
     const ad::Var<double> fit = -ad::mean(ad::log(ad::sigmoid(ad::mul(tape.constant(sign), logit))));
-    const ad::Var<double> loss = fit + (0.5 * o.l2) * ad::sum(ad::square(model.weight.var));
+    const ad::Var<double> loss = fit + (0.5 * o.l2) * ad::sum(ad::square(model.weight.var(tape)));
     tape.backward(loss);
     model.zero_grad();
     model.take_grads();
