@@ -233,6 +233,8 @@ std::vector<Sequence> load_h36m(const std::string& root, const std::vector<int>&
   return out;
 }
 
-std::string sequence_name(const Sequence& s) { return fmt::format("S{}/{}_{}", s.subject, s.action, s.index); }
+std::string sequence_name(const Sequence& s) {
+  return fmt::format("S{}/{}_{}{}", s.subject, s.action, s.index, s.mirrored ? " mirrored" : "");
+}
 
 }  // namespace wae

@@ -34,6 +34,7 @@ struct Sequence {
   int index = 0;       // the sub-sequence n of <action>_<n>.txt
   std::string path;    // the file it was read from
   Frames frames;       // [N, 99] as read (50 Hz); after preprocessing [N', D] (see normalization.hpp)
+  bool mirrored = false;  // left and right swapped (wae/motion/mirror.hpp), for training only
 };
 
 // The fifteen action names of Human3.6M as the files spell them.
@@ -60,7 +61,7 @@ std::string h36m_dataset_dir(const std::string& root);
 std::vector<Sequence> load_h36m(const std::string& root, const std::vector<int>& subjects,
                                 const std::vector<std::string>& actions, std::vector<std::string>* missing = nullptr);
 
-// "S5/walking_1": how messages and reports name a sequence.
+// "S5/walking_1" (or "S5/walking_1 mirrored"): how messages and reports name a sequence.
 std::string sequence_name(const Sequence& s);
 
 }  // namespace wae
