@@ -25,6 +25,7 @@ struct TrainArgs {
   std::string init, resume;
   long checkpoint_every = 1000;
   long log_every = 100;
+  long patience = 0;  // stop after this many validations without a better one (0: never)
   int threads = 0;
 };
 void add_train_options(CLI::App& command, TrainArgs& args);

@@ -15,7 +15,7 @@ void add_data_options(CLI::App& cmd, DataOptions& o) {
   cmd.add_option("--data", o.data, "Human3.6M folder (S<n>/<action>_<k>.txt); default: the synthetic motions")
       ->check(CLI::ExistingDirectory);
   cmd.add_option("--subjects", o.subjects, "training subjects")->capture_default_str();
-  cmd.add_option("--validation-subjects", o.validation, "validation subjects")->capture_default_str();
+  cmd.add_option("--validation-subjects", o.validation, "validation subjects (empty: none)")->capture_default_str();
   cmd.add_option("--test-subjects", o.test, "held-out subjects")->capture_default_str();
   cmd.add_option("--actions", o.actions, "actions, comma-separated")->capture_default_str();
   cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")->capture_default_str();
@@ -75,7 +75,7 @@ wae::Split split_of(const DataOptions& o) {
 wae::MotionData load_data(const DataOptions& o) {
   const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
   DataOptions options = o;
-  return wae::load_motion_data(root, split_of(options), parse_list(options.actions));
+  return wae::load_motion_data(root, split_of(options), parse_list(options.actions), options.mirror);
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats) {

@@ -3,7 +3,9 @@
 
 #include <atomic>
 #include <csignal>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -88,6 +90,13 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--resume", a.resume, "continue the run saved in this checkpoint exactly")->check(CLI::ExistingFile);
   cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_flag("--mirror", a.data.mirror, "train also on each sequence's left/right mirror image");
+  cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--input-noise", a.options.input_noise, "std of Gaussian noise on the encoder's input (normalized units)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
@@ -107,6 +116,7 @@ int run_train(const TrainArgs& a) {
   const std::string previous = (std::filesystem::path(a.out) / "previous.safetensors").string();
   const std::string diverged = (std::filesystem::path(a.out) / "diverged.safetensors").string();
   const std::string final_path = (std::filesystem::path(a.out) / "final.safetensors").string();
+  const std::string best_path = (std::filesystem::path(a.out) / "best.safetensors").string();
   const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
   CsvLogFile log(csv, !a.resume.empty());
@@ -117,6 +127,22 @@ int run_train(const TrainArgs& a) {
              config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps());
   g_interrupted = false;
   std::signal(SIGINT, on_sigint);
+  // The best validation so far, and its step: from best.safetensors when resuming (unless it comes
+  // from beyond the step resumed, a future that this run replaces).
+  double best = std::numeric_limits<double>::infinity();
+  long best_step = trainer.step_count();
+  if (!a.resume.empty() && std::filesystem::exists(best_path)) {
+    const nn::SafetensorsFile file = nn::read_safetensors(best_path);
+    const auto meta = file.metadata();
+    const auto it = meta.find("val_reconstruction");
+    const long step = nn::checkpoint_step(file);
+    if (it != meta.end() && step <= trainer.step_count()) {
+      best = std::stod(it->second);
+      best_step = step;
+    }
+  }
+  if (!trainer.has_validation())
+    fmt::print(stderr, "note: no validation clips (--validation-subjects): no best.safetensors, no --patience\n");
   Progress progress(trainer.step_count(), a.steps, a.log_every);
   // The rolling checkpoint keeps the one before it: when a step fails, the checkpoint written just
   // before holds the very weights that failed, and the one before it is the last good one.
@@ -149,9 +175,22 @@ int run_train(const TrainArgs& a) {
     progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}", l.reconstruction, l.mmd));
     if (s % a.log_every == 0 || s == a.steps) {
       const wae::StepLosses v = trainer.validate();
-      log.append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.2f}", s,
+      // Without validation subjects the validation cells stay empty.
+      auto cell = [](double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(); };
+      log.append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
                              double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
-                             v.reconstruction, v.mmd, l.grad_norm, progress.seconds()));
+                             cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds()));
+      if (std::isfinite(v.reconstruction) && v.reconstruction < best) {
+        best = v.reconstruction;
+        best_step = s;
+        trainer.save(best_path, {{"val_reconstruction", fmt::format("{:.17g}", best)}});
+      }
+      if (a.patience > 0 && trainer.has_validation() && s - best_step >= a.patience * a.log_every) {
+        progress.interrupt();
+        fmt::print("no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
+                   a.patience, best, best_step, s);
+        break;
+      }
     }
     if (s % a.checkpoint_every == 0) save_last();
     if (g_interrupted) {
@@ -172,6 +211,7 @@ int run_train(const TrainArgs& a) {
   if (std::filesystem::exists(csv) && wae::read_csv_log(csv).rows() > 0)  // no rows with --steps 0
     wae::plot_csv_log(csv, png, {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"}, plot);
   fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
+  if (std::isfinite(best)) fmt::print("best        {} (validation reconstruction {:.4f} at step {})\n", best_path, best, best_step);
   return 0;
 }
 

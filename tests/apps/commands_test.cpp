@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
 #include "wae/pictures/plot.hpp"
 
@@ -85,11 +87,56 @@ class Commands : public testing::Test {
 std::string Commands::root_;
 
 TEST_F(Commands, TrainWritesCheckpointsLogAndCurves) {
-  for (const char* f : {"final.safetensors", "last.safetensors", "train_log.csv", "loss.png"})
+  for (const char* f : {"final.safetensors", "last.safetensors", "best.safetensors", "train_log.csv", "loss.png"})
     EXPECT_TRUE(fs::exists(fs::path(root_) / "train" / f)) << f;
   const wae::CsvLog log = wae::read_csv_log(root_ + "/train/train_log.csv");
   EXPECT_EQ(log.rows(), 3u);  // steps 2, 4, 6
   EXPECT_EQ(log.column("step").back(), 6);
+}
+
+// best.safetensors holds the weights of the logged step with the least validation reconstruction.
+void expect_best_is_the_logs_minimum(const std::string& dir) {
+  const wae::CsvLog log = wae::read_csv_log(dir + "/train_log.csv");
+  const std::vector<double>& val = log.column("val_reconstruction");
+  const auto k = std::size_t(std::min_element(val.begin(), val.end()) - val.begin());
+  const nn::SafetensorsFile best = nn::read_safetensors(dir + "/best.safetensors");
+  EXPECT_EQ(double(nn::checkpoint_step(best)), log.column("step")[k]);
+  EXPECT_NEAR(std::stod(best.metadata().at("val_reconstruction")), val[k], 1e-4 * val[k]);
+}
+
+TEST_F(Commands, BestCheckpointAndPatience) {
+  expect_best_is_the_logs_minimum(root_ + "/train");
+  // At a learning rate this high the validation loss soon stops improving: patience 1 stops the
+  // run at the first validation that is not better, well before the 200 steps asked for.
+  const std::string out = root_ + "/patience";
+  const Result r = run(train_args(out, 200, 100) + " --lr 0.05 --patience 1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no better validation reconstruction in 1 validations"), std::string::npos) << r.output;
+  const wae::CsvLog log = wae::read_csv_log(out + "/train_log.csv");
+  EXPECT_LT(log.column("step").back(), 200);
+  const std::vector<double>& val = log.column("val_reconstruction");
+  EXPECT_GE(val.back(), *std::min_element(val.begin(), val.end() - 1));  // it stopped on no progress
+  EXPECT_TRUE(fs::exists(out + "/final.safetensors"));
+  expect_best_is_the_logs_minimum(out);
+  // Without validation subjects there is nothing to select on, and the program says so.
+  const Result none = run(train_args(root_ + "/noval", 2) + " --validation-subjects ''");
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("no validation clips"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(root_ + "/noval/best.safetensors"));
+}
+
+TEST_F(Commands, AugmentedTrainingResumesExactly) {
+  const std::string args = " --mirror --speed-min 0.8 --speed-max 1.2 --input-noise 0.1";
+  const std::string straight = root_ + "/aug", resumed = root_ + "/aug-resumed";
+  ASSERT_EQ(run(train_args(straight, 4) + args).status, 0);
+  ASSERT_EQ(run(train_args(resumed, 3) + args).status, 0);
+  const Result r = run(train_args(resumed, 4) + args + " --resume " + resumed + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const wae::CsvLog a = wae::read_csv_log(straight + "/train_log.csv"), b = wae::read_csv_log(resumed + "/train_log.csv");
+  EXPECT_EQ(a.column("train_reconstruction").back(), b.column("train_reconstruction").back());
+  // ... and the augmentation changed the training: not the plain run's numbers.
+  const wae::CsvLog plain = wae::read_csv_log(root_ + "/train/train_log.csv");
+  EXPECT_NE(a.column("train_reconstruction")[1], plain.column("train_reconstruction")[1]);
 }
 
 TEST_F(Commands, ResumeContinuesExactly) {
@@ -241,7 +288,7 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
   const std::string real = std::string(" --data ") + dir + "/dataset --actions walking", out = root_ + "/real";
   Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 3 --log-every 3" + real + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("10 training sequences, 54 dims"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("8 training sequences, 54 dims"), std::string::npos) << r.output;  // S1, S7-S9; S6 validates
   const std::string model = " --checkpoint " + out + "/final.safetensors";
   r = run("evaluate --json --samples 8" + model + real + " --out " + out + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;

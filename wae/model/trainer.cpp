@@ -18,7 +18,8 @@ constexpr std::size_t kValidationClips = 256;
 
 nlohmann::json options_json(const TrainOptions& o) {
   return {{"batch", o.batch}, {"lr", o.lr},           {"lr_decay", o.lr_decay}, {"clip", o.clip},
-          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed}};
+          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed},
+          {"speed_min", o.speed_min}, {"speed_max", o.speed_max}, {"input_noise", o.input_noise}};
 }
 
 void check_options(const ModelConfig& c, const TrainOptions& o) {
@@ -31,6 +32,19 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (o.optimizer != "adam" && o.optimizer != "sgd")
     throw std::invalid_argument(fmt::format("--optimizer '{}': expected adam or sgd", o.optimizer));
   if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
+  if (!(o.speed_min > 0 && o.speed_min <= o.speed_max && std::isfinite(o.speed_max)))
+    throw std::invalid_argument(
+        fmt::format("--speed {}:{}: need 0 < min ≤ max (1:1 plays the clips as recorded)", o.speed_min, o.speed_max));
+  if (!(o.input_noise >= 0) || !std::isfinite(o.input_noise))
+    throw std::invalid_argument(fmt::format("--input-noise {}: must be ≥ 0", o.input_noise));
+}
+
+// A uniform draw in [0, 1) from the top 53 bits, and a standard normal by Box–Muller: defined by
+// this code alone, so a run resumes exactly whatever the standard library.
+double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+double standard_normal(std::mt19937_64& rng) {
+  const double u = 1.0 - uniform01(rng);  // (0, 1]: log(u) is finite
+  return std::sqrt(-2.0 * std::log(u)) * std::cos(6.283185307179586 * uniform01(rng));
 }
 
 std::vector<Clip> spread(std::vector<Clip> clips, std::size_t n) {
@@ -67,9 +81,9 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
   long frames = 0;
   for (const Sequence& s : sampler_.sequences()) frames += static_cast<long>(s.frames.rows());
   epoch_steps_ = std::max(1L, frames / (options.batch * config.frames));
-  const std::vector<Sequence>& held = data.validation.empty() ? data.test : data.validation;
   try {
-    if (!held.empty()) held_out_ = std::make_unique<ClipSampler>(held, static_cast<int>(config.frames), 0);
+    if (!data.validation.empty())
+      held_out_ = std::make_unique<ClipSampler>(data.validation, static_cast<int>(config.frames), 0);
   } catch (const std::invalid_argument&) {
     held_out_.reset();  // no held-out sequence is long enough: validate() reports NaN
   }
@@ -134,7 +148,15 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
 StepLosses Trainer::step() {
   std::vector<Clip> clips;
   for (long b = 0; b < options_.batch; ++b) clips.push_back(sampler_.draw(rng_));
-  sampler_.fill(clips, X_, target_);
+  std::vector<double> speeds;
+  if (options_.speed_min != 1 || options_.speed_max != 1) {
+    for (long b = 0; b < options_.batch; ++b)
+      speeds.push_back(options_.speed_min + (options_.speed_max - options_.speed_min) * uniform01(rng_));
+  }
+  sampler_.fill(clips, X_, target_, speeds);
+  if (options_.input_noise > 0) {
+    for (ad::Index k = 0; k < X_.size(); ++k) X_.data()[k] += float(options_.input_noise * standard_normal(rng_));
+  }
   draw_prior(prior_, rng_);
   return run(X_, target_, prior_, true);
 }
@@ -176,8 +198,10 @@ std::map<std::string, std::string> Trainer::metadata() const {
           {"actions", nlohmann::json(data_.actions).dump()}};
 }
 
-void Trainer::save(const std::string& path) const {
-  std::visit([&](auto& o) { nn::save_checkpoint(path, const_cast<SequentialWAE<float>&>(model_), o, rng_, metadata()); },
+void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {
+  std::map<std::string, std::string> meta = metadata();
+  meta.insert(extra.begin(), extra.end());
+  std::visit([&](auto& o) { nn::save_checkpoint(path, const_cast<SequentialWAE<float>&>(model_), o, rng_, meta); },
              const_cast<Optimizer&>(optimizer_));
 }
 

@@ -38,6 +38,11 @@ struct TrainOptions {
   std::string optimizer = "adam";  // or "sgd"
   double momentum = 0.9;       // for sgd
   std::uint64_t seed = 1;
+  // Augmentation of the training clips (validation clips are never changed): each clip plays at a
+  // speed drawn uniformly from [speed_min, speed_max] (1, 1: as recorded), and the encoder sees it
+  // with Gaussian noise of this standard deviation added (in normalized units; the target is clean).
+  double speed_min = 1, speed_max = 1;
+  double input_noise = 0;
 };
 
 struct StepLosses {
@@ -54,10 +59,11 @@ class Trainer {
   // One step on a fresh batch: forward, backward, clipping, optimizer update. Throws
   // std::runtime_error when a loss or gradient is not finite; the model is then left unchanged.
   StepLosses step();
-  // Mean losses over the validation clips (or the test clips when the split has no validation
-  // subject), without gradients; fresh prior samples from a generator of its own, so evaluating
-  // does not disturb training's random stream.
+  // Mean losses over the validation subjects' clips, without gradients; fresh prior samples from a
+  // generator of its own, so evaluating does not disturb training's random stream. NaN when the
+  // split has no validation subject: the test subjects never inform a choice made in training.
   StepLosses validate();
+  bool has_validation() const { return validation_clips_.size() >= 2; }
 
   long step_count() const;
   // Steps in one epoch: as many clips as fit in the training frames, over the batch.
@@ -65,8 +71,9 @@ class Trainer {
   double lr() const;
 
   // Weights, optimizer state, step, generator, and as metadata the model configuration
-  // ("config"), the normalization ("normalization"), the options ("train_options") and "actions".
-  void save(const std::string& path) const;
+  // ("config"), the normalization ("normalization"), the options ("train_options") and "actions",
+  // with `extra` metadata beside them.
+  void save(const std::string& path, const std::map<std::string, std::string>& extra = {}) const;
   // Continues the run saved at `path`: its configuration must equal this trainer's.
   void resume(const std::string& path);
   // Starts from the weights of `path` (a checkpoint or a weights file), nothing else.

@@ -1,9 +1,13 @@
 // Splits and training clips; see clips.hpp.
 #include "wae/motion/clips.hpp"
 
+#include "wae/motion/mirror.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 namespace wae {
@@ -26,12 +30,17 @@ void check_split(const Split& split) {
   }
 }
 
-MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions) {
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
+                            bool mirror) {
   check_split(split);
   MotionData data;
   data.split = split;
   data.actions = actions;
-  const std::vector<Sequence> train = load_h36m(root, split.train, actions, &data.missing);
+  std::vector<Sequence> train = load_h36m(root, split.train, actions, &data.missing);
+  if (mirror) {
+    std::vector<Sequence> m = mirrored(train);
+    train.insert(train.end(), std::make_move_iterator(m.begin()), std::make_move_iterator(m.end()));
+  }
   // Statistics from the 50 Hz training frames, before downsampling (Martinez et al.).
   data.stats = Normalization::fit(train);
   data.train = preprocess(train, data.stats);
@@ -107,7 +116,27 @@ std::vector<Clip> ClipSampler::fill(ad::Tensor<float>& inputs, ad::Tensor<float>
   return clips;
 }
 
-void ClipSampler::fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets) const {
+Frames ClipSampler::frames_at_speed(const Clip& clip, double speed) const {
+  if (!(speed > 0) || !std::isfinite(speed))
+    throw std::invalid_argument(fmt::format("ClipSampler: clip speed {}; must be > 0", speed));
+  const Frames at_start = frames_of(clip);  // checks the clip's range
+  if (speed == 1.0 || frames_ == 1) return at_start;
+  const Frames& seq = sequences_[static_cast<std::size_t>(clip.sequence)].frames;
+  const double last = double(seq.rows() - 1);
+  speed = std::min(speed, last / double(frames_ - 1));
+  const double begin = std::min(double(clip.start), last - speed * double(frames_ - 1));
+  Frames out(frames_, dims_);
+  for (int t = 0; t < frames_; ++t) {
+    const double time = std::clamp(begin + speed * double(t), 0.0, last);
+    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(time), seq.rows() - 2);
+    const double w = time - double(i);  // exactly 0 at integer times, so speed 1 copies the frames
+    out.row(t) = (1.0 - w) * seq.row(i) + w * seq.row(i + 1);
+  }
+  return out;
+}
+
+void ClipSampler::fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets,
+                       const std::vector<double>& speeds) const {
   const Eigen::Index B = static_cast<Eigen::Index>(clips.size());
   const Eigen::Index T = frames_;
   if (B == 0 || inputs.rows() != T * B || inputs.cols() != dims_ || targets.rows() != T * B ||
@@ -116,8 +145,11 @@ void ClipSampler::fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs
                                             ad::shape_str(inputs), ad::shape_str(targets),
                                             ad::shape_str(T * B, dims_)));
   }
+  if (!speeds.empty() && speeds.size() != clips.size())
+    throw std::invalid_argument(fmt::format("ClipSampler::fill: {} speeds for {} clips", speeds.size(), clips.size()));
   for (Eigen::Index b = 0; b < B; ++b) {
-    const Frames x = frames_of(clips[static_cast<std::size_t>(b)]);
+    const std::size_t k = static_cast<std::size_t>(b);
+    const Frames x = speeds.empty() ? frames_of(clips[k]) : frames_at_speed(clips[k], speeds[k]);
     // Time-major: frame t of clip b at row t·B + b; the target is the clip reversed.
     for (Eigen::Index t = 0; t < T; ++t) {
       inputs.row(t * B + b) = x.row(t).cast<float>();

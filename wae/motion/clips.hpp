@@ -51,8 +51,11 @@ struct MotionData {
 
 // Loads the actions of every subject of `split` (see load_h36m; absent subject × action pairs go to
 // MotionData::missing), fits the statistics on the training part and preprocesses all three parts.
-// Throws as load_h36m and check_split, and when the training part is empty.
-MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions);
+// With `mirror`, the training part also holds each sequence's mirror image (wae/motion/mirror.hpp),
+// and the statistics are fitted on both. Throws as load_h36m and check_split, and when the
+// training part is empty.
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
+                            bool mirror = false);
 
 // One clip: frames start .. start + T − 1 of sampler.sequences()[sequence].
 struct Clip {
@@ -84,13 +87,19 @@ class ClipSampler {
   std::vector<Clip> grid(int stride) const;
   // [T, D] frames of one clip, as stored (double).
   Frames frames_of(const Clip& clip) const;
+  // [T, D] frames of the clip played `speed` times as fast: frame t is the sequence at time
+  // start + t·speed, linearly interpolated between its two neighbouring frames. When the clip
+  // would run past the sequence's end, it starts earlier (or, in a sequence too short for it,
+  // plays at the fastest speed that fits). speed 1 is frames_of.
+  Frames frames_at_speed(const Clip& clip, double speed) const;
 
   // Draws B = inputs.rows() / T clips and writes them into inputs and targets, both preallocated
   // [T·B, D] (see the header comment for the layout). Returns the clips drawn.
   std::vector<Clip> fill(ad::Tensor<float>& inputs, ad::Tensor<float>& targets);
-  // Writes the given clips (B = clips.size()) into inputs and targets, preallocated [T·B, D].
-  // Throws when a shape is wrong or a clip is out of range.
-  void fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets) const;
+  // Writes the given clips (B = clips.size()) into inputs and targets, preallocated [T·B, D], each
+  // clip at its speed (none: all at 1). Throws when a shape is wrong or a clip is out of range.
+  void fill(const std::vector<Clip>& clips, ad::Tensor<float>& inputs, ad::Tensor<float>& targets,
+            const std::vector<double>& speeds = {}) const;
 
  private:
   int frames_;

@@ -168,7 +168,9 @@ std::vector<Sequence> preprocess(const std::vector<Sequence>& raw, const Normali
       throw std::invalid_argument(fmt::format("preprocess: {} has {} values a frame, the statistics {}",
                                               sequence_name(s), s.frames.cols(), stats.values()));
     }
-    out.push_back({s.subject, s.action, s.index, s.path, stats.normalize(downsample(s.frames))});
+    Sequence p = s;
+    p.frames = stats.normalize(downsample(s.frames));
+    out.push_back(std::move(p));
   }
   return out;
 }

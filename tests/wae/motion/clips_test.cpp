@@ -120,6 +120,31 @@ TEST(ClipSampler, FillsTimeMajorWithTheReversedTarget) {
   expect_error([&] { s.fill({{2, 0}}, x1, y1); }, "sequence 2");
 }
 
+TEST(ClipSampler, PlaysAClipAtAnotherSpeed) {
+  // One sequence of 20 frames whose value at (t, d) is 100 + t + d/10: linear in time, so
+  // interpolated frames are known exactly.
+  const wae::ClipSampler s({numbered(1, 20)}, 4, 1);
+  EXPECT_TRUE(s.frames_at_speed({0, 3}, 1.0) == s.frames_of({0, 3}));
+  auto expect_times = [](const wae::Frames& f, std::vector<double> times) {
+    ASSERT_EQ(f.rows(), static_cast<Eigen::Index>(times.size()));
+    for (std::size_t t = 0; t < times.size(); ++t) {
+      for (int d = 0; d < 3; ++d) EXPECT_NEAR(f(long(t), d), 100 + times[t] + d / 10.0, 1e-12) << t << " " << d;
+    }
+  };
+  expect_times(s.frames_at_speed({0, 2}, 1.5), {2, 3.5, 5, 6.5});
+  expect_times(s.frames_at_speed({0, 2}, 0.8), {2, 2.8, 3.6, 4.4});
+  expect_times(s.frames_at_speed({0, 15}, 2.0), {13, 15, 17, 19});              // would pass the end: earlier
+  expect_times(s.frames_at_speed({0, 0}, 10.0), {0, 19.0 / 3, 38.0 / 3, 19});   // the fastest that fits
+  expect_error([&] { s.frames_at_speed({0, 0}, 0.0); }, "speed 0");
+  // fill plays each clip at its own speed.
+  ad::Tensor<float> x(4 * 2, 3), y(4 * 2, 3);
+  s.fill({{0, 2}, {0, 2}}, x, y, {1.0, 1.5});
+  EXPECT_FLOAT_EQ(x(2 * 2 + 0, 0), 104.0f);  // frame 2 of clip 0: time 4
+  EXPECT_FLOAT_EQ(x(2 * 2 + 1, 0), 105.0f);  // frame 2 of clip 1: time 5
+  EXPECT_FLOAT_EQ(y(0 * 2 + 1, 0), 106.5f);  // the target is the played clip reversed
+  expect_error([&] { s.fill({{0, 2}, {0, 2}}, x, y, {1.0}); }, "1 speeds for 2 clips");
+}
+
 // The pipeline on the real data: Martinez's split, statistics, 25 Hz normalized sequences, a batch.
 TEST(ClipsReal, LoadsTheSplitAndFillsABatch) {
   const char* dir = std::getenv("H36M_DIR");
@@ -157,6 +182,21 @@ TEST(ClipsReal, LoadsTheSplitAndFillsABatch) {
   EXPECT_TRUE(x.allFinite());
   // Normalized data: within a few std of 0.
   EXPECT_LT(x.cwiseAbs().maxCoeff(), 20.0f);
+}
+
+TEST(ClipsReal, MirrorAddsTheTrainingSequencesMirrorImages) {
+  const char* dir = std::getenv("H36M_DIR");
+  if (dir == nullptr) GTEST_SKIP() << "H36M_DIR is not set";
+  const wae::Split split{{1}, {6}, {5}};
+  const wae::MotionData plain = wae::load_motion_data(dir, split, {"walking"});
+  const wae::MotionData both = wae::load_motion_data(dir, split, {"walking"}, true);
+  ASSERT_EQ(both.train.size(), 2 * plain.train.size());
+  EXPECT_EQ(wae::sequence_name(both.train[2]), "S1/walking_1 mirrored");
+  EXPECT_EQ(both.validation.size(), plain.validation.size());  // held-out parts are never mirrored
+  EXPECT_FALSE(both.validation[0].mirrored || both.test[0].mirrored);
+  // The statistics are fitted on both: the mean root x-translation of a motion and its mirror is 0.
+  EXPECT_NEAR(both.stats.mean(0), 0.0, 1e-12);
+  EXPECT_GT(std::abs(plain.stats.mean(0)), 1e-6);
 }
 
 }  // namespace

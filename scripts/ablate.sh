@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Issue 11's ablation: each variant trained alone against the same baseline and budget (H 256,
+# one seed, a fixed number of steps), all validated on S6 and evaluated on the held-out S5.
+# Writes OUT/<variant>/ (train.txt, train_log.csv, best.safetensors, evaluate.json) and OUT/table.md.
+#
+# Usage: scripts/ablate.sh [H36M_DIR] [OUT]   environment: STEPS (3000), HIDDEN (256), SEED (1),
+#        JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated subset)
+# The variants: "walking" is the seed's recipe on one action, "all" the fifteen actions in one
+# manifold; every other variant is "all" with one change.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+data=${1:-../shared/data/h36m}
+out=${2:-out/ablate}
+steps=${STEPS:-3000}
+hidden=${HIDDEN:-256}
+seed=${SEED:-1}
+jobs=${JOBS:-2}
+bin=${MWAE_BINARY:-build/release/apps/motion-wae}
+[[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
+
+declare -A extra=(
+  [walking]="--actions walking"
+  [all]="--actions all"
+  [mirror]="--actions all --mirror"
+  [speed]="--actions all --speed-min 0.8 --speed-max 1.2"
+  [noise]="--actions all --input-noise 0.1"
+  [residual]="--actions all --residual"
+  [lambda1]="--actions all --mmd-weight 1"
+  [latent16]="--actions all --latent 16"
+)
+variants=${VARIANTS:-walking all mirror speed noise residual lambda1 latent16}
+
+train_one() {
+  local v=$1 dir=$out/$1
+  mkdir -p "$dir"
+  [[ -f $dir/final.safetensors ]] && return 0
+  # shellcheck disable=SC2086
+  "$bin" train --data "$data" ${extra[$v]} --hidden "$hidden" --steps "$steps" --log-every 250 \
+    --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1
+}
+export -f train_one
+running=0
+for v in $variants; do
+  [[ -n ${extra[$v]+x} ]] || { echo "unknown variant $v" >&2; exit 2; }
+  train_one "$v" &
+  running=$((running + 1))
+  if ((running >= jobs)); then wait -n; running=$((running - 1)); fi
+done
+wait
+
+# Every variant is scored on S5 walking (the action every variant saw) with its best checkpoint.
+for v in $variants; do
+  "$bin" evaluate --data "$data" --actions walking --checkpoint "$out/$v/best.safetensors" --json \
+    --out "$out/$v/evaluate" > "$out/$v/evaluate.txt" 2>&1 || { cat "$out/$v/evaluate.txt" >&2; exit 1; }
+done
+python3 - "$out" $variants <<'PY'
+import json, sys, pathlib, csv
+out = pathlib.Path(sys.argv[1])
+rows = []
+for v in sys.argv[2:]:
+    d = out / v
+    log = list(csv.DictReader(open(d / "train_log.csv")))
+    best = min(log, key=lambda r: float(r["val_reconstruction"]))
+    ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
+    rows.append((v, float(log[-1]["train_reconstruction"]), float(best["val_reconstruction"]), int(best["step"]),
+                 ev.get("reconstruction_error"), float(log[-1]["seconds"])))
+with open(out / "table.md", "w") as f:
+    f.write("| variant | train rec (last) | S6 val rec (best) | at step | S5 walking rec | seconds |\n|---|---:|---:|---:|---:|---:|\n")
+    for r in rows:
+        f.write(f"| {r[0]} | {r[1]:.4f} | {r[2]:.4f} | {r[3]} | {r[4]:.4f} | {r[5]:.0f} |\n")
+print((out / "table.md").read_text())
+PY
