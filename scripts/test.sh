@@ -14,7 +14,7 @@ done
 
 if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/../shared/data/h36m; fi
 
-scripts/setup.sh build/release -DMWAE_WERROR=ON
+scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
 (cd build/release && ctest --output-on-failure -j "$(nproc)")
 # The evidence: per op, the worst relative error of the Jet, Jacobian and finite-difference checks.
 (cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')

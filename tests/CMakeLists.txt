@@ -18,7 +18,10 @@ foreach(dir autodiff nn wae apps)  # mirrors the source tree
 endforeach()
 
 # Every header compiles on its own (includes what it uses): one translation unit per header holding
-# only its #include, built with the tests. -O0: nothing is instantiated, so it costs the parsing only.
+# only its #include. -O0: nothing is instantiated, so it costs the parsing only, yet that is about
+# 3.5 CPU-minutes, so it is an option: scripts/test.sh turns it on for its Release pass alone.
+option(MWAE_HEADER_CHECK "Compile every header alone (target headers_alone)" OFF)
+if(MWAE_HEADER_CHECK)
 find_package(CLI11 REQUIRED)
 file(GLOB_RECURSE project_headers RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/autodiff/*.hpp ${PROJECT_SOURCE_DIR}/nn/*.hpp ${PROJECT_SOURCE_DIR}/wae/*.hpp
@@ -32,3 +35,4 @@ endforeach()
 add_library(headers_alone OBJECT ${header_units})
 target_link_libraries(headers_alone PRIVATE wae_model wae_pictures autodiff_gradcheck CLI11::CLI11)
 target_compile_options(headers_alone PRIVATE -O0)
+endif()
