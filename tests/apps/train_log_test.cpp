@@ -6,9 +6,11 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/expect_error.hpp"
 #include "tests/temporary_files.hpp"
@@ -83,6 +85,31 @@ TEST_F(TrainLogTest, AResumeWithoutALogStartsOne) {
   app::TrainLog log(path_, kHeader, 5);
   log.append("6,0.6");
   EXPECT_EQ(text(), "step,loss\n6,0.6\n");
+}
+
+TEST_F(TrainLogTest, AResumeHandsBackTheKeptRowsValuesWithEmptyCellsAsGaps) {
+  write("step,loss,val\n2,0.5,0.75\n4,0.25,\n6,0.125,0.5\n");
+  const app::TrainLog resumed(path_, "step,loss,val", 4);
+  EXPECT_EQ(resumed.kept_column("step"), (std::vector<double>{2, 4}));  // step 6 is done again
+  EXPECT_EQ(resumed.kept_column("loss"), (std::vector<double>{0.5, 0.25}));
+  const std::vector<double> val = resumed.kept_column("val");
+  ASSERT_EQ(val.size(), 2u);
+  EXPECT_EQ(val[0], 0.75);
+  EXPECT_TRUE(std::isnan(val[1]));
+  expect_error([&] { resumed.kept_column("mmd"); }, {path_, "'mmd'", "step,loss,val"});
+  const app::TrainLog fresh(path_, "step,loss,val", std::nullopt);
+  EXPECT_TRUE(fresh.kept_column("loss").empty());
+}
+
+TEST_F(TrainLogTest, AKeptRowThatIsNotNumbersIsRefusedNamingLineAndColumn) {
+  write("step,loss\n1,0.1\n2,abc\n3,x\n");
+  expect_error([&] { app::TrainLog log(path_, kHeader, 2); }, {path_ + ":3", "column 2 ('loss')", "'abc'"});
+  write("step,loss\n1,0.1,7\n");
+  expect_error([&] { app::TrainLog log(path_, kHeader, 2); }, {path_ + ":2", "3 cells", "2 columns"});
+  // A row after the resumed step is dropped unread, past its step.
+  write("step,loss\n1,0.1\n2,abc\n");
+  const app::TrainLog log(path_, kHeader, 1);
+  EXPECT_EQ(log.kept_column("loss"), (std::vector<double>{0.1}));
 }
 
 TEST_F(TrainLogTest, AForeignLogIsRefusedNamingTheFileAndLine) {
