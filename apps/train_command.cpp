@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -15,8 +16,8 @@
 #include "apps/progress.hpp"
 #include "apps/train_log.hpp"
 #include "nn/checkpoint.hpp"
-#include "wae/pictures/plot.hpp"
 #include "wae/model/trainer.hpp"
+#include "wae/pictures/line_plot.hpp"
 
 namespace app {
 
@@ -24,6 +25,37 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
+
+// The curves of loss.png, kept as they are logged; on --resume they start with the rows the log
+// kept from the earlier run.
+class LossCurves {
+ public:
+  explicit LossCurves(const TrainLog& log) {
+    const std::vector<double> steps = log.kept_column("step");
+    for (const char* name : {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"})
+      series_.push_back(wae::Series{name, steps, log.kept_column(name)});
+  }
+  // Without validation its values are NaN: gaps in the validation curves.
+  void add(long step, const wae::StepLosses& train, const wae::StepLosses& validation) {
+    const double values[] = {train.reconstruction, validation.reconstruction, train.mmd, validation.mmd};
+    for (std::size_t k = 0; k < series_.size(); ++k) {
+      series_[k].x.push_back(double(step));
+      series_[k].y.push_back(std::isfinite(values[k]) ? values[k] : std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  // Draws them on a log y axis; nothing when no step was logged (--steps 0).
+  void write_png(const std::string& path) const {
+    if (series_[0].x.empty()) return;
+    wae::PlotOptions plot;
+    plot.title = "reconstruction and MMD, training and validation";
+    plot.y_label = "loss";
+    plot.log_y = true;
+    wae::write_line_plot(path, series_, plot);
+  }
+
+ private:
+  std::vector<wae::Series> series_;
+};
 
 }  // namespace
 
@@ -90,6 +122,7 @@ int run_train(const TrainArgs& a) {
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
   TrainLog log(csv, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds",
                a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
+  LossCurves curves(log);
 
   fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch\n",
              a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
@@ -149,6 +182,7 @@ int run_train(const TrainArgs& a) {
       log.append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
                              double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
                              cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds()));
+      curves.add(s, l, v);
       if (std::isfinite(v.reconstruction) && v.reconstruction < best) {
         best = v.reconstruction;
         best_step = s;
@@ -173,12 +207,7 @@ int run_train(const TrainArgs& a) {
   std::signal(SIGINT, SIG_DFL);
   trainer.save(final_path);
   std::filesystem::remove(previous);
-  wae::PlotOptions plot;
-  plot.title = "reconstruction and MMD, training and validation";
-  plot.y_label = "loss";
-  plot.log_y = true;
-  if (std::filesystem::exists(csv) && wae::read_csv_log(csv).rows() > 0)  // no rows with --steps 0
-    wae::plot_csv_log(csv, png, {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"}, plot);
+  curves.write_png(png);
   fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
   if (std::isfinite(best)) fmt::print("best        {} (validation reconstruction {:.4f} at step {})\n", best_path, best, best_step);
   return 0;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,7 +21,8 @@
 
 #include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
-#include "wae/pictures/plot.hpp"
+#include "tests/apps/csv_log.hpp"
+#include "tests/wae/pictures/png_reader.hpp"
 
 namespace {
 
@@ -89,14 +91,14 @@ std::string Commands::root_;
 TEST_F(Commands, TrainWritesCheckpointsLogAndCurves) {
   for (const char* f : {"final.safetensors", "last.safetensors", "best.safetensors", "train_log.csv", "loss.png"})
     EXPECT_TRUE(fs::exists(fs::path(root_) / "train" / f)) << f;
-  const wae::CsvLog log = wae::read_csv_log(root_ + "/train/train_log.csv");
+  const CsvLog log = read_csv_log(root_ + "/train/train_log.csv");
   EXPECT_EQ(log.rows(), 3u);  // steps 2, 4, 6
   EXPECT_EQ(log.column("step").back(), 6);
 }
 
 // best.safetensors holds the weights of the logged step with the least validation reconstruction.
 void expect_best_is_the_logs_minimum(const std::string& dir) {
-  const wae::CsvLog log = wae::read_csv_log(dir + "/train_log.csv");
+  const CsvLog log = read_csv_log(dir + "/train_log.csv");
   const std::vector<double>& val = log.column("val_reconstruction");
   const auto k = std::size_t(std::min_element(val.begin(), val.end()) - val.begin());
   const nn::SafetensorsFile best = nn::read_safetensors(dir + "/best.safetensors");
@@ -112,7 +114,7 @@ TEST_F(Commands, BestCheckpointAndPatience) {
   const Result r = run(train_args(out, 200, 100) + " --lr 0.05 --patience 1");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("no better validation reconstruction in 1 validations"), std::string::npos) << r.output;
-  const wae::CsvLog log = wae::read_csv_log(out + "/train_log.csv");
+  const CsvLog log = read_csv_log(out + "/train_log.csv");
   EXPECT_LT(log.column("step").back(), 200);
   const std::vector<double>& val = log.column("val_reconstruction");
   EXPECT_GE(val.back(), *std::min_element(val.begin(), val.end() - 1));  // it stopped on no progress
@@ -132,10 +134,10 @@ TEST_F(Commands, AugmentedTrainingResumesExactly) {
   ASSERT_EQ(run(train_args(resumed, 3) + args).status, 0);
   const Result r = run(train_args(resumed, 4) + args + " --resume " + resumed + "/last.safetensors");
   ASSERT_EQ(r.status, 0) << r.output;
-  const wae::CsvLog a = wae::read_csv_log(straight + "/train_log.csv"), b = wae::read_csv_log(resumed + "/train_log.csv");
+  const CsvLog a = read_csv_log(straight + "/train_log.csv"), b = read_csv_log(resumed + "/train_log.csv");
   EXPECT_EQ(a.column("train_reconstruction").back(), b.column("train_reconstruction").back());
   // ... and the augmentation changed the training: not the plain run's numbers.
-  const wae::CsvLog plain = wae::read_csv_log(root_ + "/train/train_log.csv");
+  const CsvLog plain = read_csv_log(root_ + "/train/train_log.csv");
   EXPECT_NE(a.column("train_reconstruction")[1], plain.column("train_reconstruction")[1]);
 }
 
@@ -145,7 +147,7 @@ TEST_F(Commands, ResumeContinuesExactly) {
   ASSERT_EQ(run(train_args(out, 3)).status, 0);
   const Result r = run(train_args(out, 6) + " --resume " + out + "/last.safetensors");
   ASSERT_EQ(r.status, 0) << r.output;
-  const wae::CsvLog a = wae::read_csv_log(root_ + "/train/train_log.csv"), b = wae::read_csv_log(out + "/train_log.csv");
+  const CsvLog a = read_csv_log(root_ + "/train/train_log.csv"), b = read_csv_log(out + "/train_log.csv");
   // The stopped run also logged its last step (3); compare the steps both logged (2, 4, 6).
   const std::vector<double>& steps_b = b.column("step");
   ASSERT_EQ(steps_b, (std::vector<double>{2, 3, 4, 6}));
@@ -155,6 +157,27 @@ TEST_F(Commands, ResumeContinuesExactly) {
       if (steps_b[r] != 3) common.push_back(b.column(c)[r]);
     EXPECT_EQ(a.column(c), common) << c;
   }
+}
+
+TEST_F(Commands, AResumedRunsCurvesHoldTheEarlierRows) {
+  // Resumed at the step it stopped at, the run trains no further: its loss.png can only come from
+  // the rows the log kept, and shows the first run's curves. The first run drew its values in
+  // full, the resumed one as logged (6 significant digits): a pixel may differ by a level or two.
+  const std::string out = root_ + "/curves";
+  ASSERT_EQ(run(train_args(out, 3)).status, 0);
+  const RgbImage first = read_png(out + "/loss.png");
+  fs::remove(out + "/loss.png");
+  const Result r = run(train_args(out, 3) + " --resume " + out + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const RgbImage resumed = read_png(out + "/loss.png");
+  ASSERT_EQ(resumed.width, first.width);
+  ASSERT_EQ(resumed.height, first.height);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < first.pixels.size(); ++i) {
+    const wae::Rgb a = first.pixels[i], b = resumed.pixels[i];
+    if (std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)}) > 2.5 / 255) ++differ;
+  }
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST_F(Commands, ResumeNamesTheLineOfABrokenLog) {

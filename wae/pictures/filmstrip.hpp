@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "wae/pictures/plot.hpp"
+#include "wae/pictures/canvas.hpp"
 #include "wae/motion/skeleton.hpp"
 
 namespace wae {

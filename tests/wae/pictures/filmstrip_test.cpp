@@ -18,6 +18,7 @@
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "tests/temporary_files.hpp"
+#include "tests/wae/pictures/png_reader.hpp"
 #include "wae/motion/pi.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
@@ -42,11 +43,11 @@ class FilmstripTest : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   // Draws and reads back.
-  wae::RgbImage draw(const std::vector<wae::FilmstripRow>& rows, const wae::FilmstripOptions& opt,
+  RgbImage draw(const std::vector<wae::FilmstripRow>& rows, const wae::FilmstripOptions& opt,
                      const std::string& name = "strip.png") const {
     wae::write_filmstrip(path(name), rows, opt);
     EXPECT_TRUE(temporary_files(path(name)).empty());
-    return wae::read_png(path(name));
+    return read_png(path(name));
   }
 
   fs::path dir_;
@@ -63,7 +64,7 @@ Cell cell(const wae::FilmstripOptions& o, int row, int column) {
 
 const double kTol = 0.12;  // per channel: the line's core pixels, not its antialiased rim
 
-std::size_t count(const wae::RgbImage& im, wae::Rgb c, const Cell& k) { return im.count_near(c, kTol, k.x0, k.y0, k.x1, k.y1); }
+std::size_t count(const RgbImage& im, wae::Rgb c, const Cell& k) { return im.count_near(c, kTol, k.x0, k.y0, k.x1, k.y1); }
 
 // The bounding box of the pixels of colour c (or of any ink, when c is null) inside k.
 struct Box {
@@ -72,7 +73,7 @@ struct Box {
   int width() const { return x1 - x0 + 1; }
   int height() const { return y1 - y0 + 1; }
 };
-Box box_of(const wae::RgbImage& im, const Cell& k, const wae::Rgb* c = nullptr) {
+Box box_of(const RgbImage& im, const Cell& k, const wae::Rgb* c = nullptr) {
   Box b;
   for (int y = k.y0; y < k.y1; ++y)
     for (int x = k.x0; x < k.x1; ++x) {
@@ -87,7 +88,7 @@ Box box_of(const wae::RgbImage& im, const Cell& k, const wae::Rgb* c = nullptr) 
 }
 
 // Mean column of the pixels of colour c inside k.
-double mean_x(const wae::RgbImage& im, wae::Rgb c, const Cell& k) {
+double mean_x(const RgbImage& im, wae::Rgb c, const Cell& k) {
   double sum = 0, n = 0;
   for (int y = k.y0; y < k.y1; ++y)
     for (int x = k.x0; x < k.x1; ++x)
@@ -133,7 +134,7 @@ TEST_F(FilmstripTest, SizeFollowsTheRowsAndTheLongestRow) {
   // 20 poses → figures at t = 0, 5, 10, 15; 12 → 0, 5, 10; 1 → 0.
   const std::vector<wae::FilmstripRow> rows = {
       {"", std::vector<Pose>(20, standing_pose())}, {"", std::vector<Pose>(12, standing_pose())}, {"", {standing_pose()}}};
-  const wae::RgbImage im = draw(rows, opt);
+  const RgbImage im = draw(rows, opt);
   EXPECT_EQ(im.width, 2 * opt.margin + 4 * opt.cell_width);
   EXPECT_EQ(im.height, 2 * opt.margin + 3 * opt.cell_height);
   const int figures[3] = {4, 3, 1};
@@ -160,7 +161,7 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
   const Eigen::Vector3d up(0, 1, 0);
   std::vector<wae::FilmstripRow> rows;
   for (double yaw : {0.0, wae::kPi / 2, -wae::kPi / 2, wae::kPi}) rows.push_back({"", {turned(standing_pose(), about(up, yaw))}});
-  const wae::RgbImage im = draw(rows, opt);
+  const RgbImage im = draw(rows, opt);
   for (int r = 0; r < 4; ++r) {
     const Cell k = cell(opt, r, 0);
     EXPECT_GT(count(im, opt.left, k), 40u) << "row " << r;
@@ -174,7 +175,7 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
   // Heading::world does not turn the body: from +z, a body facing −z shows its back, its left
   // on the image's left.
   opt.heading = wae::Heading::world;
-  const wae::RgbImage back = draw({{"", {turned(standing_pose(), about(up, wae::kPi))}}}, opt, "back.png");
+  const RgbImage back = draw({{"", {turned(standing_pose(), about(up, wae::kPi))}}}, opt, "back.png");
   const Cell k = cell(opt, 0, 0);
   EXPECT_LT(mean_x(back, opt.left, k), (k.x0 + k.x1) / 2.0 - 5);
   EXPECT_GT(mean_x(back, opt.right, k), (k.x0 + k.x1) / 2.0 + 5);
@@ -183,7 +184,7 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
 TEST_F(FilmstripTest, SideViewIsFromTheBodysRightFacingRightNearerBonesOnTop) {
   wae::FilmstripOptions opt;
   opt.view = wae::View::side;
-  const wae::RgbImage im = draw({{"", {standing_pose()}}}, opt);
+  const RgbImage im = draw({{"", {standing_pose()}}}, opt);
   const Cell k = cell(opt, 0, 0);
   // The legs coincide from the side: the right one, nearer the camera, hides the left one.
   const Box figure = box_of(im, k);
@@ -206,13 +207,13 @@ TEST_F(FilmstripTest, UprightTurnsALeaningRowUpright) {
   opt.cell_width = 160;  // wide enough that the height sets the scale
   const Cell k = cell(opt, 0, 0);
   opt.upright = true;
-  const wae::RgbImage straight = draw({{"", {leaning, leaning}}}, opt, "straight.png");
+  const RgbImage straight = draw({{"", {leaning, leaning}}}, opt, "straight.png");
   const Box spine = box_of(straight, k, &opt.centre);
   ASSERT_FALSE(spine.empty());
   EXPECT_LE(spine.width(), 2 * opt.line_width + 2) << "the spine should be a vertical line";
   EXPECT_GT(spine.height(), 40);
   opt.upright = false;
-  const wae::RgbImage leant = draw({{"", {leaning, leaning}}}, opt, "leant.png");
+  const RgbImage leant = draw({{"", {leaning, leaning}}}, opt, "leant.png");
   EXPECT_GT(box_of(leant, k, &opt.centre).width(), 15) << "without upright the lean stays";
 }
 
@@ -233,12 +234,12 @@ TEST_F(FilmstripTest, OnFloorStandsEveryFigureOnTheRowsFloor) {
   opt.view = wae::View::front;
   const std::vector<wae::FilmstripRow> rows = {{"", {standing, crouching}}};
   opt.on_floor = true;
-  const wae::RgbImage floor = draw(rows, opt, "floor.png");
+  const RgbImage floor = draw(rows, opt, "floor.png");
   const Box a = box_of(floor, cell(opt, 0, 0)), b = box_of(floor, cell(opt, 0, 1));
   EXPECT_NEAR(a.y1, b.y1, 1) << "both figures' feet on one line";
   EXPECT_GT(b.y0 - a.y0, 5) << "the crouching figure is shorter";
   opt.on_floor = false;
-  const wae::RgbImage root = draw(rows, opt, "root.png");
+  const RgbImage root = draw(rows, opt, "root.png");
   const Box c = box_of(root, cell(opt, 0, 0)), d = box_of(root, cell(opt, 0, 1));
   EXPECT_NEAR(c.y0, d.y0, 1) << "roots at one height: the heads level";
   EXPECT_LT(d.y1, c.y1 - 5) << "the crouching figure's feet above the standing one's";
@@ -250,7 +251,7 @@ TEST_F(FilmstripTest, OneScaleForEveryRow) {
   half *= 0.5;
   wae::FilmstripOptions opt;
   opt.view = wae::View::front;
-  const wae::RgbImage im = draw({{"", {standing_pose()}}, {"", {half}}}, opt);
+  const RgbImage im = draw({{"", {standing_pose()}}, {"", {half}}}, opt);
   const Box big = box_of(im, cell(opt, 0, 0)), small = box_of(im, cell(opt, 1, 0));
   ASSERT_FALSE(big.empty());
   ASSERT_FALSE(small.empty());
@@ -265,7 +266,7 @@ TEST_F(FilmstripTest, LabelsGetAColumnOfTheirOwn) {
   wae::FilmstripOptions opt;
   const std::vector<wae::FilmstripRow> plain = {{"", {standing_pose()}}, {"", {standing_pose()}}};
   const std::vector<wae::FilmstripRow> labelled = {{"real", {standing_pose()}}, {"sampled", {standing_pose()}}};
-  const wae::RgbImage a = draw(plain, opt, "plain.png"), b = draw(labelled, opt, "labelled.png");
+  const RgbImage a = draw(plain, opt, "plain.png"), b = draw(labelled, opt, "labelled.png");
   const int label_column = b.width - a.width;
   EXPECT_GT(label_column, 30) << "room for 'sampled'";
   EXPECT_EQ(b.height, a.height);
@@ -318,7 +319,7 @@ TEST_F(FilmstripTest, RealWalkingStandsUprightWithBothSidesInEveryFigure) {
   for (const wae::View view : {wae::View::front, wae::View::side}) {
     wae::FilmstripOptions opt;
     opt.view = view;
-    const wae::RgbImage im = draw(rows, opt, view == wae::View::front ? "front.png" : "side.png");
+    const RgbImage im = draw(rows, opt, view == wae::View::front ? "front.png" : "side.png");
     ASSERT_EQ(im.width, 2 * opt.margin + 10 * opt.cell_width);
     int floor = -1;
     for (int c = 0; c < 10; ++c) {

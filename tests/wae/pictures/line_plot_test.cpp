@@ -1,11 +1,10 @@
-// Line plots and the CSV log reader: strict parsing with named errors, tick choice, and PNGs that
-// show what they should (read back and looked at pixel by pixel).
+// Line plots: tick choice, and PNGs that show what they should (read back and looked at pixel by
+// pixel).
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <unistd.h>
@@ -13,8 +12,10 @@
 
 #include <fmt/format.h>
 
-#include "wae/pictures/plot.hpp"
+#include "wae/pictures/axis_ticks.hpp"
+#include "wae/pictures/line_plot.hpp"
 #include "tests/temporary_files.hpp"
+#include "tests/wae/pictures/png_reader.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -27,7 +28,7 @@ namespace fs = std::filesystem;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // A fresh folder per test, removed at the end.
-class PlotTest : public ::testing::Test {
+class LinePlotTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -37,94 +38,12 @@ class PlotTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::string file(const std::string& name, const std::string& contents) const {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << contents;
-    return path;
-  }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   fs::path dir_;
 };
 
-// The message of the std::runtime_error that read_csv_log throws (fails the test if none).
-std::string csv_error(const std::string& path) {
-  try {
-    wae::read_csv_log(path);
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error reading " << path;
-  return "";
-}
-
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-TEST_F(PlotTest, ReadsColumnsAndEmptyCellsAsMissing) {
-  const auto log = wae::read_csv_log(file("log.csv", "step,loss,mmd\n0,1.5,0.25\n10,1e-3,\n20,-2,3\n"));
-  ASSERT_EQ(log.columns, (std::vector<std::string>{"step", "loss", "mmd"}));
-  ASSERT_EQ(log.rows(), 3u);
-  EXPECT_EQ(log.column("step"), (std::vector<double>{0, 10, 20}));
-  EXPECT_EQ(log.column("loss"), (std::vector<double>{1.5, 1e-3, -2}));
-  EXPECT_EQ(log.column("mmd")[0], 0.25);
-  EXPECT_TRUE(std::isnan(log.column("mmd")[1]));
-  EXPECT_EQ(log.column("mmd")[2], 3);
-}
-
-TEST_F(PlotTest, FinalNewlineIsOptionalAndCarriageReturnsAreDropped) {
-  const auto a = wae::read_csv_log(file("a.csv", "step,loss\r\n0,1\r\n5,2"));
-  EXPECT_EQ(a.column("loss"), (std::vector<double>{1, 2}));
-  const auto header_only = wae::read_csv_log(file("b.csv", "step,loss\n"));
-  EXPECT_EQ(header_only.rows(), 0u);
-}
-
-TEST_F(PlotTest, BadCellsNameFileLineAndColumn) {
-  const std::string bad = file("bad.csv", "step,loss,mmd\n0,1,2\n1,abc,2\n");
-  const std::string e = csv_error(bad);
-  EXPECT_TRUE(contains(e, bad + ":3:")) << e;
-  EXPECT_TRUE(contains(e, "column 2 ('loss')")) << e;
-  EXPECT_TRUE(contains(e, "\"abc\" is not a number")) << e;
-
-  // Everything from_chars would only half read, or reads as not finite, is refused.
-  for (const std::string cell : {" 1", "1 ", "+1", "1.5x", "0x10", "\"1\"", "nan", "inf", "-inf"}) {
-    const std::string e2 = csv_error(file("cell.csv", "step,loss\n0,1\n1," + cell + "\n"));
-    EXPECT_TRUE(contains(e2, "cell.csv:3: column 2 ('loss')")) << cell << ": " << e2;
-  }
-  EXPECT_TRUE(contains(csv_error(file("big.csv", "step,loss\n0,1e999\n")), "out of the range"));
-}
-
-TEST_F(PlotTest, BadShapesAndHeadersAreErrors) {
-  EXPECT_TRUE(contains(csv_error(file("short.csv", "step,loss\n0,1\n1\n")), "short.csv:3: 1 cells, but the header has 2"));
-  EXPECT_TRUE(contains(csv_error(file("long.csv", "step,loss\n0,1,2\n")), "long.csv:2: 3 cells"));
-  EXPECT_TRUE(contains(csv_error(file("blank.csv", "step,loss\n0,1\n\n2,3\n")), "blank.csv:3: 1 cells"));
-  EXPECT_TRUE(contains(csv_error(file("empty.csv", "")), "empty file"));
-  EXPECT_TRUE(contains(csv_error(file("dup.csv", "step,loss,loss\n")), "dup.csv:1: column 3 'loss' repeats column 2"));
-  EXPECT_TRUE(contains(csv_error(file("noname.csv", "step,,loss\n")), "noname.csv:1: column 2 has an empty name"));
-  EXPECT_TRUE(contains(csv_error(file("space.csv", "step, loss\n")), "space or quote"));
-  EXPECT_TRUE(contains(csv_error(path("absent.csv")), "absent.csv: cannot open"));
-}
-
-TEST_F(PlotTest, SeriesFromLogNeedsItsColumnsAndEveryStep) {
-  const auto log = wae::read_csv_log(file("log.csv", "step,loss\n0,1\n,2\n"));
-  try {
-    wae::series_from_log(log, {"loss"});
-    ADD_FAILURE() << "an empty step cell was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "log.csv:3: column 'step'")) << e.what();
-  }
-  const auto good = wae::read_csv_log(file("good.csv", "step,loss\n0,1\n5,2\n"));
-  try {
-    wae::series_from_log(good, {"mmd"});
-    ADD_FAILURE() << "a missing column was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "no column named 'mmd'; the columns are: step, loss")) << e.what();
-  }
-  const auto series = wae::series_from_log(good, {"loss"});
-  ASSERT_EQ(series.size(), 1u);
-  EXPECT_EQ(series[0].name, "loss");
-  EXPECT_EQ(series[0].x, (std::vector<double>{0, 5}));
-  EXPECT_EQ(series[0].y, (std::vector<double>{1, 2}));
-}
 
 // Ticks: inside the range, evenly spaced by 1, 2 or 5 × 10^k, between 3 and 11 of them.
 TEST(AxisTicks, LinearTicksAreNiceAndInside) {
@@ -167,13 +86,13 @@ TEST(AxisTicks, LogTicksArePowersOfTenOrOneTwoFive) {
 }
 
 // The columns [x0, x1) that hold a pixel of `colour` in rows [y0, y1).
-std::vector<bool> columns_with(const wae::RgbImage& im, wae::Rgb colour, int y0, int y1) {
+std::vector<bool> columns_with(const RgbImage& im, wae::Rgb colour, int y0, int y1) {
   std::vector<bool> has(im.width);
   for (int x = 0; x < im.width; ++x) has[x] = im.count_near(colour, 0.12, x, y0, x + 1, y1) > 0;
   return has;
 }
 
-TEST_F(PlotTest, PngHasTheSizeAndShowsEachSeriesWhereItsDataIs) {
+TEST_F(LinePlotTest, PngHasTheSizeAndShowsEachSeriesWhereItsDataIs) {
   // Series 0 rises from bottom left to top right, series 1 falls: each must have ink in both of
   // its own quadrants. The legend sits in a corner where neither line runs.
   wae::Series up{"up", {}, {}}, down{"down", {}, {}};
@@ -191,7 +110,7 @@ TEST_F(PlotTest, PngHasTheSizeAndShowsEachSeriesWhereItsDataIs) {
   const std::string png = path("plot.png");
   wae::write_line_plot(png, {up, down}, opt);
   EXPECT_TRUE(temporary_files(png).empty());
-  const wae::RgbImage im = wae::read_png(png);
+  const RgbImage im = read_png(png);
   ASSERT_EQ(im.width, 640);
   ASSERT_EQ(im.height, 420);
   const int w = im.width, h = im.height;
@@ -207,7 +126,7 @@ TEST_F(PlotTest, PngHasTheSizeAndShowsEachSeriesWhereItsDataIs) {
   EXPECT_GT(im.count_ink(w / 3, 0, 2 * w / 3, 30), 20u);
 }
 
-TEST_F(PlotTest, MissingValuesAreSkippedOrBreakTheLine) {
+TEST_F(LinePlotTest, MissingValuesAreSkippedOrBreakTheLine) {
   // A flat line at mid height with x = 30..70 missing: joined by default, a gap when asked.
   wae::Series s{"flat", {}, {}};
   for (int i = 0; i <= 100; ++i) {
@@ -221,7 +140,7 @@ TEST_F(PlotTest, MissingValuesAreSkippedOrBreakTheLine) {
     opt.break_at_missing = breaks;
     const std::string png = path(breaks ? "broken.png" : "joined.png");
     wae::write_line_plot(png, {s}, opt);
-    const wae::RgbImage im = wae::read_png(png);
+    const RgbImage im = read_png(png);
     // The line runs in the top half (y = 1 near the top of the range); the legend is clear of it.
     const std::vector<bool> has = columns_with(im, c, 0, im.height / 3);
     int first = -1, last = -1, longest_gap = 0, gap = 0;
@@ -245,13 +164,13 @@ TEST_F(PlotTest, MissingValuesAreSkippedOrBreakTheLine) {
   }
 }
 
-TEST_F(PlotTest, LogScaleDrawsPositiveValuesAndRejectsNothingToDraw) {
+TEST_F(LinePlotTest, LogScaleDrawsPositiveValuesAndRejectsNothingToDraw) {
   wae::Series mmd{"mmd", {0, 1, 2, 3, 4}, {0.5, -0.01, 0.05, 0.0, 0.005}};
   wae::PlotOptions opt;
   opt.log_y = true;
   const std::string png = path("log.png");
   wae::write_line_plot(png, {mmd}, opt);
-  const wae::RgbImage im = wae::read_png(png);
+  const RgbImage im = read_png(png);
   EXPECT_GT(im.count_near(wae::series_colour(0), 0.12, 0, 0, im.width, im.height), 200u);
 
   wae::Series negative{"neg", {0, 1}, {-1, 0}};
@@ -259,7 +178,7 @@ TEST_F(PlotTest, LogScaleDrawsPositiveValuesAndRejectsNothingToDraw) {
   EXPECT_FALSE(fs::exists(path("neg.png")));
 }
 
-TEST_F(PlotTest, BadSeriesAreErrorsNamingTheSeries) {
+TEST_F(LinePlotTest, BadSeriesAreErrorsNamingTheSeries) {
   const auto message = [&](const std::vector<wae::Series>& s) -> std::string {
     try {
       wae::write_line_plot(path("bad.png"), s);
@@ -275,7 +194,7 @@ TEST_F(PlotTest, BadSeriesAreErrorsNamingTheSeries) {
   EXPECT_TRUE(contains(message({}), "nothing to draw"));
 }
 
-TEST_F(PlotTest, WritingIntoAMissingFolderThrowsNamingThePathAndLeavesNothing) {
+TEST_F(LinePlotTest, WritingIntoAMissingFolderThrowsNamingThePathAndLeavesNothing) {
   const std::string png = path("no/such/folder/plot.png");
   try {
     wae::write_line_plot(png, {{"loss", {0, 1}, {1, 2}}});
@@ -284,20 +203,25 @@ TEST_F(PlotTest, WritingIntoAMissingFolderThrowsNamingThePathAndLeavesNothing) {
     EXPECT_TRUE(contains(e.what(), png)) << e.what();
   }
   EXPECT_TRUE(temporary_files(png).empty());
-  EXPECT_THROW(wae::read_png(png), std::runtime_error);
+  EXPECT_THROW(read_png(png), std::runtime_error);
 }
 
-TEST_F(PlotTest, PlotCsvLogDrawsTheNamedColumns) {
-  std::string csv = "step,loss,mmd\n";
-  for (int i = 0; i < 50; ++i) csv += fmt::format("{},{},{}\n", i * 10, 2.0 / (i + 1), i % 5 == 0 ? "0.1" : "");
+TEST_F(LinePlotTest, DefaultSizeAndAMetricLoggedEveryFifthStepIsStillALine) {
+  // As the training curves: a loss at every step, a validation metric at every fifth (NaN between).
+  wae::Series loss{"loss", {}, {}}, val{"val", {}, {}};
+  for (int i = 0; i < 50; ++i) {
+    loss.x.push_back(i * 10);
+    loss.y.push_back(2.0 / (i + 1));
+    val.x.push_back(i * 10);
+    val.y.push_back(i % 5 == 0 ? 0.1 + 0.01 * i : kNaN);
+  }
   const std::string png = path("curves.png");
-  wae::plot_csv_log(file("log.csv", csv), png, {"loss", "mmd"});
-  const wae::RgbImage im = wae::read_png(png);
+  wae::write_line_plot(png, {loss, val});
+  const RgbImage im = read_png(png);
   EXPECT_EQ(im.width, wae::PlotOptions{}.width);
   EXPECT_EQ(im.height, wae::PlotOptions{}.height);
   EXPECT_GT(im.count_near(wae::series_colour(0), 0.12, 0, 0, im.width, im.height), 200u);
   EXPECT_GT(im.count_near(wae::series_colour(1), 0.12, 0, 0, im.width, im.height), 200u);
-  EXPECT_THROW(wae::plot_csv_log(path("log.csv"), png, {"recon"}), std::invalid_argument);
 }
 
 }  // namespace
