@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+
 #include "autodiff/autodiff.hpp"
 #include "autodiff/gradcheck.hpp"
 #include "tests/autodiff/op_cases.hpp"
@@ -37,8 +39,12 @@ TEST(Composite, TwentyStepRecurrence) {
     for (int t = 0; t < 20; ++t) h = ad::tanh(ad::matmul_nt(h, W) + ad::matmul_nt(ad::slice_rows(X, t, 1), U));
     return ad::sum(h);
   };
-  ad::Tensor<double> W = 0.8 * input(4, 4);  // large enough that h_0 still matters at t = 20
-  expect_ok(ad::gradcheck(f, {W, input(4, 3), input(20, 3), input(1, 4)}));
+  // h_0 must still matter at t = 20, whatever the draws: W = 0.95·Q with Q orthogonal shrinks a
+  // perturbation of h by 0.95 a step, and small h and inputs keep tanh' near 1 (0.95^20 ≈ 0.36).
+  // A plain random W of this size had let d sum(h_20) / d h_0 fall to 1e-8 with some draws,
+  // below what a finite difference resolves.
+  const ad::Tensor<double> Q = Eigen::HouseholderQR<ad::Tensor<double>>(input(4, 4)).householderQ();
+  expect_ok(ad::gradcheck(f, {0.95 * Q, input(4, 3), 0.1 * input(20, 3), 0.3 * input(1, 4)}));
 }
 
 // The checker must be able to fail: a function whose "derivative" is wrong by construction

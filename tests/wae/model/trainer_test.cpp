@@ -32,7 +32,7 @@ class TrainerOptions : public testing::Test {
     wae::write_synthetic_dataset(dir_, s);
     wae::Split split;
     split.train = {1};
-    split.test = {5};
+    split.validation = {5};  // validate() scores the validation subjects only
     data_ = new wae::MotionData(wae::load_motion_data(dir_, split, {"walking"}));
   }
   static void TearDownTestSuite() {
@@ -78,6 +78,7 @@ TEST_F(TrainerOptions, DropoutChangesTheTrainingLossOnly) {
   EXPECT_NE(weights(d), weights(a));
   for (double v : ld) EXPECT_TRUE(std::isfinite(v));
   // Validation is an evaluation pass: no dropout, the same number twice.
+  ASSERT_TRUE(d.has_validation());
   EXPECT_EQ(d.validate().reconstruction, d.validate().reconstruction);
 }
 
