@@ -50,6 +50,8 @@ done
 wait
 
 # Every variant is scored on S5 walking (the action every variant saw) with its best checkpoint.
+# Errors in normalized units depend on each model's statistics (all actions spread wider than
+# walking), so the table compares ratios to the baselines and the Euler error (radians).
 for v in $variants; do
   "$bin" evaluate --data "$data" --actions walking --checkpoint "$out/$v/best.safetensors" --json \
     --out "$out/$v/evaluate" > "$out/$v/evaluate.txt" 2>&1 || { cat "$out/$v/evaluate.txt" >&2; exit 1; }
@@ -57,17 +59,19 @@ done
 python3 - "$out" $variants <<'PY'
 import json, sys, pathlib, csv
 out = pathlib.Path(sys.argv[1])
-rows = []
+head = ("| variant | train rec | S6 val rec (best) | at step | S5 walking: model / mean pose | model / nearest clip "
+        "| Euler (model) | Euler (mean pose) | C2ST (real vs real) | seconds |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+lines = []
 for v in sys.argv[2:]:
     d = out / v
     log = list(csv.DictReader(open(d / "train_log.csv")))
     best = min(log, key=lambda r: float(r["val_reconstruction"]))
     ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
-    rows.append((v, float(log[-1]["train_reconstruction"]), float(best["val_reconstruction"]), int(best["step"]),
-                 ev.get("reconstruction_error"), float(log[-1]["seconds"])))
-with open(out / "table.md", "w") as f:
-    f.write("| variant | train rec (last) | S6 val rec (best) | at step | S5 walking rec | seconds |\n|---|---:|---:|---:|---:|---:|\n")
-    for r in rows:
-        f.write(f"| {r[0]} | {r[1]:.4f} | {r[2]:.4f} | {r[3]} | {r[4]:.4f} | {r[5]:.0f} |\n")
+    w = ev["per_action"]["walking"]
+    c2st = "-" if ev["c2st_accuracy"] is None else f'{ev["c2st_accuracy"]:.3f} ({ev["c2st_reference"]:.3f})'
+    lines.append(f'| {v} | {float(log[-1]["train_reconstruction"]):.4f} | {float(best["val_reconstruction"]):.4f} | {best["step"]} '
+                 f'| {w["ratio_to_mean_pose"]:.3f} | {w["ratio_to_nearest_clip"]:.3f} | {w["euler_error"]:.3f} '
+                 f'| {w["euler_error_mean_pose"]:.3f} | {c2st} | {float(log[-1]["seconds"]):.0f} |\n')
+(out / "table.md").write_text(head + "".join(lines))
 print((out / "table.md").read_text())
 PY

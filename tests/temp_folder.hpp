@@ -1,6 +1,6 @@
 #pragma once
 // TempFolder: a test fixture owning a fresh folder under the system's temporary directory, removed
-// after each test; write(name, bytes) puts a file in it and returns its path.
+// after each test; path(name) names a file in it, write(name, bytes) puts one there.
 
 #include <gtest/gtest.h>
 
@@ -16,6 +16,7 @@ class TempFolder : public ::testing::Test {
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::string write(const std::string& name, const std::string& bytes) {
     const std::string path = (dir_ / name).string();
     std::ofstream(path, std::ios::binary) << bytes;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/temp_folder.hpp"
+
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
@@ -23,18 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CanvasTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("wae_canvas_test_{}_{}", ::getpid(), info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class CanvasTest : public TempFolder {};
 
 // The ink's bounding box, as [x0, x1) × [y0, y1).
 struct Box {

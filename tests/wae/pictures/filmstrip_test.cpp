@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/temp_folder.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -31,17 +33,8 @@ namespace {
 namespace fs = std::filesystem;
 using wae::Pose;
 
-class FilmstripTest : public ::testing::Test {
+class FilmstripTest : public TempFolder {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("wae_filmstrip_test_{}_{}", ::getpid(), info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
   // Draws and reads back.
   RgbImage draw(const std::vector<wae::FilmstripRow>& rows, const wae::FilmstripOptions& opt,
                      const std::string& name = "strip.png") const {
@@ -50,7 +43,6 @@ class FilmstripTest : public ::testing::Test {
     return read_png(path(name));
   }
 
-  fs::path dir_;
 };
 
 // The pixel rectangle of figure `column` in row `row` (no labels).

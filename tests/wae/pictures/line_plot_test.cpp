@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/temp_folder.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -28,20 +30,7 @@ namespace fs = std::filesystem;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // A fresh folder per test, removed at the end.
-class LinePlotTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("wae_plot_test_{}_{}", ::getpid(), info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
-};
+class LinePlotTest : public TempFolder {};
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
