@@ -29,14 +29,7 @@ namespace {
 // At most this many held-out clips (evenly spread over the held-out frames) are scored.
 constexpr size_t kMaxClips = 512;
 
-// n of the items, evenly spread (all of them when there are no more than n).
-template <typename V>
-V spread(const V& items, size_t n) {
-  if (items.size() <= n) return items;
-  V out;
-  for (size_t k = 0; k < n; ++k) out.push_back(items[k * items.size() / n]);
-  return out;
-}
+using wae::spread;
 
 // Reconstruction sums of one action (or of all): divided by `clips` when reported.
 struct Reconstruction {

@@ -114,14 +114,20 @@ class Adam {
 
   // The moments by name, per parameter: "exp_avg.<name>" (m), "exp_avg_sq.<name>" (v). The
   // pointers stay valid for the optimizer's lifetime; a restored tensor must keep its shape.
-  std::vector<std::pair<std::string, Tensor<T>*>> state() {
-    std::vector<std::pair<std::string, Tensor<T>*>> out;
+  std::vector<std::pair<std::string, const Tensor<T>*>> state() const {
+    std::vector<std::pair<std::string, const Tensor<T>*>> out;
     for (size_t k = 0; k < params_.size(); ++k) {
       out.emplace_back("exp_avg." + params_[k].first, &m_[k]);
       out.emplace_back("exp_avg_sq." + params_[k].first, &v_[k]);
     }
     return out;
+  }  // The same tensors, writable (a load restores them).
+  std::vector<std::pair<std::string, Tensor<T>*>> state() {
+    std::vector<std::pair<std::string, Tensor<T>*>> out;
+    for (const auto& [name, t] : std::as_const(*this).state()) out.emplace_back(name, const_cast<Tensor<T>*>(t));
+    return out;
   }
+
 
  private:
   static void check_options(const Options& o) {

@@ -40,12 +40,13 @@
 
 namespace nn {
 
-// One tensor of a checkpoint: its name in the file, its torch shape and the tensor it is read into.
-template <typename T>
+// One tensor of a checkpoint: its name in the file, its torch shape and its tensor: the one it is
+// read into (Stored = Tensor<T>), or, when saving from a const model, written from (const Tensor<T>).
+template <typename T, typename Stored = Tensor<T>>
 struct CheckpointEntry {
   std::string name;
   std::vector<std::int64_t> shape;
-  Tensor<T>* tensor;
+  Stored* tensor;
 };
 
 // ---- untyped helpers (checkpoint.cpp) ----
@@ -67,9 +68,11 @@ long checkpoint_step(const SafetensorsFile& file);
 
 // ---- the entries of a model and of an optimizer ----
 
-template <typename T>
-std::vector<CheckpointEntry<T>> parameter_entries(Module<T>& model) {
-  std::vector<CheckpointEntry<T>> entries;
+// A module's parameters as entries: writable from a module, read-only from a const one.
+template <typename T, typename ModuleRef>  // Module<T> or const Module<T>
+auto parameter_entries(ModuleRef& model) {
+  using Stored = std::remove_pointer_t<decltype(&model.parameters()[0].second->value)>;
+  std::vector<CheckpointEntry<T, Stored>> entries;
   for (auto& [name, p] : model.parameters()) {
     check_parameter_shape(name, p->shape, p->value.size());
     entries.push_back({name, p->shape, &p->value});
@@ -79,13 +82,14 @@ std::vector<CheckpointEntry<T>> parameter_entries(Module<T>& model) {
 
 // An optimizer tensor named "<kind>.<parameter>" takes that parameter's torch shape; any other keeps
 // its own [rows, cols].
-template <typename T, typename Optimizer>
-std::vector<CheckpointEntry<T>> optimizer_entries(Optimizer& optimizer, const std::vector<CheckpointEntry<T>>& params) {
-  std::vector<CheckpointEntry<T>> entries;
+template <typename T, typename Stored, typename Optimizer>  // Optimizer const when Stored is
+std::vector<CheckpointEntry<T, Stored>> optimizer_entries(Optimizer& optimizer,
+                                                          const std::vector<CheckpointEntry<T, Stored>>& params) {
+  std::vector<CheckpointEntry<T, Stored>> entries;
   for (auto& [name, tensor] : optimizer.state()) {
     std::vector<std::int64_t> shape = {std::int64_t(tensor->rows()), std::int64_t(tensor->cols())};
     const auto dot = name.find('.');
-    for (const CheckpointEntry<T>& p : params)
+    for (const CheckpointEntry<T, Stored>& p : params)
       if (dot != std::string::npos && name.compare(dot + 1, std::string::npos, p.name) == 0 &&
           p.tensor->rows() == tensor->rows() && p.tensor->cols() == tensor->cols())
         shape = p.shape;
@@ -94,11 +98,11 @@ std::vector<CheckpointEntry<T>> optimizer_entries(Optimizer& optimizer, const st
   return entries;
 }
 
-template <typename T>
-void write_checkpoint_entries(const std::string& path, const std::vector<CheckpointEntry<T>>& entries,
+template <typename T, typename Stored>
+void write_checkpoint_entries(const std::string& path, const std::vector<CheckpointEntry<T, Stored>>& entries,
                               const std::map<std::string, std::string>& metadata) {
   std::vector<TensorView> views;
-  for (const CheckpointEntry<T>& e : entries) views.emplace_back(e.name, e.shape, e.tensor->data());
+  for (const CheckpointEntry<T, Stored>& e : entries) views.emplace_back(e.name, e.shape, e.tensor->data());
   write_safetensors(path, views, metadata);
 }
 
@@ -127,8 +131,9 @@ void assign_checkpoint_entries(const SafetensorsFile& file, const std::vector<Ch
 
 // The model's parameters, atomically, under their state_dict names.
 template <typename T>
-void save_parameters(const std::string& path, Module<T>& model, const std::map<std::string, std::string>& metadata = {}) {
-  write_checkpoint_entries(path, parameter_entries(model), metadata);
+void save_parameters(const std::string& path, const Module<T>& model,
+                     const std::map<std::string, std::string>& metadata = {}) {
+  write_checkpoint_entries(path, parameter_entries<T>(model), metadata);
 }
 
 // Every parameter of `model` from `path`, which must hold each under its name in exactly its shape,
@@ -136,7 +141,7 @@ void save_parameters(const std::string& path, Module<T>& model, const std::map<s
 template <typename T>
 std::map<std::string, std::string> load_parameters(const std::string& path, Module<T>& model) {
   const SafetensorsFile file = read_safetensors(path);
-  const std::vector<CheckpointEntry<T>> entries = parameter_entries(model);
+  const std::vector<CheckpointEntry<T>> entries = parameter_entries<T>(model);
   check_checkpoint_entries(file, entries, "optimizer.");
   assign_checkpoint_entries(file, entries);
   return file.metadata();
@@ -145,11 +150,11 @@ std::map<std::string, std::string> load_parameters(const std::string& path, Modu
 // Everything training needs to continue exactly: parameters, optimizer state and step count, and
 // the generator's state. `metadata` may not use the keys "step" and "rng".
 template <typename T, typename Optimizer>
-void save_checkpoint(const std::string& path, Module<T>& model, Optimizer& optimizer, const std::mt19937_64& rng,
-                     const std::map<std::string, std::string>& metadata = {}) {
+void save_checkpoint(const std::string& path, const Module<T>& model, const Optimizer& optimizer,
+                     const std::mt19937_64& rng, const std::map<std::string, std::string>& metadata = {}) {
   check_user_metadata(metadata);
-  std::vector<CheckpointEntry<T>> entries = parameter_entries(model);
-  const std::vector<CheckpointEntry<T>> state = optimizer_entries(optimizer, entries);
+  auto entries = parameter_entries<T>(model);
+  const auto state = optimizer_entries(optimizer, entries);
   entries.insert(entries.end(), state.begin(), state.end());
   std::map<std::string, std::string> all = metadata;
   all["step"] = std::to_string(optimizer.step_count());
@@ -163,7 +168,7 @@ template <typename T, typename Optimizer>
 std::map<std::string, std::string> load_checkpoint(const std::string& path, Module<T>& model, Optimizer& optimizer,
                                                    std::mt19937_64& rng) {
   const SafetensorsFile file = read_safetensors(path);
-  std::vector<CheckpointEntry<T>> entries = parameter_entries(model);
+  std::vector<CheckpointEntry<T>> entries = parameter_entries<T>(model);
   const std::vector<CheckpointEntry<T>> state = optimizer_entries(optimizer, entries);
   entries.insert(entries.end(), state.begin(), state.end());
   const long step = checkpoint_step(file);

@@ -101,7 +101,7 @@ class GRUCell : public Module<T> {
     return gru_update(gi, gh, h);
   }
 
-  void collect(const std::string& prefix, NamedParameters<T>& out) override {
+  void collect(const std::string& prefix, ConstNamedParameters<T>& out) const override {
     out.emplace_back(prefix + "weight_ih", &weight_ih);
     out.emplace_back(prefix + "weight_hh", &weight_hh);
     out.emplace_back(prefix + "bias_ih", &bias_ih);
@@ -161,7 +161,7 @@ class GRU : public Module<T> {
     return {frames == 1 ? h : ad::concat_rows(states), h};
   }
 
-  void collect(const std::string& prefix, NamedParameters<T>& out) override {
+  void collect(const std::string& prefix, ConstNamedParameters<T>& out) const override {
     out.emplace_back(prefix + "weight_ih_l0", &weight_ih);
     out.emplace_back(prefix + "weight_hh_l0", &weight_hh);
     out.emplace_back(prefix + "bias_ih_l0", &bias_ih);

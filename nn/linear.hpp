@@ -51,7 +51,7 @@ class Linear : public Module<T> {
     return ad::matmul_nt(x, W) + b;
   }
 
-  void collect(const std::string& prefix, NamedParameters<T>& out) override {
+  void collect(const std::string& prefix, ConstNamedParameters<T>& out) const override {
     out.emplace_back(prefix + "weight", &weight);
     out.emplace_back(prefix + "bias", &bias);
   }

@@ -97,6 +97,8 @@ bool all_finite(const Tensor<T>& t) {
 
 template <typename T>
 using NamedParameters = std::vector<std::pair<std::string, Parameter<T>*>>;
+template <typename T>
+using ConstNamedParameters = std::vector<std::pair<std::string, const Parameter<T>*>>;
 
 // An optimizer's checks before a step, each throwing with the optimizer's name (`who`), the
 // parameter's and the shapes: the gradient has the parameter's shape and is finite, and a state
@@ -123,13 +125,21 @@ class Module {
  public:
   virtual ~Module() = default;
 
-  // Every parameter with its full dotted name, in a fixed order.
-  NamedParameters<T> parameters() {
-    NamedParameters<T> out;
+  // Every parameter with its full dotted name, in a fixed order; read-only for a const module
+  // (what saving a checkpoint needs).
+  ConstNamedParameters<T> parameters() const {
+    ConstNamedParameters<T> out;
     collect("", out);
     return out;
   }
-  Index parameter_count() {
+  // The same list, writable. Modules list their parameters once, in the const collect(); the
+  // parameters belong to this module, which is not const here, so writing through them is allowed.
+  NamedParameters<T> parameters() {
+    NamedParameters<T> out;
+    for (const auto& [name, p] : std::as_const(*this).parameters()) out.emplace_back(name, const_cast<Parameter<T>*>(p));
+    return out;
+  }
+  Index parameter_count() const {
     Index n = 0;
     for (auto& [name, p] : parameters()) n += p->size();
     return n;
@@ -150,7 +160,7 @@ class Module {
   }
 
   // Appends this module's parameters, their names prefixed by `prefix` ("" or "encoder.").
-  virtual void collect(const std::string& prefix, NamedParameters<T>& out) = 0;
+  virtual void collect(const std::string& prefix, ConstNamedParameters<T>& out) const = 0;
 };
 
 }  // namespace nn

@@ -1,3 +1,6 @@
+// The safetensors reader and writer. Over 400 lines for a reason: the format is small, but every
+// way a file can be damaged (header length, JSON, dtypes, shapes, offsets, overlaps, gaps) is a
+// check with its own message naming the file and tensor, and they read best in one place.
 #include "nn/safetensors.hpp"
 
 #include <fcntl.h>

@@ -74,11 +74,17 @@ class SGD {
   }
 
   // "momentum_buffer.<name>" per parameter when momentum ≠ 0; empty otherwise.
-  std::vector<std::pair<std::string, Tensor<T>*>> state() {
-    std::vector<std::pair<std::string, Tensor<T>*>> out;
+  std::vector<std::pair<std::string, const Tensor<T>*>> state() const {
+    std::vector<std::pair<std::string, const Tensor<T>*>> out;
     for (size_t k = 0; k < b_.size(); ++k) out.emplace_back("momentum_buffer." + params_[k].first, &b_[k]);
     return out;
+  }  // The same tensors, writable (a load restores them).
+  std::vector<std::pair<std::string, Tensor<T>*>> state() {
+    std::vector<std::pair<std::string, Tensor<T>*>> out;
+    for (const auto& [name, t] : std::as_const(*this).state()) out.emplace_back(name, const_cast<Tensor<T>*>(t));
+    return out;
   }
+
 
  private:
   static void check_options(const Options& o) {

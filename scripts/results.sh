@@ -16,7 +16,8 @@ hidden=${HIDDEN:-256}
 bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 [[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
 
-# Human3.6M's usual test subject is S5; this copy has no S5 (nor S7) waiting files, so waiting
+# These first runs predate the validation subject (now S6 by default): they train on all five
+# training subjects and validate on none. Human3.6M's usual test subject is S5; this copy has no S5 (nor S7) waiting files, so waiting
 # holds out S9 and trains on S1, S6, S8.
 split_of() {
   case $1 in
@@ -37,17 +38,17 @@ for action in walking waiting walkingdog; do
     mkdir -p "$dir"
     if [[ ! -f $dir/final.safetensors ]]; then
       # shellcheck disable=SC2086
-      "$bin" train --data "$data" --actions "$action" $split --hidden "$hidden" --mmd-weight "$weight" \
+      "$bin" train --data "$data" --actions "$action" $split --validation-subjects "" --hidden "$hidden" --mmd-weight "$weight" \
         --steps "$run_steps" --log-every 100 --checkpoint-every 1000 --threads 1 --seed 1 --out "$dir" \
         > "$dir/train.txt" 2>&1 || { cat "$dir/train.txt" >&2; exit 1; }
     fi
     # shellcheck disable=SC2086
-    "$bin" evaluate --data "$data" --actions "$action" $split --checkpoint "$dir/final.safetensors" \
+    "$bin" evaluate --data "$data" --actions "$action" $split --validation-subjects "" --checkpoint "$dir/final.safetensors" \
       --out "$dir/evaluate" --json > "$dir/evaluate.txt"
     "$bin" sample --checkpoint "$dir/final.safetensors" --count 16 --seed 1 --out "$dir/samples" > /dev/null
   done
   # shellcheck disable=SC2086
-  "$bin" reconstruct --data "$data" --actions "$action" $split --checkpoint "$out/$action/wae/final.safetensors" \
+  "$bin" reconstruct --data "$data" --actions "$action" $split --validation-subjects "" --checkpoint "$out/$action/wae/final.safetensors" \
     --count 4 --seed 1 --out "$out/$action/wae/reconstruct" > /dev/null
 done
 

@@ -2,6 +2,8 @@
 // changes nothing on failure, and training checkpoints that resume bit for bit.
 
 #include <gtest/gtest.h>
+
+#include <type_traits>
 #include <unistd.h>
 
 #include <cmath>
@@ -35,7 +37,7 @@ struct Mlp : nn::Module<T> {
 
   ad::Var<T> forward(ad::Var<T> x) const { return decoder.forward(ad::tanh(encoder.forward(x))); }
 
-  void collect(const std::string& prefix, nn::NamedParameters<T>& out) override {
+  void collect(const std::string& prefix, nn::ConstNamedParameters<T>& out) const override {
     encoder.collect(prefix + "encoder.", out);
     decoder.collect(prefix + "decoder.", out);
   }
@@ -246,6 +248,32 @@ TEST_F(Checkpoint, AdamResumedFromACheckpointContinuesBitForBit) {
   ASSERT_EQ(s_straight.size(), s_resumed.size());
   for (std::size_t k = 0; k < s_straight.size(); ++k)
     EXPECT_TRUE(same_bits(*s_straight[k].second, *s_resumed[k].second)) << s_straight[k].first;
+}
+
+// Saving reads and never writes: it takes the model and the optimizer as const (it once needed a
+// const_cast in the trainer), and what a const save wrote restores them exactly.
+TEST_F(Checkpoint, SavesFromAConstModelAndOptimizer) {
+  nn::Adam<float>::Options options;
+  options.lr = 0.01;
+  std::mt19937_64 rng(12);
+  Mlp<float> model(kIn, kHidden, kOut, rng);
+  nn::Adam<float> adam(model.parameters(), options);
+  train(model, adam, rng, 3);
+  const Mlp<float>& frozen = model;
+  const nn::Adam<float>& frozen_adam = adam;
+  static_assert(std::is_same_v<decltype(frozen.parameters()), nn::ConstNamedParameters<float>>);
+  nn::save_checkpoint(file("const.safetensors"), frozen, frozen_adam, rng);
+
+  std::mt19937_64 other(99);
+  Mlp<float> back(kIn, kHidden, kOut, other);
+  nn::Adam<float> back_adam(back.parameters(), options);
+  nn::load_checkpoint(file("const.safetensors"), back, back_adam, other);
+  expect_same_parameters(back, model);
+  EXPECT_EQ(back_adam.step_count(), 3);
+  const auto a = adam.state(), b = back_adam.state();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(*a[k].second, *b[k].second) << a[k].first;
+  EXPECT_EQ(other, rng);
 }
 
 TEST_F(Checkpoint, OptimizerStateIsStoredBesideTheParametersInTheirShapes) {

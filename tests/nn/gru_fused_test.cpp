@@ -2,6 +2,7 @@
 // states and the same gradients for every input, in double and in float; a repeated training
 // step reuses its memory; inputs that need no gradient get none and change nothing else; bad
 // shapes throw naming the op. (The Jet checks of the ops are in gru_fused_cases.cpp.)
+// Over 400 lines: one fixture runs each comparison for the sequence and the decoder op alike.
 
 #include <gtest/gtest.h>
 

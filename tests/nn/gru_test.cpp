@@ -212,7 +212,7 @@ TEST(GRUCell, ParametersHaveTorchsNamesAndShapes) {
 TEST(GRU, ParametersHaveTorchsNamesAndShapes) {
   std::mt19937_64 rng(4);
   nn::GRU<float> gru(5, 7, rng);
-  nn::NamedParameters<float> ps;
+  nn::ConstNamedParameters<float> ps;
   gru.collect("encoder.", ps);
   ASSERT_EQ(ps.size(), 4u);
   const std::vector<std::string> names = {"encoder.weight_ih_l0", "encoder.weight_hh_l0", "encoder.bias_ih_l0",

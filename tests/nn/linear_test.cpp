@@ -89,7 +89,7 @@ TEST(Linear, ParametersHaveTorchsNamesShapesAndLayout) {
   EXPECT_EQ(ps[1].first, "bias");
   EXPECT_EQ(ps[1].second, &lin.bias);
 
-  nn::NamedParameters<float> prefixed;
+  nn::ConstNamedParameters<float> prefixed;
   lin.collect("decoder.readout.", prefixed);
   EXPECT_EQ(prefixed[0].first, "decoder.readout.weight");
   EXPECT_EQ(prefixed[1].first, "decoder.readout.bias");

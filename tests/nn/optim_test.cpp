@@ -1,5 +1,6 @@
 // Adam, SGD, clip_grad_norm and ExponentialDecay: against steps computed by hand, against
-// torch.optim / torch.nn.utils numbers, and their state for checkpoints.
+// torch.optim / torch.nn.utils numbers, and their state for checkpoints. Over 400 lines: the
+// reference numbers of every optimizer step are spelled out here, where a reader can check them.
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,8 @@
 //
 // What we write is read back by an independent reader written here from the format's
 // specification alone; what we read includes hand-built files, valid and damaged in every way the
-// format forbids, each of which must throw an error naming the file (and the tensor).
+// format forbids, each of which must throw an error naming the file (and the tensor). Over 400
+// lines: one test per way a file can be damaged.
 
 #include <gtest/gtest.h>
 #include <signal.h>

@@ -31,7 +31,7 @@ struct Recall : nn::Module<float> {
 
   explicit Recall(std::mt19937_64& rng) : gru(kInput, kHidden, rng), readout(kHidden, kInput, rng) {}
 
-  void collect(const std::string& prefix, nn::NamedParameters<float>& out) override {
+  void collect(const std::string& prefix, nn::ConstNamedParameters<float>& out) const override {
     gru.collect(prefix + "gru.", out);
     readout.collect(prefix + "readout.", out);
   }

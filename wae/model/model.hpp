@@ -88,7 +88,7 @@ class SequentialWAE : public nn::Module<T> {
     return ad::concat_rows(ys);
   }
 
-  void collect(const std::string& prefix, nn::NamedParameters<T>& out) override {
+  void collect(const std::string& prefix, nn::ConstNamedParameters<T>& out) const override {
     encoder.collect(prefix + "encoder.", out);
     to_latent.collect(prefix + "to_latent.", out);
     from_latent.collect(prefix + "from_latent.", out);

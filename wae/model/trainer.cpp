@@ -48,13 +48,6 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("--input-noise {}: must be ≥ 0", o.input_noise));
 }
 
-std::vector<Clip> spread(std::vector<Clip> clips, std::size_t n) {
-  if (clips.size() <= n) return clips;
-  std::vector<Clip> out;
-  for (std::size_t k = 0; k < n; ++k) out.push_back(clips[k * clips.size() / n]);
-  return out;
-}
-
 }  // namespace
 
 Trainer::Optimizer Trainer::make_optimizer(SequentialWAE<float>& model, const TrainOptions& o) {
@@ -214,8 +207,7 @@ std::map<std::string, std::string> Trainer::metadata() const {
 void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {
   std::map<std::string, std::string> meta = metadata();
   meta.insert(extra.begin(), extra.end());
-  std::visit([&](auto& o) { nn::save_checkpoint(path, const_cast<SequentialWAE<float>&>(model_), o, rng_, meta); },
-             const_cast<Optimizer&>(optimizer_));
+  std::visit([&](const auto& o) { nn::save_checkpoint(path, model_, o, rng_, meta); }, optimizer_);
 }
 
 void Trainer::resume(const std::string& path) {

@@ -15,6 +15,7 @@
 // A sequence shorter than T frames holds no clip: the sampler lists it in too_short() for the caller
 // to report, and throws only when no sequence is long enough.
 
+#include <cstddef>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -56,6 +57,16 @@ struct MotionData {
 // training part is empty.
 MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
                             bool mirror = false);
+
+// n of the items, evenly spread over them in order (all of them when there are no more than n): a
+// fixed subset of clips for validation and evaluation that covers every sequence.
+template <typename V>
+V spread(const V& items, std::size_t n) {
+  if (items.size() <= n) return items;
+  V out;
+  for (std::size_t k = 0; k < n; ++k) out.push_back(items[k * items.size() / n]);
+  return out;
+}
 
 // One clip: frames start .. start + T − 1 of sampler.sequences()[sequence].
 struct Clip {
