@@ -111,7 +111,10 @@ int run_train(const TrainArgs& a) {
   config.dims = data.stats.dims();
   wae::Trainer trainer(config, a.options, data);
   if (!a.init.empty()) trainer.init_weights(a.init);
-  if (!a.resume.empty()) trainer.resume(a.resume);
+  if (!a.resume.empty()) {
+    for (const std::string& c : trainer.resume(a.resume))
+      fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", c);
+  }
 
   const std::string last = (std::filesystem::path(a.out) / "last.safetensors").string();
   const std::string previous = (std::filesystem::path(a.out) / "previous.safetensors").string();

@@ -14,6 +14,7 @@
 // recurrence of any length costs no stack. Each node's backward adds (+=) into its inputs'
 // gradients, so a value used twice receives both contributions.
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <deque>
@@ -181,7 +182,7 @@ class Tape {
   // Handles made before it belong to the previous generation and are refused from now on.
   void clear() {
     size_ = 0;
-    ++generation_;
+    generation_ = fresh_generation();
   }
   Index size() const { return size_; }
   std::uint64_t generation() const { return generation_; }
@@ -268,7 +269,13 @@ class Tape {
 
   std::deque<Node<T>> nodes_;
   Index size_ = 0;
-  std::uint64_t generation_ = 0;  // clear()s so far: the Vars made since carry the same number
+  // A number no other tape nor clear() has had in this process, so that a handle outliving its tape
+  // is refused by a new tape built at the same address too.
+  static std::uint64_t fresh_generation() {
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+  }
+  std::uint64_t generation_ = fresh_generation();  // the Vars made since the last clear() carry it
   bool anomaly_ = false;
   bool grad_enabled_ = true;
 };

@@ -81,7 +81,7 @@ class Adam {
         auto m = Chunk(m_[k].data() + begin, n);
         auto v = Chunk(v_[k].data() + begin, n);
         // θ ← θ − lr·λθ = (1 − lr·λ)θ  (AdamW's decoupled decay, before the step; skipped without it)
-        if (o_.decoupled) theta *= shrink;
+        if (o_.decoupled && o_.weight_decay != 0) theta *= shrink;  // a pass over θ only when it changes θ
         // g = ∇θ + λθ  (torch's L2 weight decay; λ here is 0 when decoupled)
         const auto g = ConstChunk(grad_data + begin, n) + decay * theta;
         // m ← β₁m + (1 − β₁)g

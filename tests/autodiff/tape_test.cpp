@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <new>
+
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -166,6 +169,22 @@ TEST(Tape, InputsFromAnotherTapeAreRejected) {
   auto a = one.leaf(M::Ones(1, 1));
   auto b = two.leaf(M::Ones(1, 1));
   EXPECT_THROW(ad::add(a, b), std::invalid_argument);
+}
+
+// A tape built where a destroyed one was (the next loop iteration's stack tape) is a new tape to
+// the handles of the old one: every tape and every clear() get a generation of their own.
+TEST(Tape, ATapeBuiltWhereAnotherWasRefusesItsHandles) {
+  alignas(ad::Tape<double>) unsigned char place[sizeof(ad::Tape<double>)];
+  auto* first = new (place) ad::Tape<double>;
+  const auto kept = first->leaf(matrix(1, 1, {3}));
+  const std::uint64_t first_generation = first->generation();
+  first->~Tape();
+  auto* second = new (place) ad::Tape<double>;
+  ASSERT_EQ(static_cast<void*>(second), static_cast<void*>(first));
+  second->leaf(matrix(1, 1, {5}));  // node 0 again, at the same address
+  EXPECT_NE(second->generation(), first_generation);
+  EXPECT_THROW(kept.value(), std::logic_error);
+  second->~Tape();
 }
 
 // clear() reuses node ids: a handle kept from before it would address the new node 0 silently.

@@ -1,5 +1,6 @@
 #include "wae/model/trainer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -157,7 +158,7 @@ StepLosses Trainer::step() {
   std::vector<double> speeds;
   if (options_.speed_min != 1 || options_.speed_max != 1) {
     for (long b = 0; b < options_.batch; ++b)
-      speeds.push_back(options_.speed_min + (options_.speed_max - options_.speed_min) * ad::uniform01(rng_));
+      speeds.push_back(ad::uniform_real(rng_, options_.speed_min, options_.speed_max));
   }
   sampler_.fill(clips, X_, target_, speeds);
   if (options_.input_noise > 0) {
@@ -210,7 +211,7 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
   std::visit([&](const auto& o) { nn::save_checkpoint(path, model_, o, rng_, meta); }, optimizer_);
 }
 
-void Trainer::resume(const std::string& path) {
+std::vector<std::string> Trainer::resume(const std::string& path) {
   const nn::SafetensorsFile file = nn::read_safetensors(path);
   const auto meta = file.metadata();
   auto field = [&](const char* key) {
@@ -222,10 +223,33 @@ void Trainer::resume(const std::string& path) {
   if (to_json(saved) != to_json(config_))
     throw std::runtime_error(fmt::format("{}: it was trained with configuration {}, this run has {}", path,
                                          to_json(saved).dump(), to_json(config_).dump()));
-  const std::string optimizer = nlohmann::json::parse(field("train_options")).at("optimizer").get<std::string>();
-  if (optimizer != options_.optimizer)
-    throw std::runtime_error(fmt::format("{}: it was trained with --optimizer {}, not {}", path, optimizer, options_.optimizer));
+  // An exact continuation needs the same options (the seed drives the dropout masks and the
+  // validation draws; the augmentation and the schedule shape every step) and the same data (the
+  // statistics are refitted from the data options, so they tell --data, --subjects, --actions and
+  // --mirror apart). Options a checkpoint predates are not compared. The learning-rate schedule
+  // alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
+  const nlohmann::json saved_options = nlohmann::json::parse(field("train_options")), now = options_json(options_);
+  const std::vector<std::string> schedule = {"lr", "lr_decay", "lr_decay_every", "warmup"};
+  std::string differences;
+  std::vector<std::string> changed;
+  for (const auto& [key, value] : saved_options.items()) {
+    if (!now.contains(key) || now.at(key) == value) continue;
+    std::string option = "--" + key;
+    std::replace(option.begin(), option.end(), '_', '-');
+    const std::string text = fmt::format("{} {} (this run: {})", option, value.dump(), now.at(key).dump());
+    if (std::find(schedule.begin(), schedule.end(), key) != schedule.end()) changed.push_back(text);
+    else differences += (differences.empty() ? "" : ", ") + text;
+  }
+  if (!differences.empty())
+    throw std::runtime_error(fmt::format("{}: it was trained with {}; give the same options to continue it exactly",
+                                         path, differences));
+  if (field("normalization") != data_.stats.to_json() || field("actions") != nlohmann::json(data_.actions).dump())
+    throw std::runtime_error(fmt::format(
+        "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "
+        "--data, --subjects, --actions and --mirror to continue it",
+        path, field("actions")));
   std::visit([&](auto& o) { nn::load_checkpoint(path, model_, o, rng_); }, optimizer_);
+  return changed;
 }
 
 void Trainer::init_weights(const std::string& path) { nn::load_parameters(path, model_); }

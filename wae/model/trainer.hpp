@@ -82,8 +82,11 @@ class Trainer {
   // ("config"), the normalization ("normalization"), the options ("train_options") and "actions",
   // with `extra` metadata beside them.
   void save(const std::string& path, const std::map<std::string, std::string>& extra = {}) const;
-  // Continues the run saved at `path`: its configuration must equal this trainer's.
-  void resume(const std::string& path);
+  // Continues the run saved at `path`. Its configuration, options and data must equal this
+  // trainer's (throws naming what differs), except the learning-rate schedule (--lr, --lr-decay,
+  // --lr-decay-every, --warmup), which may change on purpose: the changed ones are returned, as
+  // "--lr 0.001 (this run: 0.0001)", for the caller to report.
+  std::vector<std::string> resume(const std::string& path);
   // Starts from the weights of `path` (a checkpoint or a weights file), nothing else.
   void init_weights(const std::string& path);
 

@@ -7,7 +7,7 @@
 // Distance: joint_distance (motion_metrics.hpp), the training loss's reconstruction term.
 //
 // Cost: every start of every sequence is Q · ΣN · T · J three-dim norms (55 S5 walking clips against
-// S1, S6–S9 walking: 0.8 G). The search runs in float over the starts on a grid of `stride`
+// the walking of five training subjects: 0.8 G). The search runs in float over the starts on a grid of `stride`
 // frames, keeps each query's `keep` best grid starts, then scores every start within stride − 1 of
 // those exactly in double. stride = 1 is the exhaustive search; at stride s it does 1/s of the work
 // and misses the optimum only when it lies more than s − 1 frames from each of the `keep` best grid

@@ -114,7 +114,8 @@ TEST_F(TrainerOptions, LearningRateFollowsTheStepSchedule) {
   o.lr_decay = 0.5;
   wae::Trainer per_epoch(config(), o, *data_);
   const long epoch = per_epoch.epoch_steps();
-  for (long s = 0; s < 3; ++s) {
+  ASSERT_LE(epoch, 20) << "the loop below must cross an epoch's end to see a decay";
+  for (long s = 0; s < epoch + 2; ++s) {
     const double expected = o.lr * std::pow(0.5, double(s / epoch));
     EXPECT_EQ(per_epoch.step().lr, expected) << "step " << s;
   }
@@ -130,17 +131,14 @@ TEST_F(TrainerOptions, LearningRateFollowsTheStepSchedule) {
   }
 }
 
-// --weight-decay reaches the optimizer: a strong decay shrinks the weights within a few steps, and
-// weight decay 0 (AdamW's update with λ = 0) is the default run to the bit.
+// --weight-decay reaches the optimizer: a strong decay shrinks the weights within a few steps.
+// (λ = 0 is Adam to the bit: tests/nn/adamw_test.cpp.)
 TEST_F(TrainerOptions, WeightDecayShrinksTheWeights) {
   wae::TrainOptions o = options();
   wae::Trainer plain(config(), o, *data_);
-  o.weight_decay = 0;
-  wae::Trainer zero(config(), o, *data_);
   o.weight_decay = 5;  // lr·λ = 0.05 a step: visible in a few steps
   wae::Trainer decayed(config(), o, *data_);
-  losses(plain, 5), losses(zero, 5), losses(decayed, 5);
-  EXPECT_EQ(weights(plain), weights(zero));
+  losses(plain, 5), losses(decayed, 5);
   double norm_plain = 0, norm_decayed = 0;
   for (float w : weights(plain)) norm_plain += double(w) * w;
   for (float w : weights(decayed)) norm_decayed += double(w) * w;
