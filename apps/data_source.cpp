@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "wae/motion/copies.hpp"
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/synthetic_folder.hpp"
 
@@ -83,15 +84,23 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
   d.split = split_of(o);
   d.actions = parse_actions(o.actions);
   d.stats = stats;
-  d.test = wae::preprocess(wae::load_h36m(root, d.split.test, d.actions, &d.missing), stats);
+  const std::vector<wae::Sequence> test = wae::load_h36m(root, d.split.test, d.actions, &d.missing);
+  d.test = wae::preprocess(test, stats);
   if (d.test.empty())
     throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
   if (with_training) {
-    d.train = wae::preprocess(wae::load_h36m(root, d.split.train, d.actions, &d.missing), stats);
+    std::vector<wae::Sequence> train = wae::load_h36m(root, d.split.train, d.actions, &d.missing);
+    for (std::string& c : wae::drop_copies(train, test)) d.dropped.push_back("training: " + c);
+    d.train = wae::preprocess(train, stats);
     if (d.train.empty())
       throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.subjects, o.actions));
   }
   return d;
+}
+
+void print_data_notes(const wae::MotionData& data) {
+  for (const std::string& m : data.missing) fmt::print(stderr, "note: no files for {}\n", m);
+  for (const std::string& d : data.dropped) fmt::print(stderr, "note: left out, a copy of a held-out file: {}\n", d);
 }
 
 }  // namespace app

@@ -40,4 +40,8 @@ wae::MotionData load_data(const DataOptions& options);
 // trained model's statistics (not refitted).
 wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats, bool with_training = false);
 
+// On stderr, one "note:" line for each subject × action without files and each sequence left out as
+// a copy of a held-out one, so that a user sees what a run did not read.
+void print_data_notes(const wae::MotionData& data);
+
 }  // namespace app

@@ -94,6 +94,7 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
 int run_evaluate(const EvaluateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
   const wae::MotionData data = load_data_with_stats(a.data, m.stats, /*with_training=*/true);
+  print_data_notes(data);
   const int T = int(m.config.frames);
   const wae::ClipSampler test(data.test, T, 0);
   const std::vector<wae::Clip> clips = spread(test.grid(T), kMaxClips);

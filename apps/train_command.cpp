@@ -106,7 +106,7 @@ int run_train(const TrainArgs& a) {
   if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
   std::filesystem::create_directories(a.out);
   const wae::MotionData data = load_data(a.data);
-  for (const std::string& m : data.missing) fmt::print(stderr, "note: no files for {}\n", m);
+  print_data_notes(data);
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
   wae::Trainer trainer(config, a.options, data);

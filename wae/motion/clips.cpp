@@ -1,6 +1,7 @@
 // Splits and training clips; see clips.hpp.
 #include "wae/motion/clips.hpp"
 
+#include "wae/motion/copies.hpp"
 #include "wae/motion/mirror.hpp"
 
 #include <fmt/format.h>
@@ -40,6 +41,15 @@ MotionData load_motion_data(const std::string& root, const Split& split, const s
   data.split = split;
   data.actions = actions;
   std::vector<Sequence> train = load_h36m(root, split.train, actions, &data.missing);
+  std::vector<Sequence> validation, test;
+  if (!split.validation.empty()) validation = load_h36m(root, split.validation, actions, &data.missing);
+  if (!split.test.empty()) test = load_h36m(root, split.test, actions, &data.missing);
+  // A part never holds a copy of a part held out further (wae/motion/copies.hpp).
+  for (const std::vector<Sequence>* held_out : {&test, &validation}) {
+    for (std::string& d : drop_copies(train, *held_out)) data.dropped.push_back("training: " + d);
+  }
+  for (std::string& d : drop_copies(validation, test)) data.dropped.push_back("validation: " + d);
+  if (train.empty()) throw std::runtime_error(fmt::format("{}: every training sequence copies a held-out one", root));
   if (mirror) {
     std::vector<Sequence> m = mirrored(train);
     train.insert(train.end(), std::make_move_iterator(m.begin()), std::make_move_iterator(m.end()));
@@ -47,10 +57,8 @@ MotionData load_motion_data(const std::string& root, const Split& split, const s
   // Statistics from the 50 Hz training frames, before downsampling (Martinez et al.).
   data.stats = Normalization::fit(train);
   data.train = preprocess(train, data.stats);
-  if (!split.validation.empty()) {
-    data.validation = preprocess(load_h36m(root, split.validation, actions, &data.missing), data.stats);
-  }
-  if (!split.test.empty()) data.test = preprocess(load_h36m(root, split.test, actions, &data.missing), data.stats);
+  data.validation = preprocess(validation, data.stats);
+  data.test = preprocess(test, data.stats);
   return data;
 }
 

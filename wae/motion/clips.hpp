@@ -48,13 +48,15 @@ struct MotionData {
   Normalization stats;
   std::vector<Sequence> train, validation, test;
   std::vector<std::string> missing;  // "S5/waiting": subject × action without files (reported, not read)
+  std::vector<std::string> dropped;  // "training: S8/smoking_1 (the frames of S5/smoking_1)" (copies.hpp)
 };
 
 // Loads the actions of every subject of `split` (see load_h36m; absent subject × action pairs go to
 // MotionData::missing), fits the statistics on the training part and preprocesses all three parts.
 // With `mirror`, the training part also holds each sequence's mirror image (wae/motion/mirror.hpp),
-// and the statistics are fitted on both. Throws as load_h36m and check_split, and when the
-// training part is empty.
+// and the statistics are fitted on both. A training sequence that copies a validation or test one, and
+// a validation sequence that copies a test one, is left out and listed in MotionData::dropped.
+// Throws as load_h36m and check_split, and when the training part is empty.
 MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
                             bool mirror = false);
 
