@@ -3,6 +3,7 @@
 // whether its samples pass for real motion, beside the same tests on two halves of real motion, so
 // that each number's scale is in view. Prints two tables, writes the same as JSON.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -34,10 +35,10 @@ using wae::spread;
 // Reconstruction sums of one action (or of all): divided by `clips` when reported.
 struct Reconstruction {
   long clips = 0;
-  double model = 0, mean_pose = 0, nearest = 0, euler = 0, euler_mean_pose = 0;
+  double model = 0, mean_pose = 0, nearest = 0, still = 0, euler = 0, euler_mean_pose = 0;
 
   void add(const Reconstruction& r) {
-    clips += r.clips, model += r.model, mean_pose += r.mean_pose, nearest += r.nearest;
+    clips += r.clips, model += r.model, mean_pose += r.mean_pose, nearest += r.nearest, still += r.still;
     euler += r.euler, euler_mean_pose += r.euler_mean_pose;
   }
   nlohmann::json json() const {
@@ -48,6 +49,8 @@ struct Reconstruction {
             {"nearest_clip_error", nearest / n},
             {"ratio_to_mean_pose", model / mean_pose},
             {"ratio_to_nearest_clip", model / nearest},
+            {"still_pose_error", still / n},
+            {"ratio_to_still_pose", model / still},
             {"euler_error", euler / n},
             {"euler_error_mean_pose", euler_mean_pose / n}};
   }
@@ -73,6 +76,36 @@ Realism compare(const std::vector<wae::Frames>& a, const std::vector<wae::Frames
   r.c2st = nn::classifier_two_sample_test(fa, fb, o).accuracy;
   r.frechet = wae::frechet_distance(fa, fb);
   return r;
+}
+
+// Which kind of feature gives samples away: for each of clip_features' four groups of D columns
+// (the pose, its spread, its speed, its acceleration), the C2ST on that group alone and, for the
+// last three (magnitudes), the samples' mean over clips divided by the real clips', the median over dims.
+struct FeatureGroup {
+  const char* name;
+  double c2st = std::numeric_limits<double>::quiet_NaN(), ratio = c2st;
+};
+
+std::vector<FeatureGroup> by_feature_group(const std::vector<wae::Frames>& a, const std::vector<wae::Frames>& b,
+                                           size_t n, std::uint64_t seed) {
+  std::vector<FeatureGroup> groups = {{"pose (mean)"}, {"spread (std)"}, {"speed (mean |velocity|)"},
+                                      {"acceleration (mean |acceleration|)"}};
+  if (n < size_t(nn::C2stOptions{}.folds)) return groups;
+  const Eigen::MatrixXd fa = wae::feature_matrix(spread(a, n)), fb = wae::feature_matrix(spread(b, n));
+  const Eigen::Index D = fa.cols() / 4;
+  nn::C2stOptions o;
+  o.seed = seed;
+  for (Eigen::Index g = 0; g < 4; ++g) {
+    const Eigen::MatrixXd ga = fa.middleCols(g * D, D), gb = fb.middleCols(g * D, D);
+    groups[size_t(g)].c2st = nn::classifier_two_sample_test(ga, gb, o).accuracy;
+    if (g == 0) continue;
+    // The median over dims of the per-dim ratio: a few dims that barely move in the training data
+    // (normalized by a small std) do not outweigh the rest.
+    Eigen::ArrayXd ratio = ga.colwise().mean().array() / gb.colwise().mean().array();
+    std::sort(ratio.begin(), ratio.end());
+    groups[size_t(g)].ratio = ratio(D / 2);
+  }
+  return groups;
 }
 
 std::string cell(double x, int decimals) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, decimals) : "n/a"; }
@@ -121,6 +154,7 @@ int run_evaluate(const EvaluateArgs& a) {
     r.model = wae::joint_distance(recon[k], real[k]);
     r.mean_pose = wae::joint_distance(mean_pose, real[k]);
     r.nearest = nearest[k].error;
+    r.still = wae::joint_distance(wae::Frames(real[k].colwise().mean().replicate(T, 1)), real[k]);
     r.euler = wae::euler_error(m.stats.unnormalize(recon[k]), truth, dims).mean();
     r.euler_mean_pose = wae::euler_error(mean_pose_raw, truth, dims).mean();
     per_action[test.sequences()[size_t(clips[k].sequence)].action].add(r);
@@ -145,6 +179,11 @@ int run_evaluate(const EvaluateArgs& a) {
   for (const wae::Clip& c : train.grid(T)) halves[c.sequence % 2].push_back(train.frames_of(c));
   const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
   const Realism generated = compare(samples, real, n, a.seed), reference = compare(halves[0], halves[1], n, a.seed);
+  // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
+  // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
+  const Realism reconstructed = compare(recon, real, std::min(recon.size(), n), a.seed);
+  const std::vector<FeatureGroup> groups = by_feature_group(samples, real, n, a.seed);
+  const std::vector<FeatureGroup> recon_groups = by_feature_group(recon, real, std::min(recon.size(), n), a.seed);
 
   nlohmann::json j = all.json();
   j.update({{"checkpoint", a.checkpoint},
@@ -162,7 +201,19 @@ int run_evaluate(const EvaluateArgs& a) {
             {"c2st_accuracy", number_or_null(generated.c2st)},
             {"c2st_reference", number_or_null(reference.c2st)},
             {"frechet_distance", number_or_null(generated.frechet)},
-            {"frechet_reference", number_or_null(reference.frechet)}});
+            {"frechet_reference", number_or_null(reference.frechet)},
+            {"c2st_reconstructions", number_or_null(reconstructed.c2st)},
+            {"frechet_reconstructions", number_or_null(reconstructed.frechet)},
+            {"c2st_by_feature", nlohmann::json::object()},
+            {"sample_to_real_by_feature", nlohmann::json::object()}});
+  for (size_t g = 0; g < groups.size(); ++g) {
+    j["c2st_by_feature"][groups[g].name] = number_or_null(groups[g].c2st);
+    j["c2st_reconstructions_by_feature"][groups[g].name] = number_or_null(recon_groups[g].c2st);
+    if (std::isfinite(groups[g].ratio)) {
+      j["sample_to_real_by_feature"][groups[g].name] = groups[g].ratio;
+      j["reconstruction_to_real_by_feature"][groups[g].name] = recon_groups[g].ratio;
+    }
+  }
   for (const auto& [action, r] : per_action) j["per_action"][action] = r.json();
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "evaluation.json").string();
@@ -171,23 +222,33 @@ int run_evaluate(const EvaluateArgs& a) {
   fmt::print("Reconstruction of {} held-out clips of {} (the training loss's units: mean over frames and {} joints\n"
              "of the Euclidean distance in normalized joint-angle space); Euler: the field's Euler-angle error\n",
              clips.size(), a.data.test, m.config.dims / 3);
-  fmt::print("{:<16} {:>6} {:>8} {:>10} {:>9} {:>11} {:>14} {:>8} {:>16}\n", "action", "clips", "model", "mean pose",
-             "nearest", "model/mean", "model/nearest", "Euler", "Euler mean pose");
+  fmt::print("{:<16} {:>6} {:>8} {:>10} {:>9} {:>11} {:>14} {:>8} {:>16} {:>8} {:>12}\n", "action", "clips", "model",
+             "mean pose", "nearest", "model/mean", "model/nearest", "Euler", "Euler mean pose", "still", "model/still");
   auto row = [](const std::string& name, const Reconstruction& r) {
     const double c = double(r.clips);
-    fmt::print("{:<16} {:>6} {:>8.4f} {:>10.4f} {:>9.4f} {:>11.3f} {:>14.3f} {:>8.4f} {:>16.4f}\n", name, r.clips,
-               r.model / c, r.mean_pose / c, r.nearest / c, r.model / r.mean_pose, r.model / r.nearest, r.euler / c,
-               r.euler_mean_pose / c);
+    fmt::print("{:<16} {:>6} {:>8.4f} {:>10.4f} {:>9.4f} {:>11.3f} {:>14.3f} {:>8.4f} {:>16.4f} {:>8.4f} {:>12.3f}\n", name,
+               r.clips, r.model / c, r.mean_pose / c, r.nearest / c, r.model / r.mean_pose, r.model / r.nearest,
+               r.euler / c, r.euler_mean_pose / c, r.still / c, r.model / r.still);
   };
   for (const auto& [action, r] : per_action) row(action, r);
   if (per_action.size() > 1) row("all", all);
-  fmt::print("nearest: the closest clip at any start (grid stride {}) of the training sequences, {:.2f} s\n\n",
-             a.nearest_stride, nearest_seconds);
+  fmt::print("nearest: the closest clip at any start (grid stride {}) of the training sequences, {:.2f} s\n"
+             "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n\n",
+             a.nearest_stride, nearest_seconds, T);
   fmt::print("{:<44} {:>10} {:>14}\n", "prior samples against real clips", "samples", "real vs real");
   fmt::print("{:<44} {:>10} {:>14}\n", "C2ST accuracy (0.5 = indistinguishable)", cell(generated.c2st, 3), cell(reference.c2st, 3));
   fmt::print("{:<44} {:>10} {:>14}\n", "Frechet distance of clip features", cell(generated.frechet, 2), cell(reference.frechet, 2));
   fmt::print("{:<44} {:>10.4f} {:>14.4f}\n", "diversity (mean pairwise distance)", sample_diversity, real_diversity);
   fmt::print("{:<44} {:>10.4f}\n", "MMD(codes of held-out clips, prior)", code_mmd);
+  fmt::print("{:<44} {:>10} {:>14}\n", "reconstructions against their clips: C2ST", cell(reconstructed.c2st, 3),
+             cell(reference.c2st, 3));
+  fmt::print("{:<44} {:>10} {:>14}\n", "                                   Frechet", cell(reconstructed.frechet, 2),
+             cell(reference.frechet, 2));
+  fmt::print("\none feature kind against real:                  samples C2ST  samples/real  reconstr. C2ST  reconstr./real\n");
+  for (size_t g = 0; g < groups.size(); ++g)
+    fmt::print("{:<44} {:>14} {:>13} {:>15} {:>15}\n", groups[g].name, cell(groups[g].c2st, 3),
+               std::isfinite(groups[g].ratio) ? cell(groups[g].ratio, 3) : "", cell(recon_groups[g].c2st, 3),
+               std::isfinite(recon_groups[g].ratio) ? cell(recon_groups[g].ratio, 3) : "");
   fmt::print("C2ST and Frechet: {} clips a side; samples against the held-out clips, real vs real: two halves of\n"
              "the training clips (alternate sequences); diversity: {} samples against the held-out clips\n",
              n, a.samples);

@@ -64,6 +64,9 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--latent", c.latent, "latent dims Z")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--frames", c.frames, "frames T a clip (25 Hz)")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--velocity-weight", c.velocity_weight,
+                 "β, the weight of the velocity term (the reconstruction distance of frame-to-frame differences)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_flag("--residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1}");
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
   cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")

@@ -17,12 +17,13 @@ struct ModelConfig {
   double mmd_weight = 0.1;   // λ (the authors' released configuration)
   bool fused = true;         // fused GRU ops; false runs the composed reference (same numbers)
   double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
+  double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
-          {"dropout", c.dropout}};
+          {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field throws with its name.
@@ -44,6 +45,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   get("mmd_weight", c.mmd_weight);
   if (j.contains("fused")) get("fused", c.fused);
   if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
+  if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
   return c;
 }
 

@@ -10,6 +10,7 @@
 //             its own output is its next input, in training as in sampling       Y [T·B, D]
 //   target:   the clip reversed, y_t ≈ x_{T+1−t}
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
+//             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);
@@ -130,9 +131,20 @@ ad::Var<T> reconstruction_loss(ad::Var<T> Y, ad::Var<T> target) {
   return ad::mean(ad::groupwise_norm(Y - target, 3));
 }
 
+// The same distance between the clips' frame-to-frame differences, Y, target [T·B, D] (time-major,
+// B clips) → [1, 1]: (1/((T−1)·B·J)) Σ_{t,b,g} ‖(y_{t+1} − y_t) − (x_{t+1} − x_t)‖ over joints g.
+// A still pose at the clip's average loses little reconstruction but all of this: it asks for motion.
+template <typename T>
+ad::Var<T> velocity_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
+  const ad::Index steps = Y.rows() - batch;  // (T − 1)·B rows of differences
+  const auto velocity = [&](ad::Var<T> x) { return ad::slice_rows(x, batch, steps) - ad::slice_rows(x, 0, steps); };
+  return ad::mean(ad::groupwise_norm(velocity(Y) - velocity(target), 3));
+}
+
 template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
+  ad::Var<T> velocity;                    // [1, 1]; recorded only when config.velocity_weight > 0
   ad::Var<T> z;                           // the codes [B, Z]
 };
 
@@ -149,6 +161,10 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   l.reconstruction = reconstruction_loss(Y, target);
   l.mmd = mmd(l.z, prior);
   l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);
+  if (model.config.velocity_weight > 0 && X.rows() > batch) {
+    l.velocity = velocity_loss(Y, target, batch);
+    l.total = l.total + ad::scale(l.velocity, model.config.velocity_weight);
+  }
   return l;
 }
 

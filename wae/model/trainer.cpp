@@ -36,6 +36,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (o.optimizer != "adam" && o.optimizer != "sgd")
     throw std::invalid_argument(fmt::format("--optimizer '{}': expected adam or sgd", o.optimizer));
   if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
+  if (!(c.velocity_weight >= 0) || !std::isfinite(c.velocity_weight))
+    throw std::invalid_argument(fmt::format("--velocity-weight {}: must be finite and ≥ 0", c.velocity_weight));
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("--dropout {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("--weight-decay {}: must be finite and ≥ 0", o.weight_decay));

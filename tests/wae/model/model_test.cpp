@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <random>
 #include <set>
 
@@ -69,11 +71,13 @@ TEST(Model, RejectsBadConfigurations) {
 TEST(Model, ConfigRoundTripsThroughJson) {
   wae::ModelConfig c = tiny(9, true, false);
   c.mmd_weight = 0.25;
+  c.velocity_weight = 0.5;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
   EXPECT_TRUE(back.residual);
   EXPECT_DOUBLE_EQ(back.mmd_weight, 0.25);
+  EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
 }
 
@@ -81,10 +85,11 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 // Jets through the 50-frame self-feeding decoder (its own outputs are its inputs) and the MMD.
 // With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
 // the double and the Jet runs (and the finite differences) see the same, fixed masks.
-void check_whole_model(long frames, bool residual, bool fused, double dropout = 0) {
+void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0) {
   std::mt19937_64 rng(4);
   wae::ModelConfig config = tiny(frames, residual, fused);
   config.dropout = dropout;
+  config.velocity_weight = velocity_weight;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
@@ -112,6 +117,47 @@ TEST(Model, WholeLossGradientAgreesWithJetsResidual) { check_whole_model(50, tru
 TEST(Model, WholeLossGradientAgreesWithJetsFusedResidual) { check_whole_model(50, true, true); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithDropout) { check_whole_model(50, false, false, 0.3); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedWithDropout) { check_whole_model(50, true, true, 0.3); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithVelocity) { check_whole_model(50, true, false, 0, 2); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedWithVelocity) { check_whole_model(50, true, true, 0, 2); }
+
+// The velocity term by hand: two clips (B = 2) of three frames, one joint, time-major rows.
+TEST(Model, VelocityLossIsTheDistanceOfFrameDifferences) {
+  ad::Tape<double> tape;
+  ad::Tensor<double> Y(6, 3), X(6, 3);
+  Y.setZero();
+  X.setZero();
+  X(2, 0) = 3, X(2, 1) = 4;  // clip 0 moves by (3, 4, 0) from frame 0 to 1, then back
+  X(5, 2) = 2;               // clip 1 moves by (0, 0, 2) from frame 1 to 2
+  Y(3, 2) = 1;               // clip 1 of Y moves by (0, 0, 1), then by (0, 0, −1)
+  // differences of X − those of Y: clip 0: 5, 5; clip 1: 1, 3; mean over the (T − 1)·B = 4 rows
+  const double expected = (5 + 5 + 1 + 3) / 4.0;
+  EXPECT_DOUBLE_EQ(wae::velocity_loss(tape.constant(Y), tape.constant(X), 2).value()(0, 0), expected);
+  EXPECT_DOUBLE_EQ(wae::velocity_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
+}
+
+// β adds β times the velocity term to the total, and nothing else changes.
+TEST(Model, VelocityWeightAddsItsTermToTheTotal) {
+  std::mt19937_64 rng(6);
+  const ad::Index B = 4, T = 12;
+  const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
+                          prior = gaussian(B, 3, rng).cast<float>();
+  auto losses = [&](double beta) {
+    wae::ModelConfig c = tiny(T, true, true);
+    c.velocity_weight = beta;
+    std::mt19937_64 init(7);
+    wae::SequentialWAE<float> model(c, init);
+    ad::Tape<float> tape;
+    model.place_on(tape);
+    const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B);
+    return std::array<float, 3>{l.total.value()(0, 0), l.reconstruction.value()(0, 0),
+                                l.velocity.is_live() ? l.velocity.value()(0, 0) : -1.0f};
+  };
+  const auto plain = losses(0), weighted = losses(2.5);
+  EXPECT_EQ(plain[2], -1.0f);  // not recorded at β = 0
+  EXPECT_EQ(weighted[1], plain[1]);
+  EXPECT_GT(weighted[2], 0.0f);
+  EXPECT_NEAR(weighted[0], plain[0] + 2.5f * weighted[2], 1e-5f * weighted[0]);
+}
 
 // Dropout acts in training only: an evaluation pass, or p = 0, gives the plain loss to the bit;
 // a training pass with p > 0 another; and the composed and fused paths see the same masks.
