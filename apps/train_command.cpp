@@ -97,6 +97,10 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_flag("--mirror", a.data.mirror, "train also on each sequence's left/right mirror image");
   cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--scheduled-sampling", a.options.scheduled_sampling,
+                 "scheduled sampling: the decoder's input is the true previous frame with a chance falling from 1 to 0 "
+                 "over this many steps, then its own output (0: always its own)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--input-noise", a.options.input_noise, "std of Gaussian noise on the encoder's input (normalized units)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")

@@ -4,9 +4,12 @@
 # Writes OUT/<variant>/ (train.txt, train_log.csv, best.safetensors, evaluate.json) and OUT/table.md.
 #
 # Usage: scripts/ablate.sh [H36M_DIR] [OUT]   environment: STEPS (3000), HIDDEN (256), SEED (1),
-#        JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated subset)
-# The variants: "walking" is the seed's recipe on one action, "all" the fifteen actions in one
-# manifold; every other variant is "all" with one change.
+#        JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated subset),
+#        EVAL_ACTIONS (walking), NEAREST_STRIDE (1)
+# Round 1: "walking" is the seed's recipe on one action, "all" the fifteen actions in one manifold;
+# every other round-1 variant is "all" with one change. Round 2 starts from round 1's winners,
+# "res" (all actions, mirrored, residual decoder); each res-* variant is "res" with one change, and
+# "base" is res without the residual decoder. res-h512 trains half the steps (about the same time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -28,7 +31,15 @@ declare -A extra=(
   [residual]="--actions all --residual"
   [lambda1]="--actions all --mmd-weight 1"
   [latent16]="--actions all --latent 16"
+  [base]="--actions all --mirror"
+  [res]="--actions all --mirror --residual"
+  [res-velocity1]="--actions all --mirror --residual --velocity-weight 1"
+  [res-velocity10]="--actions all --mirror --residual --velocity-weight 10"
+  [res-lr3]="--actions all --mirror --residual --lr 0.003"
+  [res-h512]="--actions all --mirror --residual"
 )
+declare -A hidden_of=([res-h512]=512)
+declare -A steps_of=([res-h512]=$((steps / 2)))
 variants=${VARIANTS:-walking all mirror speed noise residual lambda1 latent16}
 
 train_one() {
@@ -36,7 +47,7 @@ train_one() {
   mkdir -p "$dir"
   [[ -f $dir/final.safetensors ]] && return 0
   # shellcheck disable=SC2086
-  "$bin" train --data "$data" ${extra[$v]} --hidden "$hidden" --steps "$steps" --log-every 250 \
+  "$bin" train --data "$data" ${extra[$v]} --hidden "${hidden_of[$v]:-$hidden}" --steps "${steps_of[$v]:-$steps}" --log-every 250 \
     --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1
 }
 export -f train_one
@@ -49,29 +60,36 @@ for v in $variants; do
 done
 wait
 
-# Every variant is scored on S5 walking (the action every variant saw) with its best checkpoint.
-# Errors in normalized units depend on each model's statistics (all actions spread wider than
-# walking), so the table compares ratios to the baselines and the Euler error (radians).
+# Every variant is scored on S5 with its best checkpoint: on walking (the action every variant saw;
+# EVAL_ACTIONS=all scores all of S5's actions instead, as round 2 does). Errors in normalized units
+# depend on each model's statistics (all actions spread wider than walking), so the table compares
+# ratios to the baselines and the Euler error (radians); "speed" is the reconstructions' median
+# mean |velocity| against the real clips' (1: they move as much), the still pose each clip's own
+# average pose held (a model below 1 of it reconstructs motion, not only the pose).
+eval_actions=${EVAL_ACTIONS:-walking}
 for v in $variants; do
-  "$bin" evaluate --data "$data" --actions walking --checkpoint "$out/$v/best.safetensors" --json \
-    --out "$out/$v/evaluate" > "$out/$v/evaluate.txt" 2>&1 || { cat "$out/$v/evaluate.txt" >&2; exit 1; }
+  "$bin" evaluate --data "$data" --actions "$eval_actions" --nearest-stride "${NEAREST_STRIDE:-1}" \
+    --checkpoint "$out/$v/best.safetensors" --json --out "$out/$v/evaluate" > "$out/$v/evaluate.txt" 2>&1 ||
+    { cat "$out/$v/evaluate.txt" >&2; exit 1; }
 done
-python3 - "$out" $variants <<'PY'
+python3 - "$out" "$eval_actions" $variants <<'PY'
 import json, sys, pathlib, csv
-out = pathlib.Path(sys.argv[1])
-head = ("| variant | train rec | S6 val rec (best) | at step | S5 walking: model / mean pose | model / nearest clip "
-        "| Euler (model) | Euler (mean pose) | C2ST (real vs real) | seconds |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+out, actions = pathlib.Path(sys.argv[1]), sys.argv[2]
+head = (f"| variant | train rec | S6 val rec (best) | at step | S5 {actions}: model / mean pose | model / nearest clip "
+        "| model / still pose | speed | Euler (model) | Euler (mean pose) | C2ST (real vs real) | seconds |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
 lines = []
-for v in sys.argv[2:]:
+for v in sys.argv[3:]:
     d = out / v
     log = list(csv.DictReader(open(d / "train_log.csv")))
     best = min(log, key=lambda r: float(r["val_reconstruction"]))
     ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
-    w = ev["per_action"]["walking"]
     c2st = "-" if ev["c2st_accuracy"] is None else f'{ev["c2st_accuracy"]:.3f} ({ev["c2st_reference"]:.3f})'
+    speed = ev["reconstruction_to_real_by_feature"]["speed (mean |velocity|)"]
     lines.append(f'| {v} | {float(log[-1]["train_reconstruction"]):.4f} | {float(best["val_reconstruction"]):.4f} | {best["step"]} '
-                 f'| {w["ratio_to_mean_pose"]:.3f} | {w["ratio_to_nearest_clip"]:.3f} | {w["euler_error"]:.3f} '
-                 f'| {w["euler_error_mean_pose"]:.3f} | {c2st} | {float(log[-1]["seconds"]):.0f} |\n')
+                 f'| {ev["ratio_to_mean_pose"]:.3f} | {ev["ratio_to_nearest_clip"]:.3f} | {ev["ratio_to_still_pose"]:.3f} '
+                 f'| {speed:.2f} | {ev["euler_error"]:.3f} | {ev["euler_error_mean_pose"]:.3f} | {c2st} '
+                 f'| {float(log[-1]["seconds"]):.0f} |\n')
 (out / "table.md").write_text(head + "".join(lines))
 print((out / "table.md").read_text())
 PY

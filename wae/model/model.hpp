@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "autodiff/autodiff.hpp"
+#include "autodiff/random.hpp"
 #include "nn/gru.hpp"
 #include "nn/gru_decoder.hpp"
 #include "nn/linear.hpp"
@@ -36,12 +37,16 @@ namespace wae {
 
 // Whether a forward pass trains (dropout on, its masks drawn from `masks`) or evaluates (no
 // dropout: the default). Passed explicitly, so that every call site says which one it is.
+// In training, `teacher` is scheduled sampling's ε (Bengio et al. 2015): at each frame after the
+// first, each clip's decoder input is the target's previous frame with probability ε, else its own
+// previous output (the seed's decoder: ε = 0). The choices are drawn from `masks` too.
 struct ForwardMode {
   bool training = false;
   std::mt19937_64* masks = nullptr;
+  double teacher = 0;
 
   static ForwardMode evaluation() { return {}; }
-  static ForwardMode train(std::mt19937_64& masks) { return {true, &masks}; }
+  static ForwardMode train(std::mt19937_64& masks, double teacher = 0) { return {true, &masks, teacher}; }
 };
 
 template <typename T>
@@ -68,11 +73,16 @@ class SequentialWAE : public nn::Module<T> {
     return to_latent.forward(encoder.forward(drop(X, mode), h0, batch, config.fused).last);
   }
 
-  // z [B, Z] → Y [T·B, D], the clip in reverse time order
-  ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}) const {
+  // z [B, Z] → Y [T·B, D], the clip in reverse time order. A training pass with mode.teacher > 0
+  // needs `target` [T·B, D] (what the decoder is trained to output) and runs the composed loop: the
+  // fused op has no teacher input.
+  ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
     const ad::Index B = z.rows();
     ad::Var<T> h = drop(from_latent.forward(z), mode);
-    if (config.fused) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
+    const bool teacher = mode.training && mode.teacher > 0;
+    if (teacher && (!mode.masks || !target.is_live()))
+      throw std::invalid_argument("model: scheduled sampling needs the masks' generator and the target");
+    if (config.fused && !teacher) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
       const ad::Tape<T>& tape = z.tape();
       return nn::gru_decoder(h, decoder.weight_ih.var(tape), decoder.weight_hh.var(tape), decoder.bias_ih.var(tape),
                              decoder.bias_hh.var(tape), readout.weight.var(tape), readout.bias.var(tape), frames,
@@ -82,6 +92,8 @@ class SequentialWAE : public nn::Module<T> {
     std::vector<ad::Var<T>> ys;
     ys.reserve(static_cast<size_t>(frames));
     for (ad::Index t = 0; t < frames; ++t) {
+      // input = y + m ⊙ (target_{t−1} − y), m ∈ {0, 1} a clip: the target's frame where m = 1
+      if (teacher && t > 0) y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
       h = decoder.forward(y, h);
       y = config.residual ? readout.forward(h) + y : readout.forward(h);
       ys.push_back(y);
@@ -111,6 +123,13 @@ class SequentialWAE : public nn::Module<T> {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");
     return ad::dropout(x, config.dropout, *mode.masks, true);
+  }
+
+  // [B, 1] of 0 and 1, one draw a clip: 1 with probability mode.teacher.
+  static ad::Var<T> teacher_mask(ad::Tape<T>& tape, ad::Index B, const ForwardMode& mode) {
+    ad::Tensor<T> m(B, 1);
+    for (ad::Index b = 0; b < B; ++b) m(b, 0) = ad::uniform01(*mode.masks) < mode.teacher ? T(1) : T(0);
+    return tape.constant(m);
   }
 
   static const ModelConfig& checked(const ModelConfig& c) {
@@ -157,7 +176,7 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
                                             ad::shape_str(target.value())));
   Losses<T> l;
   l.z = model.encode(X, batch, mode);
-  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch, mode);
+  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch, mode, target);
   l.reconstruction = reconstruction_loss(Y, target);
   l.mmd = mmd(l.z, prior);
   l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);

@@ -23,7 +23,8 @@ nlohmann::json options_json(const TrainOptions& o) {
   return {{"batch", o.batch}, {"lr", o.lr},           {"lr_decay", o.lr_decay}, {"clip", o.clip},
           {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed},
           {"lr_decay_every", o.lr_decay_every}, {"warmup", o.warmup}, {"weight_decay", o.weight_decay},
-          {"speed_min", o.speed_min}, {"speed_max", o.speed_max}, {"input_noise", o.input_noise}};
+          {"speed_min", o.speed_min}, {"speed_max", o.speed_max}, {"input_noise", o.input_noise},
+          {"scheduled_sampling", o.scheduled_sampling}};
 }
 
 void check_options(const ModelConfig& c, const TrainOptions& o) {
@@ -47,6 +48,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (!(o.speed_min > 0 && o.speed_min <= o.speed_max && std::isfinite(o.speed_max)))
     throw std::invalid_argument(
         fmt::format("--speed {}:{}: need 0 < min ≤ max (1:1 plays the clips as recorded)", o.speed_min, o.speed_max));
+  if (o.scheduled_sampling < 0)
+    throw std::invalid_argument(fmt::format("--scheduled-sampling {}: must be ≥ 0 (0: none)", o.scheduled_sampling));
   if (!(o.input_noise >= 0) || !std::isfinite(o.input_noise))
     throw std::invalid_argument(fmt::format("--input-noise {}: must be ≥ 0", o.input_noise));
 }
@@ -102,6 +105,11 @@ double Trainer::lr() const {
   return nn::StepDecay(options_.lr, options_.lr_decay, every, options_.warmup).lr(step_count());
 }
 
+double Trainer::teacher_probability(long steps_taken) const {
+  if (options_.scheduled_sampling == 0) return 0;
+  return std::max(0.0, 1.0 - double(steps_taken) / double(options_.scheduled_sampling));
+}
+
 std::mt19937_64 Trainer::dropout_generator(std::uint64_t seed, long steps_taken) {
   const auto step = static_cast<std::uint64_t>(steps_taken);
   // seed_seq's mixing is specified by the standard: the same masks with any library.
@@ -120,7 +128,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const ad::NoGrad<float> no_grad(tape_, /*active=*/!train);  // validation records no gradients
   model_.place_on(tape_);
   std::mt19937_64 masks = dropout_generator(options_.seed, step_count());
-  const ForwardMode mode = train ? ForwardMode::train(masks) : ForwardMode::evaluation();
+  const ForwardMode mode =
+      train ? ForwardMode::train(masks, teacher_probability(step_count())) : ForwardMode::evaluation();
   const Losses<float> l =
       wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows(), mode);
   StepLosses out;

@@ -48,6 +48,9 @@ struct TrainOptions {
   // with Gaussian noise of this standard deviation added (in normalized units; the target is clean).
   double speed_min = 1, speed_max = 1;
   double input_noise = 0;
+  // Scheduled sampling (model.hpp ForwardMode::teacher): ε falls linearly from 1 at the first step
+  // to 0 at this step, then the decoder feeds on its own outputs alone; 0: never the target.
+  long scheduled_sampling = 0;
 };
 
 struct StepLosses {
@@ -71,6 +74,8 @@ class Trainer {
   bool has_validation() const { return validation_clips_.size() >= 2; }
 
   long step_count() const;
+  // ε of scheduled sampling at the step after `steps_taken` steps (TrainOptions::scheduled_sampling).
+  double teacher_probability(long steps_taken) const;
   // Steps in one epoch: as many clips as fit in the training frames, over the batch.
   long epoch_steps() const { return epoch_steps_; }
   double lr() const;

@@ -85,7 +85,8 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 // Jets through the 50-frame self-feeding decoder (its own outputs are its inputs) and the MMD.
 // With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
 // the double and the Jet runs (and the finite differences) see the same, fixed masks.
-void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0) {
+void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0,
+                       double teacher = 0) {
   std::mt19937_64 rng(4);
   wae::ModelConfig config = tiny(frames, residual, fused);
   config.dropout = dropout;
@@ -94,14 +95,14 @@ void check_whole_model(long frames, bool residual, bool fused, double dropout = 
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
   for (auto& [name, p] : reference.parameters()) inputs.push_back(p->value);
-  auto f = [config, B](auto& tape, const auto& x) {
+  auto f = [config, B, teacher](auto& tape, const auto& x) {
     using S = typename std::decay_t<decltype(tape)>::Scalar;
     std::mt19937_64 unused(0);
     wae::SequentialWAE<S> model(config, unused);
     size_t k = 3;
     for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
     std::mt19937_64 masks(17);
-    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks)).total;
+    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks, teacher)).total;
   };
   ad::GradcheckOptions options;
   options.rounds = 1;
@@ -119,6 +120,37 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithDropout) { check_whole_model(50, 
 TEST(Model, WholeLossGradientAgreesWithJetsFusedWithDropout) { check_whole_model(50, true, true, 0.3); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithVelocity) { check_whole_model(50, true, false, 0, 2); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedWithVelocity) { check_whole_model(50, true, true, 0, 2); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithScheduledSampling) { check_whole_model(50, true, true, 0, 0, 0.5); }
+
+// Scheduled sampling: ε = 0 is the seed's decoder to the bit; ε = 1 feeds the target's previous frame
+// at every frame after the first, as a loop written here from the model's own modules shows.
+TEST(Model, ScheduledSamplingFeedsTheTargetWithProbabilityEpsilon) {
+  std::mt19937_64 rng(6);
+  const ad::Index B = 3, T = 8;
+  const ad::Tensor<double> target = gaussian(T * B, 6, rng), z = gaussian(B, 3, rng);
+  for (bool residual : {false, true}) {
+    wae::ModelConfig c = tiny(T, residual, true);
+    std::mt19937_64 init(7);
+    wae::SequentialWAE<double> model(c, init);
+    ad::Tape<double> tape;
+    model.place_on(tape);
+    std::mt19937_64 masks(8);
+    const ad::Tensor<double> own = model.decode(tape.constant(z), T).value();
+    EXPECT_EQ(model.decode(tape.constant(z), T, wae::ForwardMode::train(masks, 0), tape.constant(target)).value(), own);
+    const ad::Tensor<double> forced =
+        model.decode(tape.constant(z), T, wae::ForwardMode::train(masks, 1), tape.constant(target)).value();
+    ad::Var<double> h = model.from_latent.forward(tape.constant(z));
+    ad::Var<double> input = tape.constant(ad::Tensor<double>::Zero(B, 6));
+    for (ad::Index t = 0; t < T; ++t) {
+      h = model.decoder.forward(input, h);
+      const ad::Tensor<double> y = model.readout.forward(h).value() + (residual ? input.value() : ad::Tensor<double>::Zero(B, 6));
+      EXPECT_LT((forced.middleRows(t * B, B) - y).cwiseAbs().maxCoeff(), 1e-12) << "frame " << t << " residual " << residual;
+      input = tape.constant(ad::Tensor<double>(target.middleRows(t * B, B)));
+    }
+    EXPECT_GT((forced - own).cwiseAbs().maxCoeff(), 1e-3);
+    EXPECT_THROW(model.decode(tape.constant(z), T, wae::ForwardMode::train(masks, 0.5)), std::invalid_argument);
+  }
+}
 
 // The velocity term by hand: two clips (B = 2) of three frames, one joint, time-major rows.
 TEST(Model, VelocityLossIsTheDistanceOfFrameDifferences) {

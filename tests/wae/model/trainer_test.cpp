@@ -131,6 +131,22 @@ TEST_F(TrainerOptions, LearningRateFollowsTheStepSchedule) {
   }
 }
 
+// --scheduled-sampling N: ε falls linearly from 1 to 0 over N steps and reaches the training pass
+// (the losses differ from ε = 0), while validation, an evaluation pass, never feeds the target.
+TEST_F(TrainerOptions, ScheduledSamplingFallsFromOneToZero) {
+  wae::TrainOptions o = options();
+  wae::Trainer plain(config(), o, *data_);
+  EXPECT_EQ(plain.teacher_probability(0), 0.0);
+  o.scheduled_sampling = 4;
+  wae::Trainer scheduled(config(), o, *data_);
+  const double expected[] = {1, 0.75, 0.5, 0.25, 0, 0};
+  for (long s = 0; s < 6; ++s) EXPECT_DOUBLE_EQ(scheduled.teacher_probability(s), expected[s]) << "step " << s;
+  EXPECT_EQ(plain.validate().reconstruction, scheduled.validate().reconstruction);
+  EXPECT_NE(plain.step().reconstruction, scheduled.step().reconstruction);
+  o.scheduled_sampling = -1;
+  EXPECT_THROW(wae::Trainer(config(), o, *data_), std::invalid_argument);
+}
+
 // --weight-decay reaches the optimizer: a strong decay shrinks the weights within a few steps.
 // (λ = 0 is Adam to the bit: tests/nn/adamw_test.cpp.)
 TEST_F(TrainerOptions, WeightDecayShrinksTheWeights) {
