@@ -18,6 +18,14 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
+  // train's defaults are the winners of issue 11's ablation (docs/results.md): every action in one
+  // manifold, the mirror images too, and the residual decoder; --actions, --no-mirror and
+  // --no-residual give the seed's recipe back.
+  TrainArgs() {
+    data.actions = "all";
+    data.mirror = true;
+    config.residual = true;
+  }
   DataOptions data;
   wae::ModelConfig config;
   wae::TrainOptions options;

@@ -99,7 +99,15 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
 }
 
 void print_data_notes(const wae::MotionData& data) {
-  for (const std::string& m : data.missing) fmt::print(stderr, "note: no files for {}\n", m);
+  // "S7/waiting", "S7/smoking" → "note: S7 has no files for waiting, smoking", a line a subject.
+  std::vector<std::pair<std::string, std::string>> by_subject;
+  for (const std::string& m : data.missing) {
+    const std::size_t slash = m.find('/');
+    const std::string subject = m.substr(0, slash), action = slash == std::string::npos ? "" : m.substr(slash + 1);
+    if (by_subject.empty() || by_subject.back().first != subject) by_subject.push_back({subject, action});
+    else by_subject.back().second += ", " + action;
+  }
+  for (const auto& [subject, actions] : by_subject) fmt::print(stderr, "note: {} has no files for {}\n", subject, actions);
   for (const std::string& d : data.dropped) fmt::print(stderr, "note: left out, a copy of a held-out file: {}\n", d);
 }
 

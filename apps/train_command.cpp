@@ -67,7 +67,8 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--velocity-weight", c.velocity_weight,
                  "β, the weight of the velocity term (the reconstruction distance of frame-to-frame differences)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_flag("--residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1}");
+  cmd.add_flag("--residual,!--no-residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
+      ->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
   cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
@@ -94,7 +95,8 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--resume", a.resume, "continue the run saved in this checkpoint exactly")->check(CLI::ExistingFile);
   cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_flag("--mirror", a.data.mirror, "train also on each sequence's left/right mirror image");
+  cmd.add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
+      ->capture_default_str();
   cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--scheduled-sampling", a.options.scheduled_sampling,

@@ -5,7 +5,7 @@
 #
 # Usage: scripts/ablate.sh [H36M_DIR] [OUT]   environment: STEPS (3000), HIDDEN (256), SEED (1),
 #        JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated subset),
-#        EVAL_ACTIONS (walking), NEAREST_STRIDE (1)
+#        EVAL_ACTIONS (walking), NEAREST_STRIDE (1), LOG_EVERY (250: steps between validations)
 # Round 1: "walking" is the seed's recipe on one action, "all" the fifteen actions in one manifold;
 # every other round-1 variant is "all" with one change. Round 2 starts from round 1's winners,
 # "res" (all actions, mirrored, residual decoder); each res-* variant is "res" with one change, and
@@ -37,6 +37,10 @@ declare -A extra=(
   [res-velocity10]="--actions all --mirror --residual --velocity-weight 10"
   [res-lr3]="--actions all --mirror --residual --lr 0.003"
   [res-h512]="--actions all --mirror --residual"
+  [res-ss1000]="--actions all --mirror --residual --scheduled-sampling 1000"
+  [res-ss2500]="--actions all --mirror --residual --scheduled-sampling 2500"
+  [res-dropout]="--actions all --mirror --residual --dropout 0.1"
+  [res-wd]="--actions all --mirror --residual --weight-decay 0.01"
 )
 declare -A hidden_of=([res-h512]=512)
 declare -A steps_of=([res-h512]=$((steps / 2)))
@@ -47,7 +51,7 @@ train_one() {
   mkdir -p "$dir"
   [[ -f $dir/final.safetensors ]] && return 0
   # shellcheck disable=SC2086
-  "$bin" train --data "$data" ${extra[$v]} --hidden "${hidden_of[$v]:-$hidden}" --steps "${steps_of[$v]:-$steps}" --log-every 250 \
+  "$bin" train --data "$data" ${extra[$v]} --hidden "${hidden_of[$v]:-$hidden}" --steps "${steps_of[$v]:-$steps}" --log-every "${LOG_EVERY:-250}" \
     --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1
 }
 export -f train_one

@@ -21,6 +21,7 @@
 
 #include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
+#include "wae/model/trained_model.hpp"
 #include "tests/apps/csv_log.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
 
@@ -151,7 +152,7 @@ TEST_F(Commands, ResumeRefusesOtherOptionsOrData) {
   r = run(train_args(root_ + "/other-seed", 8) + " --seed 9 --speed-max 1.5 --resume " + last);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--seed 1 (this run: 9), --speed-max 1.0 (this run: 1.5)"), std::string::npos) << r.output;
-  r = run(train_args(root_ + "/other-data", 8) + " --mirror --resume " + last);
+  r = run(train_args(root_ + "/other-data", 8) + " --no-mirror --resume " + last);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("trained on other data"), std::string::npos) << r.output;
 }
@@ -302,15 +303,32 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
 }
 
 TEST_F(Commands, ActionsAllMeansTheFifteen) {
-  // The synthetic data holds three of them: the other twelve are reported missing, by name.
-  const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0 --actions all --synthetic-dir " +
-                       root_ + "/synthetic --out " + root_ + "/all");
+  // The synthetic data holds three of them: the other twelve are reported missing, by name, one line
+  // a subject. "all" is train's default: given or not, the same.
+  for (const std::string actions : {" --actions all", ""}) {
+    const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + actions + " --synthetic-dir " +
+                         root_ + "/synthetic --out " + root_ + "/all");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::size_t line = r.output.find("note: S1 has no files for ");
+    ASSERT_NE(line, std::string::npos) << r.output;
+    EXPECT_EQ(r.output.substr(line, r.output.find('\n', line) - line),
+              "note: S1 has no files for directions, discussion, eating, phoning, posing, purchases, sitting, smoking, "
+              "takingphoto, waiting, walkingdog, walkingtogether");
+  }
+}
+
+// train's defaults are the ablation's winners: the residual decoder (and the mirror images, which
+// change the statistics); --no-residual and --no-mirror give the seed's recipe.
+TEST_F(Commands, TrainDefaultsAreResidualAndMirroredAndSwitchOff) {
+  const std::string base = "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + data() + " --out " + root_;
+  ASSERT_EQ(run(base + "/defaults").status, 0);
+  const Result r = run(base + "/seed-recipe --no-residual --no-mirror");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* action : {"directions", "discussion", "eating", "phoning", "posing", "purchases", "sitting",
-                             "smoking", "takingphoto", "waiting", "walkingdog", "walkingtogether"})
-    EXPECT_NE(r.output.find(std::string("note: no files for S1/") + action + "\n"), std::string::npos) << action << r.output;
-  for (const char* action : {"walking", "greeting", "sittingdown"})
-    EXPECT_EQ(r.output.find(std::string("note: no files for S1/") + action + "\n"), std::string::npos) << action;
+  const wae::TrainedModel on = wae::load_trained_model(root_ + "/defaults/final.safetensors"),
+                          off = wae::load_trained_model(root_ + "/seed-recipe/final.safetensors");
+  EXPECT_TRUE(on.config.residual);
+  EXPECT_FALSE(off.config.residual);
+  EXPECT_NE(on.stats.mean, off.stats.mean);  // the mirror images are in one's statistics only
 }
 
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
@@ -387,7 +405,8 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
   const std::string real = std::string(" --data ") + dir + "/dataset --actions walking", out = root_ + "/real";
   Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 3 --log-every 3" + real + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("8 training sequences, 54 dims"), std::string::npos) << r.output;  // S1, S7-S9; S6 validates
+  // S1, S7-S9's 8 files and their mirror images; S6 validates
+  EXPECT_NE(r.output.find("16 training sequences, 54 dims"), std::string::npos) << r.output;
   const std::string model = " --checkpoint " + out + "/final.safetensors";
   r = run("evaluate --json --samples 8" + model + real + " --out " + out + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;

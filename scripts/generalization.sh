@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Issue 11's runs behind docs/results.md, "Generalization to a new person": the two ablation rounds
+# (scripts/ablate.sh) and the final all-action model, evaluated on every action of the held-out S5,
+# sampled and reconstructed. Everything is validated on S6; S5 informs no choice.
+#
+# Usage: scripts/generalization.sh [H36M_DIR] [OUT]   (defaults ../shared/data/h36m, out/generalization)
+# About 2.5 hours on a 2-core machine: round 1 ~25 min, round 2 ~70 min with its second seed, the
+# final model ~55 min. Each part skips the runs it finds finished.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+data=${1:-../shared/data/h36m}
+out=${2:-out/generalization}
+bin=${MWAE_BINARY:-build/release/apps/motion-wae}
+export MWAE_BINARY=$bin
+[[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
+
+# Round 1: the seed's recipe, all actions, and one change at a time, 2000 steps, scored on S5 walking.
+STEPS=2000 scripts/ablate.sh "$data" "$out/round1"
+SEED=2 STEPS=2000 VARIANTS="all mirror" scripts/ablate.sh "$data" "$out/round1-seed2"
+# Round 2: from round 1's winners, 5000 steps, scored on every action of S5.
+round2="base res res-velocity1 res-velocity10 res-lr3 res-h512 res-ss1000 res-ss2500 res-dropout res-wd"
+STEPS=5000 LOG_EVERY=1000 EVAL_ACTIONS=all NEAREST_STRIDE=5 VARIANTS=$round2 scripts/ablate.sh "$data" "$out/round2"
+SEED=2 STEPS=5000 LOG_EVERY=1000 EVAL_ACTIONS=all NEAREST_STRIDE=5 VARIANTS="res res-ss2500" \
+  scripts/ablate.sh "$data" "$out/round2-seed2"
+
+# The final model: round 2's res (all actions, mirrored, residual decoder) for 50000 steps.
+final=$out/final
+mkdir -p "$final"
+if [[ ! -f $final/final.safetensors ]]; then
+  "$bin" train --data "$data" --actions all --mirror --residual --hidden 256 --steps 50000 --log-every 1000 \
+    --checkpoint-every 5000 --threads 1 --seed 1 --out "$final" > "$final/train.txt" 2>&1 ||
+    { cat "$final/train.txt" >&2; exit 1; }
+fi
+"$bin" evaluate --data "$data" --actions all --checkpoint "$final/best.safetensors" --json --out "$final/evaluate" \
+  > "$final/evaluate.txt"
+"$bin" sample --checkpoint "$final/best.safetensors" --count 16 --seed 1 --out "$final/samples" > /dev/null
+"$bin" reconstruct --data "$data" --actions walking,eating,greeting,sittingdown --checkpoint "$final/best.safetensors" \
+  --count 4 --seed 1 --out "$final/reconstruct" > /dev/null
+head -n -1 "$final/evaluate.txt"
