@@ -22,16 +22,18 @@ jobs=${JOBS:-2}
 bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 [[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
 
+# Every variant names its mirroring and decoder: train's defaults (mirrored, residual) are round 2's.
+seed_recipe="--no-mirror --no-residual"
 declare -A extra=(
-  [walking]="--actions walking"
-  [all]="--actions all"
-  [mirror]="--actions all --mirror"
-  [speed]="--actions all --speed-min 0.8 --speed-max 1.2"
-  [noise]="--actions all --input-noise 0.1"
-  [residual]="--actions all --residual"
-  [lambda1]="--actions all --mmd-weight 1"
-  [latent16]="--actions all --latent 16"
-  [base]="--actions all --mirror"
+  [walking]="--actions walking $seed_recipe"
+  [all]="--actions all $seed_recipe"
+  [mirror]="--actions all --mirror --no-residual"
+  [speed]="--actions all $seed_recipe --speed-min 0.8 --speed-max 1.2"
+  [noise]="--actions all $seed_recipe --input-noise 0.1"
+  [residual]="--actions all --no-mirror --residual"
+  [lambda1]="--actions all $seed_recipe --mmd-weight 1"
+  [latent16]="--actions all $seed_recipe --latent 16"
+  [base]="--actions all --mirror --no-residual"
   [res]="--actions all --mirror --residual"
   [res-velocity1]="--actions all --mirror --residual --velocity-weight 1"
   [res-velocity10]="--actions all --mirror --residual --velocity-weight 10"

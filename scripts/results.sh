@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Produces the runs behind docs/results.md: for each action, the WAE (λ = 0.1), the same model
-# without the regularizer (λ = 0) and the untrained model (its random initial weights, decoding
-# prior noise); each evaluated on the held-out subject and sampled 16 times.
+# Produces the runs behind docs/results.md. First its generalization section (issue 11), by
+# scripts/generalization.sh into OUT_DIR/generalization (about 2.5 hours; GENERALIZATION=0 skips it).
+# Then the first runs: for each action, the WAE (λ = 0.1), the same model without the regularizer
+# (λ = 0) and the untrained model (its random initial weights, decoding prior noise); each evaluated
+# on the held-out subject and sampled 16 times.
 #
 # Usage: scripts/results.sh [H36M_DATASET_DIR] [OUT_DIR]
 #   defaults: ../shared/data/h36m/dataset and out/results. Environment: STEPS (6000), HIDDEN (256).
-# Takes about 40 minutes on one core of a 2-core EPYC at the defaults.
+# The first runs take about 40 minutes on one core of a 2-core EPYC at the defaults.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,9 +18,13 @@ hidden=${HIDDEN:-256}
 bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 [[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
 
-# These first runs predate the validation subject (now S6 by default): they train on all five
-# training subjects and validate on none. Human3.6M's usual test subject is S5; this copy has no S5 (nor S7) waiting files, so waiting
-# holds out S9 and trains on S1, S6, S8.
+if [[ ${GENERALIZATION:-1} != 0 ]]; then MWAE_BINARY=$bin scripts/generalization.sh "$data" "$out/generalization"; fi
+
+# The first runs predate the validation subject (now S6 by default) and train's current defaults
+# (all actions, mirrored, residual): they train one action on all five training subjects,
+# validate on none, and give --no-mirror --no-residual to stay as they were. Human3.6M's usual test
+# subject is S5; this copy has no S5 (nor S7) waiting files, so waiting holds out S9 and trains on
+# S1, S6, S8.
 split_of() {
   case $1 in
     waiting) echo "--subjects S1,S6,S8 --test-subjects S9" ;;
@@ -38,7 +44,7 @@ for action in walking waiting walkingdog; do
     mkdir -p "$dir"
     if [[ ! -f $dir/final.safetensors ]]; then
       # shellcheck disable=SC2086
-      "$bin" train --data "$data" --actions "$action" $split --validation-subjects "" --hidden "$hidden" --mmd-weight "$weight" \
+      "$bin" train --data "$data" --actions "$action" $split --validation-subjects "" --no-mirror --no-residual --hidden "$hidden" --mmd-weight "$weight" \
         --steps "$run_steps" --log-every 100 --checkpoint-every 1000 --threads 1 --seed 1 --out "$dir" \
         > "$dir/train.txt" 2>&1 || { cat "$dir/train.txt" >&2; exit 1; }
     fi
