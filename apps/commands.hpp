@@ -42,6 +42,7 @@ int run_train(const TrainArgs& args);
 
 // sample, reconstruct, interpolate: a trained model and where its pictures and files go.
 struct GenerateArgs {
+  GenerateArgs() { data.actions = ""; }  // the checkpoint's actions
   DataOptions data;  // reconstruct and interpolate draw their clips from the test subjects
   std::string checkpoint;
   std::string out;
@@ -61,6 +62,7 @@ int run_interpolate(const GenerateArgs& args);
 namespace app {
 
 struct EvaluateArgs {
+  EvaluateArgs() { data.actions = ""; }  // the checkpoint's actions
   DataOptions data;
   std::string checkpoint;
   std::string out = "out/evaluate";

@@ -16,7 +16,10 @@ void add_data_options(CLI::App& cmd, DataOptions& o) {
   cmd.add_option("--subjects", o.subjects, "training subjects")->capture_default_str();
   cmd.add_option("--validation-subjects", o.validation, "validation subjects (empty: none)")->capture_default_str();
   cmd.add_option("--test-subjects", o.test, "held-out subjects")->capture_default_str();
-  cmd.add_option("--actions", o.actions, "actions, comma-separated, or all (the fifteen of Human3.6M)")->capture_default_str();
+  cmd.add_option("--actions", o.actions,
+                 o.actions.empty() ? "actions, comma-separated, or all (the fifteen of Human3.6M); default: the checkpoint's"
+                                   : "actions, comma-separated, or all (the fifteen of Human3.6M)")
+      ->capture_default_str();
   cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")->capture_default_str();
 }
 
@@ -78,11 +81,12 @@ wae::MotionData load_data(const DataOptions& o) {
   return wae::load_motion_data(root, split_of(options), parse_actions(options.actions), options.mirror);
 }
 
-wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats, bool with_training) {
+wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
+                                     const std::vector<std::string>& trained_actions, bool with_training) {
   const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
   wae::MotionData d;
   d.split = split_of(o);
-  d.actions = parse_actions(o.actions);
+  d.actions = o.actions.empty() ? trained_actions : parse_actions(o.actions);
   d.stats = stats;
   const std::vector<wae::Sequence> test = wae::load_h36m(root, d.split.test, d.actions, &d.missing);
   d.test = wae::preprocess(test, stats);
@@ -90,7 +94,11 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
     throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
   if (with_training) {
     std::vector<wae::Sequence> train = wae::load_h36m(root, d.split.train, d.actions, &d.missing);
+    const std::size_t loaded = train.size();
     for (std::string& c : wae::drop_copies(train, test)) d.dropped.push_back("training: " + c);
+    if (loaded > 0 && train.empty())
+      throw std::runtime_error(fmt::format("{}: every training sequence of {} is a copy of a test one (--subjects {}, "
+                                           "--test-subjects {})", root, o.subjects, o.subjects, o.test));
     d.train = wae::preprocess(train, stats);
     if (d.train.empty())
       throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.subjects, o.actions));

@@ -32,6 +32,8 @@ constexpr size_t kMaxClips = 512;
 
 using wae::spread;
 
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
 // Reconstruction sums of one action (or of all): divided by `clips` when reported.
 struct Reconstruction {
   long clips = 0;
@@ -48,9 +50,9 @@ struct Reconstruction {
             {"mean_pose_error", mean_pose / n},
             {"nearest_clip_error", nearest / n},
             {"ratio_to_mean_pose", model / mean_pose},
-            {"ratio_to_nearest_clip", model / nearest},
+            {"ratio_to_nearest_clip", number_or_null(model / nearest)},
             {"still_pose_error", still / n},
-            {"ratio_to_still_pose", model / still},
+            {"ratio_to_still_pose", number_or_null(model / still)},
             {"euler_error", euler / n},
             {"euler_error_mean_pose", euler_mean_pose / n}};
   }
@@ -62,48 +64,61 @@ struct Realism {
   double c2st = std::numeric_limits<double>::quiet_NaN(), frechet = c2st;
 };
 
-nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+// Clip features (wae::clip_features) of n of the clips, evenly spread; empty when n is too few for a
+// C2ST's folds, and every comparison of it is then NaN.
+Eigen::MatrixXd features(const std::vector<wae::Frames>& clips, size_t n) {
+  if (n < size_t(nn::C2stOptions{}.folds)) return {};
+  return wae::feature_matrix(spread(clips, n));
+}
 
-// C2ST accuracy and Fréchet distance of a's and b's clip features, both thinned to n clips.
-Realism compare(const std::vector<wae::Frames>& a, const std::vector<wae::Frames>& b, size_t n, std::uint64_t seed) {
-  Realism r;
-  r.rows = long(n);
-  const nn::C2stOptions defaults;
-  if (n < size_t(defaults.folds)) return r;
-  const Eigen::MatrixXd fa = wae::feature_matrix(spread(a, n)), fb = wae::feature_matrix(spread(b, n));
+double c2st(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, std::uint64_t seed) {
   nn::C2stOptions o;
   o.seed = seed;
-  r.c2st = nn::classifier_two_sample_test(fa, fb, o).accuracy;
-  r.frechet = wae::frechet_distance(fa, fb);
+  return nn::classifier_two_sample_test(a, b, o).accuracy;
+}
+
+// C2ST accuracy and Fréchet distance of two sets of clip features.
+Realism compare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, std::uint64_t seed) {
+  Realism r;
+  r.rows = std::min(a.rows(), b.rows());
+  if (a.size() == 0 || b.size() == 0) return r;
+  r.c2st = c2st(a, b, seed);
+  r.frechet = wae::frechet_distance(a, b);
   return r;
 }
 
-// Which kind of feature gives samples away: for each of clip_features' four groups of D columns
-// (the pose, its spread, its speed, its acceleration), the C2ST on that group alone and, for the
-// last three (magnitudes), the samples' mean over clips divided by the real clips', the median over dims.
+// The median of the finite values (NaN when there is none): a ratio over a dim whose real mean is 0
+// is left out, not sorted as NaN.
+double median_of_finite(const Eigen::ArrayXd& x) {
+  std::vector<double> v;
+  for (double e : x) if (std::isfinite(e)) v.push_back(e);
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  return 0.5 * (v[mid] + *std::max_element(v.begin(), v.begin() + long(mid)));
+}
+
+// Which kind of feature gives generated clips away: for each of clip_features' four groups of D
+// columns (the pose, its spread, its speed, its acceleration), the C2ST on that group alone and, for
+// the last three (magnitudes), the generated mean over clips divided by the real clips', the median
+// over dims (so that a few dims that barely move in the training data, normalized by a small std,
+// do not outweigh the rest).
 struct FeatureGroup {
   const char* name;
   double c2st = std::numeric_limits<double>::quiet_NaN(), ratio = c2st;
 };
 
-std::vector<FeatureGroup> by_feature_group(const std::vector<wae::Frames>& a, const std::vector<wae::Frames>& b,
-                                           size_t n, std::uint64_t seed) {
+std::vector<FeatureGroup> by_feature_group(const Eigen::MatrixXd& generated, const Eigen::MatrixXd& real,
+                                           std::uint64_t seed) {
   std::vector<FeatureGroup> groups = {{"pose (mean)"}, {"spread (std)"}, {"speed (mean |velocity|)"},
                                       {"acceleration (mean |acceleration|)"}};
-  if (n < size_t(nn::C2stOptions{}.folds)) return groups;
-  const Eigen::MatrixXd fa = wae::feature_matrix(spread(a, n)), fb = wae::feature_matrix(spread(b, n));
-  const Eigen::Index D = fa.cols() / 4;
-  nn::C2stOptions o;
-  o.seed = seed;
+  if (generated.size() == 0 || real.size() == 0) return groups;
+  const Eigen::Index D = generated.cols() / 4;
   for (Eigen::Index g = 0; g < 4; ++g) {
-    const Eigen::MatrixXd ga = fa.middleCols(g * D, D), gb = fb.middleCols(g * D, D);
-    groups[size_t(g)].c2st = nn::classifier_two_sample_test(ga, gb, o).accuracy;
-    if (g == 0) continue;
-    // The median over dims of the per-dim ratio: a few dims that barely move in the training data
-    // (normalized by a small std) do not outweigh the rest.
-    Eigen::ArrayXd ratio = ga.colwise().mean().array() / gb.colwise().mean().array();
-    std::sort(ratio.begin(), ratio.end());
-    groups[size_t(g)].ratio = ratio(D / 2);
+    const Eigen::MatrixXd ga = generated.middleCols(g * D, D), gb = real.middleCols(g * D, D);
+    groups[size_t(g)].c2st = c2st(ga, gb, seed);
+    if (g > 0) groups[size_t(g)].ratio = median_of_finite(ga.colwise().mean().array() / gb.colwise().mean().array());
   }
   return groups;
 }
@@ -126,8 +141,9 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
 
 int run_evaluate(const EvaluateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const wae::MotionData data = load_data_with_stats(a.data, m.stats, /*with_training=*/true);
+  const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions, /*with_training=*/true);
   print_data_notes(data);
+  const std::string actions = a.data.actions.empty() ? fmt::format("{}", fmt::join(data.actions, ",")) : a.data.actions;
   const int T = int(m.config.frames);
   const wae::ClipSampler test(data.test, T, 0);
   const std::vector<wae::Clip> clips = spread(test.grid(T), kMaxClips);
@@ -170,26 +186,29 @@ int run_evaluate(const EvaluateArgs& a) {
     code_mmd = wae::mmd(tape.constant(z.cast<double>()), tape.constant(prior)).value()(0, 0);
   }
   // Samples against the held-out clips, and two halves of the training clips against each other
-  // (alternate sequences: each subject's takes 1 and 2 fall in different halves, so the halves share
-  // people but no frame), each side thinned to the same n so that the two are comparable.
+  // (by take: every subject's <action>_1 against its <action>_2, so the halves share people but no
+  // frame, whichever files are missing), each side thinned to the same n so that the two are comparable.
   const std::vector<wae::Frames> samples = m.decode_normalized(wae::prior_samples(a.samples, m.config.latent, rng));
   const double sample_diversity = wae::diversity(samples), real_diversity = wae::diversity(real);
   const wae::ClipSampler train(data.train, T, 0);
   std::vector<wae::Frames> halves[2];
-  for (const wae::Clip& c : train.grid(T)) halves[c.sequence % 2].push_back(train.frames_of(c));
+  for (const wae::Clip& c : train.grid(T))
+    halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(train.frames_of(c));
   const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
-  const Realism generated = compare(samples, real, n, a.seed), reference = compare(halves[0], halves[1], n, a.seed);
+  const Eigen::MatrixXd real_f = features(real, n), samples_f = features(samples, n), recon_f = features(recon, n);
+  const Realism generated = compare(samples_f, real_f, a.seed),
+                reference = compare(features(halves[0], n), features(halves[1], n), a.seed);
   // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
   // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
-  const Realism reconstructed = compare(recon, real, std::min(recon.size(), n), a.seed);
-  const std::vector<FeatureGroup> groups = by_feature_group(samples, real, n, a.seed);
-  const std::vector<FeatureGroup> recon_groups = by_feature_group(recon, real, std::min(recon.size(), n), a.seed);
+  const Realism reconstructed = compare(recon_f, real_f, a.seed);
+  const std::vector<FeatureGroup> groups = by_feature_group(samples_f, real_f, a.seed),
+                                  recon_groups = by_feature_group(recon_f, real_f, a.seed);
 
   nlohmann::json j = all.json();
   j.update({{"checkpoint", a.checkpoint},
             {"data", a.data.data.empty() ? "synthetic" : a.data.data},
             {"test_subjects", a.data.test},
-            {"actions", a.data.actions},
+            {"actions", actions},
             {"per_action", nlohmann::json::object()},
             {"nearest_stride", a.nearest_stride},
             {"nearest_clip_seconds", nearest_seconds},
@@ -209,10 +228,9 @@ int run_evaluate(const EvaluateArgs& a) {
   for (size_t g = 0; g < groups.size(); ++g) {
     j["c2st_by_feature"][groups[g].name] = number_or_null(groups[g].c2st);
     j["c2st_reconstructions_by_feature"][groups[g].name] = number_or_null(recon_groups[g].c2st);
-    if (std::isfinite(groups[g].ratio)) {
-      j["sample_to_real_by_feature"][groups[g].name] = groups[g].ratio;
-      j["reconstruction_to_real_by_feature"][groups[g].name] = recon_groups[g].ratio;
-    }
+    if (g == 0) continue;  // the pose is not a magnitude
+    j["sample_to_real_by_feature"][groups[g].name] = number_or_null(groups[g].ratio);
+    j["reconstruction_to_real_by_feature"][groups[g].name] = number_or_null(recon_groups[g].ratio);
   }
   for (const auto& [action, r] : per_action) j["per_action"][action] = r.json();
   std::filesystem::create_directories(a.out);
@@ -247,12 +265,12 @@ int run_evaluate(const EvaluateArgs& a) {
   fmt::print("\none feature kind against real:                  samples C2ST  samples/real  reconstr. C2ST  reconstr./real\n");
   for (size_t g = 0; g < groups.size(); ++g)
     fmt::print("{:<44} {:>14} {:>13} {:>15} {:>15}\n", groups[g].name, cell(groups[g].c2st, 3),
-               std::isfinite(groups[g].ratio) ? cell(groups[g].ratio, 3) : "", cell(recon_groups[g].c2st, 3),
-               std::isfinite(recon_groups[g].ratio) ? cell(recon_groups[g].ratio, 3) : "");
+               g == 0 ? "" : cell(groups[g].ratio, 3), cell(recon_groups[g].c2st, 3),
+               g == 0 ? "" : cell(recon_groups[g].ratio, 3));
   fmt::print("C2ST and Frechet: {} clips a side; samples against the held-out clips, real vs real: two halves of\n"
-             "the training clips (alternate sequences); diversity: {} samples against the held-out clips\n",
+             "the training clips (take 1 against take 2); diversity: {} samples against the held-out clips\n",
              n, a.samples);
-  fmt::print("{} held-out clips of {} ({}); results in {}\n", clips.size(), a.data.test, a.data.actions, path);
+  fmt::print("{} held-out clips of {} ({}); results in {}\n", clips.size(), a.data.test, actions, path);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;
 }

@@ -96,7 +96,7 @@ int run_sample(const GenerateArgs& a) {
 
 int run_reconstruct(const GenerateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const wae::MotionData data = load_data_with_stats(a.data, m.stats);
+  const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions);
   const wae::ClipSampler test(data.test.empty() ? data.train : data.test, int(m.config.frames), a.seed);
   fs::create_directories(a.out);
   const std::vector<wae::Clip> clips = pick_clips(a, test, a.count);
@@ -117,7 +117,7 @@ int run_reconstruct(const GenerateArgs& a) {
 
 int run_interpolate(const GenerateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const wae::MotionData data = load_data_with_stats(a.data, m.stats);
+  const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions);
   const wae::ClipSampler test(data.test.empty() ? data.train : data.test, int(m.config.frames), a.seed);
   const std::vector<wae::Clip> clips = pick_clips(a, test, 2);
   if (clips.size() != 2) throw CLI::ValidationError("--clips", "give exactly two clips");

@@ -24,6 +24,7 @@ bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 
 # Every variant names its mirroring and decoder: train's defaults (mirrored, residual) are round 2's.
 seed_recipe="--no-mirror --no-residual"
+res="--actions all --mirror --residual"
 declare -A extra=(
   [walking]="--actions walking $seed_recipe"
   [all]="--actions all $seed_recipe"
@@ -34,15 +35,15 @@ declare -A extra=(
   [lambda1]="--actions all $seed_recipe --mmd-weight 1"
   [latent16]="--actions all $seed_recipe --latent 16"
   [base]="--actions all --mirror --no-residual"
-  [res]="--actions all --mirror --residual"
-  [res-velocity1]="--actions all --mirror --residual --velocity-weight 1"
-  [res-velocity10]="--actions all --mirror --residual --velocity-weight 10"
-  [res-lr3]="--actions all --mirror --residual --lr 0.003"
-  [res-h512]="--actions all --mirror --residual"
-  [res-ss1000]="--actions all --mirror --residual --scheduled-sampling 1000"
-  [res-ss2500]="--actions all --mirror --residual --scheduled-sampling 2500"
-  [res-dropout]="--actions all --mirror --residual --dropout 0.1"
-  [res-wd]="--actions all --mirror --residual --weight-decay 0.01"
+  [res]="$res"
+  [res-velocity1]="$res --velocity-weight 1"
+  [res-velocity10]="$res --velocity-weight 10"
+  [res-lr3]="$res --lr 0.003"
+  [res-h512]="$res"
+  [res-ss1000]="$res --scheduled-sampling 1000"
+  [res-ss2500]="$res --scheduled-sampling 2500"
+  [res-dropout]="$res --dropout 0.1"
+  [res-wd]="$res --weight-decay 0.01"
 )
 declare -A hidden_of=([res-h512]=512)
 declare -A steps_of=([res-h512]=$((steps / 2)))
@@ -54,17 +55,25 @@ train_one() {
   [[ -f $dir/final.safetensors ]] && return 0
   # shellcheck disable=SC2086
   "$bin" train --data "$data" ${extra[$v]} --hidden "${hidden_of[$v]:-$hidden}" --steps "${steps_of[$v]:-$steps}" --log-every "${LOG_EVERY:-250}" \
-    --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1
+    --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1 ||
+    { echo "training $v failed: $dir/train.txt" >&2; tail -5 "$dir/train.txt" >&2; return 1; }
 }
-export -f train_one
-running=0
 for v in $variants; do
-  [[ -n ${extra[$v]+x} ]] || { echo "unknown variant $v" >&2; exit 2; }
-  train_one "$v" &
-  running=$((running + 1))
-  if ((running >= jobs)); then wait -n; running=$((running - 1)); fi
+  [[ -n ${extra[$v]+x} ]] || { echo "unknown variant $v (known: ${!extra[*]})" >&2; exit 2; }
 done
-wait
+# At most $jobs at once; every job's status is waited for, so that a failed run stops the script.
+pids=()
+failed=0
+for v in $variants; do
+  train_one "$v" &
+  pids+=($!)
+  if ((${#pids[@]} >= jobs)); then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for pid in "${pids[@]}"; do wait "$pid" || failed=1; done
+((failed == 0)) || exit 1
 
 # Every variant is scored on S5 with its best checkpoint: on walking (the action every variant saw;
 # EVAL_ACTIONS=all scores all of S5's actions instead, as round 2 does). Errors in normalized units
@@ -91,10 +100,12 @@ for v in sys.argv[3:]:
     best = min(log, key=lambda r: float(r["val_reconstruction"]))
     ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
     c2st = "-" if ev["c2st_accuracy"] is None else f'{ev["c2st_accuracy"]:.3f} ({ev["c2st_reference"]:.3f})'
-    speed = ev["reconstruction_to_real_by_feature"]["speed (mean |velocity|)"]
+    speed = ev.get("reconstruction_to_real_by_feature", {}).get("speed (mean |velocity|)")
+    num = lambda x, f: "-" if x is None else format(x, f)
     lines.append(f'| {v} | {float(log[-1]["train_reconstruction"]):.4f} | {float(best["val_reconstruction"]):.4f} | {best["step"]} '
-                 f'| {ev["ratio_to_mean_pose"]:.3f} | {ev["ratio_to_nearest_clip"]:.3f} | {ev["ratio_to_still_pose"]:.3f} '
-                 f'| {speed:.2f} | {ev["euler_error"]:.3f} | {ev["euler_error_mean_pose"]:.3f} | {c2st} '
+                 f'| {ev["ratio_to_mean_pose"]:.3f} | {num(ev["ratio_to_nearest_clip"], ".3f")} '
+                 f'| {num(ev.get("ratio_to_still_pose"), ".3f")} | {num(speed, ".2f")} '
+                 f'| {ev["euler_error"]:.3f} | {ev["euler_error_mean_pose"]:.3f} | {c2st} '
                  f'| {float(log[-1]["seconds"]):.0f} |\n')
 (out / "table.md").write_text(head + "".join(lines))
 print((out / "table.md").read_text())

@@ -278,6 +278,17 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
 }
 
+// Without --actions, a command that reads a checkpoint takes the actions it was trained on.
+TEST_F(Commands, EvaluateDefaultsToTheCheckpointsActions) {
+  const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + " --synthetic-dir " + root_ +
+                       "/synthetic --out " + root_ + "/eval-default");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
+  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  EXPECT_EQ(j.at("actions"), "walking,greeting");
+  EXPECT_EQ(j.at("per_action").size(), 2u) << j.at("per_action").dump();
+}
+
 TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   Result r = run("train --batch 1 --out " + root_ + "/bad");
   EXPECT_NE(r.status, 0);

@@ -8,6 +8,7 @@
 //   decoder:  h_0 = Linear_{Z→H}(z), y_0 = 0;
 //             h_t = GRUCell(y_{t−1}, h_{t−1}),  y_t = Linear_{H→D}(h_t) (+ y_{t−1} if residual)
 //             its own output is its next input, in training as in sampling       Y [T·B, D]
+//             (with scheduled sampling, ForwardMode::teacher, training sometimes feeds x'_{t−1})
 //   target:   the clip reversed, y_t ≈ x_{T+1−t}
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
@@ -118,7 +119,7 @@ class SequentialWAE : public nn::Module<T> {
   // recurrence (nn/gru_decoder.hpp); dropping them would need a mask per frame inside that op, and
   // would corrupt the very outputs it is trained to continue from, so they are left alone. Both
   // places are one op on a whole tensor outside the fused ops, so fused and composed paths see the
-  // same masks, and the masks are drawn in a fixed order (X's, then h_0's).
+  // same masks, and the masks are drawn in a fixed order (X's, then h_0's, then scheduled sampling's).
   ad::Var<T> drop(ad::Var<T> x, const ForwardMode& mode) const {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");

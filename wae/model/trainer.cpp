@@ -139,8 +139,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   out.lr = lr();
   if (!train) return out;
   if (!std::isfinite(out.total))
-    throw std::runtime_error(fmt::format("step {}: the loss is not finite (reconstruction {}, mmd {})", step_count() + 1,
-                                         out.reconstruction, out.mmd));
+    throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
+                                         step_count() + 1, out.total, out.reconstruction, out.mmd));
   tape_.backward(l.total);
   model_.zero_grad();
   model_.take_grads();
@@ -237,9 +237,11 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   // An exact continuation needs the same options (the seed drives the dropout masks and the
   // validation draws; the augmentation and the schedule shape every step) and the same data (the
   // statistics are refitted from the data options, so they tell --data, --subjects, --actions and
-  // --mirror apart). Options a checkpoint predates are not compared. The learning-rate schedule
-  // alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
-  const nlohmann::json saved_options = nlohmann::json::parse(field("train_options")), now = options_json(options_);
+  // --mirror apart). An option a checkpoint predates was at its default then. The learning-rate
+  // schedule alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
+  nlohmann::json saved_options = options_json(TrainOptions{});
+  saved_options.update(nlohmann::json::parse(field("train_options")));
+  const nlohmann::json now = options_json(options_);
   const std::vector<std::string> schedule = {"lr", "lr_decay", "lr_decay_every", "warmup"};
   std::string differences;
   std::vector<std::string> changed;
@@ -257,7 +259,7 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   if (field("normalization") != data_.stats.to_json() || field("actions") != nlohmann::json(data_.actions).dump())
     throw std::runtime_error(fmt::format(
         "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "
-        "--data, --subjects, --actions and --mirror to continue it",
+        "--data, --subjects, --actions and --mirror or --no-mirror to continue it",
         path, field("actions")));
   std::visit([&](auto& o) { nn::load_checkpoint(path, model_, o, rng_); }, optimizer_);
   return changed;

@@ -149,6 +149,19 @@ TEST(Model, ScheduledSamplingFeedsTheTargetWithProbabilityEpsilon) {
     }
     EXPECT_GT((forced - own).cwiseAbs().maxCoeff(), 1e-3);
     EXPECT_THROW(model.decode(tape.constant(z), T, wae::ForwardMode::train(masks, 0.5)), std::invalid_argument);
+    // 0 < ε < 1: every clip's first frame is the code's alone, and then each clip decodes as its own
+    // (no target yet) until its first teacher draw, after which it differs; over many clips and
+    // frames about ε of the draws are the target's. Counted through the draws themselves.
+    std::mt19937_64 draws(9), replay(9);
+    const ad::Tensor<double> mixed =
+        model.decode(tape.constant(z), T, wae::ForwardMode::train(draws, 0.3), tape.constant(target)).value();
+    EXPECT_LT((mixed.topRows(B) - own.topRows(B)).cwiseAbs().maxCoeff(), 1e-12);
+    long taught = 0;
+    for (ad::Index t = 1; t < T; ++t)
+      for (ad::Index b = 0; b < B; ++b) taught += ad::uniform01(replay) < 0.3;
+    EXPECT_GT(taught, 0);
+    EXPECT_LT(taught, (T - 1) * B);
+    EXPECT_EQ(draws(), replay());  // one draw a clip and frame after the first, no more
   }
 }
 

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -98,6 +100,37 @@ TEST_F(TrainerOptions, ADropoutRunResumesExactly) {
   // A checkpoint with another dropout is another configuration: refused, naming both.
   wae::Trainer other(config(0.1), options(), *data_);
   EXPECT_THROW(other.resume(path), std::runtime_error);
+}
+
+// A checkpoint written before an option existed resumes as if it had the option's default: it
+// continues with the default and refuses another value, naming the option.
+TEST_F(TrainerOptions, AnOptionACheckpointPredatesIsItsDefault) {
+  const std::string path = dir_ + "/predates.safetensors";
+  wae::Trainer first(config(), options(), *data_);
+  losses(first, 2);
+  first.save(path);
+  // Blank the option out of the header's train_options (same length: the inner JSON stays valid).
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string option = R"(,\"scheduled_sampling\":0)";
+  const std::size_t at = bytes.find(option);
+  ASSERT_NE(at, std::string::npos) << "the header spells the option otherwise";
+  bytes.replace(at, option.size(), std::string(option.size(), ' '));
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  wae::Trainer same(config(), options(), *data_);
+  EXPECT_NO_THROW(same.resume(path));
+  wae::TrainOptions o = options();
+  o.scheduled_sampling = 5;
+  wae::Trainer other(config(), o, *data_);
+  try {
+    other.resume(path);
+    ADD_FAILURE() << "resumed with another --scheduled-sampling";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--scheduled-sampling 0 (this run: 5)"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(TrainerOptions, DropoutGeneratorIsAFunctionOfSeedAndStep) {
