@@ -44,6 +44,8 @@ declare -A extra=(
   [res-ss2500]="$res --scheduled-sampling 2500"
   [res-dropout]="$res --dropout 0.1"
   [res-wd]="$res --weight-decay 0.01"
+  [res-batch64]="$res --batch 64"
+  [res-decay]="$res --lr-decay 0.5 --lr-decay-every 2000"
 )
 declare -A hidden_of=([res-h512]=512)
 declare -A steps_of=([res-h512]=$((steps / 2)))

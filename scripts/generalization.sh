@@ -4,8 +4,8 @@
 # sampled and reconstructed. Everything is validated on S6; S5 informs no choice.
 #
 # Usage: scripts/generalization.sh [H36M_DIR] [OUT]   (defaults ../shared/data/h36m, out/generalization)
-# About 2.5 hours on a 2-core machine: round 1 ~25 min, round 2 ~70 min with its second seed, the
-# final model ~55 min. Each part skips the runs it finds finished.
+# About 3.5 hours on a 2-core machine: round 1 ~25 min, round 2 ~90 min with its second seed, the
+# final model ~55 min, the scheduled-sampling run ~40 min. Each part skips the runs it finds finished.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,7 +19,7 @@ export MWAE_BINARY=$bin
 STEPS=2000 scripts/ablate.sh "$data" "$out/round1"
 SEED=2 STEPS=2000 VARIANTS="all mirror" scripts/ablate.sh "$data" "$out/round1-seed2"
 # Round 2: from round 1's winners, 5000 steps, scored on every action of S5.
-round2="base res res-velocity1 res-velocity10 res-lr3 res-h512 res-ss1000 res-ss2500 res-dropout res-wd"
+round2="base res res-velocity1 res-velocity10 res-lr3 res-h512 res-ss1000 res-ss2500 res-dropout res-wd res-batch64 res-decay"
 STEPS=5000 LOG_EVERY=1000 EVAL_ACTIONS=all NEAREST_STRIDE=5 VARIANTS=$round2 scripts/ablate.sh "$data" "$out/round2"
 SEED=2 STEPS=5000 LOG_EVERY=1000 EVAL_ACTIONS=all NEAREST_STRIDE=5 VARIANTS="res res-ss2500" \
   scripts/ablate.sh "$data" "$out/round2-seed2"
@@ -38,3 +38,14 @@ fi
 "$bin" reconstruct --data "$data" --actions walking,eating,greeting,sittingdown --checkpoint "$final/best.safetensors" \
   --count 4 --seed 1 --out "$final/reconstruct" > /dev/null
 head -n -1 "$final/evaluate.txt"
+
+# Scheduled sampling at a longer budget: 30000 steps, ε from 1 to 0 over the first 5000.
+ss=$out/final-ss
+mkdir -p "$ss"
+if [[ ! -f $ss/final.safetensors ]]; then
+  "$bin" train --data "$data" --actions all --mirror --residual --scheduled-sampling 5000 --hidden 256 --steps 30000 \
+    --log-every 1000 --checkpoint-every 5000 --threads 1 --seed 1 --out "$ss" > "$ss/train.txt" 2>&1 ||
+    { cat "$ss/train.txt" >&2; exit 1; }
+fi
+"$bin" evaluate --data "$data" --actions all --checkpoint "$ss/best.safetensors" --json --out "$ss/evaluate" > "$ss/evaluate.txt"
+head -n -1 "$ss/evaluate.txt"
