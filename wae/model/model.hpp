@@ -153,7 +153,9 @@ ad::Var<T> reconstruction_loss(ad::Var<T> Y, ad::Var<T> target) {
 
 // The same distance between the clips' frame-to-frame differences, Y, target [T·B, D] (time-major,
 // B clips) → [1, 1]: (1/((T−1)·B·J)) Σ_{t,b,g} ‖(y_{t+1} − y_t) − (x_{t+1} − x_t)‖ over joints g.
-// A still pose at the clip's average loses little reconstruction but all of this: it asks for motion.
+// A still pose at the clip's average loses little reconstruction but all of this, so it asks for
+// motion; measured, it did not give it (docs/results.md, round 2: an uncertain velocity is best
+// guessed as none under this distance too).
 template <typename T>
 ad::Var<T> velocity_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
   const ad::Index steps = Y.rows() - batch;  // (T − 1)·B rows of differences
