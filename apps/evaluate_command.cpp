@@ -17,6 +17,7 @@
 #include "apps/commands.hpp"
 #include "nn/c2st.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "wae/model/code_density.hpp"
 #include "wae/model/mmd.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/motion/euler_error.hpp"
@@ -29,6 +30,8 @@ namespace {
 
 // At most this many held-out clips (evenly spread over the held-out frames) are scored.
 constexpr size_t kMaxClips = 512;
+// At most this many training clips (evenly spread) are encoded for the density fitted to their codes.
+constexpr size_t kMaxFittedClips = 4096;
 
 using wae::spread;
 
@@ -191,18 +194,37 @@ int run_evaluate(const EvaluateArgs& a) {
   const std::vector<wae::Frames> samples = m.decode_normalized(wae::prior_samples(a.samples, m.config.latent, rng));
   const double sample_diversity = wae::diversity(samples), real_diversity = wae::diversity(real);
   const wae::ClipSampler train(data.train, T, 0);
+  const std::vector<wae::Clip> train_grid = train.grid(T);
   std::vector<wae::Frames> halves[2];
-  for (const wae::Clip& c : train.grid(T))
-    halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(train.frames_of(c));
+  for (const wae::Clip& c : train_grid) halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(train.frames_of(c));
+  // Samples of a Gaussian fitted to the training clips' codes: where the codes are, rather than where
+  // the prior says they should be. If these pass for real where the prior's do not, the prior hole
+  // is to blame; if they fail as the prior's do, the decoder is.
+  std::vector<wae::Frames> fitted;
+  double fitted_code_mmd = std::numeric_limits<double>::quiet_NaN();
+  {
+    std::vector<wae::Frames> fit_clips;
+    for (const wae::Clip& c : spread(train_grid, kMaxFittedClips)) fit_clips.push_back(train.frames_of(c));
+    if (long(fit_clips.size()) > m.config.latent) {
+      const wae::CodeDensity density = wae::fit_code_density(m.encode(fit_clips));
+      fitted = m.decode_normalized(density.sample(a.samples, rng));
+      ad::Tape<double> tape;
+      const ad::Tensor<double> draws = density.sample(long(clips.size()), rng).cast<double>();
+      fitted_code_mmd = wae::mmd(tape.constant(z.cast<double>()), tape.constant(draws)).value()(0, 0);
+    }
+  }
   const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
-  const Eigen::MatrixXd real_f = features(real, n), samples_f = features(samples, n), recon_f = features(recon, n);
-  const Realism generated = compare(samples_f, real_f, a.seed),
+  const Eigen::MatrixXd real_f = features(real, n), samples_f = features(samples, n), recon_f = features(recon, n),
+                        fitted_f = fitted.empty() ? Eigen::MatrixXd() : features(fitted, n);
+  const Realism generated = compare(samples_f, real_f, a.seed), from_fit = compare(fitted_f, real_f, a.seed),
                 reference = compare(features(halves[0], n), features(halves[1], n), a.seed);
+  const double fitted_diversity = fitted.empty() ? std::numeric_limits<double>::quiet_NaN() : wae::diversity(fitted);
   // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
   // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
   const Realism reconstructed = compare(recon_f, real_f, a.seed);
   const std::vector<FeatureGroup> groups = by_feature_group(samples_f, real_f, a.seed),
-                                  recon_groups = by_feature_group(recon_f, real_f, a.seed);
+                                  recon_groups = by_feature_group(recon_f, real_f, a.seed),
+                                  fitted_groups = by_feature_group(fitted_f, real_f, a.seed);
 
   nlohmann::json j = all.json();
   j.update({{"checkpoint", a.checkpoint},
@@ -223,13 +245,19 @@ int run_evaluate(const EvaluateArgs& a) {
             {"frechet_reference", number_or_null(reference.frechet)},
             {"c2st_reconstructions", number_or_null(reconstructed.c2st)},
             {"frechet_reconstructions", number_or_null(reconstructed.frechet)},
+            {"fitted_c2st_accuracy", number_or_null(from_fit.c2st)},
+            {"fitted_frechet_distance", number_or_null(from_fit.frechet)},
+            {"fitted_diversity", number_or_null(fitted_diversity)},
+            {"fitted_code_mmd", number_or_null(fitted_code_mmd)},
             {"c2st_by_feature", nlohmann::json::object()},
             {"sample_to_real_by_feature", nlohmann::json::object()}});
   for (size_t g = 0; g < groups.size(); ++g) {
     j["c2st_by_feature"][groups[g].name] = number_or_null(groups[g].c2st);
     j["c2st_reconstructions_by_feature"][groups[g].name] = number_or_null(recon_groups[g].c2st);
+    j["fitted_c2st_by_feature"][groups[g].name] = number_or_null(fitted_groups[g].c2st);
     if (g == 0) continue;  // the pose is not a magnitude
     j["sample_to_real_by_feature"][groups[g].name] = number_or_null(groups[g].ratio);
+    j["fitted_to_real_by_feature"][groups[g].name] = number_or_null(fitted_groups[g].ratio);
     j["reconstruction_to_real_by_feature"][groups[g].name] = number_or_null(recon_groups[g].ratio);
   }
   for (const auto& [action, r] : per_action) j["per_action"][action] = r.json();
@@ -253,23 +281,31 @@ int run_evaluate(const EvaluateArgs& a) {
   fmt::print("nearest: the closest clip at any start (grid stride {}) of the training sequences, {:.2f} s\n"
              "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n\n",
              a.nearest_stride, nearest_seconds, T);
-  fmt::print("{:<44} {:>10} {:>14}\n", "prior samples against real clips", "samples", "real vs real");
-  fmt::print("{:<44} {:>10} {:>14}\n", "C2ST accuracy (0.5 = indistinguishable)", cell(generated.c2st, 3), cell(reference.c2st, 3));
-  fmt::print("{:<44} {:>10} {:>14}\n", "Frechet distance of clip features", cell(generated.frechet, 2), cell(reference.frechet, 2));
-  fmt::print("{:<44} {:>10.4f} {:>14.4f}\n", "diversity (mean pairwise distance)", sample_diversity, real_diversity);
-  fmt::print("{:<44} {:>10.4f}\n", "MMD(codes of held-out clips, prior)", code_mmd);
+  fmt::print("{:<44} {:>10} {:>14} {:>14}\n", "prior samples against real clips", "samples", "real vs real",
+             "fitted codes");
+  fmt::print("{:<44} {:>10} {:>14} {:>14}\n", "C2ST accuracy (0.5 = indistinguishable)", cell(generated.c2st, 3),
+             cell(reference.c2st, 3), cell(from_fit.c2st, 3));
+  fmt::print("{:<44} {:>10} {:>14} {:>14}\n", "Frechet distance of clip features", cell(generated.frechet, 2),
+             cell(reference.frechet, 2), cell(from_fit.frechet, 2));
+  fmt::print("{:<44} {:>10.4f} {:>14.4f} {:>14}\n", "diversity (mean pairwise distance)", sample_diversity,
+             real_diversity, cell(fitted_diversity, 4));
+  fmt::print("{:<44} {:>10.4f} {:>14} {:>14}\n", "MMD(codes of held-out clips, prior)", code_mmd, "",
+             cell(fitted_code_mmd, 4));
   fmt::print("{:<44} {:>10} {:>14}\n", "reconstructions against their clips: C2ST", cell(reconstructed.c2st, 3),
              cell(reference.c2st, 3));
   fmt::print("{:<44} {:>10} {:>14}\n", "                                   Frechet", cell(reconstructed.frechet, 2),
              cell(reference.frechet, 2));
-  fmt::print("\none feature kind against real:                  samples C2ST  samples/real  reconstr. C2ST  reconstr./real\n");
+  fmt::print("\none feature kind against real:                  samples C2ST  samples/real  reconstr. C2ST  reconstr./real"
+             "  fitted C2ST  fitted/real\n");
   for (size_t g = 0; g < groups.size(); ++g)
-    fmt::print("{:<44} {:>14} {:>13} {:>15} {:>15}\n", groups[g].name, cell(groups[g].c2st, 3),
+    fmt::print("{:<44} {:>14} {:>13} {:>15} {:>15} {:>12} {:>12}\n", groups[g].name, cell(groups[g].c2st, 3),
                g == 0 ? "" : cell(groups[g].ratio, 3), cell(recon_groups[g].c2st, 3),
-               g == 0 ? "" : cell(recon_groups[g].ratio, 3));
+               g == 0 ? "" : cell(recon_groups[g].ratio, 3), cell(fitted_groups[g].c2st, 3),
+               g == 0 ? "" : cell(fitted_groups[g].ratio, 3));
   fmt::print("C2ST and Frechet: {} clips a side; samples against the held-out clips, real vs real: two halves of\n"
-             "the training clips (take 1 against take 2); diversity: {} samples against the held-out clips\n",
-             n, a.samples);
+             "the training clips (take 1 against take 2); diversity: {} samples against the held-out clips;\n"
+             "fitted codes: draws of a Gaussian fitted to the codes of {} training clips, not of the prior\n",
+             n, a.samples, std::min(train_grid.size(), kMaxFittedClips));
   fmt::print("{} held-out clips of {} ({}); results in {}\n", clips.size(), a.data.test, actions, path);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;

@@ -244,7 +244,7 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST accuracy", "real vs real", "still",
-                           "reconstructions against their clips", "speed (mean |velocity|)"})
+                           "reconstructions against their clips", "speed (mean |velocity|)", "fitted codes"})
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
   // The last line (the JSON holds nested objects: its last '{' is not its start)
   const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
@@ -252,7 +252,8 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   // The keys scripts/results.sh reads, and the baselines and realism tests beside them.
   for (const char* key : {"reconstruction_error", "euler_error", "code_mmd", "sample_diversity", "real_diversity",
                           "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
-                          "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference"})
+                          "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference",
+                          "fitted_c2st_accuracy", "fitted_frechet_distance", "fitted_diversity", "fitted_code_mmd"})
     EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
   const nlohmann::json& walking = j.at("per_action").at("walking");
   EXPECT_EQ(walking.at("clips"), j.at("clips"));
@@ -263,12 +264,13 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
               walking.at("reconstruction_error").get<double>() / walking.at("still_pose_error").get<double>(), 1e-12);
   // What gives the samples (and the reconstructions) away: one C2ST a feature kind, and the
   // magnitudes of the spread, speed and acceleration against the real clips'.
-  for (const char* map : {"c2st_by_feature", "c2st_reconstructions_by_feature"}) EXPECT_EQ(j.at(map).size(), 4u) << map;
-  for (const char* map : {"sample_to_real_by_feature", "reconstruction_to_real_by_feature"}) {
+  for (const char* map : {"c2st_by_feature", "c2st_reconstructions_by_feature", "fitted_c2st_by_feature"})
+    EXPECT_EQ(j.at(map).size(), 4u) << map;
+  for (const char* map : {"sample_to_real_by_feature", "reconstruction_to_real_by_feature", "fitted_to_real_by_feature"}) {
     EXPECT_EQ(j.at(map).size(), 3u) << map;
     for (const auto& [kind, ratio] : j.at(map).items()) EXPECT_GT(ratio.get<double>(), 0.0) << map << " " << kind;
   }
-  for (const char* key : {"c2st_accuracy", "c2st_reference", "c2st_reconstructions"}) {
+  for (const char* key : {"c2st_accuracy", "c2st_reference", "c2st_reconstructions", "fitted_c2st_accuracy"}) {
     EXPECT_GE(j.at(key).get<double>(), 0.0) << key;
     EXPECT_LE(j.at(key).get<double>(), 1.0) << key;
   }
