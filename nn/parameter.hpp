@@ -37,10 +37,11 @@ struct Parameter {
         shape(std::move(torch_shape)),
         name(std::move(own_name)) {}
 
-  // Records this parameter on `tape` as a leaf that needs a gradient, and binds it to that tape
-  // until the tape's next clear().
-  ad::Var<T> place_on(ad::Tape<T>& tape) {
-    leaf_ = tape.leaf(value, true);
+  // Records this parameter on `tape` as a leaf, and binds it to that tape until the tape's next
+  // clear(). With requires_grad false it is a constant there: no op computes a gradient for it
+  // (fitting a code through a frozen model needs none for the weights).
+  ad::Var<T> place_on(ad::Tape<T>& tape, bool requires_grad = true) {
+    leaf_ = tape.leaf(value, requires_grad);
     return leaf_;
   }
   // Binds it to a leaf made elsewhere, of its shape: the checked leaves of a gradcheck.
@@ -148,11 +149,12 @@ class Module {
     for (auto& [name, p] : parameters()) p->grad.setZero(p->value.rows(), p->value.cols());
   }
   // Places every parameter on `tape` as a leaf, binding it there until the tape's next clear();
-  // call once per step, after tape.clear() and before forward().
-  void place_on(ad::Tape<T>& tape) {
+  // call once per step, after tape.clear() and before forward(). requires_grad false: frozen,
+  // every parameter a constant of the tape.
+  void place_on(ad::Tape<T>& tape, bool requires_grad = true) {
     for (auto& [name, p] : parameters()) {
       p->name = name;
-      p->place_on(tape);
+      p->place_on(tape, requires_grad);
     }
   }
   void take_grads() {
