@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/data_source.hpp"
+#include "wae/model/code_fit.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/trainer.hpp"
 
@@ -73,6 +74,25 @@ struct EvaluateArgs {
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
 int run_evaluate(const EvaluateArgs& args);
+
+// predict: Martinez et al.'s test windows of the test subjects, continued by the manifold.
+struct PredictArgs {
+  PredictArgs() {
+    data.actions = "";  // the checkpoint's actions
+    fit.iterations = 200;
+  }
+  DataOptions data;
+  std::string checkpoint;
+  std::string out = "out/predict";
+  std::uint64_t seed = 1;
+  long observed = 40;  // K of the model's T frames seen (1.6 s of 2 s)
+  long starts = 4;     // the encoder's code and 3 prior draws a window
+  wae::CodeFitOptions fit;
+  long every = 5;      // filmstrip: one figure each `every` frames
+  bool json = false;
+};
+void add_predict_options(CLI::App& command, PredictArgs& args);
+int run_predict(const PredictArgs& args);
 
 struct BenchArgs {
   DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)

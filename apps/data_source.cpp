@@ -61,10 +61,6 @@ std::vector<int> parse_subjects(const std::string& option, const std::string& li
 
 namespace {
 
-// The synthetic default, written once into its folder and again when the generator changes
-// (wae/motion/synthetic_folder.hpp), so every command reads the same motions.
-std::string synthetic_root(const std::string& dir) { return wae::synthetic_folder(dir, wae::SyntheticOptions{}); }
-
 wae::Split split_of(const DataOptions& o) {
   wae::Split s;
   s.train = parse_subjects("--subjects", o.subjects);
@@ -75,15 +71,21 @@ wae::Split split_of(const DataOptions& o) {
 
 }  // namespace
 
+// The synthetic default is written once into its folder and again when the generator changes
+// (wae/motion/synthetic_folder.hpp), so every command reads the same motions.
+std::string data_root(const DataOptions& o) {
+  return o.data.empty() ? wae::synthetic_folder(o.synthetic, wae::SyntheticOptions{}) : o.data;
+}
+
 wae::MotionData load_data(const DataOptions& o) {
-  const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
+  const std::string root = data_root(o);
   DataOptions options = o;
   return wae::load_motion_data(root, split_of(options), parse_actions(options.actions), options.mirror);
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
                                      const std::vector<std::string>& trained_actions, bool with_training) {
-  const std::string root = o.data.empty() ? synthetic_root(o.synthetic) : o.data;
+  const std::string root = data_root(o);
   wae::MotionData d;
   d.split = split_of(o);
   d.actions = o.actions.empty() ? trained_actions : parse_actions(o.actions);

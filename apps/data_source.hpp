@@ -33,6 +33,10 @@ std::vector<std::string> parse_list(const std::string& list);
 // As parse_list; "all" is the fifteen Human3.6M actions (h36m_actions()), and stands alone.
 std::vector<std::string> parse_actions(const std::string& list);
 
+// The folder the motions are read from: --data, or the synthetic default (written into
+// options.synthetic first if it is not there).
+std::string data_root(const DataOptions& options);
+
 // Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
 wae::MotionData load_data(const DataOptions& options);
 

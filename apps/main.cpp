@@ -1,4 +1,4 @@
-// motion-wae: train, sample, reconstruct, interpolate, evaluate, bench, demo.
+// motion-wae: train, sample, reconstruct, interpolate, evaluate, predict, bench, demo.
 //   motion-wae <command> --help   lists a command's options and their defaults.
 
 #include <cstdio>
@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
 
   app::EvaluateArgs evaluate;
   app::add_evaluate_options(*cli.add_subcommand("evaluate", "score a model on held-out subjects and its samples"), evaluate);
+  app::PredictArgs predict;
+  app::add_predict_options(*cli.add_subcommand("predict", "continue the test subjects' motion: fit a code to the frames seen"), predict);
   app::BenchArgs bench;
   app::add_bench_options(*cli.add_subcommand("bench", "time a training step against this machine's matrix-product ceiling"), bench);
   app::DemoArgs demo;
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
     if (cli.got_subcommand("reconstruct")) return app::run_reconstruct(reconstruct);
     if (cli.got_subcommand("interpolate")) return app::run_interpolate(interpolate);
     if (cli.got_subcommand("evaluate")) return app::run_evaluate(evaluate);
+    if (cli.got_subcommand("predict")) return app::run_predict(predict);
     if (cli.got_subcommand("bench")) return app::run_bench(bench);
     if (cli.got_subcommand("demo")) return app::run_demo(demo);
   } catch (const CLI::ParseError& e) {

@@ -22,6 +22,7 @@
 #include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
 #include "wae/model/trained_model.hpp"
+#include "wae/motion/euler_error.hpp"
 #include "tests/apps/csv_log.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
 
@@ -278,6 +279,41 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   EXPECT_GT(j.at("nearest_clip_error").get<double>(), 0.0);
   EXPECT_EQ(j.at("realism_clips"), 8);  // --samples 8 is the smallest side
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
+}
+
+// predict on the test subject's Martinez windows: the zero-velocity row is what the library's own
+// protocol code gives for the same windows, the model's rows are errors too, and the files are there.
+TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
+  const Result r = run("predict --json --observed 7 --starts 2 --iterations 5 --checkpoint " + checkpoint() + data() +
+                       " --out " + root_ + "/predict");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
+  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  EXPECT_EQ(j.at("observed"), 7);
+  EXPECT_EQ(j.at("predicted"), 3);  // the model's clips are 10 frames
+  EXPECT_EQ(j.at("horizons_ms"), nlohmann::json::parse("[80]"));
+  const nlohmann::json& walking = j.at("per_action").at("walking");
+  EXPECT_EQ(walking.at("windows"), 8);
+  const std::vector<wae::TestWindow> windows =
+      wae::martinez_test_windows(wae::load_h36m(root_ + "/synthetic", {5}, {"walking"}), 3);
+  const Eigen::VectorXd zero = wae::mean_euler_error(windows, wae::zero_velocity(windows));
+  EXPECT_NEAR(walking.at("zero_velocity")[0].get<double>(), zero(1), 1e-12);
+  for (const char* method : {"model", "anchored"}) {
+    EXPECT_EQ(walking.at(method).size(), 1u) << method;
+    EXPECT_GT(walking.at(method)[0].get<double>(), 0.0) << method;
+    EXPECT_EQ(walking.at(std::string(method) + "_every_frame").size(), 3u) << method;
+  }
+  for (const char* f : {"predictions.png", "prediction.json", "walking_truth.bvh", "walking_anchored.txt", "walking_model.bvh"})
+    EXPECT_TRUE(fs::exists(fs::path(root_) / "predict" / f)) << f;
+  // Seen, then predicted: the truth file holds the first window's last 7 seen frames and its 3 true ones.
+  const wae::Frames truth = wae::read_expmap_file(root_ + "/predict/walking_truth.txt");
+  ASSERT_EQ(truth.rows(), 10);
+  EXPECT_LT((truth.topRows(7) - windows[0].observed.bottomRows(7)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((truth.bottomRows(3) - windows[0].future).cwiseAbs().maxCoeff(), 1e-6);
+
+  const Result bad = run("predict --observed 10 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/predict-bad");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("--observed"), std::string::npos) << bad.output;
 }
 
 // Without --actions, a command that reads a checkpoint takes the actions it was trained on.

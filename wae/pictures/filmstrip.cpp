@@ -164,6 +164,19 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
     const double top = options.margin + static_cast<double>(r) * options.cell_height;
     if (!rows[r].label.empty())
       canvas.text(rows[r].label, options.margin, top + options.cell_height / 2.0, options.font_size, Rgb{0, 0, 0}, 0, 0.5);
+    if (rows[r].boundary >= 0) {  // the first figure at or after the boundary, and every one after it
+      const std::size_t first = std::size_t((rows[r].boundary + options.every - 1) / options.every);
+      if (first < figures[r].size()) {
+        const double left = options.margin + label_width + double(first) * options.cell_width;
+        cairo_set_source_rgb(cr, 0.92, 0.92, 0.92);
+        cairo_rectangle(cr, left, top, double(figures[r].size() - first) * options.cell_width, options.cell_height);
+        cairo_fill(cr);
+        cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+        cairo_move_to(cr, left, top + 4);
+        cairo_line_to(cr, left, top + options.cell_height - 4);
+        cairo_stroke(cr);
+      }
+    }
     for (std::size_t c = 0; c < figures[r].size(); ++c) {
       const Projected& hvd = figures[r][c];
       const double cx = options.margin + label_width + (c + 0.5) * options.cell_width;

@@ -12,7 +12,8 @@
 //
 // The picture: left limbs in one colour, right limbs in another, the spine and head in a third
 // (wae::Side of skeleton.hpp); a white background; one scale (px per mm) for every figure of
-// every row, so sizes compare across rows; the label of each row, if any, at its left.
+// every row, so sizes compare across rows; the label of each row, if any, at its left; where a row
+// has a boundary (what was seen, then what was predicted), its predicted figures on a grey ground.
 //
 // Geometry. Poses are in mm, y up (H3.6M's frame, skeleton.hpp). Each figure is drawn relative to
 // its root (the body does not travel across the strip), and each row's figures are shifted
@@ -54,6 +55,8 @@ enum class Heading {
 struct FilmstripRow {
   std::string label;        // may be empty
   std::vector<Pose> poses;  // T ≥ 1 poses; figures are drawn at t = 0, every, 2·every, ... < T
+  int boundary = -1;        // ≥ 0: the figures of frames ≥ this one (a prediction) are on a grey
+                            // ground, a line before the first of them; < 0: none
 };
 
 struct FilmstripOptions {

@@ -145,6 +145,23 @@ TEST_F(FilmstripTest, SizeFollowsTheRowsAndTheLongestRow) {
   EXPECT_EQ(im.count_ink(0, 0, opt.margin, im.height), 0u);
 }
 
+// A row with a boundary: the figures from the boundary's frame on stand on a grey ground (a corner
+// of their cells, away from the figure, is grey), the ones before it and the other rows on white.
+TEST_F(FilmstripTest, ABoundaryPutsThePredictedFiguresOnGrey) {
+  wae::FilmstripOptions opt;
+  opt.every = 5;
+  wae::FilmstripRow seen_then_predicted{"", std::vector<Pose>(20, standing_pose()), 8};  // figures 0, 5 | 10, 15
+  const RgbImage im = draw({seen_then_predicted, {"", std::vector<Pose>(20, standing_pose())}}, opt);
+  const wae::Rgb grey{0.92, 0.92, 0.92}, white{1, 1, 1};
+  for (int c = 0; c < 4; ++c) {
+    const Cell k = cell(opt, 0, c), other = cell(opt, 1, c);
+    const Cell corner{k.x1 - 8, k.y0 + 1, k.x1 - 2, k.y0 + 7};  // 36 px away from the figure and the line
+    // Grey and white are 0.08 apart: a tolerance of 0.03 tells them apart.
+    EXPECT_EQ(im.count_near(c >= 2 ? grey : white, 0.03, corner.x0, corner.y0, corner.x1, corner.y1), 36u) << "figure " << c;
+    EXPECT_EQ(im.count_near(white, 0.03, other.x1 - 8, other.y0 + 1, other.x1 - 2, other.y0 + 7), 36u) << "row 1, figure " << c;
+  }
+}
+
 TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnTheRight) {
   wae::FilmstripOptions opt;
   opt.view = wae::View::front;
