@@ -94,6 +94,29 @@ struct PredictArgs {
 void add_predict_options(CLI::App& command, PredictArgs& args);
 int run_predict(const PredictArgs& args);
 
+// complete and denoise: held-out clips repaired by fitting a code to what is there.
+struct RepairArgs {
+  RepairArgs() {
+    data.actions = "";  // the checkpoint's actions
+    fit.iterations = 200;
+  }
+  DataOptions data;
+  std::string checkpoint;
+  std::string out;
+  std::uint64_t seed = 1;
+  long count = 64;      // held-out clips
+  long starts = 4;      // the encoder's code and 3 prior draws a clip
+  wae::CodeFitOptions fit;
+  long every = 5;       // filmstrip: one figure each `every` frames
+  bool json = false;
+  std::string joints;   // complete: missing joints ("legs", "arms" or names)
+  std::string gap;      // complete: missing frames "START,LENGTH"
+  std::string sigmas = "0.1,0.3,0.5,1";  // denoise: the noise's standard deviations
+};
+void add_repair_options(CLI::App& command, RepairArgs& args);
+int run_complete(const RepairArgs& args);
+int run_denoise(const RepairArgs& args);
+
 struct BenchArgs {
   DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)
   wae::ModelConfig config;

@@ -216,8 +216,13 @@ int run_evaluate(const EvaluateArgs& a) {
   const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
   const Eigen::MatrixXd real_f = features(real, n), samples_f = features(samples, n), recon_f = features(recon, n),
                         fitted_f = fitted.empty() ? Eigen::MatrixXd() : features(fitted, n);
+  // A second reference: the real training clips against the held-out ones. A model that sampled the
+  // training people perfectly would score this against a new person, not the halves' level.
+  std::vector<wae::Frames> training_clips;
+  for (const wae::Clip& c : train_grid) training_clips.push_back(train.frames_of(c));
   const Realism generated = compare(samples_f, real_f, a.seed), from_fit = compare(fitted_f, real_f, a.seed),
-                reference = compare(features(halves[0], n), features(halves[1], n), a.seed);
+                reference = compare(features(halves[0], n), features(halves[1], n), a.seed),
+                new_person = compare(features(training_clips, n), real_f, a.seed);
   const double fitted_diversity = fitted.empty() ? std::numeric_limits<double>::quiet_NaN() : wae::diversity(fitted);
   // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
   // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
@@ -245,6 +250,8 @@ int run_evaluate(const EvaluateArgs& a) {
             {"frechet_reference", number_or_null(reference.frechet)},
             {"c2st_reconstructions", number_or_null(reconstructed.c2st)},
             {"frechet_reconstructions", number_or_null(reconstructed.frechet)},
+            {"c2st_training_vs_held_out", number_or_null(new_person.c2st)},
+            {"frechet_training_vs_held_out", number_or_null(new_person.frechet)},
             {"fitted_c2st_accuracy", number_or_null(from_fit.c2st)},
             {"fitted_frechet_distance", number_or_null(from_fit.frechet)},
             {"fitted_diversity", number_or_null(fitted_diversity)},
@@ -287,6 +294,8 @@ int run_evaluate(const EvaluateArgs& a) {
              cell(reference.c2st, 3), cell(from_fit.c2st, 3));
   fmt::print("{:<44} {:>10} {:>14} {:>14}\n", "Frechet distance of clip features", cell(generated.frechet, 2),
              cell(reference.frechet, 2), cell(from_fit.frechet, 2));
+  fmt::print("{:<44} {:>10} {:>14}\n", "  real training clips against held-out: C2ST", "", cell(new_person.c2st, 3));
+  fmt::print("{:<44} {:>10} {:>14}\n", "                                   Frechet", "", cell(new_person.frechet, 2));
   fmt::print("{:<44} {:>10.4f} {:>14.4f} {:>14}\n", "diversity (mean pairwise distance)", sample_diversity,
              real_diversity, cell(fitted_diversity, 4));
   fmt::print("{:<44} {:>10.4f} {:>14} {:>14}\n", "MMD(codes of held-out clips, prior)", code_mmd, "",

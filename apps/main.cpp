@@ -1,4 +1,4 @@
-// motion-wae: train, sample, reconstruct, interpolate, evaluate, predict, bench, demo.
+// motion-wae: train, sample, reconstruct, interpolate, evaluate, predict, complete, denoise, bench, demo.
 //   motion-wae <command> --help   lists a command's options and their defaults.
 
 #include <cstdio>
@@ -64,6 +64,17 @@ int main(int argc, char** argv) {
   app::add_evaluate_options(*cli.add_subcommand("evaluate", "score a model on held-out subjects and its samples"), evaluate);
   app::PredictArgs predict;
   app::add_predict_options(*cli.add_subcommand("predict", "continue the test subjects' motion: fit a code to the frames seen"), predict);
+  app::RepairArgs complete, denoise;
+  complete.out = "out/complete";
+  CLI::App* complete_cmd = cli.add_subcommand("complete", "fill missing joints or frames of held-out clips from the manifold");
+  app::add_repair_options(*complete_cmd, complete);
+  complete_cmd->add_option("--joints", complete.joints, "missing joints: legs, arms, or joint names (LeftLeg,...)");
+  complete_cmd->add_option("--gap", complete.gap, "missing frames START,LENGTH");
+  denoise.out = "out/denoise";
+  CLI::App* denoise_cmd = cli.add_subcommand("denoise", "project held-out clips under Gaussian noise onto the manifold");
+  app::add_repair_options(*denoise_cmd, denoise);
+  denoise_cmd->add_option("--sigmas", denoise.sigmas, "noise standard deviations (normalized units), comma-separated")
+      ->capture_default_str();
   app::BenchArgs bench;
   app::add_bench_options(*cli.add_subcommand("bench", "time a training step against this machine's matrix-product ceiling"), bench);
   app::DemoArgs demo;
@@ -81,6 +92,8 @@ int main(int argc, char** argv) {
     if (cli.got_subcommand("interpolate")) return app::run_interpolate(interpolate);
     if (cli.got_subcommand("evaluate")) return app::run_evaluate(evaluate);
     if (cli.got_subcommand("predict")) return app::run_predict(predict);
+    if (cli.got_subcommand("complete")) return app::run_complete(complete);
+    if (cli.got_subcommand("denoise")) return app::run_denoise(denoise);
     if (cli.got_subcommand("bench")) return app::run_bench(bench);
     if (cli.got_subcommand("demo")) return app::run_demo(demo);
   } catch (const CLI::ParseError& e) {

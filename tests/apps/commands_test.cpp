@@ -245,7 +245,8 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST accuracy", "real vs real", "still",
-                           "reconstructions against their clips", "speed (mean |velocity|)", "fitted codes"})
+                           "reconstructions against their clips", "speed (mean |velocity|)", "fitted codes",
+                           "real training clips against held-out"})
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
   // The last line (the JSON holds nested objects: its last '{' is not its start)
   const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
@@ -254,7 +255,8 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   for (const char* key : {"reconstruction_error", "euler_error", "code_mmd", "sample_diversity", "real_diversity",
                           "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
                           "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference",
-                          "fitted_c2st_accuracy", "fitted_frechet_distance", "fitted_diversity", "fitted_code_mmd"})
+                          "fitted_c2st_accuracy", "fitted_frechet_distance", "fitted_diversity", "fitted_code_mmd",
+                          "c2st_training_vs_held_out", "frechet_training_vs_held_out"})
     EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
   const nlohmann::json& walking = j.at("per_action").at("walking");
   EXPECT_EQ(walking.at("clips"), j.at("clips"));
@@ -314,6 +316,52 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   const Result bad = run("predict --observed 10 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/predict-bad");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--observed"), std::string::npos) << bad.output;
+}
+
+nlohmann::json last_line_json(const std::string& output) {
+  const std::string text = output.substr(0, output.find_last_not_of('\n') + 1);
+  return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+}
+
+// complete: missing joints or a gap of frames, each scored beside its baseline; bad masks are
+// errors naming the option.
+TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
+  const std::string common = " --json --count 6 --starts 2 --iterations 5 --checkpoint " + checkpoint() + data();
+  Result r = run("complete --joints legs" + common + " --out " + root_ + "/complete-legs");
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json j = last_line_json(r.output);
+  EXPECT_EQ(j.at("baseline"), "mean_pose");
+  EXPECT_EQ(j.at("clips"), 6);
+  for (const char* key : {"baseline_error", "encoder_error", "fit_error"}) EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
+  EXPECT_TRUE(fs::exists(root_ + "/complete-legs/completions.png"));
+  EXPECT_TRUE(fs::exists(root_ + "/complete-legs/clip00_fit.bvh"));
+  r = run("complete --gap 3,4" + common + " --out " + root_ + "/complete-gap");
+  ASSERT_EQ(r.status, 0) << r.output;
+  j = last_line_json(r.output);
+  EXPECT_EQ(j.at("baseline"), "linear_interpolation");
+  EXPECT_EQ(j.at("missing"), "frames 3..6 of 10");
+  for (const char* bad : {" --gap 0,3", " --gap 5,5", " --gap 3", " --joints legs --gap 3,4", ""}) {
+    r = run(std::string("complete") + bad + common + " --out " + root_ + "/complete-bad");
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_NE(r.output.find("--gap"), std::string::npos) << bad << ": " << r.output;
+  }
+  r = run("complete --joints LeftTail" + common + " --out " + root_ + "/complete-bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("'LeftTail'"), std::string::npos) << r.output;
+}
+
+// denoise: with sigma 0 the noisy clips are the clean ones (error 0); with noise they are not.
+TEST_F(Commands, DenoiseReportsTheErrorBeforeAndAfter) {
+  const Result r = run("denoise --json --sigmas 0,0.5 --count 6 --starts 2 --iterations 5 --checkpoint " + checkpoint() +
+                       data() + " --out " + root_ + "/denoise");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json per = last_line_json(r.output).at("per_sigma");
+  ASSERT_EQ(per.size(), 2u);
+  EXPECT_EQ(per[0].at("noisy_error").get<double>(), 0.0);
+  EXPECT_GT(per[1].at("noisy_error").get<double>(), 0.1);
+  EXPECT_GT(per[1].at("fit_error").get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(root_ + "/denoise/denoised.png"));
+  EXPECT_NE(run("denoise --sigmas 0.1,x --checkpoint " + checkpoint() + data()).output.find("--sigmas"), std::string::npos);
 }
 
 // Without --actions, a command that reads a checkpoint takes the actions it was trained on.
