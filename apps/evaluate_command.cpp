@@ -223,6 +223,8 @@ int run_evaluate(const EvaluateArgs& a) {
   const Realism generated = compare(samples_f, real_f, a.seed), from_fit = compare(fitted_f, real_f, a.seed),
                 reference = compare(features(halves[0], n), features(halves[1], n), a.seed),
                 new_person = compare(features(training_clips, n), real_f, a.seed);
+  // And the samples against the training clips: whether they pass for the people the model learned.
+  const Realism against_training = compare(samples_f, features(training_clips, n), a.seed);
   const double fitted_diversity = fitted.empty() ? std::numeric_limits<double>::quiet_NaN() : wae::diversity(fitted);
   // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
   // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
@@ -252,6 +254,8 @@ int run_evaluate(const EvaluateArgs& a) {
             {"frechet_reconstructions", number_or_null(reconstructed.frechet)},
             {"c2st_training_vs_held_out", number_or_null(new_person.c2st)},
             {"frechet_training_vs_held_out", number_or_null(new_person.frechet)},
+            {"c2st_samples_vs_training", number_or_null(against_training.c2st)},
+            {"frechet_samples_vs_training", number_or_null(against_training.frechet)},
             {"fitted_c2st_accuracy", number_or_null(from_fit.c2st)},
             {"fitted_frechet_distance", number_or_null(from_fit.frechet)},
             {"fitted_diversity", number_or_null(fitted_diversity)},
@@ -296,6 +300,10 @@ int run_evaluate(const EvaluateArgs& a) {
              cell(reference.frechet, 2), cell(from_fit.frechet, 2));
   fmt::print("{:<44} {:>10} {:>14}\n", "  real training clips against held-out: C2ST", "", cell(new_person.c2st, 3));
   fmt::print("{:<44} {:>10} {:>14}\n", "                                   Frechet", "", cell(new_person.frechet, 2));
+  fmt::print("{:<44} {:>10} {:>14}\n", "samples against training clips: C2ST", cell(against_training.c2st, 3),
+             cell(reference.c2st, 3));
+  fmt::print("{:<44} {:>10} {:>14}\n", "                                   Frechet", cell(against_training.frechet, 2),
+             cell(reference.frechet, 2));
   fmt::print("{:<44} {:>10.4f} {:>14.4f} {:>14}\n", "diversity (mean pairwise distance)", sample_diversity,
              real_diversity, cell(fitted_diversity, 4));
   fmt::print("{:<44} {:>10.4f} {:>14} {:>14}\n", "MMD(codes of held-out clips, prior)", code_mmd, "",

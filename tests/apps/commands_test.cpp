@@ -256,7 +256,8 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
                           "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
                           "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference",
                           "fitted_c2st_accuracy", "fitted_frechet_distance", "fitted_diversity", "fitted_code_mmd",
-                          "c2st_training_vs_held_out", "frechet_training_vs_held_out"})
+                          "c2st_training_vs_held_out", "frechet_training_vs_held_out", "c2st_samples_vs_training",
+                          "frechet_samples_vs_training"})
     EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
   const nlohmann::json& walking = j.at("per_action").at("walking");
   EXPECT_EQ(walking.at("clips"), j.at("clips"));
