@@ -4,8 +4,8 @@
 # sampled and reconstructed. Everything is validated on S6; S5 informs no choice.
 #
 # Usage: scripts/generalization.sh [H36M_DIR] [OUT]   (defaults ../shared/data/h36m, out/generalization)
-# About 3.5 hours on a 2-core machine: round 1 ~25 min, round 2 ~90 min with its second seed, the
-# final model ~55 min, the scheduled-sampling run ~40 min. Each part skips the runs it finds finished.
+# About 4 hours on a 2-core machine: round 1 ~25 min, round 2 ~90 min with its second seed, the
+# final model ~55 min, the scheduled-sampling run ~40 min, the last part ~40 min. Each part skips the runs it finds finished.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -49,3 +49,23 @@ if [[ ! -f $ss/final.safetensors ]]; then
 fi
 "$bin" evaluate --data "$data" --actions all --checkpoint "$ss/best.safetensors" --json --out "$ss/evaluate" > "$ss/evaluate.txt"
 head -n -1 "$ss/evaluate.txt"
+
+# Why the sample targets are out of reach: one-action models at the final recipe (their best S6
+# checkpoints come at steps 9500 and 1500), and Z = 128 beside the 5000-step all-action model; each
+# evaluated, with the references of the real training clips against S5.
+one_run() {  # NAME, then train's options
+  local dir=$out/$1
+  shift
+  mkdir -p "$dir"
+  if [[ ! -f $dir/final.safetensors ]]; then
+    "$bin" train --data "$data" --hidden 256 --threads 1 --seed 1 --checkpoint-every 5000 --out "$dir" "$@" \
+      > "$dir/train.txt" 2>&1 || { cat "$dir/train.txt" >&2; exit 1; }
+  fi
+  "$bin" evaluate --data "$data" --checkpoint "$dir/best.safetensors" --nearest-stride 5 --json --out "$dir/evaluate" \
+    > "$dir/evaluate.txt"
+  head -n -1 "$dir/evaluate.txt"
+}
+one_run walking --actions walking --steps 10000 --log-every 500
+one_run walkingdog --actions walkingdog --steps 4000 --log-every 500
+one_run all5k --actions all --steps 5000 --log-every 1000
+one_run all5k-z128 --actions all --latent 128 --steps 5000 --log-every 1000
