@@ -52,11 +52,14 @@ struct GenerateArgs {
   long steps = 7;       // interpolate: codes along the way, ends included
   long every = 5;       // filmstrip: one figure each `every` frames
   std::string clips;    // reconstruct/interpolate: "SEQUENCE:START,..." clips of the test part (default random)
+  // analogy: A, B and C as SUBJECT/ACTION_TAKE:START (25 Hz frames)
+  std::string analogy[3] = {"S1/walking_1:0", "S1/walkingdog_1:0", "S5/walking_1:0"};
 };
 void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
 int run_sample(const GenerateArgs& args);
 int run_reconstruct(const GenerateArgs& args);
 int run_interpolate(const GenerateArgs& args);
+int run_analogy(const GenerateArgs& args);
 
 }  // namespace app
 

@@ -1,5 +1,5 @@
-// motion-wae sample | reconstruct | interpolate: motions decoded from a trained model, written as
-// BVH, as the Human3.6M text format (99 values a frame, 25 Hz) and as one PNG filmstrip.
+// motion-wae sample | reconstruct | interpolate | analogy: motions decoded from a trained model,
+// written as BVH, as the Human3.6M text format (99 values a frame, 25 Hz) and as one PNG filmstrip.
 
 #include <algorithm>
 #include <filesystem>
@@ -72,6 +72,44 @@ std::string clip_name(const wae::ClipSampler& s, const wae::Clip& c) {
   return name;
 }
 
+// "S1/walking_1:100" → that sequence's T frames from frame 100 (25 Hz), normalized with the model's
+// statistics; throws naming the option and what is wrong.
+wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const std::string& option,
+                       const std::string& spec) {
+  int subject = 0, index = 0;
+  long start = 0;
+  std::string action;
+  const auto slash = spec.find('/'), underscore = spec.rfind('_'), colon = spec.rfind(':');
+  try {
+    if (spec.size() < 2 || spec[0] != 'S' || slash == std::string::npos || underscore == std::string::npos ||
+        colon == std::string::npos || !(slash < underscore && underscore < colon))
+      throw std::invalid_argument(spec);
+    size_t used = 0;
+    subject = std::stoi(spec.substr(1, slash - 1), &used);
+    if (used != slash - 1) throw std::invalid_argument(spec);
+    action = spec.substr(slash + 1, underscore - slash - 1);
+    index = std::stoi(spec.substr(underscore + 1, colon - underscore - 1));
+    start = std::stol(spec.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw CLI::ValidationError(option, fmt::format("'{}' is not SUBJECT/ACTION_TAKE:START, e.g. S1/walking_1:100", spec));
+  }
+  std::vector<wae::Sequence> sequences;
+  try {
+    sequences = wae::preprocess(wae::load_h36m(data_root(a.data), {subject}, {action}), m.stats);
+  } catch (const std::exception& e) {
+    throw CLI::ValidationError(option, fmt::format("{}: {}", spec, e.what()));
+  }
+  for (const wae::Sequence& s : sequences) {
+    if (s.index != index) continue;
+    const long T = m.config.frames;
+    if (start < 0 || start + T > s.frames.rows())
+      throw CLI::ValidationError(option, fmt::format("{}: frames {}..{} are outside {}'s {} frames at 25 Hz", spec, start,
+                                                     start + T - 1, wae::sequence_name(s), s.frames.rows()));
+    return s.frames.middleRows(start, T);
+  }
+  throw CLI::ValidationError(option, fmt::format("{}: no file S{}/{}_{} in {}", spec, subject, action, index, data_root(a.data)));
+}
+
 }  // namespace
 
 void add_generate_options(CLI::App& cmd, GenerateArgs& a, const std::string& default_out) {
@@ -139,6 +177,32 @@ int run_interpolate(const GenerateArgs& a) {
   write_strip(a, "interpolation.png", rows);
   fmt::print("from {} to {}: {} codes each, linear and spherical, in {}\n", clip_name(test, clips[0]),
              clip_name(test, clips[1]), a.steps, a.out);
+  return 0;
+}
+
+}  // namespace app
+
+namespace app {
+
+// The code arithmetic of word vectors, on motion: z_C + (z_B − z_A) carries C the way B differs
+// from A (A one person's walking, B the same person's walking dog, C another person's walking).
+int run_analogy(const GenerateArgs& a) {
+  const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
+  const std::vector<wae::Frames> clips = {named_clip(a, m, "--a", a.analogy[0]), named_clip(a, m, "--b", a.analogy[1]),
+                                          named_clip(a, m, "--c", a.analogy[2])};
+  const ad::Tensor<float> z = m.encode(clips);
+  ad::Tensor<float> codes(4, m.config.latent);
+  codes.topRows(3) = z;
+  codes.row(3) = z.row(2) + (z.row(1) - z.row(0));
+  const std::vector<wae::Frames> motions = m.decode(codes);
+  fs::create_directories(a.out);
+  const char* names[] = {"a", "b", "c", "c_plus_b_minus_a"};
+  std::vector<wae::FilmstripRow> rows;
+  for (int k = 0; k < 3; ++k) rows.push_back(write_motion(a.out, fmt::format("{}_original", names[k]), m.stats.unnormalize(clips[size_t(k)])));
+  for (int k = 0; k < 4; ++k) rows.push_back(write_motion(a.out, fmt::format("{}_decoded", names[k]), motions[size_t(k)]));
+  write_strip(a, "analogy.png", rows);
+  fmt::print("A {}, B {}, C {}: the originals, their decodings and C + (B - A) in {}\n", a.analogy[0], a.analogy[1],
+             a.analogy[2], a.out);
   return 0;
 }
 

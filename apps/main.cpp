@@ -1,4 +1,5 @@
-// motion-wae: train, sample, reconstruct, interpolate, evaluate, predict, complete, denoise, bench, demo.
+// motion-wae: train, sample, reconstruct, interpolate, analogy, evaluate, predict, complete, denoise,
+// bench, demo.
 //   motion-wae <command> --help   lists a command's options and their defaults.
 
 #include <cstdio>
@@ -60,6 +61,14 @@ int main(int argc, char** argv) {
   interpolate_cmd->add_option("--clips", interpolate.clips, "two clips SEQUENCE:START,SEQUENCE:START (default random)");
   interpolate_cmd->add_option("--steps", interpolate.steps, "codes along the way, ends included")->check(CLI::Range(2L, 1000L))->capture_default_str();
 
+  app::GenerateArgs analogy;
+  CLI::App* analogy_cmd = cli.add_subcommand("analogy", "decode z_C + (z_B - z_A): C changed as B differs from A");
+  app::add_generate_options(*analogy_cmd, analogy, "out/analogy");
+  app::add_data_options(*analogy_cmd, analogy.data);
+  for (int k = 0; k < 3; ++k)
+    analogy_cmd->add_option(std::string("--") + "abc"[k], analogy.analogy[k], "a clip SUBJECT/ACTION_TAKE:START (25 Hz frames)")
+        ->capture_default_str();
+
   app::EvaluateArgs evaluate;
   app::add_evaluate_options(*cli.add_subcommand("evaluate", "score a model on held-out subjects and its samples"), evaluate);
   app::PredictArgs predict;
@@ -90,6 +99,7 @@ int main(int argc, char** argv) {
     if (cli.got_subcommand("sample")) return app::run_sample(sample);
     if (cli.got_subcommand("reconstruct")) return app::run_reconstruct(reconstruct);
     if (cli.got_subcommand("interpolate")) return app::run_interpolate(interpolate);
+    if (cli.got_subcommand("analogy")) return app::run_analogy(analogy);
     if (cli.got_subcommand("evaluate")) return app::run_evaluate(evaluate);
     if (cli.got_subcommand("predict")) return app::run_predict(predict);
     if (cli.got_subcommand("complete")) return app::run_complete(complete);

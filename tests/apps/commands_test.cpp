@@ -324,6 +324,31 @@ nlohmann::json last_line_json(const std::string& output) {
   return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
 }
 
+// analogy: A, B, C named by subject, take and start; C + (B − A) decoded beside them; a clip that is
+// not there is an error naming its option.
+TEST_F(Commands, AnalogyDecodesCPlusBMinusA) {
+  const std::string common = " --checkpoint " + checkpoint() + data();
+  Result r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_1:20" + common + " --out " + root_ + "/analogy");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"analogy.png", "a_original.bvh", "c_decoded.txt", "c_plus_b_minus_a_decoded.bvh"})
+    EXPECT_TRUE(fs::exists(fs::path(root_) / "analogy" / f)) << f;
+  // The original C is S5's walking_1 from frame 20 at 25 Hz: its first frame is frame 40 of the 50 Hz file.
+  const wae::Frames c = wae::read_expmap_file(root_ + "/analogy/c_original.txt");
+  const wae::Frames file = wae::read_expmap_file(root_ + "/synthetic/S5/walking_1.txt");
+  const wae::TrainedModel m = wae::load_trained_model(checkpoint());
+  const std::vector<int> used = m.stats.used;
+  for (int d : used) EXPECT_NEAR(c(0, d), file(40, d), 1e-6) << "dim " << d;
+  r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_9:0" + common + " --out " + root_ + "/analogy-bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--c: S5/walking_9:0: no file"), std::string::npos) << r.output;
+  r = run("analogy --a S1/walking_1:0 --c S5/walking_1:0" + common + " --out " + root_ + "/analogy-bad");  // B's default
+  EXPECT_NE(r.status, 0);                                                                       // is not synthetic
+  EXPECT_NE(r.output.find("--b: S1/walkingdog_1:0: no file walkingdog"), std::string::npos) << r.output;
+  r = run("analogy --a walking" + common + " --out " + root_ + "/analogy-bad");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--a"), std::string::npos) << r.output;
+}
+
 // complete: missing joints or a gap of frames, each scored beside its baseline; bad masks are
 // errors naming the option.
 TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
