@@ -70,16 +70,5 @@ one_run walkingdog --actions walkingdog --steps 4000 --log-every 500
 one_run all5k --actions all --steps 5000 --log-every 1000
 one_run all5k-z128 --actions all --latent 128 --steps 5000 --log-every 1000
 
-# docs/applications.md: predict, complete and denoise with the 5000-step all-action model.
-apps=$out/all5k
-for v in "defaults:" "iterations500:--iterations 500" "starts16:--starts 16" "lr0.01:--lr 0.01" \
-         "prior0.01:--prior-weight 0.01" "encoder:--iterations 0 --starts 1"; do
-  "$bin" predict --checkpoint "$apps/best.safetensors" --data "$data" --actions walking,walkingdog ${v#*:} \
-    --out "$apps/predict-${v%%:*}" > "$apps/predict-${v%%:*}.txt"
-  echo "== predict ${v%%:*}"; sed -n '/^action/,/^the fit/p' "$apps/predict-${v%%:*}.txt"
-done
-for v in "legs:--joints legs" "legs-prior0.01:--joints legs --prior-weight 0.01" "legs-prior0.1:--joints legs --prior-weight 0.1" \
-         "gap:--gap 20,10"; do
-  "$bin" complete --checkpoint "$apps/best.safetensors" --data "$data" ${v#*:} --out "$apps/complete-${v%%:*}"
-done
-"$bin" denoise --checkpoint "$apps/best.safetensors" --data "$data" --out "$apps/denoise"
+# docs/applications.md: predict, complete, denoise and analogy with the 5000-step all-action model.
+scripts/applications.sh "$out/all5k/best.safetensors" "$data" "$out/all5k"
