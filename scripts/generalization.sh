@@ -53,12 +53,14 @@ head -n -1 "$ss/evaluate.txt"
 # Why the sample targets are out of reach: one-action models at the final recipe (their best S6
 # checkpoints come at steps 9500 and 1500), and Z = 128 beside the 5000-step all-action model; each
 # evaluated, with the references of the real training clips against S5.
-one_run() {  # NAME, then train's options
+one_run() {  # NAME, then train's options (H 256 unless they say)
   local dir=$out/$1
   shift
   mkdir -p "$dir"
   if [[ ! -f $dir/final.safetensors ]]; then
-    "$bin" train --data "$data" --hidden 256 --threads 1 --seed 1 --checkpoint-every 5000 --out "$dir" "$@" \
+    local hidden=(--hidden 256)
+    [[ " $* " == *" --hidden "* ]] && hidden=()
+    "$bin" train --data "$data" "${hidden[@]}" --threads 1 --seed 1 --checkpoint-every 5000 --out "$dir" "$@" \
       > "$dir/train.txt" 2>&1 || { cat "$dir/train.txt" >&2; exit 1; }
   fi
   "$bin" evaluate --data "$data" --checkpoint "$dir/best.safetensors" --nearest-stride 5 --json --out "$dir/evaluate" \
@@ -72,3 +74,6 @@ one_run all5k-z128 --actions all --latent 128 --steps 5000 --log-every 1000
 
 # docs/applications.md: predict, complete, denoise and analogy with the 5000-step all-action model.
 scripts/applications.sh "$out/all5k/best.safetensors" "$data" "$out/all5k"
+
+# H = 1024 at about round 2's wall time (200 steps; round 2's table).
+one_run res-h1024 --actions all --hidden 1024 --steps 200 --log-every 50
