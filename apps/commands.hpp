@@ -78,6 +78,9 @@ struct EvaluateArgs {
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
 int run_evaluate(const EvaluateArgs& args);
 
+// The options of a code fit (predict, complete, denoise): --starts, --iterations, --lr, --prior-weight.
+void add_code_fit_options(CLI::App& command, wae::CodeFitOptions& fit, long& starts, const std::string& starts_help);
+
 // predict: Martinez et al.'s test windows of the test subjects, continued by the manifold.
 struct PredictArgs {
   PredictArgs() {

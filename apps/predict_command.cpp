@@ -89,19 +89,14 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
   cmd.add_option("--seed", a.seed, "random seed (the prior's starts)")->capture_default_str();
   cmd.add_option("--observed", a.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--starts", a.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws")
-      ->check(CLI::Range(1L, 1024L))->capture_default_str();
-  cmd.add_option("--iterations", a.fit.iterations, "Adam steps on the codes")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--lr", a.fit.lr, "Adam's learning rate on the codes")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--prior-weight", a.fit.prior_weight, "weight of the prior term 1/2 |z|^2 (0: none)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
 
 int run_predict(const PredictArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const long T = m.config.frames, K = a.observed, F = T - K, Z = m.config.latent, S = a.starts;
+  const long T = m.config.frames, K = a.observed, F = T - K, S = a.starts;
   if (K >= T)
     throw CLI::ValidationError("--observed", fmt::format("{} leaves nothing to predict: the model's clips are {} frames", K, T));
   if (K > 50) throw CLI::ValidationError("--observed", fmt::format("{}: Martinez's windows observe 50 frames", K));
@@ -125,15 +120,8 @@ int run_predict(const PredictArgs& a) {
       padded.push_back(clip);
     }
   const long N = long(clips.size());
-  const ad::Tensor<float> encoded = m.encode(padded);
   std::mt19937_64 rng(a.seed);
-  const ad::Tensor<float> drawn = wae::prior_samples(N * (S - 1), Z, rng);
-  ad::Tensor<float> starts(N * S, Z);
-  for (long n = 0; n < N; ++n) {
-    starts.row(n * S) = encoded.row(n);
-    for (long s = 1; s < S; ++s) starts.row(n * S + s) = drawn.row(n * (S - 1) + s - 1);
-  }
-  const wae::CodeFit fit = wae::fit_codes(m, clips, seen, starts, a.fit);
+  const wae::CodeFit fit = wae::fit_codes(m, clips, seen, wae::encoder_and_prior_starts(m, padded, S, rng), a.fit);
   const std::vector<wae::Frames> decoded = m.decode_normalized(fit.z);
 
   long n = 0;

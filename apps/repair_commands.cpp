@@ -51,20 +51,6 @@ double error_on(const wae::Frames& y, const wae::Frames& x, const wae::Frames& w
   return n > 0 ? sum / n : 0;
 }
 
-// The encoder's code of each given clip, then S − 1 prior draws: [N·S, Z].
-ad::Tensor<float> starts_for(const wae::TrainedModel& m, const std::vector<wae::Frames>& given, long S, std::uint64_t seed) {
-  const long N = long(given.size()), Z = m.config.latent;
-  const ad::Tensor<float> encoded = m.encode(given);
-  std::mt19937_64 rng(seed);
-  const ad::Tensor<float> drawn = wae::prior_samples(N * (S - 1), Z, rng);
-  ad::Tensor<float> starts(N * S, Z);
-  for (long n = 0; n < N; ++n) {
-    starts.row(n * S) = encoded.row(n);
-    for (long s = 1; s < S; ++s) starts.row(n * S + s) = drawn.row(n * (S - 1) + s - 1);
-  }
-  return starts;
-}
-
 // The normalized dims' joints: which of D/3 groups are the named joints (or a preset: legs, arms).
 std::vector<int> joint_groups(const wae::Normalization& stats, const std::string& list) {
   const auto& skeleton = wae::h36m_skeleton();
@@ -128,11 +114,7 @@ void add_repair_options(CLI::App& cmd, RepairArgs& a) {
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed (the prior's starts, the noise)")->capture_default_str();
   cmd.add_option("--count", a.count, "held-out clips, evenly spread over the test frames")->check(CLI::Range(1L, 4096L))->capture_default_str();
-  cmd.add_option("--starts", a.starts, "codes fitted a clip: the encoder's, then prior draws")->check(CLI::Range(1L, 1024L))->capture_default_str();
-  cmd.add_option("--iterations", a.fit.iterations, "Adam steps on the codes")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--lr", a.fit.lr, "Adam's learning rate on the codes")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--prior-weight", a.fit.prior_weight, "weight of the prior term 1/2 |z|^2 (0: none)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a clip: the encoder's, then prior draws");
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
@@ -175,7 +157,8 @@ int run_complete(const RepairArgs& a) {
     baseline.push_back(b);
   }
   const std::vector<wae::Frames> encoder = m.decode_normalized(m.encode(baseline));
-  const wae::CodeFit fit = wae::fit_codes(m, baseline, seen, starts_for(m, baseline, a.starts, a.seed), a.fit);
+  std::mt19937_64 rng(a.seed);
+  const wae::CodeFit fit = wae::fit_codes(m, baseline, seen, wae::encoder_and_prior_starts(m, baseline, a.starts, rng), a.fit);
   const std::vector<wae::Frames> decoded = m.decode_normalized(fit.z);
   std::vector<wae::Frames> repaired;
   double e_base = 0, e_enc = 0, e_fit = 0;
@@ -234,7 +217,8 @@ int run_denoise(const RepairArgs& a) {
       noisy.push_back(y);
     }
     const std::vector<wae::Frames> encoder = m.decode_normalized(m.encode(noisy));
-    const wae::CodeFit fit = wae::fit_codes(m, noisy, seen, starts_for(m, noisy, a.starts, a.seed), a.fit);
+    std::mt19937_64 starts_rng(a.seed);
+    const wae::CodeFit fit = wae::fit_codes(m, noisy, seen, wae::encoder_and_prior_starts(m, noisy, a.starts, starts_rng), a.fit);
     const std::vector<wae::Frames> decoded = m.decode_normalized(fit.z);
     double e_noisy = 0, e_enc = 0, e_fit = 0;
     const double N = double(truth.size());

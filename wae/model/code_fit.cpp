@@ -46,6 +46,20 @@ SeenTargets seen_targets(const std::vector<Frames>& clips, const std::vector<Fra
 
 }  // namespace
 
+ad::Tensor<float> encoder_and_prior_starts(const TrainedModel& m, const std::vector<Frames>& given, long S,
+                                           std::mt19937_64& rng) {
+  if (S < 1) throw std::invalid_argument(fmt::format("encoder_and_prior_starts: {} starts a clip; at least 1", S));
+  const long N = long(given.size()), Z = m.config.latent;
+  const ad::Tensor<float> encoded = m.encode(given);
+  const ad::Tensor<float> drawn = prior_samples(N * (S - 1), Z, rng);
+  ad::Tensor<float> starts(N * S, Z);
+  for (long n = 0; n < N; ++n) {
+    starts.row(n * S) = encoded.row(n);
+    for (long s = 1; s < S; ++s) starts.row(n * S + s) = drawn.row(n * (S - 1) + s - 1);
+  }
+  return starts;
+}
+
 CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const std::vector<Frames>& seen,
                   const ad::Tensor<float>& starts, const CodeFitOptions& o) {
   const long N = long(clips.size()), T = m.config.frames, D = m.config.dims, Z = m.config.latent;

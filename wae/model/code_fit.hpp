@@ -17,6 +17,7 @@
 //   wae::CodeFit fit = wae::fit_codes(m, clips, seen, starts, {});   // fit.z [N, Z]
 //   std::vector<wae::Frames> filled = m.decode_normalized(fit.z);
 
+#include <random>
 #include <vector>
 
 #include "autodiff/autodiff.hpp"
@@ -44,6 +45,11 @@ struct CodeFit {
   std::vector<double> loss;          // [N] its L_b (with the prior term) after the last iteration
   std::vector<double> start_losses;  // [B] every start's L_b, row n·S + s
 };
+
+// The starts the commands use, [N·S, Z]: row n·S is the encoder's code of given[n] (the clip with
+// its unknown part filled by some guess), rows n·S + 1 … n·S + S − 1 are draws of the prior.
+ad::Tensor<float> encoder_and_prior_starts(const TrainedModel& m, const std::vector<Frames>& given, long starts,
+                                           std::mt19937_64& rng);
 
 // clips, seen: N clips [T, D] (normalized, forward time) and their 0/1 masks of the same shape,
 // whole joints at a time (a joint's three dims all seen or all not); starts [N·S, Z]. Throws,

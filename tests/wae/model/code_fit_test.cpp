@@ -163,6 +163,22 @@ TEST(CodeFit, TheBestStartOfEachClipWins) {
                 0.25 * starts.row(b).cast<double>().squaredNorm(), 1e-6);
 }
 
+// The commands' starts: each clip's encoder code first, then its prior draws, in the generator's order.
+TEST(CodeFit, StartsAreTheEncodersCodeThenPriorDraws) {
+  const long T = 5, N = 2, S = 3;
+  const wae::TrainedModel m = tiny_trained(T, 19);
+  std::mt19937_64 rng(20);
+  const std::vector<wae::Frames> given = m.decode_normalized(wae::prior_samples(N, 3, rng));
+  std::mt19937_64 draws(21), again(21);
+  const ad::Tensor<float> starts = wae::encoder_and_prior_starts(m, given, S, draws);
+  const ad::Tensor<float> encoded = m.encode(given), prior = wae::prior_samples(N * (S - 1), 3, again);
+  ASSERT_EQ(starts.rows(), N * S);
+  for (long n = 0; n < N; ++n) {
+    EXPECT_EQ(starts.row(n * S), encoded.row(n));
+    for (long s = 1; s < S; ++s) EXPECT_EQ(starts.row(n * S + s), prior.row(n * (S - 1) + s - 1));
+  }
+}
+
 TEST(CodeFit, RefusesMasksThatSplitAJointOrSeeNothing) {
   const long T = 5;
   const wae::TrainedModel m = tiny_trained(T, 17);
