@@ -49,9 +49,16 @@ std::vector<Case> test_cases(const PredictArgs& a, const std::vector<std::string
   std::vector<Case> cases;
   for (int subject : subjects)
     for (const std::string& action : actions) {
+      // An action without files is skipped, not an error (the loader throws when it finds nothing
+      // at all, after noting what is missing); a bad file is still an error.
       std::vector<wae::Sequence> two;
-      for (wae::Sequence& s : wae::load_h36m(root, {subject}, {action}))
-        if (s.index == 1 || s.index == 2) two.push_back(std::move(s));
+      std::vector<std::string> missing;
+      try {
+        for (wae::Sequence& s : wae::load_h36m(root, {subject}, {action}, &missing))
+          if (s.index == 1 || s.index == 2) two.push_back(std::move(s));
+      } catch (const std::runtime_error&) {
+        if (missing.empty()) throw;
+      }
       const std::string name = subjects.size() == 1 ? action : fmt::format("S{}/{}", subject, action);
       if (two.size() != 2) {
         skipped.push_back(fmt::format("S{}/{}", subject, action));

@@ -284,6 +284,11 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
 }
 
+nlohmann::json last_line_json(const std::string& output) {
+  const std::string text = output.substr(0, output.find_last_not_of('\n') + 1);
+  return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+}
+
 // predict on the test subject's Martinez windows: the zero-velocity row is what the library's own
 // protocol code gives for the same windows, the model's rows are errors too, and the files are there.
 TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
@@ -314,15 +319,22 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   EXPECT_LT((truth.topRows(7) - windows[0].observed.bottomRows(7)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((truth.bottomRows(3) - windows[0].future).cwiseAbs().maxCoeff(), 1e-6);
 
+  // A test subject without an action's files: that action is skipped with a note, the others scored.
+  const std::string partial = root_ + "/partial";
+  fs::copy(root_ + "/synthetic", partial, fs::copy_options::recursive);
+  for (const char* f : {"/S5/greeting_1.txt", "/S5/greeting_2.txt"}) fs::remove(partial + f);
+  const Result skipped = run("predict --json --observed 7 --starts 1 --iterations 1 --actions walking,greeting --data " + partial +
+                             " --checkpoint " + checkpoint() + " --out " + root_ + "/predict-partial");
+  ASSERT_EQ(skipped.status, 0) << skipped.output;
+  EXPECT_NE(skipped.output.find("note: no Martinez windows (sub-sequence 1 or 2 missing) for S5/greeting"), std::string::npos)
+      << skipped.output;
+  EXPECT_EQ(last_line_json(skipped.output).at("per_action").size(), 1u);
+
   const Result bad = run("predict --observed 10 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/predict-bad");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--observed"), std::string::npos) << bad.output;
 }
 
-nlohmann::json last_line_json(const std::string& output) {
-  const std::string text = output.substr(0, output.find_last_not_of('\n') + 1);
-  return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
-}
 
 // analogy: A, B, C named by subject, take and start; C + (B − A) decoded beside them; a clip that is
 // not there is an error naming its option.
