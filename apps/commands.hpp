@@ -83,10 +83,7 @@ void add_code_fit_options(CLI::App& command, wae::CodeFitOptions& fit, long& sta
 
 // predict: Martinez et al.'s test windows of the test subjects, continued by the manifold.
 struct PredictArgs {
-  PredictArgs() {
-    data.actions = "";  // the checkpoint's actions
-    fit.iterations = 200;
-  }
+  PredictArgs() { data.actions = ""; }  // the checkpoint's actions
   DataOptions data;
   std::string checkpoint;
   std::string out = "out/predict";
@@ -102,10 +99,7 @@ int run_predict(const PredictArgs& args);
 
 // complete and denoise: held-out clips repaired by fitting a code to what is there.
 struct RepairArgs {
-  RepairArgs() {
-    data.actions = "";  // the checkpoint's actions
-    fit.iterations = 200;
-  }
+  RepairArgs() { data.actions = ""; }  // the checkpoint's actions
   DataOptions data;
   std::string checkpoint;
   std::string out;

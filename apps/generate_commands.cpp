@@ -88,8 +88,11 @@ wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const 
     subject = std::stoi(spec.substr(1, slash - 1), &used);
     if (used != slash - 1) throw std::invalid_argument(spec);
     action = spec.substr(slash + 1, underscore - slash - 1);
-    index = std::stoi(spec.substr(underscore + 1, colon - underscore - 1));
-    start = std::stol(spec.substr(colon + 1));
+    const std::string take = spec.substr(underscore + 1, colon - underscore - 1), from = spec.substr(colon + 1);
+    index = std::stoi(take, &used);
+    if (used != take.size()) throw std::invalid_argument(spec);
+    start = std::stol(from, &used);
+    if (used != from.size()) throw std::invalid_argument(spec);
   } catch (const std::exception&) {
     throw CLI::ValidationError(option, fmt::format("'{}' is not SUBJECT/ACTION_TAKE:START, e.g. S1/walking_1:100", spec));
   }
@@ -102,7 +105,7 @@ wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const 
   for (const wae::Sequence& s : sequences) {
     if (s.index != index) continue;
     const long T = m.config.frames;
-    if (start < 0 || start + T > s.frames.rows())
+    if (start < 0 || start > s.frames.rows() - T)
       throw CLI::ValidationError(option, fmt::format("{}: frames {}..{} are outside {}'s {} frames at 25 Hz", spec, start,
                                                      start + T - 1, wae::sequence_name(s), s.frames.rows()));
     return s.frames.middleRows(start, T);
@@ -179,10 +182,6 @@ int run_interpolate(const GenerateArgs& a) {
              clip_name(test, clips[1]), a.steps, a.out);
   return 0;
 }
-
-}  // namespace app
-
-namespace app {
 
 // The code arithmetic of word vectors, on motion: z_C + (z_B − z_A) carries C the way B differs
 // from A (A one person's walking, B the same person's walking dog, C another person's walking).

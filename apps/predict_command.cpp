@@ -138,7 +138,7 @@ int run_predict(const PredictArgs& a) {
       const Eigen::RowVectorXd gap = clips[size_t(n)].row(K - 1) - y.row(K - 1);
       c.model.push_back(m.stats.unnormalize(y.bottomRows(F)));
       c.anchored.push_back(m.stats.unnormalize(wae::Frames(y.bottomRows(F).rowwise() + gap)));
-      c.fit_error.push_back(fit.loss[size_t(n)]);
+      c.fit_error.push_back(fit.seen_error[size_t(n)]);
       c.start.push_back(fit.start[size_t(n)]);
     }
 
@@ -185,7 +185,7 @@ int run_predict(const PredictArgs& a) {
     }
   }
   double seen_error = 0;
-  for (double e : fit.loss) seen_error += e / double(N);
+  for (double e : fit.seen_error) seen_error += e / double(N);
   j["seen_frame_error"] = seen_error;
   fmt::print("the fit: {} windows x {} starts, {} Adam steps (lr {}), seen-frame error {:.4f} (the training loss's units)\n",
              N, S, a.fit.iterations, a.fit.lr, seen_error);

@@ -8,6 +8,7 @@
 // "encoder" decodes the encoder's code of the clip as given (missing parts filled by the
 // baseline); "fit" runs Adam on the code from that start and from prior draws.
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 
@@ -128,17 +129,22 @@ int run_complete(const RepairArgs& a) {
   wae::Frames missing = wae::Frames::Zero(T, D);
   long gap_start = 0, gap_length = 0;
   if (!a.joints.empty()) {
-    for (int g : joint_groups(m.stats, a.joints)) missing.middleCols(3 * g, 3).setOnes();
+    const std::vector<int> hidden = joint_groups(m.stats, a.joints);
+    if (long(hidden.size()) == D / 3)
+      throw CLI::ValidationError("--joints", fmt::format("'{}' hides every joint: nothing is left to fit to", a.joints));
+    for (int g : hidden) missing.middleCols(3 * g, 3).setOnes();
   } else {
     const std::vector<std::string> parts = parse_list(a.gap);
     try {
       if (parts.size() != 2) throw std::invalid_argument(a.gap);
-      gap_start = std::stol(parts[0]);
-      gap_length = std::stol(parts[1]);
+      size_t used_start = 0, used_length = 0;
+      gap_start = std::stol(parts[0], &used_start);
+      gap_length = std::stol(parts[1], &used_length);
+      if (used_start != parts[0].size() || used_length != parts[1].size()) throw std::invalid_argument(a.gap);
     } catch (const std::exception&) {
       throw CLI::ValidationError("--gap", fmt::format("'{}' is not START,LENGTH", a.gap));
     }
-    if (gap_start < 1 || gap_length < 1 || gap_start + gap_length > T - 1)
+    if (gap_start < 1 || gap_length < 1 || gap_start > T - 2 || gap_length > T - 1 - gap_start)
       throw CLI::ValidationError("--gap", fmt::format("frames {}..{} must lie inside the clip's 0..{} with a frame seen "
                                                       "on either side", gap_start, gap_start + gap_length - 1, T - 1));
     missing.middleRows(gap_start, gap_length).setOnes();
@@ -197,7 +203,8 @@ int run_denoise(const RepairArgs& a) {
     } catch (const std::exception&) {
       throw CLI::ValidationError("--sigmas", fmt::format("'{}' is not a number", s));
     }
-    if (!(sigmas.back() >= 0)) throw CLI::ValidationError("--sigmas", fmt::format("{} is not a standard deviation", s));
+    if (!(sigmas.back() >= 0 && std::isfinite(sigmas.back())))
+      throw CLI::ValidationError("--sigmas", fmt::format("{} is not a standard deviation", s));
   }
   if (sigmas.empty()) throw CLI::ValidationError("--sigmas", "give at least one");
   const std::vector<wae::Frames> truth = held_out_clips(a, m);

@@ -319,6 +319,16 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   EXPECT_LT((truth.topRows(7) - windows[0].observed.bottomRows(7)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((truth.bottomRows(3) - windows[0].future).cwiseAbs().maxCoeff(), 1e-6);
 
+  // anchored = model + one offset (the gap at the last seen frame): in raw units too, since
+  // unnormalizing is affine per dim, so their difference is the same in every predicted frame.
+  const wae::Frames model = wae::read_expmap_file(root_ + "/predict/walking_model.txt");
+  const wae::Frames anchored = wae::read_expmap_file(root_ + "/predict/walking_anchored.txt");
+  ASSERT_EQ(model.rows(), 10);
+  EXPECT_EQ(model.topRows(7), truth.topRows(7));  // the seen frames, as they were
+  const Eigen::RowVectorXd offset = anchored.row(7) - model.row(7);
+  EXPECT_GT(offset.cwiseAbs().maxCoeff(), 1e-3);
+  for (long t = 8; t < 10; ++t) EXPECT_LT((anchored.row(t) - model.row(t) - offset).cwiseAbs().maxCoeff(), 1e-5) << t;
+
   // A test subject without an action's files: that action is skipped with a note, the others scored.
   const std::string partial = root_ + "/partial";
   fs::copy(root_ + "/synthetic", partial, fs::copy_options::recursive);
@@ -356,9 +366,12 @@ TEST_F(Commands, AnalogyDecodesCPlusBMinusA) {
   r = run("analogy --a S1/walking_1:0 --c S5/walking_1:0" + common + " --out " + root_ + "/analogy-bad");  // B's default
   EXPECT_NE(r.status, 0);                                                                       // is not synthetic
   EXPECT_NE(r.output.find("--b: S1/walkingdog_1:0: no file walkingdog"), std::string::npos) << r.output;
-  r = run("analogy --a walking" + common + " --out " + root_ + "/analogy-bad");
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--a"), std::string::npos) << r.output;
+  for (const char* bad : {"walking", "S1/walking_1x:0", "S1/walking_1:3abc", "S1/walking_1:9223372036854775800"}) {
+    r = run(std::string("analogy --a ") + bad + " --b S1/greeting_1:0 --c S5/walking_1:0" + common + " --out " + root_ +
+            "/analogy-bad");
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_NE(r.output.find("--a"), std::string::npos) << bad << ": " << r.output;
+  }
 }
 
 // complete: missing joints or a gap of frames, each scored beside its baseline; bad masks are
@@ -378,7 +391,20 @@ TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
   j = last_line_json(r.output);
   EXPECT_EQ(j.at("baseline"), "linear_interpolation");
   EXPECT_EQ(j.at("missing"), "frames 3..6 of 10");
-  for (const char* bad : {" --gap 0,3", " --gap 5,5", " --gap 3", " --joints legs --gap 3,4", ""}) {
+  {
+    const std::string dir = root_ + "/complete-gap/";
+    const wae::Frames truth = wae::read_expmap_file(dir + "clip00_truth.txt");
+    const wae::Frames line = wae::read_expmap_file(dir + "clip00_linear_interpolation.txt");
+    const wae::Frames fit = wae::read_expmap_file(dir + "clip00_fit.txt");
+    for (long t = 3; t <= 6; ++t) {  // between frames 2 and 7: weight (t − 2)/5 on frame 7
+      const double alpha = double(t - 2) / 5.0;
+      EXPECT_LT((line.row(t) - ((1 - alpha) * truth.row(2) + alpha * truth.row(7))).cwiseAbs().maxCoeff(), 1e-5) << t;
+    }
+    for (long t : {0L, 1L, 2L, 7L, 8L, 9L}) EXPECT_LT((fit.row(t) - truth.row(t)).cwiseAbs().maxCoeff(), 1e-6) << t;
+    EXPECT_GT((fit.middleRows(3, 4) - truth.middleRows(3, 4)).cwiseAbs().maxCoeff(), 1e-3);  // the gap is the model's
+  }
+  for (const char* bad : {" --gap 0,3", " --gap 5,5", " --gap 3", " --gap 3x,4", " --gap 1,9223372036854775807",
+                          " --joints legs --gap 3,4", ""}) {
     r = run(std::string("complete") + bad + common + " --out " + root_ + "/complete-bad");
     EXPECT_NE(r.status, 0) << bad;
     EXPECT_NE(r.output.find("--gap"), std::string::npos) << bad << ": " << r.output;
@@ -396,10 +422,16 @@ TEST_F(Commands, DenoiseReportsTheErrorBeforeAndAfter) {
   const nlohmann::json per = last_line_json(r.output).at("per_sigma");
   ASSERT_EQ(per.size(), 2u);
   EXPECT_EQ(per[0].at("noisy_error").get<double>(), 0.0);
-  EXPECT_GT(per[1].at("noisy_error").get<double>(), 0.1);
+  // ‖ε‖ of a joint's three dims, ε ~ N(0, σ² I): its mean is σ·2√(2/π) ≈ 0.798 at σ = 0.5; over
+  // 6 clips × 10 frames × the joints its standard error is under 0.01.
+  EXPECT_NEAR(per[1].at("noisy_error").get<double>(), 0.5 * 2 * std::sqrt(2 / M_PI), 0.05);
   EXPECT_GT(per[1].at("fit_error").get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(root_ + "/denoise/denoised.png"));
-  EXPECT_NE(run("denoise --sigmas 0.1,x --checkpoint " + checkpoint() + data()).output.find("--sigmas"), std::string::npos);
+  for (const char* bad : {"0.1,x", "inf"}) {
+    const Result b = run(std::string("denoise --sigmas ") + bad + " --checkpoint " + checkpoint() + data());
+    EXPECT_NE(b.status, 0) << bad;
+    EXPECT_NE(b.output.find("--sigmas"), std::string::npos) << bad << ": " << b.output;
+  }
 }
 
 // Without --actions, a command that reads a checkpoint takes the actions it was trained on.

@@ -98,13 +98,14 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
   for (int it = 0; it < o.iterations; ++it) pass(true);
 
   CodeFit fit;
-  fit.start_losses.assign(size_t(B), 0.0);
+  std::vector<double> seen_part(size_t(B), 0.0);
   {
     const ad::Tensor<float> per_joint = pass(false).value();  // [T·B, J]
     for (long t = 0; t < T; ++t)
-      for (long b = 0; b < B; ++b) fit.start_losses[size_t(b)] += per_joint.row(t * B + b).cast<double>().sum();
-    for (long b = 0; b < B; ++b) fit.start_losses[size_t(b)] += 0.5 * o.prior_weight * z.value.row(b).cast<double>().squaredNorm();
+      for (long b = 0; b < B; ++b) seen_part[size_t(b)] += per_joint.row(t * B + b).cast<double>().sum();
   }
+  fit.start_losses = seen_part;
+  for (long b = 0; b < B; ++b) fit.start_losses[size_t(b)] += 0.5 * o.prior_weight * z.value.row(b).cast<double>().squaredNorm();
   fit.z.resize(N, Z);
   for (long n = 0; n < N; ++n) {
     long best = 0;
@@ -113,6 +114,7 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
     fit.z.row(n) = z.value.row(n * S + best);
     fit.start.push_back(int(best));
     fit.loss.push_back(fit.start_losses[size_t(n * S + best)]);
+    fit.seen_error.push_back(seen_part[size_t(n * S + best)]);
   }
   return fit;
 }

@@ -43,6 +43,7 @@ struct CodeFit {
   ad::Tensor<float> z;               // [N, Z] the best start's code of each clip
   std::vector<int> start;            // [N] which start won (0 … S − 1)
   std::vector<double> loss;          // [N] its L_b (with the prior term) after the last iteration
+  std::vector<double> seen_error;    // [N] its seen-frame distance alone (L_b without the prior term)
   std::vector<double> start_losses;  // [B] every start's L_b, row n·S + s
 };
 

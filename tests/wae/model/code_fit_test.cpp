@@ -161,6 +161,11 @@ TEST(CodeFit, TheBestStartOfEachClipWins) {
   for (long b = 0; b < N * S; ++b)
     EXPECT_NEAR(with_prior.start_losses[size_t(b)] - fit.start_losses[size_t(b)],
                 0.25 * starts.row(b).cast<double>().squaredNorm(), 1e-6);
+  for (long n = 0; n < N; ++n) {  // the seen-frame error leaves the prior term out
+    const long b = n * S + with_prior.start[size_t(n)];
+    EXPECT_NEAR(with_prior.seen_error[size_t(n)], fit.start_losses[size_t(b)], 1e-9);
+    EXPECT_NEAR(with_prior.loss[size_t(n)] - with_prior.seen_error[size_t(n)], 0.25 * starts.row(b).cast<double>().squaredNorm(), 1e-6);
+  }
 }
 
 // The commands' starts: each clip's encoder code first, then its prior draws, in the generator's order.
