@@ -106,8 +106,8 @@ wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const 
     if (s.index != index) continue;
     const long T = m.config.frames;
     if (start < 0 || start > s.frames.rows() - T)
-      throw CLI::ValidationError(option, fmt::format("{}: frames {}..{} are outside {}'s {} frames at 25 Hz", spec, start,
-                                                     start + T - 1, wae::sequence_name(s), s.frames.rows()));
+      throw CLI::ValidationError(option, fmt::format("{}: {} frames from frame {} are outside {}'s {} frames at 25 Hz",
+                                                     spec, T, start, wae::sequence_name(s), s.frames.rows()));
     return s.frames.middleRows(start, T);
   }
   throw CLI::ValidationError(option, fmt::format("{}: no file S{}/{}_{} in {}", spec, subject, action, index, data_root(a.data)));

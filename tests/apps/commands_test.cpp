@@ -284,9 +284,14 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
 }
 
+// The JSON line of --json: the last line that starts with '{' (a sanitizer's report, such as
+// LeakSanitizer's list of the suppressions it used, may follow it on the combined output).
 nlohmann::json last_line_json(const std::string& output) {
-  const std::string text = output.substr(0, output.find_last_not_of('\n') + 1);
-  return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  std::istringstream lines(output);
+  std::string line, json;
+  while (std::getline(lines, line))
+    if (!line.empty() && line[0] == '{') json = line;
+  return nlohmann::json::parse(json);
 }
 
 // predict on the test subject's Martinez windows: the zero-velocity row is what the library's own
