@@ -145,8 +145,8 @@ int run_complete(const RepairArgs& a) {
       throw CLI::ValidationError("--gap", fmt::format("'{}' is not START,LENGTH", a.gap));
     }
     if (gap_start < 1 || gap_length < 1 || gap_start > T - 2 || gap_length > T - 1 - gap_start)
-      throw CLI::ValidationError("--gap", fmt::format("frames {}..{} must lie inside the clip's 0..{} with a frame seen "
-                                                      "on either side", gap_start, gap_start + gap_length - 1, T - 1));
+      throw CLI::ValidationError("--gap", fmt::format("{} frames from frame {} must lie inside the clip's 0..{} with a "
+                                                      "frame seen on either side", gap_length, gap_start, T - 1));
     missing.middleRows(gap_start, gap_length).setOnes();
   }
   const wae::Frames seen_mask = wae::Frames::Ones(T, D) - missing;

@@ -300,8 +300,7 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   const Result r = run("predict --json --observed 7 --starts 2 --iterations 5 --checkpoint " + checkpoint() + data() +
                        " --out " + root_ + "/predict");
   ASSERT_EQ(r.status, 0) << r.output;
-  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
-  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  const nlohmann::json j = last_line_json(r.output);
   EXPECT_EQ(j.at("observed"), 7);
   EXPECT_EQ(j.at("predicted"), 3);  // the model's clips are 10 frames
   EXPECT_EQ(j.at("horizons_ms"), nlohmann::json::parse("[80]"));
