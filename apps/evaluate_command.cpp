@@ -195,16 +195,18 @@ int run_evaluate(const EvaluateArgs& a) {
   const double sample_diversity = wae::diversity(samples), real_diversity = wae::diversity(real);
   const wae::ClipSampler train(data.train, T, 0);
   const std::vector<wae::Clip> train_grid = train.grid(T);
-  std::vector<wae::Frames> halves[2];
-  for (const wae::Clip& c : train_grid) halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(train.frames_of(c));
+  std::vector<wae::Frames> training_clips, halves[2];
+  for (const wae::Clip& c : train_grid) {
+    training_clips.push_back(train.frames_of(c));
+    halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(training_clips.back());
+  }
   // Samples of a Gaussian fitted to the training clips' codes: where the codes are, rather than where
   // the prior says they should be. If these pass for real where the prior's do not, the prior hole
   // is to blame; if they fail as the prior's do, the decoder is.
   std::vector<wae::Frames> fitted;
   double fitted_code_mmd = std::numeric_limits<double>::quiet_NaN();
   {
-    std::vector<wae::Frames> fit_clips;
-    for (const wae::Clip& c : spread(train_grid, kMaxFittedClips)) fit_clips.push_back(train.frames_of(c));
+    const std::vector<wae::Frames> fit_clips = spread(training_clips, kMaxFittedClips);
     if (long(fit_clips.size()) > m.config.latent) {
       const wae::CodeDensity density = wae::fit_code_density(m.encode(fit_clips));
       fitted = m.decode_normalized(density.sample(a.samples, rng));
@@ -218,13 +220,12 @@ int run_evaluate(const EvaluateArgs& a) {
                         fitted_f = fitted.empty() ? Eigen::MatrixXd() : features(fitted, n);
   // A second reference: the real training clips against the held-out ones. A model that sampled the
   // training people perfectly would score this against a new person, not the halves' level.
-  std::vector<wae::Frames> training_clips;
-  for (const wae::Clip& c : train_grid) training_clips.push_back(train.frames_of(c));
+  const Eigen::MatrixXd training_f = features(training_clips, n);
   const Realism generated = compare(samples_f, real_f, a.seed), from_fit = compare(fitted_f, real_f, a.seed),
                 reference = compare(features(halves[0], n), features(halves[1], n), a.seed),
-                new_person = compare(features(training_clips, n), real_f, a.seed);
+                new_person = compare(training_f, real_f, a.seed);
   // And the samples against the training clips: whether they pass for the people the model learned.
-  const Realism against_training = compare(samples_f, features(training_clips, n), a.seed);
+  const Realism against_training = compare(samples_f, training_f, a.seed);
   const double fitted_diversity = fitted.empty() ? std::numeric_limits<double>::quiet_NaN() : wae::diversity(fitted);
   // The decoder's outputs for the held-out clips' own codes: if these too are told from real motion,
   // the decoder is at fault whatever the code; if not, the prior's samples land where no code is.
