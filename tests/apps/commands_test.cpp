@@ -71,6 +71,16 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+// The JSON line of --json: the last line that starts with '{' (a sanitizer's report, such as
+// LeakSanitizer's list of the suppressions it used, may follow it on the combined output).
+nlohmann::json last_line_json(const std::string& output) {
+  std::istringstream lines(output);
+  std::string line, json;
+  while (std::getline(lines, line))
+    if (!line.empty() && line[0] == '{') json = line;
+  return nlohmann::json::parse(json);
+}
+
 class Commands : public testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -82,10 +92,14 @@ class Commands : public testing::Test {
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string train_args(const std::string& out, int steps, int checkpoint_every = 3) {
     return "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps " + std::to_string(steps) +
-           " --log-every 2 --checkpoint-every " + std::to_string(checkpoint_every) + " --actions walking,greeting --synthetic-dir " + root_ + "/synthetic --out " + out;
+           " --log-every 2 --checkpoint-every " + std::to_string(checkpoint_every) + " --actions walking,greeting --synthetic-dir " + synthetic() + " --out " + out;
   }
-  static std::string data() { return " --actions walking --synthetic-dir " + root_ + "/synthetic"; }
+  static std::string data() { return " --actions walking --synthetic-dir " + synthetic(); }
   static std::string checkpoint() { return root_ + "/train/final.safetensors"; }
+  // One synthetic folder for every test process of this build: its lock lets the first write it
+  // while the others wait, and its marker lets the rest read it (writing it costs most of a
+  // sanitized test's time).
+  static std::string synthetic() { return MWAE_SYNTHETIC_DIR; }
   static std::string root_;
 };
 std::string Commands::root_;
@@ -242,15 +256,16 @@ TEST_F(Commands, ReconstructAndInterpolate) {
 }
 
 TEST_F(Commands, EvaluatePrintsATableAndJson) {
-  const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/eval");
+  // Every 4th start of a training clip for the nearest one: the search is most of the command's
+  // time under the sanitizers.
+  const Result r = run("evaluate --json --samples 8 --nearest-stride 4 --checkpoint " + checkpoint() +
+                       " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST accuracy", "real vs real", "still",
                            "reconstructions against their clips", "speed (mean |velocity|)", "fitted codes",
                            "real training clips against held-out"})
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
-  // The last line (the JSON holds nested objects: its last '{' is not its start)
-  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
-  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
+  const nlohmann::json j = last_line_json(r.output);
   // The keys scripts/results.sh reads, and the baselines and realism tests beside them.
   for (const char* key : {"reconstruction_error", "euler_error", "code_mmd", "sample_diversity", "real_diversity",
                           "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
@@ -259,13 +274,20 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
                           "c2st_training_vs_held_out", "frechet_training_vs_held_out", "c2st_samples_vs_training",
                           "frechet_samples_vs_training"})
     EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
-  const nlohmann::json& walking = j.at("per_action").at("walking");
-  EXPECT_EQ(walking.at("clips"), j.at("clips"));
-  EXPECT_DOUBLE_EQ(walking.at("reconstruction_error").get<double>(), j.at("reconstruction_error").get<double>());
-  EXPECT_NEAR(walking.at("ratio_to_mean_pose").get<double>(),
-              walking.at("reconstruction_error").get<double>() / walking.at("mean_pose_error").get<double>(), 1e-12);
-  EXPECT_NEAR(walking.at("ratio_to_still_pose").get<double>(),
-              walking.at("reconstruction_error").get<double>() / walking.at("still_pose_error").get<double>(), 1e-12);
+  // Without --actions, the checkpoint's actions: a row each, and the whole is their clips' mean.
+  EXPECT_EQ(j.at("actions"), "walking,greeting");
+  ASSERT_EQ(j.at("per_action").size(), 2u) << j.at("per_action").dump();
+  double clips = 0, error = 0;
+  for (const auto& [action, a] : j.at("per_action").items()) {
+    clips += a.at("clips").get<double>();
+    error += a.at("clips").get<double>() * a.at("reconstruction_error").get<double>();
+    EXPECT_NEAR(a.at("ratio_to_mean_pose").get<double>(),
+                a.at("reconstruction_error").get<double>() / a.at("mean_pose_error").get<double>(), 1e-12) << action;
+    EXPECT_NEAR(a.at("ratio_to_still_pose").get<double>(),
+                a.at("reconstruction_error").get<double>() / a.at("still_pose_error").get<double>(), 1e-12) << action;
+  }
+  EXPECT_EQ(clips, j.at("clips").get<double>());
+  EXPECT_NEAR(error / clips, j.at("reconstruction_error").get<double>(), 1e-12);
   // What gives the samples (and the reconstructions) away: one C2ST a feature kind, and the
   // magnitudes of the spread, speed and acceleration against the real clips'.
   for (const char* map : {"c2st_by_feature", "c2st_reconstructions_by_feature", "fitted_c2st_by_feature"})
@@ -284,16 +306,6 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   EXPECT_TRUE(fs::exists(root_ + "/eval/evaluation.json"));
 }
 
-// The JSON line of --json: the last line that starts with '{' (a sanitizer's report, such as
-// LeakSanitizer's list of the suppressions it used, may follow it on the combined output).
-nlohmann::json last_line_json(const std::string& output) {
-  std::istringstream lines(output);
-  std::string line, json;
-  while (std::getline(lines, line))
-    if (!line.empty() && line[0] == '{') json = line;
-  return nlohmann::json::parse(json);
-}
-
 // predict on the test subject's Martinez windows: the zero-velocity row is what the library's own
 // protocol code gives for the same windows, the model's rows are errors too, and the files are there.
 TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
@@ -307,7 +319,7 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   const nlohmann::json& walking = j.at("per_action").at("walking");
   EXPECT_EQ(walking.at("windows"), 8);
   const std::vector<wae::TestWindow> windows =
-      wae::martinez_test_windows(wae::load_h36m(root_ + "/synthetic", {5}, {"walking"}), 3);
+      wae::martinez_test_windows(wae::load_h36m(synthetic(), {5}, {"walking"}), 3);
   const Eigen::VectorXd zero = wae::mean_euler_error(windows, wae::zero_velocity(windows));
   EXPECT_NEAR(walking.at("zero_velocity")[0].get<double>(), zero(1), 1e-12);
   for (const char* method : {"model", "anchored"}) {
@@ -335,7 +347,7 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
 
   // A test subject without an action's files: that action is skipped with a note, the others scored.
   const std::string partial = root_ + "/partial";
-  fs::copy(root_ + "/synthetic", partial, fs::copy_options::recursive);
+  fs::copy(synthetic(), partial, fs::copy_options::recursive);
   for (const char* f : {"/S5/greeting_1.txt", "/S5/greeting_2.txt"}) fs::remove(partial + f);
   const Result skipped = run("predict --json --observed 7 --starts 1 --iterations 1 --actions walking,greeting --data " + partial +
                              " --checkpoint " + checkpoint() + " --out " + root_ + "/predict-partial");
@@ -360,7 +372,7 @@ TEST_F(Commands, AnalogyDecodesCPlusBMinusA) {
     EXPECT_TRUE(fs::exists(fs::path(root_) / "analogy" / f)) << f;
   // The original C is S5's walking_1 from frame 20 at 25 Hz: its first frame is frame 40 of the 50 Hz file.
   const wae::Frames c = wae::read_expmap_file(root_ + "/analogy/c_original.txt");
-  const wae::Frames file = wae::read_expmap_file(root_ + "/synthetic/S5/walking_1.txt");
+  const wae::Frames file = wae::read_expmap_file(synthetic() + "/S5/walking_1.txt");
   const wae::TrainedModel m = wae::load_trained_model(checkpoint());
   const std::vector<int> used = m.stats.used;
   for (int d : used) EXPECT_NEAR(c(0, d), file(40, d), 1e-6) << "dim " << d;
@@ -438,17 +450,6 @@ TEST_F(Commands, DenoiseReportsTheErrorBeforeAndAfter) {
   }
 }
 
-// Without --actions, a command that reads a checkpoint takes the actions it was trained on.
-TEST_F(Commands, EvaluateDefaultsToTheCheckpointsActions) {
-  const Result r = run("evaluate --json --samples 8 --checkpoint " + checkpoint() + " --synthetic-dir " + root_ +
-                       "/synthetic --out " + root_ + "/eval-default");
-  ASSERT_EQ(r.status, 0) << r.output;
-  const std::string text = r.output.substr(0, r.output.find_last_not_of('\n') + 1);
-  const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
-  EXPECT_EQ(j.at("actions"), "walking,greeting");
-  EXPECT_EQ(j.at("per_action").size(), 2u) << j.at("per_action").dump();
-}
-
 TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   Result r = run("train --batch 1 --out " + root_ + "/bad");
   EXPECT_NE(r.status, 0);
@@ -478,7 +479,7 @@ TEST_F(Commands, ActionsAllMeansTheFifteen) {
   // a subject. "all" is train's default: given or not, the same.
   for (const std::string actions : {" --actions all", ""}) {
     const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + actions + " --synthetic-dir " +
-                         root_ + "/synthetic --out " + root_ + "/all");
+                         synthetic() + " --out " + root_ + "/all");
     ASSERT_EQ(r.status, 0) << r.output;
     const std::size_t line = r.output.find("note: S1 has no files for ");
     ASSERT_NE(line, std::string::npos) << r.output;
