@@ -111,6 +111,7 @@ struct RepairArgs {
   bool json = false;
   std::string joints;   // complete: missing joints ("legs", "arms" or names)
   std::string gap;      // complete: missing frames "START,LENGTH"
+  long rounds = 0;      // complete: rounds of the autoencoder's fill before the fit
   std::string sigmas = "0.1,0.3,0.5,1";  // denoise: the noise's standard deviations
 };
 void add_repair_options(CLI::App& command, RepairArgs& args);

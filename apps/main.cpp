@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   app::add_repair_options(*complete_cmd, complete);
   complete_cmd->add_option("--joints", complete.joints, "missing joints: legs, arms, or joint names (LeftLeg,...)");
   complete_cmd->add_option("--gap", complete.gap, "missing frames START,LENGTH");
+  complete_cmd->add_option("--rounds", complete.rounds, "rounds of encoding and decoding that fill the missing part "
+                                                        "before the fit (0: the fit starts from the baseline)")
+      ->check(CLI::Range(0L, 10000L))->capture_default_str();
   denoise.out = "out/denoise";
   CLI::App* denoise_cmd = cli.add_subcommand("denoise", "project held-out clips under Gaussian noise onto the manifold");
   app::add_repair_options(*denoise_cmd, denoise);

@@ -6,7 +6,11 @@
 //   complete --gap:    linear interpolation between the frames on either side of the gap;
 //   denoise:           the noisy clip itself.
 // "encoder" decodes the encoder's code of the clip as given (missing parts filled by the
-// baseline); "fit" runs Adam on the code from that start and from prior draws.
+// baseline); "fit" runs Adam on the code from that start and from prior draws. complete also
+// reports, with --rounds R, the autoencoder's own fill (wae/model/autoencoder_fill.hpp: R rounds of
+// encoding and decoding, the seen part kept), from which the fit then starts; and for a gap the
+// "anchored" fill: the interpolation plus what the fit's decoding adds to its own interpolation,
+// baseline(x) + y − baseline(y), the same reading as predict's anchored one.
 
 #include <cmath>
 #include <filesystem>
@@ -17,6 +21,7 @@
 
 #include "apps/commands.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "wae/model/autoencoder_fill.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/motion/bvh.hpp"
 #include "wae/motion/motion_metrics.hpp"
@@ -152,42 +157,61 @@ int run_complete(const RepairArgs& a) {
   const wae::Frames seen_mask = wae::Frames::Ones(T, D) - missing;
 
   const std::vector<wae::Frames> truth = held_out_clips(a, m);
-  std::vector<wae::Frames> baseline, seen(truth.size(), seen_mask);
-  for (const wae::Frames& x : truth) {
-    wae::Frames b = x.cwiseProduct(seen_mask);  // the mean pose (0) on missing joints
+  // The baseline's guess from a clip's seen part: the mean pose (0) on missing joints, or the chord
+  // between the frames on either side of the gap.
+  const auto baseline_of = [&](const wae::Frames& x) {
+    wae::Frames b = x.cwiseProduct(seen_mask);
     if (a.joints.empty())
       for (long t = gap_start; t < gap_start + gap_length; ++t) {
         const double alpha = double(t - gap_start + 1) / double(gap_length + 1);
         b.row(t) = (1 - alpha) * x.row(gap_start - 1) + alpha * x.row(gap_start + gap_length);
       }
-    baseline.push_back(b);
-  }
+    return b;
+  };
+  std::vector<wae::Frames> baseline, seen(truth.size(), seen_mask);
+  for (const wae::Frames& x : truth) baseline.push_back(baseline_of(x));
   const std::vector<wae::Frames> encoder = m.decode_normalized(m.encode(baseline));
+  const std::vector<wae::Frames> filled = wae::autoencoder_fill(m, baseline, seen, int(a.rounds));
   std::mt19937_64 rng(a.seed);
-  const wae::CodeFit fit = wae::fit_codes(m, baseline, seen, wae::encoder_and_prior_starts(m, baseline, a.starts, rng), a.fit);
+  const wae::CodeFit fit = wae::fit_codes(m, filled, seen, wae::encoder_and_prior_starts(m, filled, a.starts, rng), a.fit);
   const std::vector<wae::Frames> decoded = m.decode_normalized(fit.z);
   std::vector<wae::Frames> repaired;
-  double e_base = 0, e_enc = 0, e_fit = 0;
+  double e_base = 0, e_enc = 0, e_fill = 0, e_fit = 0, e_anchored = 0;
   const double N = double(truth.size());
   for (size_t k = 0; k < truth.size(); ++k) {
     repaired.push_back(truth[k].cwiseProduct(seen_mask) + decoded[k].cwiseProduct(missing));
     e_base += error_on(baseline[k], truth[k], missing) / N;
     e_enc += error_on(encoder[k], truth[k], missing) / N;
+    e_fill += error_on(filled[k], truth[k], missing) / N;
     e_fit += error_on(decoded[k], truth[k], missing) / N;
+    // anchored: the baseline's guess plus what the fit's decoding adds to its own baseline guess
+    e_anchored += error_on(baseline[k] + decoded[k] - baseline_of(decoded[k]), truth[k], missing) / N;
   }
   const char* baseline_name = a.joints.empty() ? "linear_interpolation" : "mean_pose";
   const std::string what = a.joints.empty() ? fmt::format("frames {}..{} of {}", gap_start, gap_start + gap_length - 1, T)
                                             : fmt::format("joints {} ({} of {} dims)", a.joints, missing.row(0).sum(), D);
+  const std::string fill_name = fmt::format("autoencoder x{}", a.rounds);
   fmt::print("completing {} held-out clips of {} with {} missing; error on the missing part (the training loss's units)\n",
              truth.size(), a.data.test, what);
-  fmt::print("{:<22} {:>8}\n{:<22} {:>8.4f}\n{:<22} {:>8.4f}\n{:<22} {:>8.4f}\n", "method", "error", baseline_name, e_base,
-             "encoder", e_enc, "fit", e_fit);
-  fmt::print("fit: {} starts a clip, {} Adam steps (lr {}); fit / {} = {:.3f}\n", a.starts, a.fit.iterations, a.fit.lr,
-             baseline_name, e_fit / e_base);
+  const auto row = [](const std::string& method, double error) { fmt::print("{:<22} {:>8.4f}\n", method, error); };
+  fmt::print("{:<22} {:>8}\n", "method", "error");
+  row(baseline_name, e_base);
+  row("encoder", e_enc);
+  if (a.rounds > 0) row(fill_name, e_fill);
+  row("fit", e_fit);
+  if (a.joints.empty()) row("anchored", e_anchored);
+  fmt::print("encoder: the decoding of the encoder's code of the clip as given{}; fit: {} starts a clip, {} Adam steps "
+             "(lr {}, prior weight {})\n",
+             a.rounds > 0 ? fmt::format("; {}: {} rounds of it, the seen part kept, then the fit from there", fill_name, a.rounds) : "",
+             a.starts, a.fit.iterations, a.fit.lr, a.fit.prior_weight);
+  if (a.joints.empty())
+    fmt::print("anchored: the interpolation plus what the fit's decoding adds to its own interpolation over the gap\n");
   nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"clips", truth.size()},
                       {"missing", what}, {"baseline", baseline_name}, {"baseline_error", e_base},
-                      {"encoder_error", e_enc}, {"fit_error", e_fit}, {"starts", a.starts},
-                      {"iterations", a.fit.iterations}};
+                      {"encoder_error", e_enc}, {"autoencoder_error", e_fill}, {"rounds", a.rounds},
+                      {"fit_error", e_fit}, {"starts", a.starts}, {"iterations", a.fit.iterations},
+                      {"prior_weight", a.fit.prior_weight}};
+  if (a.joints.empty()) j["anchored_error"] = e_anchored;
   write_examples(a, m, truth, baseline, repaired, baseline_name, "completions.png");
   finish(a, j, "completion.json");
   return 0;

@@ -402,11 +402,26 @@ TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
   for (const char* key : {"baseline_error", "encoder_error", "fit_error"}) EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
   EXPECT_TRUE(fs::exists(root_ + "/complete-legs/completions.png"));
   EXPECT_TRUE(fs::exists(root_ + "/complete-legs/clip00_fit.bvh"));
+  EXPECT_FALSE(j.contains("anchored_error"));  // the mean pose adds nothing to anchor to
+  // No step from one start: the fit is the encoder's code. With rounds, the autoencoder's own fill.
+  const std::string one = " --json --count 6 --starts 1 --iterations 0 --checkpoint " + checkpoint() + data();
+  r = run("complete --joints legs" + one + " --out " + root_ + "/complete-legs0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  j = last_line_json(r.output);
+  EXPECT_DOUBLE_EQ(j.at("fit_error").get<double>(), j.at("encoder_error").get<double>());
+  r = run("complete --joints legs --rounds 2" + one + " --out " + root_ + "/complete-legs2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("autoencoder x2"), std::string::npos) << r.output;
+  j = last_line_json(r.output);
+  EXPECT_EQ(j.at("rounds"), 2);
+  EXPECT_NE(j.at("autoencoder_error").get<double>(), j.at("encoder_error").get<double>());
   r = run("complete --gap 3,4" + common + " --out " + root_ + "/complete-gap");
   ASSERT_EQ(r.status, 0) << r.output;
   j = last_line_json(r.output);
   EXPECT_EQ(j.at("baseline"), "linear_interpolation");
   EXPECT_EQ(j.at("missing"), "frames 3..6 of 10");
+  EXPECT_GT(j.at("anchored_error").get<double>(), 0.0);
+  EXPECT_NE(j.at("anchored_error").get<double>(), j.at("fit_error").get<double>());
   {
     const std::string dir = root_ + "/complete-gap/";
     const wae::Frames truth = wae::read_expmap_file(dir + "clip00_truth.txt");
