@@ -83,7 +83,9 @@ void add_code_fit_options(CLI::App& command, wae::CodeFitOptions& fit, long& sta
 
 // predict: Martinez et al.'s test windows of the test subjects, continued by the manifold.
 struct PredictArgs {
-  PredictArgs() { data.actions = ""; }  // the checkpoint's actions
+  // The checkpoint's actions; the fit's rate and the motion's scale chosen on the validation
+  // subject S6 (docs/applications.md).
+  PredictArgs() { data.actions = "", fit.lr = 0.01; }
   DataOptions data;
   std::string checkpoint;
   std::string out = "out/predict";
@@ -91,6 +93,7 @@ struct PredictArgs {
   long observed = 40;  // K of the model's T frames seen (1.6 s of 2 s)
   long starts = 4;     // the encoder's code and 3 prior draws a window
   wae::CodeFitOptions fit;
+  double motion_scale = 0.5;  // anchored: the last observed frame plus α times the decoder's motion
   long every = 5;      // filmstrip: one figure each `every` frames
   bool json = false;
 };

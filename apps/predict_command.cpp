@@ -7,7 +7,9 @@
 //   model:    the decoded frames K … T − 1 as they are;
 //   anchored: the same frames shifted (in normalized units) by the gap between the last observed
 //             frame and its decoding, so that the prediction starts where the motion is: the
-//             zero-velocity baseline plus the decoder's motion from that frame on.
+//             zero-velocity baseline plus the decoder's motion from that frame on, scaled by
+//             --motion-scale α (x_{K−1} + α (y_t − y_{K−1}); α = 1 the plain shift, α = 0 the
+//             baseline itself).
 
 #include <filesystem>
 #include <map>
@@ -97,6 +99,9 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
   cmd.add_option("--observed", a.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
+  cmd.add_option("--motion-scale", a.motion_scale,
+                 "anchored reading: the last observed frame plus this times the decoder's motion from it")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
@@ -135,9 +140,9 @@ int run_predict(const PredictArgs& a) {
   for (Case& c : cases)
     for (size_t k = 0; k < c.windows.size(); ++k, ++n) {
       const wae::Frames& y = decoded[size_t(n)];
-      const Eigen::RowVectorXd gap = clips[size_t(n)].row(K - 1) - y.row(K - 1);
+      const wae::Frames motion = y.bottomRows(F).rowwise() - y.row(K - 1);
       c.model.push_back(m.stats.unnormalize(y.bottomRows(F)));
-      c.anchored.push_back(m.stats.unnormalize(wae::Frames(y.bottomRows(F).rowwise() + gap)));
+      c.anchored.push_back(m.stats.unnormalize(wae::Frames((a.motion_scale * motion).rowwise() + clips[size_t(n)].row(K - 1))));
       c.fit_error.push_back(fit.seen_error[size_t(n)]);
       c.start.push_back(fit.start[size_t(n)]);
     }
@@ -148,14 +153,14 @@ int run_predict(const PredictArgs& a) {
   for (int f : frames) ms.push_back((f + 1) * 40);
   nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"observed", K}, {"predicted", F},
                       {"starts", S}, {"iterations", a.fit.iterations}, {"lr", a.fit.lr},
-                      {"prior_weight", a.fit.prior_weight}, {"horizons_ms", ms}, {"per_action", nlohmann::json::object()}};
+                      {"prior_weight", a.fit.prior_weight}, {"motion_scale", a.motion_scale}, {"horizons_ms", ms}, {"per_action", nlohmann::json::object()}};
   const char* methods[] = {"zero_velocity", "model", "anchored"};
   std::map<std::string, Eigen::VectorXd> mean;
   for (const char* method : methods) mean[method] = Eigen::VectorXd::Zero(F);
   fmt::print("Euler-angle error of Martinez et al.'s test windows of {} ({} observed frames of each, the last {} used;\n"
              "{} predicted): zero-velocity holds the last observed frame; model decodes the fitted code; anchored\n"
-             "shifts that decoding to start at the last observed frame\n",
-             a.data.test, 50, K, F);
+             "shifts that decoding to start at the last observed frame{}\n",
+             a.data.test, 50, K, F, a.motion_scale == 1 ? "" : fmt::format(", its motion scaled by {}", a.motion_scale));
   fmt::print("{:<18} {:<14}", "action", "method");
   for (int t : ms) fmt::print(" {:>7}", fmt::format("{} ms", t));
   fmt::print("\n");

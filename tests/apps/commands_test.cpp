@@ -335,15 +335,19 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   EXPECT_LT((truth.topRows(7) - windows[0].observed.bottomRows(7)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((truth.bottomRows(3) - windows[0].future).cwiseAbs().maxCoeff(), 1e-6);
 
-  // anchored = model + one offset (the gap at the last seen frame): in raw units too, since
-  // unnormalizing is affine per dim, so their difference is the same in every predicted frame.
+  // anchored = the last seen frame + α × the decoder's motion from it: in raw units too, since
+  // unnormalizing is affine per dim, anchored moves α times as far as the model from frame to frame.
+  EXPECT_EQ(j.at("motion_scale"), 0.5);
+  EXPECT_EQ(j.at("lr"), 0.01);  // the defaults chosen on S6
   const wae::Frames model = wae::read_expmap_file(root_ + "/predict/walking_model.txt");
   const wae::Frames anchored = wae::read_expmap_file(root_ + "/predict/walking_anchored.txt");
   ASSERT_EQ(model.rows(), 10);
   EXPECT_EQ(model.topRows(7), truth.topRows(7));  // the seen frames, as they were
-  const Eigen::RowVectorXd offset = anchored.row(7) - model.row(7);
-  EXPECT_GT(offset.cwiseAbs().maxCoeff(), 1e-3);
-  for (long t = 8; t < 10; ++t) EXPECT_LT((anchored.row(t) - model.row(t) - offset).cwiseAbs().maxCoeff(), 1e-5) << t;
+  EXPECT_GT((anchored.row(7) - model.row(7)).cwiseAbs().maxCoeff(), 1e-3);  // moved to the seen motion
+  for (long t = 8; t < 10; ++t) {
+    EXPECT_GT((model.row(t) - model.row(7)).cwiseAbs().maxCoeff(), 1e-4) << t;
+    EXPECT_LT((anchored.row(t) - anchored.row(7) - 0.5 * (model.row(t) - model.row(7))).cwiseAbs().maxCoeff(), 1e-5) << t;
+  }
 
   // A test subject without an action's files: that action is skipped with a note, the others scored.
   const std::string partial = root_ + "/partial";
