@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# docs/applications.md's tables and pictures: predict (with how the fit's settings move it),
-# complete, denoise and analogy, all with one trained model. About 5 minutes on 2 cores.
+# docs/applications.md's tables and pictures, all with one trained model: predict's settings chosen
+# on the validation subject S6, then predict on every action of the held-out S5; complete (legs, a
+# gap) on S6 and S5; denoise and analogy on S5. About 20 minutes on 2 cores.
 #
 # Usage: scripts/applications.sh CHECKPOINT [H36M_DIR] [OUT]   (defaults ../shared/data/h36m, out/applications)
 set -euo pipefail
@@ -13,24 +14,35 @@ bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 [[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
 mkdir -p "$out"
 
-for v in "defaults:" "iterations500:--iterations 500" "starts16:--starts 16" "lr0.01:--lr 0.01" \
-         "prior0.01:--prior-weight 0.01" "encoder:--iterations 0 --starts 1"; do
+# 1. predict's settings on S6 (walking and walking dog): the defaults are lr 0.01 and motion scale 0.5.
+for v in "lr0.05-scale1:--lr 0.05 --motion-scale 1" "scale1:--motion-scale 1" "defaults:" "scale0.25:--motion-scale 0.25" \
+         "prior0.01:--prior-weight 0.01" "starts16:--starts 16" "encoder:--iterations 0 --starts 1"; do
   name=${v%%:*}
   # shellcheck disable=SC2086  # the flags are words
-  "$bin" predict --checkpoint "$checkpoint" --data "$data" --actions walking,walkingdog ${v#*:} \
-    --out "$out/predict-$name" > "$out/predict-$name.txt"
-  echo "== predict $name"; sed -n '/^action/,/^the fit/p' "$out/predict-$name.txt"
+  "$bin" predict --checkpoint "$checkpoint" --data "$data" --test-subjects S6 --actions walking,walkingdog ${v#*:} \
+    --out "$out/predict-s6-$name" > "$out/predict-s6-$name.txt" 2>&1
+  echo "== predict on S6, $name"; sed -n '/^action/,/^the fit/p' "$out/predict-s6-$name.txt"
 done
-for v in "legs:--joints legs" "legs-prior0.01:--joints legs --prior-weight 0.01" \
-         "legs-prior0.1:--joints legs --prior-weight 0.1" "gap:--gap 20,10"; do
-  echo "== complete ${v%%:*}"
-  # shellcheck disable=SC2086
-  "$bin" complete --checkpoint "$checkpoint" --data "$data" ${v#*:} --out "$out/complete-${v%%:*}" 2> /dev/null
+# 2. predict with the defaults on every action of S5 that has its two takes here
+"$bin" predict --checkpoint "$checkpoint" --data "$data" --actions all --out "$out/predict" > "$out/predict.txt" 2>&1
+echo "== predict on S5"; sed -n '/^action/,/^the fit/p' "$out/predict.txt"
+
+# 3. complete: the settings on S6, then S5
+for subject in S6 S5; do
+  for v in "legs:--joints legs" "legs-prior1:--joints legs --prior-weight 1" "legs-rounds3:--joints legs --rounds 3" \
+           "gap:--gap 20,10"; do
+    echo "== complete on $subject, ${v%%:*}"
+    # shellcheck disable=SC2086
+    "$bin" complete --checkpoint "$checkpoint" --data "$data" --test-subjects "$subject" ${v#*:} \
+      --out "$out/complete-$subject-${v%%:*}" 2> /dev/null | sed -n '/^method/,$p'
+  done
 done
 echo "== denoise"
 "$bin" denoise --checkpoint "$checkpoint" --data "$data" --out "$out/denoise" 2> /dev/null
 "$bin" analogy --checkpoint "$checkpoint" --data "$data" --a S1/walking_1:100 --b S1/walkingdog_1:100 \
   --c S5/walking_1:100 --out "$out/analogy"
 mkdir -p docs/images/applications
-cp "$out/predict-defaults/predictions.png" docs/images/applications/predictions.png
+# the picture: the first window of walking and walking dog (the table's fit, these windows alone)
+"$bin" predict --checkpoint "$checkpoint" --data "$data" --actions walking,walkingdog --out "$out/predict-walking" > /dev/null 2>&1
+cp "$out/predict-walking/predictions.png" docs/images/applications/predictions.png
 cp "$out/analogy/analogy.png" docs/images/applications/analogy.png

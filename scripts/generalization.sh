@@ -72,8 +72,8 @@ one_run walkingdog --actions walkingdog --steps 4000 --log-every 500
 one_run all5k --actions all --steps 5000 --log-every 1000
 one_run all5k-z128 --actions all --latent 128 --steps 5000 --log-every 1000
 
-# docs/applications.md: predict, complete, denoise and analogy with the 5000-step all-action model.
-scripts/applications.sh "$out/all5k/best.safetensors" "$data" "$out/all5k"
+# docs/applications.md: predict, complete, denoise and analogy with the final model.
+scripts/applications.sh "$final/best.safetensors" "$data" "$out/applications"
 
 # H = 1024 at about round 2's wall time (200 steps; round 2's table).
 one_run res-h1024 --actions all --hidden 1024 --steps 200 --log-every 50
