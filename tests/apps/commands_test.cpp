@@ -611,6 +611,22 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
   r = run("interpolate --steps 3" + model + real + " --out " + out + "/int");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(out + "/int/interpolation.png"));
+  // The manifold at work, at the smallest sizes: Martinez's 8 S5 walking windows, 4 clips to repair.
+  const std::string fit = " --json --starts 1 --iterations 2";
+  r = run("predict --observed 7" + fit + model + real + " --out " + out + "/predict");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(last_line_json(r.output).at("per_action").at("walking").at("windows"), 8);
+  for (const char* part : {" --joints legs", " --gap 3,4"}) {
+    r = run(std::string("complete --count 4") + part + fit + model + real + " --out " + out + "/complete");
+    ASSERT_EQ(r.status, 0) << part << ": " << r.output;
+    EXPECT_EQ(last_line_json(r.output).at("clips"), 4) << part;
+  }
+  r = run("denoise --count 4 --sigmas 0.5" + fit + model + real + " --out " + out + "/denoise");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(last_line_json(r.output).at("per_sigma").size(), 1u);
+  r = run("analogy --a S1/walking_1:0 --b S1/walking_2:0 --c S5/walking_1:0" + model + real + " --out " + out + "/analogy");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/analogy/analogy.png"));
 }
 
 TEST_F(Commands, EveryCommandHasHelp) {
