@@ -153,7 +153,8 @@ int run_predict(const PredictArgs& a) {
   for (int f : frames) ms.push_back((f + 1) * 40);
   nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"observed", K}, {"predicted", F},
                       {"starts", S}, {"iterations", a.fit.iterations}, {"lr", a.fit.lr},
-                      {"prior_weight", a.fit.prior_weight}, {"motion_scale", a.motion_scale}, {"horizons_ms", ms}, {"per_action", nlohmann::json::object()}};
+                      {"prior_weight", a.fit.prior_weight}, {"motion_scale", a.motion_scale}, {"horizons_ms", ms},
+                      {"per_action", nlohmann::json::object()}};
   const char* methods[] = {"zero_velocity", "model", "anchored"};
   std::map<std::string, Eigen::VectorXd> mean;
   for (const char* method : methods) mean[method] = Eigen::VectorXd::Zero(F);

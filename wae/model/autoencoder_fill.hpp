@@ -1,10 +1,11 @@
 #pragma once
 // Filling the unseen part of clips with the autoencoder itself, no gradient: start from a guess
 // (the mean pose on missing joints, linear interpolation over a gap), encode and decode it, keep
-// the decoding where the clip is unseen and the clip where it is seen, and repeat. Each round
-// moves the guess towards a clip the model can reproduce whose seen part is the given one: a
-// fixed point of x = seen ⊙ x + (1 − seen) ⊙ decode(encode(x)). It is the classic way of using an
-// autoencoder to impute missing values, and it costs `rounds` encoder and decoder passes.
+// the decoding where the clip is unseen and the clip where it is seen, and repeat, looking for a
+// fixed point of x = seen ⊙ x + (1 − seen) ⊙ decode(encode(x)): a clip the model reproduces whose
+// seen part is the given one. It is the classic way of imputing with an autoencoder and costs
+// `rounds` encoder and decoder passes. It needs an encoder that maps a part-guessed clip near the
+// whole one; ours, trained on whole clips, drifts away after a few rounds (docs/applications.md §3).
 //
 //   std::vector<wae::Frames> filled = wae::autoencoder_fill(m, guesses, seen, 10);
 
