@@ -599,7 +599,7 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
   // S1, S7-S9's 8 files and their mirror images; S6 validates
   EXPECT_NE(r.output.find("16 training sequences, 54 dims"), std::string::npos) << r.output;
   const std::string model = " --checkpoint " + out + "/final.safetensors";
-  r = run("evaluate --json --samples 8" + model + real + " --out " + out + "/eval");
+  r = run("evaluate --json --samples 8 --nearest-stride 8" + model + real + " --out " + out + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("held-out clips of S5 (walking)"), std::string::npos) << r.output;
   r = run("sample --count 2" + model + " --out " + out + "/samples");
