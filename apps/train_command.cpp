@@ -156,7 +156,9 @@ int run_train(const TrainArgs& a) {
     }
   }
   if (!trainer.has_validation())
-    fmt::print(stderr, "note: no validation clips (--validation-subjects): no best.safetensors, no --patience\n");
+    fmt::print(stderr, "note: no validation clips (--validation-subjects '{}': {} clips of {} frames; validation needs 2, "
+                       "the MMD of one code is undefined): no best.safetensors, no --patience\n",
+               a.data.validation, trainer.validation_clip_count(), config.frames);
   Progress progress(trainer.step_count(), a.steps, a.log_every);
   // The rolling checkpoint keeps the one before it: when a step fails, the checkpoint written just
   // before holds the very weights that failed, and the one before it is the last good one.

@@ -139,8 +139,28 @@ TEST_F(Commands, BestCheckpointAndPatience) {
   // Without validation subjects there is nothing to select on, and the program says so.
   const Result none = run(train_args(root_ + "/noval", 2) + " --validation-subjects ''");
   ASSERT_EQ(none.status, 0) << none.output;
-  EXPECT_NE(none.output.find("no validation clips"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("no validation clips (--validation-subjects '': 0 clips"), std::string::npos) << none.output;
   EXPECT_FALSE(fs::exists(root_ + "/noval/best.safetensors"));
+  // One validation clip is too few for the MMD: the program says so at the start, the training
+  // finishes, and its log holds empty cells (never "nan", which its own reader refuses).
+  const std::string one = root_ + "/one-clip";
+  fs::create_directories(one + "/S6");
+  for (const char* s : {"/S1", "/S5"}) fs::copy(synthetic() + s, one + s, fs::copy_options::recursive);
+  {
+    std::istringstream lines(read_text(synthetic() + "/S6/walking_1.txt"));
+    std::ofstream out(one + "/S6/walking_1.txt");
+    std::string line;
+    for (int k = 0; k < 22 && std::getline(lines, line); ++k) out << line << "\n";  // 11 frames at 25 Hz
+  }
+  const Result single = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 2 --log-every 1 --actions walking "
+                            "--subjects S1 --data " + one + " --out " + one + "/out");
+  ASSERT_EQ(single.status, 0) << single.output;
+  EXPECT_NE(single.output.find("(--validation-subjects 'S6': 1 clips of 10 frames; validation needs 2"), std::string::npos)
+      << single.output;
+  EXPECT_EQ(read_text(one + "/out/train_log.csv").find("nan"), std::string::npos);
+  const CsvLog single_log = read_csv_log(one + "/out/train_log.csv");
+  ASSERT_EQ(single_log.rows(), 2u);
+  for (double v : single_log.column("val_reconstruction")) EXPECT_TRUE(std::isnan(v)) << v;
 }
 
 TEST_F(Commands, AugmentedTrainingResumesExactly) {

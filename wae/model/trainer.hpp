@@ -71,7 +71,9 @@ class Trainer {
   // generator of its own, so evaluating does not disturb training's random stream. NaN when the
   // split has no validation subject: the test subjects never inform a choice made in training.
   StepLosses validate();
+  // validate() needs two clips or more: the MMD's unbiased estimate divides by n(n − 1).
   bool has_validation() const { return validation_clips_.size() >= 2; }
+  std::size_t validation_clip_count() const { return validation_clips_.size(); }
 
   long step_count() const;
   // ε of scheduled sampling at the step after `steps_taken` steps (TrainOptions::scheduled_sampling).
