@@ -10,6 +10,7 @@
 #include "wae/model/code_fit.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/trainer.hpp"
+#include "wae/viewer/viewer_layout.hpp"
 
 namespace app {
 
@@ -54,6 +55,7 @@ struct GenerateArgs {
   std::string clips;    // reconstruct/interpolate: "SEQUENCE:START,..." clips of the test part (default random)
   // analogy: A, B and C as SUBJECT/ACTION_TAKE:START (25 Hz frames)
   std::string analogy[3] = {"S1/walking_1:0", "S1/walkingdog_1:0", "S5/walking_1:0"};
+  bool view = false;    // write view.html, the browser viewer of the clips
 };
 void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
 int run_sample(const GenerateArgs& args);
@@ -96,6 +98,7 @@ struct PredictArgs {
   double motion_scale = 0.5;  // anchored: the last observed frame plus α times the decoder's motion
   long every = 5;      // filmstrip: one figure each `every` frames
   bool json = false;
+  bool view = false;
 };
 void add_predict_options(CLI::App& command, PredictArgs& args);
 int run_predict(const PredictArgs& args);
@@ -116,10 +119,22 @@ struct RepairArgs {
   std::string gap;      // complete: missing frames "START,LENGTH"
   long rounds = 0;      // complete: rounds of the autoencoder's fill before the fit
   std::string sigmas = "0.1,0.3,0.5,1";  // denoise: the noise's standard deviations
+  bool view = false;
 };
 void add_repair_options(CLI::App& command, RepairArgs& args);
 int run_complete(const RepairArgs& args);
 int run_denoise(const RepairArgs& args);
+
+// The viewer (wae/viewer/): every command that writes BVH files writes their layout as view.json
+// beside them, and with --view the page view.html too; `view DIR` writes the page of any folder.
+void add_view_flag(CLI::App& command, bool& view);
+void write_views(const std::string& folder, const wae::ViewerLayout& layout, bool page);
+void print_viewer(const std::string& page);
+struct ViewArgs {
+  std::string folder;
+};
+void add_view_options(CLI::App& command, ViewArgs& args);
+int run_view(const ViewArgs& args);
 
 struct BenchArgs {
   DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)

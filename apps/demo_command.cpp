@@ -1,6 +1,6 @@
 // motion-wae demo: the whole pipeline on the embedded synthetic motions, in a few minutes on two
-// cores: train a small model, then sample, reconstruct, interpolate and evaluate, and say where
-// every file is.
+// cores: train a small model, then sample, reconstruct, interpolate (each with its viewer page) and
+// evaluate, and say where every file is.
 
 #include <filesystem>
 
@@ -38,6 +38,7 @@ int run_demo(const DemoArgs& a) {
   g.seed = a.seed;
   g.data = train.data;
   g.data.data = "";
+  g.view = true;
   fmt::print("== 2/5 sample: 16 random points of the prior, decoded\n");
   g.out = dir("sample");
   g.count = 16;
@@ -57,7 +58,8 @@ int run_demo(const DemoArgs& a) {
   e.seed = a.seed;
   if (int rc = run_evaluate(e)) return rc;
   fmt::print("\nall files are under {}/: train/ (checkpoints, train_log.csv, loss.png), sample/, reconstruct/,\n"
-             "interpolate/ (BVH, 99-value text, filmstrip PNG each), evaluate/ (evaluation.json)\n", a.out);
+             "interpolate/ (BVH, 99-value text, filmstrip PNG and view.html each), evaluate/ (evaluation.json)\n"
+             "watch the samples move: open {} in a browser\n", a.out, (fs::absolute(dir("sample")) / "view.html").lexically_normal().string());
   return 0;
 }
 

@@ -2,6 +2,7 @@
 // written as BVH, as the Human3.6M text format (99 values a frame, 25 Hz) and as one PNG filmstrip.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
 
@@ -117,6 +118,7 @@ wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const 
 
 void add_generate_options(CLI::App& cmd, GenerateArgs& a, const std::string& default_out) {
   a.out = default_out;
+  add_view_flag(cmd, a.view);
   cmd.add_option("--checkpoint", a.checkpoint, "a trained model (train's final.safetensors)")->required()->check(CLI::ExistingFile);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
@@ -129,9 +131,16 @@ int run_sample(const GenerateArgs& a) {
   std::mt19937_64 rng(a.seed);
   const std::vector<wae::Frames> motions = m.decode(wae::prior_samples(a.count, m.config.latent, rng));
   std::vector<wae::FilmstripRow> rows;
-  for (size_t k = 0; k < motions.size(); ++k) rows.push_back(write_motion(a.out, fmt::format("sample_{:02}", k), motions[k]));
+  std::vector<wae::ViewerClip> clips;
+  for (size_t k = 0; k < motions.size(); ++k) {
+    const std::string name = fmt::format("sample_{:02}", k);
+    rows.push_back(write_motion(a.out, name, motions[k]));
+    clips.push_back({name + ".bvh", fmt::format("sample {}", k)});
+  }
   write_strip(a, "samples.png", rows);
   fmt::print("{} samples  {}/sample_*.bvh, .txt (99 exp-map values a frame, 25 Hz)\n", motions.size(), a.out);
+  const auto columns = static_cast<std::size_t>(std::ceil(std::sqrt(double(clips.size()))));
+  write_views(a.out, wae::grid_layout(fmt::format("{} samples of the prior", clips.size()), clips, columns), a.view);
   return 0;
 }
 
@@ -145,14 +154,17 @@ int run_reconstruct(const GenerateArgs& a) {
   for (const wae::Clip& c : clips) originals.push_back(test.frames_of(c));
   const std::vector<wae::Frames> recon = m.decode(m.encode(originals));
   std::vector<wae::FilmstripRow> rows;
+  wae::ViewerLayout layout{"originals and their reconstructions", {}};
   for (size_t k = 0; k < clips.size(); ++k) {
     const std::string name = clip_name(test, clips[k]);
     rows.push_back(write_motion(a.out, name + "_original", m.stats.unnormalize(originals[k])));
     rows.push_back(write_motion(a.out, name + "_reconstruction", recon[k]));
+    layout.rows.push_back({name, {{name + "_original.bvh", "original"}, {name + "_reconstruction.bvh", "reconstruction"}}});
   }
   write_strip(a, "reconstructions.png", rows);
   fmt::print("{} clips of {}: originals and reconstructions in {}\n", clips.size(),
              data.test.empty() ? "the training part" : "the test subjects", a.out);
+  write_views(a.out, layout, a.view);
   return 0;
 }
 
@@ -167,6 +179,7 @@ int run_interpolate(const GenerateArgs& a) {
   const std::vector<wae::Frames> ends = {test.frames_of(clips[0]), test.frames_of(clips[1])};
   const ad::Tensor<float> z = m.encode(ends);
   std::vector<wae::FilmstripRow> rows;
+  wae::ViewerLayout layout{fmt::format("from {} to {}", clip_name(test, clips[0]), clip_name(test, clips[1])), {}};
   for (const char* kind : {"linear", "spherical"}) {
     ad::Tensor<float> path(a.steps, m.config.latent);
     for (long k = 0; k < a.steps; ++k) {
@@ -174,12 +187,17 @@ int run_interpolate(const GenerateArgs& a) {
       path.row(k) = std::string(kind) == "linear" ? wae::lerp(z.row(0), z.row(1), alpha) : wae::slerp(z.row(0), z.row(1), alpha);
     }
     const std::vector<wae::Frames> motions = m.decode(path);
-    for (long k = 0; k < a.steps; ++k)
-      rows.push_back(write_motion(a.out, fmt::format("{}_{:02}", kind, k), motions[size_t(k)]));
+    layout.rows.push_back({kind, {}});
+    for (long k = 0; k < a.steps; ++k) {
+      const std::string name = fmt::format("{}_{:02}", kind, k);
+      rows.push_back(write_motion(a.out, name, motions[size_t(k)]));
+      layout.rows.back().clips.push_back({name + ".bvh", fmt::format("{:.2f}", double(k) / double(a.steps - 1))});
+    }
   }
   write_strip(a, "interpolation.png", rows);
   fmt::print("from {} to {}: {} codes each, linear and spherical, in {}\n", clip_name(test, clips[0]),
              clip_name(test, clips[1]), a.steps, a.out);
+  write_views(a.out, layout, a.view);
   return 0;
 }
 
@@ -196,12 +214,23 @@ int run_analogy(const GenerateArgs& a) {
   const std::vector<wae::Frames> motions = m.decode(codes);
   fs::create_directories(a.out);
   const char* names[] = {"a", "b", "c", "c_plus_b_minus_a"};
+  const char* labels[] = {"A", "B", "C", "C + (B - A)"};
   std::vector<wae::FilmstripRow> rows;
-  for (int k = 0; k < 3; ++k) rows.push_back(write_motion(a.out, fmt::format("{}_original", names[k]), m.stats.unnormalize(clips[size_t(k)])));
-  for (int k = 0; k < 4; ++k) rows.push_back(write_motion(a.out, fmt::format("{}_decoded", names[k]), motions[size_t(k)]));
+  wae::ViewerLayout layout{fmt::format("A {}, B {}, C {}", a.analogy[0], a.analogy[1], a.analogy[2]), {{"originals", {}}, {"decoded", {}}}};
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = fmt::format("{}_original", names[k]);
+    rows.push_back(write_motion(a.out, name, m.stats.unnormalize(clips[size_t(k)])));
+    layout.rows[0].clips.push_back({name + ".bvh", labels[k]});
+  }
+  for (int k = 0; k < 4; ++k) {
+    const std::string name = fmt::format("{}_decoded", names[k]);
+    rows.push_back(write_motion(a.out, name, motions[size_t(k)]));
+    layout.rows[1].clips.push_back({name + ".bvh", labels[k]});
+  }
   write_strip(a, "analogy.png", rows);
   fmt::print("A {}, B {}, C {}: the originals, their decodings and C + (B - A) in {}\n", a.analogy[0], a.analogy[1],
              a.analogy[2], a.out);
+  write_views(a.out, layout, a.view);
   return 0;
 }
 

@@ -104,6 +104,7 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
+  add_view_flag(cmd, a.view);
 }
 
 int run_predict(const PredictArgs& a) {
@@ -199,6 +200,7 @@ int run_predict(const PredictArgs& a) {
   // The first window of each case, seen then predicted, beside the truth: text, BVH and one filmstrip.
   fs::create_directories(a.out);
   std::vector<wae::FilmstripRow> rows;
+  wae::ViewerLayout layout{fmt::format("the first window of each action: {} frames seen, then predicted", K), {}};
   for (const Case& c : cases) {
     std::string base = c.name;
     std::replace(base.begin(), base.end(), '/', '_');
@@ -212,6 +214,8 @@ int run_predict(const PredictArgs& a) {
       wae::write_bvh((fs::path(a.out) / (name + ".bvh")).string(), motion);
       wae::write_expmap_file((fs::path(a.out) / (name + ".txt")).string(), motion);
       if (std::string(kind) != "model") rows.push_back({name, wae::forward_kinematics_sequence(motion), int(K)});
+      if (layout.rows.empty() || layout.rows.back().label != c.name) layout.rows.push_back({c.name, {}});
+      layout.rows.back().clips.push_back({name + ".bvh", kind, K});
     }
   }
   wae::FilmstripOptions o;
@@ -222,6 +226,7 @@ int run_predict(const PredictArgs& a) {
   io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("filmstrip   {} (the predicted frames on grey)\nresults     {}; each action's first window as "
              "<action>_{{truth,anchored,model}}.bvh, .txt\n", strip, path);
+  write_views(a.out, layout, a.view);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;
 }

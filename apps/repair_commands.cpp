@@ -91,7 +91,9 @@ void write_examples(const RepairArgs& a, const wae::TrainedModel& m, const std::
                     const char* baseline_name, const std::string& strip_name) {
   fs::create_directories(a.out);
   std::vector<wae::FilmstripRow> rows;
-  for (size_t k = 0; k < std::min<size_t>(truth.size(), 4); ++k)
+  wae::ViewerLayout layout{fmt::format("held-out clips: the truth, the {} and the fit", baseline_name), {}};
+  for (size_t k = 0; k < std::min<size_t>(truth.size(), 4); ++k) {
+    layout.rows.push_back({fmt::format("clip {}", k), {}});
     for (const auto& [kind, clip] : {std::pair<const char*, const wae::Frames*>{"truth", &truth[k]},
                                      {baseline_name, &baseline[k]}, {"fit", &repaired[k]}}) {
       const wae::Frames motion = m.stats.unnormalize(*clip);
@@ -99,10 +101,13 @@ void write_examples(const RepairArgs& a, const wae::TrainedModel& m, const std::
       wae::write_bvh((fs::path(a.out) / (name + ".bvh")).string(), motion);
       wae::write_expmap_file((fs::path(a.out) / (name + ".txt")).string(), motion);
       rows.push_back({name, wae::forward_kinematics_sequence(motion)});
+      layout.rows.back().clips.push_back({name + ".bvh", kind});
     }
+  }
   wae::FilmstripOptions o;
   o.every = int(a.every);
   wae::write_filmstrip((fs::path(a.out) / strip_name).string(), rows, o);
+  write_views(a.out, layout, a.view);
 }
 
 void finish(const RepairArgs& a, nlohmann::json& j, const char* file) {
@@ -123,6 +128,7 @@ void add_repair_options(CLI::App& cmd, RepairArgs& a) {
   add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a clip: the encoder's, then prior draws");
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
+  add_view_flag(cmd, a.view);
 }
 
 int run_complete(const RepairArgs& a) {

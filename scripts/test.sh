@@ -14,6 +14,10 @@ done
 
 if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/../shared/data/h36m; fi
 
+# Chromium for the viewer's browser test (tests/apps/viewer_browser_test.cpp); where it cannot be
+# installed, that test says so and is skipped.
+scripts/install-packages.sh chromium ||
+  echo "test.sh: Debian's chromium could not be installed; the viewer's browser test will be skipped" >&2
 scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
 (cd build/release && ctest --output-on-failure -j "$(nproc)")
 # The evidence: per op, the worst relative error of the Jet, Jacobian and finite-difference checks.
@@ -27,8 +31,9 @@ if ((sanitize)); then
   scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DMWAE_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -DNDEBUG"
   # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
-  # the threaded products, and the tests that need two threads ask for them explicitly.
+  # the threaded products, and the tests that need two threads ask for them explicitly. The browser
+  # test checks a page the sanitizers cannot see into: the Release pass runs it.
   (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
-     ctest --output-on-failure -j "$(nproc)" -LE slow)
+     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser")
 fi

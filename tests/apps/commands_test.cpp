@@ -20,31 +20,22 @@
 #include <nlohmann/json.hpp>
 
 #include "nn/checkpoint.hpp"
+#include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/motion/euler_error.hpp"
+#include "wae/viewer/viewer_layout.hpp"
 #include "tests/apps/csv_log.hpp"
+#include "tests/apps/shell.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using Result = ShellResult;  // output: stdout and stderr together
 
-Result run(const std::string& args) {
-  const std::string command = std::string(MWAE_BINARY) + " " + args + " 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result run(const std::string& args) { return shell(std::string(MWAE_BINARY) + " " + args + " 2>&1"); }
 
 // Starts the program without waiting for it: its pid, its output going to `log`.
 pid_t start(const std::string& args, const std::string& log) {
@@ -349,6 +340,13 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   }
   for (const char* f : {"predictions.png", "prediction.json", "walking_truth.bvh", "walking_anchored.txt", "walking_model.bvh"})
     EXPECT_TRUE(fs::exists(fs::path(root_) / "predict" / f)) << f;
+  // The viewer's layout: each action a row of truth, anchored and model, the future from frame 7.
+  const wae::ViewerLayout layout = wae::read_layout(root_ + "/predict/view.json");
+  ASSERT_EQ(layout.rows.size(), 1u);
+  EXPECT_EQ(layout.rows[0].label, "walking");
+  ASSERT_EQ(layout.rows[0].clips.size(), 3u);
+  for (const wae::ViewerClip& c : layout.rows[0].clips) EXPECT_EQ(c.boundary, 7) << c.file;
+  EXPECT_EQ(layout.rows[0].clips[2].file, "walking_model.bvh");
   // Seen, then predicted: the truth file holds the first window's last 7 seen frames and its 3 true ones.
   const wae::Frames truth = wae::read_expmap_file(root_ + "/predict/walking_truth.txt");
   ASSERT_EQ(truth.rows(), 10);
@@ -487,6 +485,54 @@ TEST_F(Commands, DenoiseReportsTheErrorBeforeAndAfter) {
     EXPECT_NE(b.status, 0) << bad;
     EXPECT_NE(b.output.find("--sigmas"), std::string::npos) << bad << ": " << b.output;
   }
+}
+
+// Every command that writes BVH files lays them out in view.json; --view adds the page, and `view`
+// writes the page of any folder. (tests/apps/viewer_browser_test.cpp opens such pages in a browser.)
+TEST_F(Commands, ViewerPagesOfTheWrittenClips) {
+  const std::string s = root_ + "/view-sample", rec = root_ + "/view-rec", in = root_ + "/view-int";
+  Result r = run("sample --count 5 --view --checkpoint " + checkpoint() + " --out " + s);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("viewer      file://" + fs::absolute(s + "/view.html").lexically_normal().string()), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(s + "/view.html"));
+  wae::ViewerLayout layout = wae::read_layout(s + "/view.json");
+  ASSERT_EQ(layout.rows.size(), 2u);  // 5 samples in rows of ⌈√5⌉ = 3
+  EXPECT_EQ(layout.rows[1].clips.back().file, "sample_04.bvh");
+  // Without --view, the layout alone.
+  ASSERT_EQ(run("reconstruct --count 2 --checkpoint " + checkpoint() + data() + " --out " + rec).status, 0);
+  EXPECT_FALSE(fs::exists(rec + "/view.html"));
+  layout = wae::read_layout(rec + "/view.json");
+  ASSERT_EQ(layout.rows.size(), 2u);
+  EXPECT_NE(layout.rows[0].clips[1].file.find("_reconstruction.bvh"), std::string::npos);
+  ASSERT_EQ(run("interpolate --steps 3 --view --checkpoint " + checkpoint() + data() + " --out " + in).status, 0);
+  layout = wae::read_layout(in + "/view.json");
+  ASSERT_EQ(layout.rows.size(), 2u);
+  EXPECT_EQ(layout.rows[1].label, "spherical");
+  EXPECT_EQ(layout.rows[1].clips[2].label, "1.00");
+  // `view` uses the folder's layout, or lays out its BVH files when it has none.
+  r = run("view " + rec);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(io::read_file(rec + "/view.html").find(R"("label":"reconstruction")"), std::string::npos);
+  fs::remove(rec + "/view.json");
+  ASSERT_EQ(run("view " + rec).status, 0);
+  EXPECT_NE(io::read_file(rec + "/view.html").find(R"(_reconstruction"})"), std::string::npos);  // the files' names
+  // Bad folders and layouts name what is wrong, and leave no page behind.
+  fs::remove(rec + "/view.html");
+  std::ofstream(rec + "/view.json") << R"({"rows": [{"clips": [{"file": "missing.bvh"}]}]})";
+  r = run("view " + rec);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find(rec + "/missing.bvh"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(rec + "/view.html"));
+  std::ofstream(rec + "/view.json") << R"({"rows": 1})";
+  r = run("view " + rec);
+  EXPECT_NE(r.output.find(rec + "/view.json: \"rows\" is not a non-empty array"), std::string::npos) << r.output;
+  fs::create_directories(root_ + "/view-empty");
+  r = run("view " + root_ + "/view-empty");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("no .bvh files"), std::string::npos) << r.output;
+  r = run("view " + root_ + "/no-such-folder");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("no-such-folder"), std::string::npos) << r.output;
 }
 
 TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
