@@ -24,6 +24,7 @@
 #include "nn/safetensors.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/motion/euler_error.hpp"
+#include "wae/motion/synthetic_folder.hpp"
 #include "wae/viewer/viewer_layout.hpp"
 #include "tests/apps/csv_log.hpp"
 #include "tests/apps/shell.hpp"
@@ -74,11 +75,31 @@ nlohmann::json last_line_json(const std::string& output) {
 
 class Commands : public testing::Test {
  protected:
+  // The suite's model, trained once for every test process of this build (ctest runs each test in
+  // a process of its own) and copied into each process's folder: under the sanitizers the training
+  // costs 5 s of CPU, and there are 30 processes. Its folder is kept like the synthetic one: the
+  // first process trains it while the others wait on its lock, and its marker names the training's
+  // options and the program's build, so a rebuilt program trains it again.
   static void SetUpTestSuite() {
     root_ = (fs::temp_directory_path() / fs::path("motion-wae-commands-" + std::to_string(::getpid()))).string();
     fs::remove_all(root_);
-    const Result r = run(train_args(root_ + "/train", 6));
-    ASSERT_EQ(r.status, 0) << r.output;
+    const std::string version = train_args("OUT", 6) + " program " + std::to_string(fs::file_size(MWAE_BINARY)) + " " +
+                                std::to_string(fs::last_write_time(MWAE_BINARY).time_since_epoch().count());
+    try {
+      wae::generated_folder(MWAE_SUITE_MODEL_DIR, version, [](const std::string& dir) {
+        const Result r = run(train_args(dir, 6));
+        if (r.status != 0) throw std::runtime_error("the suite's training failed:\n" + r.output);
+      });
+      fs::create_directories(root_);
+      fs::copy(MWAE_SUITE_MODEL_DIR, root_ + "/train", fs::copy_options::recursive);
+    } catch (const std::exception& e) {
+      setup_error_ = e.what();
+    }
+  }
+  // A failure in SetUpTestSuite would mark every test skipped (and ctest counts a skip as a pass):
+  // each test fails instead.
+  void SetUp() override {
+    if (!setup_error_.empty()) FAIL() << setup_error_;
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string train_args(const std::string& out, int steps, int checkpoint_every = 3) {
@@ -91,9 +112,9 @@ class Commands : public testing::Test {
   // while the others wait, and its marker lets the rest read it (writing it costs most of a
   // sanitized test's time).
   static std::string synthetic() { return MWAE_SYNTHETIC_DIR; }
-  static std::string root_;
+  static std::string root_, setup_error_;
 };
-std::string Commands::root_;
+std::string Commands::root_, Commands::setup_error_;
 
 TEST_F(Commands, TrainWritesCheckpointsLogAndCurves) {
   for (const char* f : {"final.safetensors", "last.safetensors", "best.safetensors", "train_log.csv", "loss.png"})

@@ -29,20 +29,18 @@
   }
   renderer.setPixelRatio(window.devicePixelRatio);
 
-  // One camera for every cell, so all are seen from the same side; the orbit control turns it.
-  // Units are the BVH's: millimetres, y up.
+  // One camera for every cell, so all are seen from the same side and at the same scale; the orbit
+  // control turns it. Units are the files' own (ours: millimetres, y up): the camera is placed by the
+  // skeletons' size, once they are read.
   const grid = document.getElementById('grid');
-  const camera = new THREE.PerspectiveCamera(35, 1, 10, 50000);
-  camera.position.set(2400, 1400, 3400);
+  const camera = new THREE.PerspectiveCamera(35, 1, 1, 1000);
   const controls = new THREE.OrbitControls(camera, grid);
-  controls.target.set(0, 850, 0);
-  controls.update();
 
   // A cell: its own scene (floor, skeleton) and mixer. The skeleton is moved so that the clip's mean
   // position over the floor is the scene's origin and its lowest joint touches the floor (y = 0).
   const loader = new THREE.BVHLoader();
   const cells = [];
-  let frames = 1, frameTime = 0.04, boundary = -1;
+  let frames = 1, frameTime = 0.04, boundary = -1, reach = 0;
 
   function makeCell(clip, rowElement) {
     const element = document.createElement('div');
@@ -58,6 +56,8 @@
     const text = document.getElementById('bvh-' + clip.bvh).textContent;
     const bvh = loader.parse(text);
     const root = bvh.skeleton.bones[0];
+    const size = restReach(bvh.skeleton) || 900;
+    reach = Math.max(reach, size);
     const scene = new THREE.Scene();
     scene.background = new THREE.Color(kBackground);
     const helper = new THREE.SkeletonHelper(root);
@@ -71,7 +71,7 @@
 
     // A dot on every joint: WebGL draws the helper's lines one pixel wide.
     const dots = new THREE.MeshBasicMaterial({ color: kObserved });
-    const dot = new THREE.SphereGeometry(30, 10, 6);
+    const dot = new THREE.SphereGeometry(size / 40, 10, 6);
     for (const b of bvh.skeleton.bones) b.add(new THREE.Mesh(dot, dots));
 
     const mixer = new THREE.AnimationMixer(helper);
@@ -82,13 +82,20 @@
     const dt = count > 1 ? track.times[1] - track.times[0] : frameTime;
     centre(track, bones, count);
     bones.position.y = -lowestJoint(bvh.skeleton, mixer, count, dt);
-    scene.add(new THREE.GridHelper(6000, 12, 0xb9b3a6, 0xd8d3c8));
 
     frames = Math.max(frames, count);
     frameTime = dt;
     if (clip.boundary !== undefined && clip.boundary >= 0) boundary = clip.boundary;
     cells.push({ element, view, label, scene, helper, dots, mixer, count, duration: bvh.clip.duration,
                  boundary: clip.boundary === undefined ? -1 : clip.boundary, text: clip.label });
+  }
+
+  // The farthest joint from the root in the rest pose: the skeleton's size, whatever the units
+  // (about 1,200 in our files' millimetres, to a hand's end).
+  function restReach(skeleton) {
+    skeleton.bones[0].updateMatrixWorld(true);
+    const root = skeleton.bones[0].getWorldPosition(new THREE.Vector3()), p = new THREE.Vector3();
+    return Math.max(...skeleton.bones.map((b) => b.getWorldPosition(p).distanceTo(root)));
   }
 
   function centre(track, bones, count) {
@@ -127,6 +134,12 @@
     return;
   }
   if (!layout.rows.some((r) => r.label)) grid.classList.add('unlabelled');
+  camera.position.set(2.0 * reach, 1.15 * reach, 2.8 * reach);
+  camera.near = reach / 100;
+  camera.far = reach * 100;
+  controls.target.set(0, 0.72 * reach, 0);
+  controls.update();
+  for (const c of cells) c.scene.add(new THREE.GridHelper(5 * reach, 10, 0xb9b3a6, 0xd8d3c8));
 
   // The cells fill the window's width, or its height when every row then fits on one screen.
   const columns = Math.max(...layout.rows.map((r) => r.clips.length));
