@@ -48,6 +48,15 @@ if(MWAE_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 
+# Under the sanitizers the libraries and programs are compiled at -O1, the level AddressSanitizer's
+# manual advises, and the tests at the build type's level (scripts/test.sh: -O0). The tests'
+# translation units instantiate the most templates (Jets, three scalar types) and compile about
+# twice as fast at -O0; the libraries do the tests' work: at -O0 a sanitized `evaluate` of the
+# Commands tests took 76 s, at -O1 10 s.
+get_directory_property(compile_options_before_libraries COMPILE_OPTIONS)
+if(MWAE_SANITIZE)
+  add_compile_options(-O1)
+endif()
 add_subdirectory(autodiff)
 foreach(dir nn wae apps)  # in dependency order
   add_subdirectory(${dir})
@@ -55,6 +64,7 @@ endforeach()
 if(MWAE_BENCH)
   add_subdirectory(bench)
 endif()
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${compile_options_before_libraries}")
 
 if(MWAE_TESTS)
   enable_testing()

@@ -24,10 +24,12 @@ scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
 (cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')
 
 if ((sanitize)); then
-  # Warnings are enforced by the Release build above; this pass is for runtime errors, at -O0 without
-  # debug info (the stack traces keep names), and without the benchmarks, which no test runs. The
-  # sanitizers' instrumentation makes the optimizer slow: tests/nn/gru_test.cpp took 184 s to compile
-  # at -O1 and 76 s at -O0; the whole pass took about 20 minutes at -O1 and 13 at -O0, tests included.
+  # Warnings are enforced by the Release build above; this pass is for runtime errors, without debug
+  # info (the stack traces keep names), and without the benchmarks, which no test runs. The tests
+  # compile at -O0 and the libraries and programs at -O1 (CMakeLists.txt): the sanitizers'
+  # instrumentation makes the optimizer slow on the tests' templates (tests/nn/gru_test.cpp: 184 s
+  # at -O1, 76 s at -O0), and the tests run the libraries' code (a sanitized evaluate: 76 s at -O0,
+  # 10 s at -O1).
   scripts/setup.sh build/sanitize -DMWAE_SANITIZE=ON -DMWAE_NATIVE=OFF -DMWAE_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -DNDEBUG"
   # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
