@@ -136,6 +136,16 @@ struct ViewArgs {
 void add_view_options(CLI::App& command, ViewArgs& args);
 int run_view(const ViewArgs& args);
 
+// tape: one training step's graph, drawn (a tiny model) and summed up by op (a full-size one).
+struct TapeArgs {
+  DataOptions data;  // the clips stepped on (synthetic by default)
+  std::string out = "out/tape";
+  std::uint64_t seed = 1;
+  long full_hidden = 256;
+};
+void add_tape_options(CLI::App& command, TapeArgs& args);
+int run_tape(const TapeArgs& args);
+
 struct BenchArgs {
   DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)
   wae::ModelConfig config;

@@ -1,15 +1,24 @@
 // tape-example: the library in one screen. Fits y = tanh(x·W1ᵀ + b1)·W2ᵀ to a noisy sine with the
 // tape and plain gradient descent, printing the loss as it falls.
 //   B = 64 points, 1 input, H = 16 hidden units, 1 output.
+//   tape-example --dot FILE   also writes the last step's tape as Graphviz DOT (dot -Tsvg FILE).
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "autodiff/autodiff.hpp"
 #include "autodiff/random.hpp"
+#include "autodiff/tape_graph.hpp"
+#include "nn/io/atomic_file.hpp"
 
-int main() {
+int main(int argc, char** argv) {
+  const char* dot = argc == 3 && std::strcmp(argv[1], "--dot") == 0 ? argv[2] : nullptr;
+  if (argc != 1 && !dot) {
+    std::fprintf(stderr, "usage: tape-example [--dot FILE]\n");
+    return 2;
+  }
   using M = ad::Tensor<float>;
   std::mt19937_64 rng(7);
   auto normal = [](std::mt19937_64& r) { return float(ad::standard_normal(r)); };
@@ -24,16 +33,22 @@ int main() {
 
   ad::Tape<float> tape;
   const float lr = 0.05f;
+  ad::NodeNames names;
   for (int step = 0; step <= 2000; ++step) {
     tape.clear();  // same shapes every step: the tape reuses its memory
-    auto w1 = tape.leaf(W1), c1 = tape.leaf(b1), w2 = tape.leaf(W2);
-    auto h = ad::tanh(ad::matmul_nt(tape.constant(X), w1) + c1);  // [B, H]
-    auto err = ad::matmul_nt(h, w2) - tape.constant(Y);            // [B, 1]
-    auto loss = ad::mean(ad::square(err));                          // [1, 1]
+    auto w1 = tape.leaf(W1), c1 = tape.leaf(b1), w2 = tape.leaf(W2), x = tape.constant(X), y = tape.constant(Y);
+    auto h = ad::tanh(ad::matmul_nt(x, w1) + c1);  // [B, H]
+    auto err = ad::matmul_nt(h, w2) - y;           // [B, 1]
+    auto loss = ad::mean(ad::square(err));         // [1, 1]
     tape.backward(loss);
     W1 -= lr * w1.grad();
     b1 -= lr * c1.grad();
     W2 -= lr * w2.grad();
     if (step % 250 == 0) std::printf("step %4d  loss %.5f\n", step, loss.value()(0, 0));
+    names = {{w1.id(), "W1"}, {c1.id(), "b1"}, {w2.id(), "W2"}, {x.id(), "X"}, {y.id(), "Y"}};
+  }
+  if (dot) {
+    io::write_file_atomically(dot, ad::tape_dot(tape, names));  // the last step's tape, still recorded
+    std::printf("the last step's tape (%ld nodes): %s\n", static_cast<long>(tape.size()), dot);
   }
 }

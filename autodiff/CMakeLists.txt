@@ -11,3 +11,8 @@ find_package(Ceres REQUIRED)
 add_library(autodiff_gradcheck INTERFACE)
 target_include_directories(autodiff_gradcheck SYSTEM INTERFACE ${CERES_INCLUDE_DIRS})
 target_link_libraries(autodiff_gradcheck INTERFACE autodiff)
+
+# tape_graph.hpp: the tape as Graphviz DOT and as JSON.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(autodiff_graph INTERFACE)
+target_link_libraries(autodiff_graph INTERFACE autodiff nlohmann_json::nlohmann_json)

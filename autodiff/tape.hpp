@@ -83,6 +83,7 @@ struct Node {
   using Backward = void (*)(Tape<T>&, const Node&);
 
   const char* op = "leaf";
+  const char* parts = nullptr;  // a fused op's composed parts, for the pictures (tape_graph.hpp)
   Index id = -1;  // its place on the tape
   Tensor<T> value;
   Tensor<T> grad;
@@ -239,6 +240,7 @@ class Tape {
     Node<T>& n = nodes_[size_];
     n.id = size_++;
     n.op = op;
+    n.parts = nullptr;
     n.backward = backward;
     n.requires_grad = false;
     n.inputs.clear();  // keeps its capacity; `saved` and `scratch` are kept whole for the op to reuse

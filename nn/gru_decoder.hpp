@@ -132,6 +132,7 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   ad::Tape<T>& tape = h0.tape();
   ad::Node<T>& y =
       tape.record("gru_decoder", {h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out}, &detail::gru_decoder_backward<T>);
+  y.parts = "a frame: gru_cell on the last output y, then y = h·W_outᵀ + b_out (+ y, residual)";
   y.j = residual ? 1 : 0;
   y.saved.resize(detail::kDecSavedCount);
   y.scratch.resize(detail::kDecScratchCount);

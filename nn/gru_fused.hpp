@@ -148,6 +148,11 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
 // forward's W_hh packed for the products, the backward's W_hhᵀ likewise, and its gradients,
 // each in a slot of its own, so that every slot keeps one size from step to step.
 enum GruSaved : size_t { kRzn, kG, kGruSavedCount };
+
+// The composed ops one gru_cell stands for (nn/gru.hpp's gru_update), as the tape's pictures name them.
+inline constexpr const char* kGruCellParts =
+    "x·W_ihᵀ + b_ih, h·W_hhᵀ + b_hh (matmul_nt, add), r and z (slice_cols, add, sigmoid), "
+    "n = tanh(· + r ∘ ·), h' = n + z ∘ (h − n) (mul, sub, add)";
 enum GruScratch : size_t { kPackedW, kPackedWt, kDg, kDaN, kDh, kCarry, kGruScratchCount };
 
 // One step's backward (see the header): dh' is the node's gradient.
@@ -238,6 +243,7 @@ ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh
   detail::check_gru_shapes("gru_cell", B, x, h, w_ih, w_hh, b_ih, b_hh);
   ad::Tape<T>& tape = x.tape();
   ad::Node<T>& y = tape.record("gru_cell", {x, h, w_ih, w_hh, b_ih, b_hh}, &detail::gru_cell_backward<T>);
+  y.parts = detail::kGruCellParts;
   y.saved.resize(detail::kGruSavedCount);
   y.scratch.resize(detail::kGruScratchCount);
   Tensor<T>& rzn = y.saved[detail::kRzn];
@@ -269,6 +275,7 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   ad::Tape<T>& tape = X.tape();
   ad::Node<T>& y =
       tape.record("gru_sequence", {X, h0, w_ih, w_hh, b_ih, b_hh}, &detail::gru_sequence_backward<T>);
+  y.parts = "X·W_ihᵀ + b_ih for every frame, then a gru_cell a frame";
   y.i = B;
   y.saved.resize(detail::kGruSavedCount);
   y.scratch.resize(detail::kGruScratchCount);

@@ -14,10 +14,11 @@ done
 
 if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/../shared/data/h36m; fi
 
-# Chromium for the viewer's browser test (tests/apps/viewer_browser_test.cpp); where it cannot be
-# installed, that test says so and is skipped.
-scripts/install-packages.sh chromium ||
-  echo "test.sh: Debian's chromium could not be installed; the viewer's browser test will be skipped" >&2
+# Chromium for the viewer's browser test (tests/apps/viewer_browser_test.cpp) and Graphviz for the
+# test that renders a training step's tape; where they cannot be installed, those tests say so and
+# are skipped.
+scripts/install-packages.sh chromium graphviz ||
+  echo "test.sh: Debian's chromium and graphviz could not be installed; the tests that need them will be skipped" >&2
 scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
 (cd build/release && ctest --output-on-failure -j "$(nproc)")
 # The evidence: per op, the worst relative error of the Jet, Jacobian and finite-difference checks.

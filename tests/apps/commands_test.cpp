@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -554,6 +555,39 @@ TEST_F(Commands, ViewerPagesOfTheWrittenClips) {
   r = run("view " + root_ + "/no-such-folder");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("no-such-folder"), std::string::npos) << r.output;
+}
+
+// The graph of a tiny model's training step (composed ops: one node each) and the by-op summary of
+// a full-size one, fused beside composed. Graphviz renders the graph where it is installed.
+TEST_F(Commands, TapeDrawsAStepAndSumsUpAFullOne) {
+  const std::string out = root_ + "/tape";
+  const Result r = run("tape --hidden 16 --synthetic-dir " + synthetic() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json step = nlohmann::json::parse(io::read_file(out + "/step.json"));
+  std::map<std::string, int> ops;
+  int named = 0, first_turn = 0;
+  for (const nlohmann::json& n : step.at("nodes")) {
+    ++ops[n.at("op").get<std::string>()];
+    named += n.contains("name");
+    if (n.at("backward_turn") == 1) first_turn = n.at("id");
+  }
+  EXPECT_EQ(ops.count("gru_sequence") + ops.count("gru_decoder"), 0u);  // composed: no fused node
+  EXPECT_GT(ops["sigmoid"], 0);
+  EXPECT_EQ(ops["tanh"] % 3, 0) << "a tanh a frame, T = 3";
+  EXPECT_GT(named, 8);  // the parameters, by their dotted names
+  EXPECT_EQ(first_turn, int(step.at("nodes").size()) - 1);  // backward starts at the loss, the newest node
+  const nlohmann::json sum = nlohmann::json::parse(io::read_file(out + "/summary.json"));
+  EXPECT_EQ(sum.at("hidden"), 16);
+  EXPECT_TRUE(sum.at("fused").at("ops").contains("gru_sequence"));
+  EXPECT_TRUE(sum.at("fused").at("ops").contains("gru_decoder"));
+  EXPECT_FALSE(sum.at("composed").at("ops").contains("gru_sequence"));
+  EXPECT_GT(sum.at("composed").at("nodes").get<int>(), 10 * sum.at("fused").at("nodes").get<int>());
+  EXPECT_NE(r.output.find("composed nodes"), std::string::npos) << r.output;
+  if (shell("command -v dot >/dev/null 2>&1").status != 0)
+    GTEST_SKIP() << "Graphviz's dot is not installed (scripts/test.sh installs it): the step's graph was not rendered";
+  const ShellResult svg = shell("dot -Tsvg " + out + "/step.dot -o " + out + "/step.svg 2>&1");
+  EXPECT_EQ(svg.status, 0) << svg.output;
+  EXPECT_NE(io::read_file(out + "/step.svg").find("backward turn 1"), std::string::npos);
 }
 
 TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {

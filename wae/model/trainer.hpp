@@ -97,6 +97,9 @@ class Trainer {
   // Starts from the weights of `path` (a checkpoint or a weights file), nothing else.
   void init_weights(const std::string& path);
 
+  // The record of the last step or validation: its forward pass and, after a step, its gradients
+  // (autodiff/tape_graph.hpp draws it).
+  const ad::Tape<float>& tape() const { return tape_; }
   SequentialWAE<float>& model() { return model_; }
   const MotionData& data() const { return data_; }
   const ModelConfig& config() const { return config_; }
