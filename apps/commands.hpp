@@ -130,6 +130,7 @@ int run_denoise(const RepairArgs& args);
 void add_view_flag(CLI::App& command, bool& view);
 void write_views(const std::string& folder, const wae::ViewerLayout& layout, bool page);
 void print_viewer(const std::string& page);
+std::string file_url(const std::string& path);  // file:///abs/path, percent-encoded
 struct ViewArgs {
   std::string folder;
 };

@@ -59,7 +59,7 @@ int run_demo(const DemoArgs& a) {
   if (int rc = run_evaluate(e)) return rc;
   fmt::print("\nall files are under {}/: train/ (checkpoints, train_log.csv, loss.png), sample/, reconstruct/,\n"
              "interpolate/ (BVH, 99-value text, filmstrip PNG and view.html each), evaluate/ (evaluation.json)\n"
-             "watch the samples move: open {} in a browser\n", a.out, (fs::absolute(dir("sample")) / "view.html").lexically_normal().string());
+             "watch the samples move: open {} in a browser\n", a.out, file_url(dir("sample") + "/view.html"));
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <random>
 
 #include "autodiff/autodiff.hpp"
@@ -48,7 +49,12 @@ int main(int argc, char** argv) {
     names = {{w1.id(), "W1"}, {c1.id(), "b1"}, {w2.id(), "W2"}, {x.id(), "X"}, {y.id(), "Y"}};
   }
   if (dot) {
-    io::write_file_atomically(dot, ad::tape_dot(tape, names));  // the last step's tape, still recorded
+    try {
+      io::write_file_atomically(dot, ad::tape_dot(tape, names));  // the last step's tape, still recorded
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 1;
+    }
     std::printf("the last step's tape (%ld nodes): %s\n", static_cast<long>(tape.size()), dot);
   }
 }

@@ -7,9 +7,11 @@
 //   fmt::print("{}", ad::format_summary(ad::tape_summary(tape)));        // nodes and memory by op
 //
 // Each node shows its id, its op, its shape and whether it needs a gradient, and the bytes of its
-// value, its gradient and what its op saved for backward (Node::saved, Node::scratch); each edge
-// runs from an input to the op that read it. A node that needs a gradient and has a backward also
-// shows its turn in the reverse sweep: backward visits the tape newest first, so the loss is turn 1.
+// value, its gradient and what its op saved for backward (Node::saved, Node::scratch: the memory its
+// slot holds, which clear() keeps for the next op recorded there); each edge runs from an input to
+// the op that read it. A node that needs a gradient and has a backward also shows its turn in the
+// reverse sweep, which visits the tape newest first: backward(loss) from the newest node, as a
+// training step's, makes the loss turn 1.
 // A fused op is one node; its `parts` name the composed ops it stands for.
 //
 // `names` labels leaves (parameters by their dotted names, say); nodes not in it show their op.

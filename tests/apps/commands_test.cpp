@@ -80,12 +80,14 @@ class Commands : public testing::Test {
   // a process of its own) and copied into each process's folder: under the sanitizers the training
   // costs 5 s of CPU, and there are 30 processes. Its folder is kept like the synthetic one: the
   // first process trains it while the others wait on its lock, and its marker names the training's
-  // options and the program's build, so a rebuilt program trains it again.
+  // options, the program's build and OMP_NUM_THREADS, so a rebuilt program trains it again.
   static void SetUpTestSuite() {
     root_ = (fs::temp_directory_path() / fs::path("motion-wae-commands-" + std::to_string(::getpid()))).string();
     fs::remove_all(root_);
+    const char* threads = std::getenv("OMP_NUM_THREADS");  // the products' sums depend on the threads
     const std::string version = train_args("OUT", 6) + " program " + std::to_string(fs::file_size(MWAE_BINARY)) + " " +
-                                std::to_string(fs::last_write_time(MWAE_BINARY).time_since_epoch().count());
+                                std::to_string(fs::last_write_time(MWAE_BINARY).time_since_epoch().count()) +
+                                " threads " + (threads ? threads : "default");
     try {
       wae::generated_folder(MWAE_SUITE_MODEL_DIR, version, [](const std::string& dir) {
         const Result r = run(train_args(dir, 6));
@@ -520,6 +522,9 @@ TEST_F(Commands, ViewerPagesOfTheWrittenClips) {
   wae::ViewerLayout layout = wae::read_layout(s + "/view.json");
   ASSERT_EQ(layout.rows.size(), 2u);  // 5 samples in rows of ⌈√5⌉ = 3
   EXPECT_EQ(layout.rows[1].clips.back().file, "sample_04.bvh");
+  // A page written before is written again with the clips, --view or not.
+  ASSERT_EQ(run("sample --count 2 --checkpoint " + checkpoint() + " --out " + s).status, 0);
+  EXPECT_EQ(io::read_file(s + "/view.html").find("id=\"bvh-2\""), std::string::npos) << "the page still holds 5 clips";
   // Without --view, the layout alone.
   ASSERT_EQ(run("reconstruct --count 2 --checkpoint " + checkpoint() + data() + " --out " + rec).status, 0);
   EXPECT_FALSE(fs::exists(rec + "/view.html"));
@@ -548,6 +553,13 @@ TEST_F(Commands, ViewerPagesOfTheWrittenClips) {
   std::ofstream(rec + "/view.json") << R"({"rows": 1})";
   r = run("view " + rec);
   EXPECT_NE(r.output.find(rec + "/view.json: \"rows\" is not a non-empty array"), std::string::npos) << r.output;
+  // An address a browser reads as it is: a space and a '#' percent-encoded.
+  const std::string odd = root_ + "/view #1";
+  fs::create_directories(odd);
+  fs::copy_file(s + "/sample_00.bvh", odd + "/a.bvh");
+  r = run("view '" + odd + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("/view%20%231/view.html"), std::string::npos) << r.output;
   fs::create_directories(root_ + "/view-empty");
   r = run("view " + root_ + "/view-empty");
   EXPECT_NE(r.status, 0);
@@ -573,7 +585,7 @@ TEST_F(Commands, TapeDrawsAStepAndSumsUpAFullOne) {
   }
   EXPECT_EQ(ops.count("gru_sequence") + ops.count("gru_decoder"), 0u);  // composed: no fused node
   EXPECT_GT(ops["sigmoid"], 0);
-  EXPECT_EQ(ops["tanh"] % 3, 0) << "a tanh a frame, T = 3";
+  EXPECT_EQ(ops["tanh"], 6) << "a tanh a frame of the encoder and of the decoder, T = 3";
   EXPECT_GT(named, 8);  // the parameters, by their dotted names
   EXPECT_EQ(first_turn, int(step.at("nodes").size()) - 1);  // backward starts at the loss, the newest node
   const nlohmann::json sum = nlohmann::json::parse(io::read_file(out + "/summary.json"));

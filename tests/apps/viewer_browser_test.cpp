@@ -1,8 +1,9 @@
 // The viewer in a real browser: `motion-wae sample --view` writes a page, headless Chromium opens it
 // from file:// as a double-click would, and the test looks at what it drew. No console message;
-// in every cell the skeleton drawn in its colour; two screenshots at different times differ in every
-// cell (it plays); the frame count shown is the BVH's. Skipped, saying so, only where no Chromium is
-// installed (scripts/test.sh installs Debian's; MWAE_CHROMIUM names another).
+// in every cell the skeleton drawn in its colour; it plays; two screenshots at different frames
+// differ in every cell whose clip moves between them (12 of the 16 at least); the frame count shown
+// is the BVH's. Skipped, saying so, only where no Chromium is installed (scripts/test.sh installs
+// Debian's; MWAE_CHROMIUM names another).
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -16,7 +16,8 @@ if(MWAE_THREE_TARBALL)
 elseif(NOT EXISTS ${three_tgz})
   set(three_url https://registry.npmjs.org/three/-/three-${MWAE_THREE_VERSION}.tgz)
   message(STATUS "Downloading three.js ${MWAE_THREE_VERSION} from the npm registry")
-  file(DOWNLOAD ${three_url} ${three_tgz}.part STATUS status TLS_VERIFY ON)
+  # EXPECTED_HASH: a download of other bytes (a proxy's error page, say) fails and is removed.
+  file(DOWNLOAD ${three_url} ${three_tgz}.part STATUS status TLS_VERIFY ON EXPECTED_HASH SHA512=${MWAE_THREE_SHA512})
   list(GET status 0 code)
   if(NOT code EQUAL 0)
     file(REMOVE ${three_tgz}.part)
@@ -29,15 +30,14 @@ file(SHA512 ${three_tgz} three_hash)
 if(NOT three_hash STREQUAL MWAE_THREE_SHA512)
   message(FATAL_ERROR "${three_tgz}: SHA-512 ${three_hash} is not three@${MWAE_THREE_VERSION}'s ${MWAE_THREE_SHA512}")
 endif()
-set(three_files package/LICENSE package/build/three.min.js package/examples/js/loaders/BVHLoader.js
+set(three_files package/build/three.min.js package/examples/js/loaders/BVHLoader.js
                 package/examples/js/controls/OrbitControls.js)
 if(NOT EXISTS ${three_dir}/package/build/three.min.js)
   file(ARCHIVE_EXTRACT INPUT ${three_tgz} DESTINATION ${three_dir} PATTERNS ${three_files})
 endif()
 
 # The page's files, compiled into the program as string constants (page_assets.hpp).
-set(assets three_license=${three_dir}/package/LICENSE
-           three_js=${three_dir}/package/build/three.min.js
+set(assets three_js=${three_dir}/package/build/three.min.js
            bvh_loader_js=${three_dir}/package/examples/js/loaders/BVHLoader.js
            orbit_controls_js=${three_dir}/package/examples/js/controls/OrbitControls.js
            viewer_html=${CMAKE_CURRENT_SOURCE_DIR}/page/viewer.html

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <utility>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -19,10 +21,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void replace(std::string& text, const std::string& marker, const std::string& with) {
-  const auto at = text.find(marker);
-  if (at == std::string::npos) throw std::logic_error("viewer.html has no " + marker);
-  text.replace(at, marker.size(), with);
+// The template with its markers filled, each found in the template itself: a label or clip that
+// happens to hold a marker's text is inserted as it is, never filled in turn.
+std::string fill(std::string_view page, const std::vector<std::pair<std::string, std::string>>& fills) {
+  std::string out;
+  std::size_t from = 0;
+  for (const auto& [marker, with] : fills) {
+    const auto at = page.find(marker, from);
+    if (at == std::string_view::npos) throw std::logic_error("viewer.html has no " + marker + " after the markers before it");
+    out.append(page.substr(from, at - from)).append(with);
+    from = at + marker.size();
+  }
+  return out.append(page.substr(from));
 }
 
 // The layout as the page's script reads it: each clip's file replaced by the index of its text.
@@ -58,15 +68,13 @@ std::string viewer_page(const ViewerLayout& layout, const std::vector<std::strin
   }
   const std::string scripts = script(page_assets::three_js) + script(page_assets::bvh_loader_js) +
                               script(page_assets::orbit_controls_js) + script(page_assets::viewer_js);
-  std::string page(page_assets::viewer_html);
-  replace(page, "@CSS@", std::string(page_assets::viewer_css));
-  replace(page, "@DATA@", data);
-  replace(page, "@SCRIPTS@", scripts);
-  return page;
+  return fill(page_assets::viewer_html, {{"@CSS@", std::string(page_assets::viewer_css)}, {"@DATA@", data}, {"@SCRIPTS@", scripts}});
 }
 
 std::string write_viewer(const std::string& folder, const ViewerLayout& layout) {
   std::vector<std::string> texts;
+  std::string first;  // the first clip, whose frame time the timeline keeps
+  double frame_time = 0;
   for (const ViewerRow& row : layout.rows)
     for (const ViewerClip& c : row.clips) {
       const std::string path = (fs::path(folder) / c.file).string();
@@ -80,6 +88,10 @@ std::string write_viewer(const std::string& folder, const ViewerLayout& layout) 
         if (std::find(ch.begin(), ch.end(), p) == ch.end())
           throw std::runtime_error(fmt::format("{}: the root has no Xposition, Yposition and Zposition channels, "
                                                "which the viewer places the figure by", path));
+      if (first.empty()) first = path, frame_time = bvh.frame_time;
+      if (std::abs(bvh.frame_time - frame_time) > 1e-9 * frame_time)
+        throw std::runtime_error(fmt::format("{}: Frame Time {} s, where {} has {} s; the viewer's one timeline plays "
+                                             "clips of one frame rate", path, bvh.frame_time, first, frame_time));
       if (c.boundary >= bvh.motion.rows())
         throw std::runtime_error(fmt::format("{}: boundary {} is past its {} frames", path, c.boundary, bvh.motion.rows()));
       if (text.find('<') != std::string::npos) throw std::runtime_error(path + ": holds '<', which no BVH does");

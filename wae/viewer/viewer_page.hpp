@@ -22,8 +22,9 @@ std::string viewer_page(const ViewerLayout& layout, const std::vector<std::strin
 // Reads the layout's clips from `folder` and writes folder/view.html atomically; returns its path.
 // Every clip is parsed first, so a bad file gives "<file>:<line>: <what>" rather than a page that
 // fails in the browser. Throws std::runtime_error naming the file: one it cannot read, a BVH with
-// other than one root (three.js's loader reads one), a root without position channels, or a
-// boundary past the clip's last frame.
+// other than one root (three.js's loader reads one), a root without position channels, a
+// boundary past the clip's last frame, or a frame time other than the first clip's (one timeline
+// plays them all).
 std::string write_viewer(const std::string& folder, const ViewerLayout& layout);
 
 }  // namespace wae
