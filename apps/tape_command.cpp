@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <map>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -16,6 +18,8 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr long kFullBatch = 32;  // the full-size step's clips, as train's default
 
 wae::TrainOptions options_of(long batch, std::uint64_t seed) {
   wae::TrainOptions options;
@@ -66,32 +70,31 @@ int run_tape(const TapeArgs& a) {
   std::map<bool, ad::TapeSummary> summary;
   for (bool fused : {true, false}) {
     full.fused = fused;
-    wae::Trainer trainer(full, options_of(32, a.seed), data);
+    wae::Trainer trainer(full, options_of(kFullBatch, a.seed), data);
     trainer.step();
     summary[fused] = ad::tape_summary(trainer.tape());
   }
-  fmt::print("\none training step of H {} Z {} T {} D {}, batch 32, by op:\n", full.hidden, full.latent, full.frames, full.dims);
+  fmt::print("\none training step of H {} Z {} T {} D {}, batch {}, by op:\n", full.hidden, full.latent, full.frames,
+             full.dims, kFullBatch);
   fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "", "fused nodes", "fused memory", "composed nodes", "composed memory");
-  std::map<std::string, std::pair<const ad::OpSummary*, const ad::OpSummary*>> rows;
-  for (const ad::OpSummary& o : summary[false].ops) rows[o.op].second = &o;
-  for (const ad::OpSummary& o : summary[true].ops) rows[o.op].first = &o;
+  const auto find = [&](bool fused, const std::string& op) -> const ad::OpSummary* {
+    for (const ad::OpSummary& o : summary[fused].ops)
+      if (o.op == op) return &o;
+    return nullptr;
+  };
   const auto cells = [](const ad::OpSummary* o) {
     return o ? fmt::format("{:>14} {:>14}", o->nodes, ad::format_bytes(o->bytes.total())) : fmt::format("{:>14} {:>14}", "", "");
   };
-  for (const ad::OpSummary& o : summary[false].ops) fmt::print("{:<16} {} {}\n", o.op, cells(rows[o.op].first), cells(&o));
+  std::vector<std::string> order;  // the composed step's ops, most memory first, then the fused ops alone
+  for (const ad::OpSummary& o : summary[false].ops) order.push_back(o.op);
   for (const ad::OpSummary& o : summary[true].ops)
-    if (!rows[o.op].second) fmt::print("{:<16} {} {}\n", o.op, cells(&o), cells(nullptr));
+    if (!find(false, o.op)) order.push_back(o.op);
+  for (const std::string& op : order) fmt::print("{:<16} {} {}\n", op, cells(find(true, op)), cells(find(false, op)));
   fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "all", summary[true].nodes, ad::format_bytes(summary[true].bytes.total()),
              summary[false].nodes, ad::format_bytes(summary[false].bytes.total()));
 
-  nlohmann::json j;
-  for (bool fused : {true, false}) {
-    nlohmann::json ops = nlohmann::json::object();
-    for (const ad::OpSummary& o : summary[fused].ops)
-      ops[o.op] = {{"nodes", o.nodes}, {"value_bytes", o.bytes.value}, {"grad_bytes", o.bytes.grad}, {"saved_bytes", o.bytes.saved}};
-    j[fused ? "fused" : "composed"] = {{"nodes", summary[fused].nodes}, {"bytes", summary[fused].bytes.total()}, {"ops", ops}};
-  }
-  j["hidden"] = full.hidden, j["frames"] = full.frames, j["batch"] = 32;
+  nlohmann::json j = {{"fused", ad::summary_json(summary[true])}, {"composed", ad::summary_json(summary[false])},
+                      {"hidden", full.hidden}, {"frames", full.frames}, {"batch", kFullBatch}};
   const std::string path = (fs::path(a.out) / "summary.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("summary     {}\n", path);

@@ -5,6 +5,7 @@
 //   std::ofstream("step.dot") << ad::tape_dot(tape, {{w.id(), "W"}});   // dot -Tsvg step.dot > step.svg
 //   nlohmann::json j = ad::tape_json(tape);                               // the same, as data
 //   fmt::print("{}", ad::format_summary(ad::tape_summary(tape)));        // nodes and memory by op
+//   nlohmann::json s = ad::summary_json(ad::tape_summary(tape));           // the same, as data
 //
 // Each node shows its id, its op, its shape and whether it needs a gradient, and the bytes of its
 // value, its gradient and what its op saved for backward (Node::saved, Node::scratch: the memory its
@@ -35,6 +36,10 @@ using NodeNames = std::map<Index, std::string>;
 struct NodeBytes {
   std::size_t value = 0, grad = 0, saved = 0;  // saved: Node::saved and Node::scratch together
   std::size_t total() const { return value + grad + saved; }
+  NodeBytes& operator+=(const NodeBytes& b) {
+    value += b.value, grad += b.grad, saved += b.saved;
+    return *this;
+  }
 };
 
 // The gradient counts once backward has sized it (it keeps that memory across clear()).
@@ -154,15 +159,23 @@ TapeSummary tape_summary(const Tape<T>& tape) {
     OpSummary& o = by_op[n.op];
     o.op = n.op;
     ++o.nodes;
-    o.bytes.value += b.value, o.bytes.grad += b.grad, o.bytes.saved += b.saved;
+    o.bytes += b;
     ++s.nodes;
-    s.bytes.value += b.value, s.bytes.grad += b.grad, s.bytes.saved += b.saved;
+    s.bytes += b;
   }
   for (auto& [op, o] : by_op) s.ops.push_back(o);
   std::sort(s.ops.begin(), s.ops.end(), [](const OpSummary& a, const OpSummary& b) {
     return a.bytes.total() != b.bytes.total() ? a.bytes.total() > b.bytes.total() : a.op < b.op;
   });
   return s;
+}
+
+// The summary as data: {"nodes", "bytes", "ops": {op: {"nodes", "value_bytes", "grad_bytes", "saved_bytes"}}}.
+inline nlohmann::json summary_json(const TapeSummary& s) {
+  nlohmann::json ops = nlohmann::json::object();
+  for (const OpSummary& o : s.ops)
+    ops[o.op] = {{"nodes", o.nodes}, {"value_bytes", o.bytes.value}, {"grad_bytes", o.bytes.grad}, {"saved_bytes", o.bytes.saved}};
+  return {{"nodes", s.nodes}, {"bytes", s.bytes.total()}, {"ops", ops}};
 }
 
 inline std::string format_summary(const TapeSummary& s) {
