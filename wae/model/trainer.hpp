@@ -121,7 +121,6 @@ class Trainer {
   Optimizer optimizer_;
   ClipSampler sampler_;
   std::vector<Clip> validation_clips_;
-  const ClipSampler* validation_sampler_ = nullptr;
   std::unique_ptr<ClipSampler> held_out_;
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
