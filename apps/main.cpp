@@ -2,6 +2,7 @@
 // view, tape, bench, demo.
 //   motion-wae <command> --help   lists a command's options and their defaults.
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -37,6 +38,9 @@ void keep_freed_memory() {
 
 int main(int argc, char** argv) {
   app::keep_freed_memory();
+  // A write beyond the file-size limit (ulimit -f) then fails as a full disk does, and is reported
+  // naming its file, instead of killing the program mid-write.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App cli{"motion-wae: a sequential Wasserstein autoencoder for human motion"};
   cli.require_subcommand(1);
 

@@ -16,12 +16,25 @@
 #include "apps/progress.hpp"
 #include "apps/train_log.hpp"
 #include "nn/checkpoint.hpp"
+#include "nn/io/folder_lock.hpp"
 #include "wae/model/trainer.hpp"
 #include "wae/pictures/line_plot.hpp"
 
 namespace app {
 
 namespace {
+
+// `as` becomes a second name of `file`, replacing what it named in one step (rename). A hard link
+// costs no copy; a file system without them gets a copy. The link is made under a name of
+// AtomicFile's pattern, so one left by a killed run is removed as its temporary files are.
+void keep_as(const std::string& file, const std::string& as) {
+  const std::string link = as + ".linked.tmp";
+  std::filesystem::remove(link);
+  std::error_code no_links;
+  std::filesystem::create_hard_link(file, link, no_links);
+  if (no_links) std::filesystem::copy_file(file, link);
+  std::filesystem::rename(link, as);
+}
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
@@ -113,7 +126,13 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
 int run_train(const TrainArgs& a) {
   set_threads(a.threads);
   if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
-  std::filesystem::create_directories(a.out);
+  std::error_code cannot;
+  std::filesystem::create_directories(a.out, cannot);
+  if (cannot) throw CLI::ValidationError("--out " + a.out, "cannot create the folder: " + cannot.message());
+  // Before anything else: a second run into this folder, or a folder we cannot write, stops here.
+  const io::FolderLock lock(a.out, "motion-wae train");
+  for (const std::string& name : io::remove_abandoned_temporary_files(a.out))
+    fmt::print(stderr, "note: removed {}, left by a run that was stopped while writing\n", name);
   const wae::MotionData data = load_data(a.data);
   print_data_notes(data);
   wae::ModelConfig config = a.config;
@@ -161,9 +180,11 @@ int run_train(const TrainArgs& a) {
                a.data.validation, trainer.validation_clip_count(), config.frames);
   Progress progress(trainer.step_count(), a.steps, a.log_every);
   // The rolling checkpoint keeps the one before it: when a step fails, the checkpoint written just
-  // before holds the very weights that failed, and the one before it is the last good one.
+  // before holds the very weights that failed, and the one before it is the last good one. The
+  // previous one is a second name (a hard link) of the last, given before the last is replaced, so
+  // that a run killed at any moment leaves a complete last.safetensors: there is no moment without one.
   auto save_last = [&] {
-    if (std::filesystem::exists(last)) std::filesystem::rename(last, previous);
+    if (std::filesystem::exists(last)) keep_as(last, previous);
     trainer.save(last);
   };
   // Good: some step ran on its weights and gave finite losses.

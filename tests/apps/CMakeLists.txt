@@ -10,6 +10,15 @@ target_compile_definitions(apps_commands_test PRIVATE MWAE_BINARY="$<TARGET_FILE
                                                    MWAE_SYNTHETIC_DIR="${synthetic_dir}"
                                                    MWAE_SUITE_MODEL_DIR="${CMAKE_CURRENT_BINARY_DIR}/commands-model")
 add_dependencies(apps_commands_test motion-wae)
+# Faults while training (tests/apps/faults_test.cpp); its 50-trial kill loop is a test of its own,
+# label long (minutes), which neither pass of scripts/test.sh runs: `ctest -L long`.
+mwae_test(apps_faults_test SOURCES faults_test.cpp LIBS wae_model LABELS apps FIXTURES synthetic_folder)
+target_compile_definitions(apps_faults_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
+                                                 MWAE_SYNTHETIC_DIR="${synthetic_dir}")
+add_dependencies(apps_faults_test motion-wae)
+add_test(NAME apps_kill_trials_50 COMMAND apps_faults_test --gtest_filter=Faults.KilledAtRandomMoments*)
+set_tests_properties(apps_kill_trials_50 PROPERTIES LABELS long ENVIRONMENT MWAE_KILL_TRIALS=50
+                     FIXTURES_REQUIRED synthetic_folder)
 mwae_test(apps_train_log_test SOURCES train_log_test.cpp ${PROJECT_SOURCE_DIR}/apps/train_log.cpp LIBS nn_io LABELS apps)
 # The viewer in headless Chromium (label browser: the sanitizer pass leaves it out, as what it
 # checks is the page, which the sanitizers do not see).

@@ -39,24 +39,6 @@ using Result = ShellResult;  // output: stdout and stderr together
 
 Result run(const std::string& args) { return shell(std::string(MWAE_BINARY) + " " + args + " 2>&1"); }
 
-// Starts the program without waiting for it: its pid, its output going to `log`.
-pid_t start(const std::string& args, const std::string& log) {
-  std::vector<std::string> words{MWAE_BINARY};
-  std::istringstream in(args);
-  for (std::string w; in >> w;) words.push_back(w);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (std::string& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-    // stderr shares stdout's open file (and so its offset): neither overwrites the other's lines
-    if (!std::freopen(log.c_str(), "w", stdout) || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(126);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -657,7 +639,7 @@ TEST_F(Commands, TrainDefaultsAreResidualAndMirroredAndSwitchOff) {
 
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   const std::string out = root_ + "/interrupted", log = root_ + "/interrupted.txt";
-  const pid_t pid = start(train_args(out, 1000000, 1000000), log);  // no rolling checkpoint: Ctrl-C's own
+  const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(out, 1000000, 1000000), log);  // no rolling checkpoint: Ctrl-C's own
   ASSERT_GT(pid, 0);
   // Interrupt once training is under way (its first log row is written at step 2).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);

@@ -23,17 +23,18 @@ TrainedModel load_trained_model(const std::string& path) {
       throw std::runtime_error(fmt::format("{}: not a motion-wae model: its metadata has no '{}'", path, key));
     return it->second;
   };
+  const std::string &config = field("config"), &actions = field("actions"), &normalization = field("normalization");
   TrainedModel m;
   try {
-    m.config = config_from_json(nlohmann::json::parse(field("config")));
-    m.actions = nlohmann::json::parse(field("actions")).get<std::vector<std::string>>();
+    m.config = config_from_json(nlohmann::json::parse(config));
+    m.actions = nlohmann::json::parse(actions).get<std::vector<std::string>>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(fmt::format("{}: malformed metadata: {}", path, e.what()));
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("{}: {}", path, e.what()));
   }
   try {
-    m.stats = Normalization::from_json(field("normalization"));
+    m.stats = Normalization::from_json(normalization);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("{}: metadata 'normalization': {}", path, e.what()));
   }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "autodiff/random.hpp"
@@ -230,32 +231,53 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
     if (it == meta.end()) throw std::runtime_error(fmt::format("{}: not a motion-wae training checkpoint (no '{}')", path, key));
     return it->second;
   };
-  const ModelConfig saved = config_from_json(nlohmann::json::parse(field("config")));
-  if (to_json(saved) != to_json(config_))
-    throw std::runtime_error(fmt::format("{}: it was trained with configuration {}, this run has {}", path,
-                                         to_json(saved).dump(), to_json(config_).dump()));
+  auto parse = [&](const char* key) {
+    try {
+      return nlohmann::json::parse(field(key));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(fmt::format("{}: malformed metadata '{}': {}", path, key, e.what()));
+    }
+  };
+  // Each key whose value differs, and its text: "--hidden 12 (this run: 8)".
+  auto differing = [](const nlohmann::json& saved, const nlohmann::json& now) {
+    std::vector<std::pair<std::string, std::string>> found;
+    for (const auto& [key, value] : saved.items()) {
+      if (!now.contains(key) || now.at(key) == value) continue;
+      std::string name = key == "dims" ? "the data's dims" : "--" + key;
+      std::replace(name.begin(), name.end(), '_', '-');
+      found.emplace_back(key, fmt::format("{} {} (this run: {})", name, value.dump(), now.at(key).dump()));
+    }
+    return found;
+  };
+  const nlohmann::json config_metadata = parse("config");
+  nlohmann::json saved_config;
+  try {
+    saved_config = to_json(config_from_json(config_metadata));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("{}: {}", path, e.what()));
+  }
+  std::vector<std::string> other_model;
+  for (const auto& [key, text] : differing(saved_config, to_json(config_))) other_model.push_back(text);
+  if (!other_model.empty())
+    throw std::runtime_error(fmt::format("{}: it holds another model: {}; give the same model options to continue it",
+                                         path, fmt::join(other_model, ", ")));
   // An exact continuation needs the same options (the seed drives the dropout masks and the
   // validation draws; the augmentation and the schedule shape every step) and the same data (the
   // statistics are refitted from the data options, so they tell --data, --subjects, --actions and
   // --mirror apart). An option a checkpoint predates was at its default then. The learning-rate
   // schedule alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
-  nlohmann::json saved_options = options_json(TrainOptions{});
-  saved_options.update(nlohmann::json::parse(field("train_options")));
-  const nlohmann::json now = options_json(options_);
+  nlohmann::json saved_options = options_json(TrainOptions{}), saved = parse("train_options");
+  if (!saved.is_object()) throw std::runtime_error(fmt::format("{}: malformed metadata 'train_options': not an object", path));
+  saved_options.update(saved);
   const std::vector<std::string> schedule = {"lr", "lr_decay", "lr_decay_every", "warmup"};
-  std::string differences;
-  std::vector<std::string> changed;
-  for (const auto& [key, value] : saved_options.items()) {
-    if (!now.contains(key) || now.at(key) == value) continue;
-    std::string option = "--" + key;
-    std::replace(option.begin(), option.end(), '_', '-');
-    const std::string text = fmt::format("{} {} (this run: {})", option, value.dump(), now.at(key).dump());
-    if (std::find(schedule.begin(), schedule.end(), key) != schedule.end()) changed.push_back(text);
-    else differences += (differences.empty() ? "" : ", ") + text;
+  std::vector<std::string> differences, changed;
+  for (const auto& [key, text] : differing(saved_options, options_json(options_))) {
+    const bool in_schedule = std::find(schedule.begin(), schedule.end(), key) != schedule.end();
+    (in_schedule ? changed : differences).push_back(text);
   }
   if (!differences.empty())
     throw std::runtime_error(fmt::format("{}: it was trained with {}; give the same options to continue it exactly",
-                                         path, differences));
+                                         path, fmt::join(differences, ", ")));
   if (field("normalization") != data_.stats.to_json() || field("actions") != nlohmann::json(data_.actions).dump())
     throw std::runtime_error(fmt::format(
         "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "

@@ -1,0 +1,237 @@
+// Bad luck while training, tried on the program itself: killed at random moments (during a
+// checkpoint's write among them), a file-size limit as a full disk, a read-only output folder, two
+// runs into one folder, and checkpoints of another model or format given to the commands. Each
+// must end in a clear error naming the file or option at fault, and lose nothing already saved.
+//
+// The kill trials: MWAE_KILL_TRIALS of them (5 here; the test apps_kill_trials_50, label long,
+// runs 50; docs/reliability.md records its output).
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nn/checkpoint.hpp"
+#include "nn/safetensors.hpp"
+#include "wae/model/trained_model.hpp"
+#include "tests/apps/csv_log.hpp"
+#include "tests/apps/shell.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+ShellResult run(const std::string& args) { return shell(std::string(MWAE_BINARY) + " " + args + " 2>&1"); }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// The names of the temporary files in `folder` (AtomicFile's, and the rolling checkpoint's link).
+std::vector<std::string> temporary_files_in(const std::string& folder) {
+  std::vector<std::string> found;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder))
+    if (e.path().extension() == ".tmp") found.push_back(e.path().filename().string());
+  return found;
+}
+
+class Faults : public testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = (fs::temp_directory_path() / ("motion-wae-faults-" + std::to_string(::getpid()))).string();
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  // A tiny model that writes a checkpoint and a log row at every step.
+  static std::string train_args(const std::string& out, long steps) {
+    return "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps " + std::to_string(steps) +
+           " --log-every 1 --checkpoint-every 1 --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR " --out " + out;
+  }
+  std::string root_;
+};
+
+TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
+  const char* env = std::getenv("MWAE_KILL_TRIALS");
+  const int trials = env ? std::atoi(env) : 5;
+  ASSERT_GT(trials, 0);
+  const std::string out = root_ + "/run", log = root_ + "/trial.txt";
+  std::mt19937_64 rng(20261217);
+  // From the program's start: the first moments load the data and write nothing; then every step
+  // writes a log row and a checkpoint (fsynced), which is most of a step's time.
+  std::uniform_int_distribution<int> delay_ms(50, 1500);
+  long last_step = 0;
+  int with_checkpoint = 0, mid_write = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    std::string args = train_args(out, 1000000);
+    const bool resuming = fs::exists(out + "/last.safetensors");
+    if (resuming) args += " --resume " + out + "/last.safetensors";
+    const pid_t pid = start(std::string(MWAE_BINARY) + " " + args, log);
+    ASSERT_GT(pid, 0);
+    const int ms = delay_ms(rng);
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    kill(pid, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    // Killed, unless it failed on its own before: then its output says why.
+    ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended by itself:\n" << read_text(log);
+    if (!temporary_files_in(out).empty()) ++mid_write;
+    if (!fs::exists(out + "/last.safetensors")) {
+      EXPECT_FALSE(resuming) << "trial " << trial << ": a run resumed from last.safetensors and lost it";
+      continue;
+    }
+    ++with_checkpoint;
+    // The checkpoint loads in full (metadata, every tensor, the training state), and the run made
+    // progress or stood still, never went back.
+    const std::string last = out + "/last.safetensors";
+    try {
+      const wae::TrainedModel m = wae::load_trained_model(last);
+      const nn::SafetensorsFile file = nn::read_safetensors(last);
+      nn::checkpoint_rng(file);
+      const long step = nn::checkpoint_step(file);
+      EXPECT_GE(step, last_step) << "trial " << trial << " after " << ms << " ms";
+      last_step = step;
+    } catch (const std::exception& e) {
+      FAIL() << "trial " << trial << " after " << ms << " ms: " << e.what();
+    }
+  }
+  std::printf("%d kill trials: %d left a checkpoint, %d were killed while writing a file (a temporary file was "
+              "left); the last checkpoint was of step %ld\n",
+              trials, with_checkpoint, mid_write, last_step);
+  ASSERT_GT(with_checkpoint, 0) << "no trial lived long enough to write a checkpoint";
+  // The run, resumed once more, finishes: the log holds each step once, in order, and the
+  // temporary files of the killed writers are gone.
+  const ShellResult r = run(train_args(out, last_step + 3) + " --resume " + out + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/final.safetensors"));
+  EXPECT_TRUE(temporary_files_in(out).empty());
+  const CsvLog csv = read_csv_log(out + "/train_log.csv");
+  const std::vector<double>& steps = csv.column("step");
+  ASSERT_EQ(steps.size(), std::size_t(last_step + 3));
+  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_EQ(steps[k], double(k + 1)) << "row " << k;
+  if (trials >= 20) {
+    EXPECT_GT(mid_write, 0) << "no kill landed during a write: the trials did not test one";
+  }
+}
+
+TEST_F(Faults, ASecondRunIntoTheSameFolderIsRefused) {
+  const std::string out = root_ + "/run", log = root_ + "/first.txt";
+  const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(out, 1000000), log);
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out + "/last.safetensors") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const ShellResult second = run(train_args(out, 5));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_NE(second.status, 0) << second.output;
+  EXPECT_TRUE(contains(second.output, out + ": another process writes into this folder (motion-wae train, pid " +
+                                          std::to_string(pid) + ")"))
+      << second.output;
+  EXPECT_FALSE(contains(second.output, "training on")) << second.output;
+  // The first run was not disturbed: Ctrl-C saved its step as usual. And the folder is free again.
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << read_text(log);
+  const ShellResult third = run(train_args(out, 2));
+  EXPECT_EQ(third.status, 0) << third.output;
+}
+
+TEST_F(Faults, AReadOnlyOutputFolderIsRefusedBeforeTraining) {
+  const std::string out = root_ + "/read-only";
+  fs::create_directories(out);
+  fs::permissions(out, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
+                           fs::perms::others_read | fs::perms::others_exec);
+  // Permissions do not stop root: as root the program runs as the user nobody.
+  const std::string as = ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  fs::permissions(root_, fs::perms::all);
+  for (const std::string& folder : {out, out + "/inside"}) {
+    const ShellResult r = shell(as + MWAE_BINARY + " " + train_args(folder, 5) + " 2>&1");
+    EXPECT_NE(r.status, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, folder + ": cannot write into this folder") ||
+                contains(r.output, "--out " + folder + ": cannot create the folder"))
+        << r.output;
+    EXPECT_FALSE(contains(r.output, "training on")) << r.output;
+  }
+}
+
+TEST_F(Faults, AFullDiskNamesTheFileAndTheCheckpointSurvives) {
+  // A file-size limit below a checkpoint's size: the first checkpoint of a resumed run cannot be
+  // written, as on a full disk (the write fails; EFBIG here, ENOSPC there).
+  const std::string out = root_ + "/run";
+  ASSERT_EQ(run(train_args(out, 3)).status, 0);
+  const std::string last = out + "/last.safetensors";
+  const std::uintmax_t size = fs::file_size(last);
+  const ShellResult r = shell("ulimit -f " + std::to_string(size / 1024 / 2) + " && " + MWAE_BINARY + " " +
+                              train_args(out, 10) + " --resume " + last + " 2>&1");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "File too large; the file was left unchanged")) << r.output;
+  EXPECT_TRUE(contains(r.output, "error: " + out + "/")) << r.output;  // the file it could not write
+  EXPECT_EQ(nn::checkpoint_step(nn::read_safetensors(last)), 3);
+  EXPECT_EQ(fs::file_size(last), size);
+  EXPECT_TRUE(temporary_files_in(out).empty());
+}
+
+TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
+  const std::string out = root_ + "/run";
+  ASSERT_EQ(run(train_args(out, 2)).status, 0);
+  const std::string last = out + "/last.safetensors";
+  // Another model size given to --resume: the differing option, both values.
+  ShellResult r = run(train_args(root_ + "/other", 4).replace(6, 11, "--hidden 16") + " --resume " + last);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, last + ": it holds another model: --hidden 12 (this run: 16)")) << r.output;
+
+  // A file whose metadata says another size than its tensors: each tensor that does not fit.
+  const nn::SafetensorsFile file = nn::read_safetensors(last);
+  std::map<std::string, std::string> metadata = file.metadata();
+  const std::string config = metadata.at("config");
+  metadata["config"] = std::string(config).replace(config.find("\"hidden\":12"), 11, "\"hidden\":16");
+  std::vector<std::vector<double>> values;
+  std::vector<nn::TensorView> views;
+  for (const nn::TensorInfo& t : file.tensors()) values.push_back(file.values(t.name));
+  for (std::size_t k = 0; k < values.size(); ++k) views.emplace_back(file.tensors()[k].name, file.tensors()[k].shape, values[k].data());
+  const std::string edited = root_ + "/edited.safetensors";
+  nn::write_safetensors(edited, views, metadata);
+  const std::string data = " --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR;
+  for (const std::string& command : {std::string("sample --count 1"), "evaluate" + data}) {
+    r = run(command + " --checkpoint " + edited + " --out " + root_ + "/o");
+    EXPECT_NE(r.status, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, edited + ": does not fit the model:\n  tensor 'encoder.weight_ih_l0' has shape "
+                                            "[36, 54] in the file, the model expects [48, 54]"))
+        << command << "\n" << r.output;
+  }
+
+  // safetensors of another program (no metadata), and a file of another format.
+  views.erase(views.begin() + 2, views.end());
+  const std::string foreign = root_ + "/foreign.safetensors", bvh = root_ + "/walk.bvh";
+  nn::write_safetensors(foreign, views);
+  std::ofstream(bvh) << "HIERARCHY\nROOT Hips\n{\n";
+  for (const std::string& checkpoint : {foreign, bvh}) {
+    for (const std::string& command : {"sample --count 1 --checkpoint " + checkpoint + " --out " + root_ + "/o",
+                                      "evaluate --checkpoint " + checkpoint + data,
+                                      train_args(root_ + "/resumed", 4) + " --resume " + checkpoint}) {
+      r = run(command);
+      EXPECT_NE(r.status, 0) << r.output;
+      EXPECT_TRUE(contains(r.output, "error: " + checkpoint + ": ")) << command << "\n" << r.output;
+      EXPECT_FALSE(contains(r.output, checkpoint + ": " + checkpoint)) << r.output;  // named once
+    }
+  }
+  EXPECT_TRUE(contains(run("sample --checkpoint " + foreign).output, "not a motion-wae model: its metadata has no 'config'"));
+}
+
+}  // namespace
