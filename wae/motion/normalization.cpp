@@ -104,7 +104,7 @@ Normalization Normalization::from_json(const std::string& text) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number beyond double
     throw std::runtime_error(fmt::format("normalization JSON does not parse: {}", e.what()));
   }
   if (!j.is_object()) throw std::runtime_error("normalization JSON: expected an object");

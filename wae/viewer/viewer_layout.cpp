@@ -74,7 +74,7 @@ ViewerLayout parse_layout(const std::string& text, const std::string& source) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond double
     bad(source, "", fmt::format("not JSON: {}", e.what()));
   }
   const auto text_field = [&](const json& object, const char* key, const std::string& where, const std::string& fallback) {

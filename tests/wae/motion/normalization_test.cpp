@@ -115,6 +115,8 @@ TEST(Normalization, JsonErrorsNameTheField) {
     return j.dump();
   };
   expect_error([] { wae::Normalization::from_json("{"); }, "does not parse");
+  // nlohmann reports a number beyond double's range as out_of_range, not as a parse_error (found by fuzzing)
+  expect_error([] { wae::Normalization::from_json(R"({"mean": [1e400]})"); }, "does not parse");
   expect_error([] { wae::Normalization::from_json("[1]"); }, "expected an object");
   auto missing = good;
   missing.erase("std");

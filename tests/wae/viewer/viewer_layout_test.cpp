@@ -51,6 +51,8 @@ TEST(ViewerLayout, JsonRoundTripsAndFillsDefaults) {
 
 TEST(ViewerLayout, BadLayoutsNameTheFileAndEntry) {
   EXPECT_NE(error_of("{").find("dir/view.json: not JSON"), std::string::npos) << error_of("{");
+  // a number beyond double's range: nlohmann's out_of_range, not a parse_error
+  EXPECT_NE(error_of(R"({"rows": [], "x": 1e400})").find("dir/view.json: not JSON"), std::string::npos);
   EXPECT_EQ(error_of("[]"), "dir/view.json: not a JSON object");
   EXPECT_EQ(error_of(R"({"rows": []})"), "dir/view.json: \"rows\" is not a non-empty array");
   EXPECT_EQ(error_of(R"({"rows": [{"clips": [{"file": "a.bvh"}]}, {"clips": 3}]})"),
