@@ -20,7 +20,8 @@ if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/.
 scripts/install-packages.sh chromium graphviz ||
   echo "test.sh: Debian's chromium and graphviz could not be installed; the tests that need them will be skipped" >&2
 scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
-(cd build/release && ctest --output-on-failure -j "$(nproc)")
+# Label long: the 50 kill trials (minutes), run on their own: ctest -L long (docs/reliability.md).
+(cd build/release && ctest --output-on-failure -j "$(nproc)" -LE long)
 # The evidence: per op, the worst relative error of the Jet, Jacobian and finite-difference checks.
 (cd build/release && ./tests/autodiff/verification --gtest_brief=1 | sed -n '/verification evidence/,$p')
 
@@ -38,5 +39,5 @@ if ((sanitize)); then
   # test checks a page the sanitizers cannot see into: the Release pass runs it.
   (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
-     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser")
+     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser|long")
 fi

@@ -73,9 +73,23 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
   ASSERT_GT(trials, 0);
   const std::string out = root_ + "/run", log = root_ + "/trial.txt";
   std::mt19937_64 rng(20261217);
-  // From the program's start: the first moments load the data and write nothing; then every step
-  // writes a log row and a checkpoint (fsynced), which is most of a step's time.
-  std::uniform_int_distribution<int> delay_ms(50, 1500);
+  // The first moments of a run load the data and write nothing; then every step writes a log row
+  // and a checkpoint (fsynced), which is most of a step's time. The kills fall between a quarter of
+  // and three times the time a first run takes to its first checkpoint (measured here, as a
+  // sanitized build is slower), so that most land in the writing and a few before it.
+  std::chrono::milliseconds first_checkpoint{0};
+  {
+    const auto begin = std::chrono::steady_clock::now();
+    const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(root_ + "/timing", 1000000), log);
+    ASSERT_GT(pid, 0);
+    while (!fs::exists(root_ + "/timing/last.safetensors") && std::chrono::steady_clock::now() - begin < std::chrono::minutes(1))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    first_checkpoint = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - begin);
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    ASSERT_TRUE(fs::exists(root_ + "/timing/last.safetensors")) << "no checkpoint in a minute:\n" << read_text(log);
+  }
+  std::uniform_int_distribution<long> delay_ms(first_checkpoint.count() / 4, 3 * first_checkpoint.count());
   long last_step = 0;
   int with_checkpoint = 0, mid_write = 0;
   for (int trial = 0; trial < trials; ++trial) {
@@ -84,7 +98,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     if (resuming) args += " --resume " + out + "/last.safetensors";
     const pid_t pid = start(std::string(MWAE_BINARY) + " " + args, log);
     ASSERT_GT(pid, 0);
-    const int ms = delay_ms(rng);
+    const long ms = delay_ms(rng);
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     kill(pid, SIGKILL);
     int status = 0;
@@ -111,9 +125,10 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
       FAIL() << "trial " << trial << " after " << ms << " ms: " << e.what();
     }
   }
-  std::printf("%d kill trials: %d left a checkpoint, %d were killed while writing a file (a temporary file was "
-              "left); the last checkpoint was of step %ld\n",
-              trials, with_checkpoint, mid_write, last_step);
+  std::printf("%d kill trials, each %ld to %ld ms after the start (a first checkpoint took %ld ms): %d left a "
+              "checkpoint, %d were killed while writing a file (a temporary file was left); the last checkpoint was "
+              "of step %ld\n",
+              trials, delay_ms.a(), delay_ms.b(), long(first_checkpoint.count()), with_checkpoint, mid_write, last_step);
   ASSERT_GT(with_checkpoint, 0) << "no trial lived long enough to write a checkpoint";
   // The run, resumed once more, finishes: the log holds each step once, in order, and the
   // temporary files of the killed writers are gone.
@@ -157,11 +172,19 @@ TEST_F(Faults, AReadOnlyOutputFolderIsRefusedBeforeTraining) {
   fs::create_directories(out);
   fs::permissions(out, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
                            fs::perms::others_read | fs::perms::others_exec);
-  // Permissions do not stop root: as root the program runs as the user nobody.
-  const std::string as = ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
-  fs::permissions(root_, fs::perms::all);
+  // Permissions do not stop root: as root the program runs as the user nobody, from a copy that
+  // nobody can reach (the build's folder may not be), without the leak check, whose suppressions
+  // file it might not read (it stops before it loads anything, at the folder's lock).
+  std::string program = MWAE_BINARY;
+  if (::geteuid() == 0) {
+    program = root_ + "/motion-wae";
+    fs::copy_file(MWAE_BINARY, program);
+    fs::permissions(root_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                               fs::perms::others_read | fs::perms::others_exec);
+    program = "ASAN_OPTIONS=detect_leaks=0 setpriv --reuid=65534 --regid=65534 --clear-groups " + program;
+  }
   for (const std::string& folder : {out, out + "/inside"}) {
-    const ShellResult r = shell(as + MWAE_BINARY + " " + train_args(folder, 5) + " 2>&1");
+    const ShellResult r = shell(program + " " + train_args(folder, 5) + " 2>&1");
     EXPECT_NE(r.status, 0) << r.output;
     EXPECT_TRUE(contains(r.output, folder + ": cannot write into this folder") ||
                 contains(r.output, "--out " + folder + ": cannot create the folder"))
