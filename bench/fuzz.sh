@@ -62,7 +62,7 @@ run() {  # run TARGET: fuzz it for $seconds into out/fuzz/, its log out/fuzz/TAR
     bvh) dict=(-dict=tests/fuzz/bvh.dict) ;;
   esac
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
-  local extra=()
+  local extra=() began=$SECONDS
   [[ -d $seeds/$t ]] && extra=("$seeds/$t")
   # -rss_limit_mb: a reader that allocates gigabytes because a header says so is a finding.
   set +e
@@ -76,11 +76,12 @@ run() {  # run TARGET: fuzz it for $seconds into out/fuzz/, its log out/fuzz/TAR
   cov=$(grep -o 'cov: [0-9]*' "$out/$t.log" | tail -n 1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$out/$t.log" | tail -n 1 | cut -d' ' -f2)
   printf '%s %-12s %5s s  %10s executions  %6s edges  %6s features  %5s inputs  %s findings (exit %s)\n' \
-    "$(git rev-parse --short HEAD)" "$t" "$seconds" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
+    "$commit" "$t" "$((SECONDS - began))" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
     "$(find "$out/corpus/$t" -type f | wc -l)" "$(find "$out/findings/$t" -type f | wc -l)" "$status" |
     tee -a "$out/summary.txt"
 }
 
+commit=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . || echo +changes)
 export -f run
-export out seconds seeds
+export out seconds seeds commit
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'run {}'

@@ -115,6 +115,10 @@ TEST_F(TrainLogTest, AKeptRowThatIsNotNumbersIsRefusedNamingLineAndColumn) {
 TEST_F(TrainLogTest, AForeignLogIsRefusedNamingTheFileAndLine) {
   write("step,loss\n1,0.1\nx,0.2\n");
   expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":3", "'x'"});
+  write("step,loss\n1,0.1\n2,0.2\n2,0.3\n");  // a step twice (found by fuzzing)
+  expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":4", "step 2 follows step 2", "out of order"});
+  write("step,loss\n1e300,0.1\n");
+  expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":2", "'1e300'"});
   write("time,loss\n1,0.1\n");
   expect_error([&] { app::TrainLog log(path_, kHeader, 3); }, {path_ + ":1", "header"});
   EXPECT_EQ(text(), "time,loss\n1,0.1\n");  // left as it was
