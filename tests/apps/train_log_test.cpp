@@ -3,7 +3,10 @@
 #include "apps/train_log.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <cmath>
@@ -110,6 +113,36 @@ TEST_F(TrainLogTest, AKeptRowThatIsNotNumbersIsRefusedNamingLineAndColumn) {
   write("step,loss\n1,0.1\n2,abc\n");
   const app::TrainLog log(path_, kHeader, 1);
   EXPECT_EQ(log.kept_column("loss"), (std::vector<double>{0.1}));
+}
+
+TEST_F(TrainLogTest, AnAppendThatCannotBeWrittenNamesTheFile) {
+  // A file-size limit a few bytes past the header, as a full disk: the write fails (SIGXFSZ
+  // ignored, as motion-wae's main does): the row that does not fit is an error naming the log.
+  app::TrainLog log(path_, kHeader, std::nullopt);
+  struct FileSizeLimit {  // set for this scope
+    explicit FileSizeLimit(rlim_t bytes) {
+      getrlimit(RLIMIT_FSIZE, &before);
+      handler = std::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{bytes, before.rlim_max};
+      ok = setrlimit(RLIMIT_FSIZE, &limit) == 0;
+    }
+    ~FileSizeLimit() {
+      setrlimit(RLIMIT_FSIZE, &before);
+      std::signal(SIGXFSZ, handler);
+    }
+    rlimit before{};
+    void (*handler)(int) = nullptr;
+    bool ok = false;
+  };
+  {
+    const FileSizeLimit limit(kHeader.size() + 1 + 4);
+    ASSERT_TRUE(limit.ok);
+    log.append("1,2");  // 4 bytes: fits
+    expect_error([&] { log.append("2,0.25"); }, {path_ + ": cannot append to the training log", "File too large"});
+  }
+  // A resume of it keeps the rows that were written.
+  const app::TrainLog resumed(path_, kHeader, 2);
+  EXPECT_EQ(resumed.kept_column("step"), (std::vector<double>{1}));
 }
 
 TEST_F(TrainLogTest, AForeignLogIsRefusedNamingTheFileAndLine) {
