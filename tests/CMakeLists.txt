@@ -16,7 +16,7 @@ function(mwae_test name)
     ENVIRONMENT "MWAE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir autodiff nn wae apps fuzz)  # mirrors the source tree (fuzz: the readers of outside bytes)
+foreach(dir autodiff nn wae apps fuzz docs)  # mirrors the source tree (fuzz: the readers of outside bytes; docs: the tour)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
