@@ -62,7 +62,8 @@ run() {  # run TARGET: fuzz it for $seconds into out/fuzz/, its log out/fuzz/TAR
     bvh) dict=(-dict=tests/fuzz/bvh.dict) ;;
   esac
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
-  local extra=() began=$SECONDS
+  local extra=() began=$SECONDS stamp
+  stamp=$(mktemp)  # the findings of this run are those newer than it
   [[ -d $seeds/$t ]] && extra=("$seeds/$t")
   # -rss_limit_mb: a reader that allocates gigabytes because a header says so is a finding.
   set +e
@@ -77,8 +78,9 @@ run() {  # run TARGET: fuzz it for $seconds into out/fuzz/, its log out/fuzz/TAR
   ft=$(grep -o 'ft: [0-9]*' "$out/$t.log" | tail -n 1 | cut -d' ' -f2)
   printf '%s %-12s %5s s  %10s executions  %6s edges  %6s features  %5s inputs  %s findings (exit %s)\n' \
     "$commit" "$t" "$((SECONDS - began))" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
-    "$(find "$out/corpus/$t" -type f | wc -l)" "$(find "$out/findings/$t" -type f | wc -l)" "$status" |
+    "$(find "$out/corpus/$t" -type f | wc -l)" "$(find "$out/findings/$t" -type f -newer "$stamp" | wc -l)" "$status" |
     tee -a "$out/summary.txt"
+  rm -f "$stamp"
 }
 
 commit=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . || echo +changes)

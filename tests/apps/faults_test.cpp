@@ -126,7 +126,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     }
   }
   std::printf("%d kill trials, each %ld to %ld ms after the start (a first checkpoint took %ld ms): %d left a "
-              "checkpoint, %d were killed while writing a file (a temporary file was left); the last checkpoint was "
+              "checkpoint, %d of them killed while writing a file (it left a temporary file); the last checkpoint was "
               "of step %ld\n",
               trials, delay_ms.a(), delay_ms.b(), long(first_checkpoint.count()), with_checkpoint, mid_write, last_step);
   ASSERT_GT(with_checkpoint, 0) << "no trial lived long enough to write a checkpoint";
