@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include <fmt/format.h>
@@ -28,6 +29,9 @@ namespace {
 // costs no copy; a file system without them gets a copy. The link is made under a name of
 // AtomicFile's pattern, so one left by a killed run is removed as its temporary files are.
 void keep_as(const std::string& file, const std::string& as) {
+  // Already so (a run killed between the link and the new checkpoint): rename() of two names of
+  // one file does nothing and would leave the link behind.
+  if (std::filesystem::exists(as) && std::filesystem::equivalent(file, as)) return;
   const std::string link = as + ".linked.tmp";
   std::filesystem::remove(link);
   std::error_code no_links;
@@ -128,10 +132,12 @@ int run_train(const TrainArgs& a) {
   if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
   std::error_code cannot;
   std::filesystem::create_directories(a.out, cannot);
-  if (cannot) throw CLI::ValidationError("--out " + a.out, "cannot create the folder: " + cannot.message());
+  if (cannot) throw std::runtime_error(fmt::format("--out {}: cannot create the folder: {}", a.out, cannot.message()));
   // Before anything else: a second run into this folder, or a folder we cannot write, stops here.
   const io::FolderLock lock(a.out, "motion-wae train");
-  for (const std::string& name : io::remove_abandoned_temporary_files(a.out))
+  for (const std::string& name : io::remove_abandoned_temporary_files(
+           a.out, {"last.safetensors", "previous.safetensors", "best.safetensors", "final.safetensors",
+                   "diverged.safetensors", "train_log.csv", "loss.png"}))
     fmt::print(stderr, "note: removed {}, left by a run that was stopped while writing\n", name);
   const wae::MotionData data = load_data(a.data);
   print_data_notes(data);

@@ -54,7 +54,8 @@ std::string kept_rows(const std::string& path, const std::string& header, long s
     // (the range test first: a double beyond long's range does not convert to one)
     if (io::to_number(field, row_step) != io::NumberStatus::ok || !(row_step >= 0 && row_step < 1e18) ||
         row_step != double(long(row_step)))
-      throw std::runtime_error(fmt::format("{}:{}: the step '{}' is not a number", path, row.number, field));
+      throw std::runtime_error(fmt::format("{}:{}: the step '{}' is not a step number (a whole number from 0)", path,
+                                           row.number, field));
     if (row_step > double(step)) continue;
     // A log is appended step by step and a resume drops what follows its step, so a step that does
     // not follow the one before was written by something else (found by fuzzing: it was kept).

@@ -27,8 +27,9 @@ class TrainLog {
   // it: the existing log's rows up to that step, in their order; later rows and a last line without
   // its newline are dropped, the file rewritten atomically (io::AtomicFile). A missing log starts
   // anew. Throws std::runtime_error naming the file (and line) when the log cannot be written, its
-  // header is not `header`, a row's step is not a number, or a kept row has other than the
-  // header's number of cells or a cell neither empty nor a number.
+  // header is not `header`, a row's step is not a whole number, a kept row's step does not follow
+  // the one before, or a kept row has other than the header's number of cells or a cell neither
+  // empty nor a number.
   TrainLog(std::string path, const std::string& header, std::optional<long> resumed_step);
   ~TrainLog();
   TrainLog(const TrainLog&) = delete;

@@ -8,10 +8,11 @@
 #
 # Each target starts from its committed corpus (tests/fuzz/corpus/<target>/, which the tests
 # replay) and, for the Human3.6M readers, the first lines of the real files in $H36M_DIR. What it
-# learns is kept in out/fuzz/corpus/<target>/ (a next run goes on from there); a finding is written
-# to out/fuzz/findings/<target>/ and the run of that target stops there. To keep a finding as a
-# regression, fix it and copy the file into tests/fuzz/corpus/<target>/. The last lines of
-# out/fuzz/summary.txt give each target's executions, coverage (edges) and findings.
+# learns is kept in out/fuzz/corpus/<target>/ (a next run goes on from there). A finding is
+# written to out/fuzz/findings/<target>/ and stops that target, and the script then exits 1. To
+# keep a finding as a regression, fix it and copy the file into tests/fuzz/corpus/<target>/ as
+# crash_<what>. out/fuzz/summary.txt gets a line per target run: its executions, coverage (edges)
+# and findings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,7 +24,7 @@ while (($#)); do
   case $1 in
     --seconds) seconds=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n "2,16p" "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) [[ " ${all[*]} " == *" $1 "* ]] || { echo "fuzz.sh: no target '$1' (targets: ${all[*]})" >&2; exit 2; }
        targets+=("$1"); shift ;;
@@ -72,18 +73,21 @@ run() {  # run TARGET: fuzz it for $seconds into out/fuzz/, its log out/fuzz/TAR
     > "$out/$t.log" 2>&1
   local status=$?
   set -e
-  local execs cov ft
+  local execs cov ft findings
+  findings=$(find "$out/findings/$t" -type f -newer "$stamp" | wc -l)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$out/$t.log" | tail -n 1)
   cov=$(grep -o 'cov: [0-9]*' "$out/$t.log" | tail -n 1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$out/$t.log" | tail -n 1 | cut -d' ' -f2)
   printf '%s %-12s %5s s  %10s executions  %6s edges  %6s features  %5s inputs  %s findings (exit %s)\n' \
     "$commit" "$t" "$((SECONDS - began))" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
-    "$(find "$out/corpus/$t" -type f | wc -l)" "$(find "$out/findings/$t" -type f -newer "$stamp" | wc -l)" "$status" |
+    "$(find "$out/corpus/$t" -type f | wc -l)" "$findings" "$status" |
     tee -a "$out/summary.txt"
   rm -f "$stamp"
+  ((findings == 0))  # a finding fails the script (after the other targets ran)
 }
 
 commit=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . || echo +changes)
 export -f run
 export out seconds seeds commit
-printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'run {}'
+printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'run {}' ||
+  { echo "fuzz.sh: findings in out/fuzz/findings/ (see out/fuzz/summary.txt)" >&2; exit 1; }

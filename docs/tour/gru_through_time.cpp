@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
       return gru.forward(x[0], x[1], B, fused).last;                 // h_T [B, H]
     };
     const ad::GradcheckReport r = ad::gradcheck(f, inputs);
-    std::printf("%-8s GRU over %ld frames: %zu ops on the tape; worst jet %.2g, Jacobian %.2g, finite difference %.2g: %s\n",
+    std::printf("%-8s GRU over %ld frames: %zu kinds of op on the tape; worst jet %.2g, Jacobian %.2g, finite difference %.2g: %s\n",
                 fused ? "fused" : "composed", long(T), r.ops.size(), r.worst_jet(), r.worst_jacobian(), r.worst_fd(),
                 r.ok() ? "agree" : "DISAGREE");
     all_agree = all_agree && r.ok();

@@ -45,16 +45,18 @@ FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
-std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder) {
+std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder, const std::vector<std::string>& names) {
   namespace fs = std::filesystem;
   std::vector<std::string> removed;
   for (const fs::directory_entry& e : fs::directory_iterator(folder)) {
-    const std::string name = e.path().filename().string();
-    // AtomicFile's names: <path>.XXXXXX.tmp, six characters of mkostemps
-    const std::size_t n = name.size();
-    if (n < 12 || name.compare(n - 4, 4, ".tmp") != 0 || name[n - 11] != '.' || !e.is_regular_file()) continue;
-    std::error_code error;
-    if (fs::remove(e.path(), error)) removed.push_back(name);
+    const std::string file = e.path().filename().string();
+    for (const std::string& name : names) {
+      // AtomicFile's names: <name>.XXXXXX.tmp, six characters of mkostemps
+      const bool temporary = file.size() == name.size() + 11 && file.compare(0, name.size(), name) == 0 &&
+                             file[name.size()] == '.' && file.compare(file.size() - 4, 4, ".tmp") == 0;
+      std::error_code error;
+      if (temporary && e.is_regular_file() && fs::remove(e.path(), error)) removed.push_back(file);
+    }
   }
   return removed;
 }

@@ -8,8 +8,7 @@
 // The lock is an flock(2) on the file <folder>/.lock, which holds the holder's pid and name for
 // the message a second writer gets. The kernel releases an flock when its process ends, however
 // it ends (SIGKILL, a crash), so a lock file left behind never blocks the next run: only a living
-// process holds the lock. (flock is advisory and does not reach across NFS; both are fine for a
-// tool's own output folder.)
+// process holds the lock. (flock is advisory: it stops only writers that take it too.)
 
 #include <string>
 #include <vector>
@@ -30,9 +29,10 @@ class FolderLock {
   int fd_ = -1;
 };
 
-// Removes the temporary files that AtomicFile writers left in `folder` (<name>.XXXXXX.tmp), as a
-// process killed while writing does; returns their names. Only the folder's lock holder may call
-// it: another writer's temporary file is still being written.
-std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder);
+// Removes the temporary files that AtomicFile writers of the files `names` left in `folder`
+// (<name>.XXXXXX.tmp), as a process killed while writing does; returns their names. Only the
+// folder's lock holder may call it (another writer's temporary file is still being written), and
+// only for the files it writes: other programs' files in the folder are left alone.
+std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder, const std::vector<std::string>& names);
 
 }  // namespace io

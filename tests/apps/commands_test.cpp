@@ -180,10 +180,10 @@ TEST_F(Commands, ResumeRefusesOtherOptionsOrData) {
   // The learning-rate schedule alone may change on purpose, and the program says so.
   Result r = run(train_args(root_ + "/other-lr", 7) + " --lr 0.01 --resume " + last);
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("note: --lr 0.001 (this run: 0.01)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("note: --lr 0.001 (this run: --lr 0.01)"), std::string::npos) << r.output;
   r = run(train_args(root_ + "/other-seed", 8) + " --seed 9 --speed-max 1.5 --resume " + last);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--seed 1 (this run: 9), --speed-max 1.0 (this run: 1.5)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--seed 1 (this run: --seed 9), --speed-max 1.0 (this run: --speed-max 1.5)"), std::string::npos) << r.output;
   r = run(train_args(root_ + "/other-data", 8) + " --no-mirror --resume " + last);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("trained on other data"), std::string::npos) << r.output;

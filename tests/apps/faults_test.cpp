@@ -183,30 +183,32 @@ TEST_F(Faults, AReadOnlyOutputFolderIsRefusedBeforeTraining) {
                                fs::perms::others_read | fs::perms::others_exec);
     program = "ASAN_OPTIONS=detect_leaks=0 setpriv --reuid=65534 --regid=65534 --clear-groups " + program;
   }
-  for (const std::string& folder : {out, out + "/inside"}) {
+  // The folder exists: its lock is the first write. A folder inside it cannot be made.
+  const std::map<std::string, std::string> expected = {{out, out + ": cannot write into this folder (" + out + "/.lock: "},
+                                                       {out + "/inside", "--out " + out + "/inside: cannot create the folder: "}};
+  for (const auto& [folder, message] : expected) {
     const ShellResult r = shell(program + " " + train_args(folder, 5) + " 2>&1");
     EXPECT_NE(r.status, 0) << r.output;
-    EXPECT_TRUE(contains(r.output, folder + ": cannot write into this folder") ||
-                contains(r.output, "--out " + folder + ": cannot create the folder"))
-        << r.output;
+    EXPECT_TRUE(contains(r.output, "error: " + message + "Permission denied")) << r.output;
     EXPECT_FALSE(contains(r.output, "training on")) << r.output;
   }
 }
 
 TEST_F(Faults, AFullDiskNamesTheFileAndTheCheckpointSurvives) {
   // A file-size limit below a checkpoint's size: the first checkpoint of a resumed run cannot be
-  // written, as on a full disk (the write fails; EFBIG here, ENOSPC there).
-  const std::string out = root_ + "/run";
+  // written, as on a full disk (the write fails; EFBIG here, ENOSPC there). Without validation
+  // subjects no best.safetensors is written, so the failing write is last.safetensors'.
+  const std::string out = root_ + "/run", args = train_args(out, 10) + " --validation-subjects ''";
   ASSERT_EQ(run(train_args(out, 3)).status, 0);
   const std::string last = out + "/last.safetensors";
-  const std::uintmax_t size = fs::file_size(last);
-  const ShellResult r = shell("ulimit -f " + std::to_string(size / 1024 / 2) + " && " + MWAE_BINARY + " " +
-                              train_args(out, 10) + " --resume " + last + " 2>&1");
+  const std::string before = read_text(last);
+  // bash's ulimit -f counts KiB (dash's, /bin/sh's, counts 512-byte blocks)
+  const ShellResult r = shell("bash -c \"ulimit -f " + std::to_string(before.size() / 1024 / 2) + " && exec " +
+                              MWAE_BINARY + " " + args + " --resume " + last + "\" 2>&1");
   EXPECT_NE(r.status, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "File too large; the file was left unchanged")) << r.output;
-  EXPECT_TRUE(contains(r.output, "error: " + out + "/")) << r.output;  // the file it could not write
-  EXPECT_EQ(nn::checkpoint_step(nn::read_safetensors(last)), 3);
-  EXPECT_EQ(fs::file_size(last), size);
+  EXPECT_TRUE(contains(r.output, "error: " + last + ": cannot write " + last + ".")) << r.output;
+  EXPECT_TRUE(contains(r.output, ".tmp: File too large; the file was left unchanged")) << r.output;
+  EXPECT_EQ(read_text(last), before);  // byte for byte
   EXPECT_TRUE(temporary_files_in(out).empty());
 }
 
@@ -215,11 +217,12 @@ TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
   ASSERT_EQ(run(train_args(out, 2)).status, 0);
   const std::string last = out + "/last.safetensors";
   // Another model size given to --resume: the differing option, both values.
-  ShellResult r = run(train_args(root_ + "/other", 4).replace(6, 11, "--hidden 16") + " --resume " + last);
+  ShellResult r = run(train_args(root_ + "/other", 4).replace(6, 11, "--hidden 16") + " --no-residual --resume " + last);
   EXPECT_NE(r.status, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, last + ": it holds another model: --hidden 12 (this run: 16)")) << r.output;
+  EXPECT_TRUE(contains(r.output, last + ": it holds another model: --hidden 12 (this run: --hidden 16), --residual (this run: --no-residual)")) << r.output;
 
-  // A file whose metadata says another size than its tensors: each tensor that does not fit.
+  // A file whose metadata says another size than its tensors: named before a model of the
+  // metadata's size is allocated (a header must not make the program allocate what it asks).
   const nn::SafetensorsFile file = nn::read_safetensors(last);
   std::map<std::string, std::string> metadata = file.metadata();
   const std::string config = metadata.at("config");
@@ -234,8 +237,8 @@ TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
   for (const std::string& command : {std::string("sample --count 1"), "evaluate" + data}) {
     r = run(command + " --checkpoint " + edited + " --out " + root_ + "/o");
     EXPECT_NE(r.status, 0) << r.output;
-    EXPECT_TRUE(contains(r.output, edited + ": does not fit the model:\n  tensor 'encoder.weight_ih_l0' has shape "
-                                            "[36, 54] in the file, the model expects [48, 54]"))
+    EXPECT_TRUE(contains(r.output, edited + ": its tensors do not fit its configuration (hidden 16, latent 4, dims 54): "
+                                            "'encoder.weight_ih_l0' is [36, 54], the configuration needs [48, 54]"))
         << command << "\n" << r.output;
   }
 

@@ -2,7 +2,7 @@
 // one: each file named, or each file of each folder named, goes through LLVMFuzzerTestOneInput once.
 // A finding aborts (fuzz_target.hpp) or is reported by the sanitizers, which fails the test; the
 // replay prints the file before running it, so the log names the input at fault, and at the end
-// how many inputs the reader refused.
+// how many inputs the reader refused. A seed (seed_*) must be accepted: the replay fails otherwise.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -44,7 +44,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: cannot read\n", p.c_str());
       return 2;
     }
+    const long refused_before = fuzz::refusals();
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+    // A seed is a good file: refused, it would leave the checks of accepted inputs unexercised.
+    if (p.filename().string().rfind("seed_", 0) == 0 && fuzz::refusals() != refused_before) {
+      std::fprintf(stderr, "%s: a seed was refused (MWAE_FUZZ_VERBOSE=1 prints why)\n", p.c_str());
+      return 1;
+    }
   }
   std::printf("%zu inputs replayed, %ld of them refused (MWAE_FUZZ_VERBOSE=1 prints why)\n", inputs.size(),
               fuzz::refusals());

@@ -33,8 +33,7 @@ inline void require(bool condition, const char* what) {
   std::abort();
 }
 
-// How many inputs were refused so far (the replay reports it, so that a seed meant to be accepted
-// is seen to be).
+// How many refusals so far (the replay reports them, and fails when a seed is refused).
 inline long& refusals() {
   static long count = 0;
   return count;

@@ -2,7 +2,11 @@
 // The model's configuration: every choice docs/model.md leaves open, with the literature's value as
 // default. It travels with the weights, as JSON in the checkpoint's metadata.
 
+#include <cmath>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -26,26 +30,37 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight}};
 }
 
-// Reads a configuration written by to_json; a missing or mistyped field throws with its name.
+// Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
+// this program has, throws with its name. The sizes must be whole JSON numbers of at most 2²⁰ (a
+// float beyond long's range would not convert), so that a checkpoint's metadata cannot ask for a
+// model of any size before its tensors are read; the weights finite and ≥ 0, dropout in [0, 1).
 inline ModelConfig config_from_json(const nlohmann::json& j) {
   ModelConfig c;
   auto get = [&](const char* key, auto& field) {
     if (!j.contains(key)) throw std::runtime_error(std::string("model config: missing field '") + key + "'");
-    try {
-      j.at(key).get_to(field);
-    } catch (const nlohmann::json::exception&) {
-      throw std::runtime_error(std::string("model config: field '") + key + "' has the wrong type");
-    }
+    const nlohmann::json& value = j.at(key);
+    using Field = std::decay_t<decltype(field)>;
+    const bool fits = std::is_same_v<Field, bool>   ? value.is_boolean()
+                      : std::is_same_v<Field, long> ? value.is_number_integer()
+                                                    : value.is_number();
+    if (!fits) throw std::runtime_error(std::string("model config: field '") + key + "' has the wrong type");
+    value.get_to(field);
   };
-  get("dims", c.dims);
-  get("hidden", c.hidden);
-  get("latent", c.latent);
-  get("frames", c.frames);
+  auto check = [](const char* key, bool ok, const std::string& value) {
+    if (!ok) throw std::runtime_error(std::string("model config: field '") + key + "' = " + value + " is out of range");
+  };
+  for (auto [key, size] : {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"latent", &c.latent}, {"frames", &c.frames}}) {
+    get(key, *size);
+    check(key, *size >= 1 && *size <= (1L << 20), std::to_string(*size));
+  }
   get("residual", c.residual);
   get("mmd_weight", c.mmd_weight);
   if (j.contains("fused")) get("fused", c.fused);
   if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
+  check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
+  check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
+  check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }
 

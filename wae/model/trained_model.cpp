@@ -41,6 +41,19 @@ TrainedModel load_trained_model(const std::string& path) {
   if (m.stats.dims() != m.config.dims)
     throw std::runtime_error(fmt::format("{}: the model has {} dims but its normalization keeps {}", path,
                                          m.config.dims, m.stats.dims()));
+  // The metadata's sizes are held against the file's own tensors before a model of those sizes is
+  // allocated, so that metadata cannot ask for gigabytes: these three tensors pin H, Z and D.
+  const long H = m.config.hidden, Z = m.config.latent, D = m.config.dims;
+  const std::vector<std::pair<std::string, std::vector<std::int64_t>>> pins = {
+      {"encoder.weight_ih_l0", {3 * H, D}}, {"encoder.weight_hh_l0", {3 * H, H}}, {"to_latent.weight", {Z, H}}};
+  for (const auto& [name, shape] : pins) {
+    const nn::TensorInfo* t = file.find(name);
+    if (!t || t->shape != shape)
+      throw std::runtime_error(fmt::format("{}: its tensors do not fit its configuration (hidden {}, latent {}, dims {}): "
+                                           "'{}' is {}, the configuration needs {}",
+                                           path, H, Z, D, name, t ? nn::shape_text(t->shape) : "missing",
+                                           nn::shape_text(shape)));
+  }
   std::mt19937_64 unused(0);
   m.model = std::make_unique<SequentialWAE<float>>(m.config, unused);
   nn::load_parameters(path, *m.model);

@@ -238,14 +238,22 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
       throw std::runtime_error(fmt::format("{}: malformed metadata '{}': {}", path, key, e.what()));
     }
   };
-  // Each key whose value differs, and its text: "--hidden 12 (this run: 8)".
-  auto differing = [](const nlohmann::json& saved, const nlohmann::json& now) {
+  // How a user gives `key` its value: "--hidden 12", "--no-residual", "the data's 54 dims".
+  auto given = [](const std::string& key, const nlohmann::json& value) {
+    std::string option = "--" + key;
+    std::replace(option.begin(), option.end(), '_', '-');
+    if (key == "dims") return fmt::format("the data's {} dims", value.dump());
+    if (key == "momentum") return fmt::format("momentum {} (no option: the optimizer's)", value.dump());
+    if (key == "residual") return value.get<bool>() ? option : "--no-residual";
+    if (key == "fused") return fmt::format("{} {}", option, value.get<bool>() ? 1 : 0);
+    return fmt::format("{} {}", option, value.dump());
+  };
+  // Each key whose value differs, and its text: "--hidden 12 (this run: --hidden 8)".
+  auto differing = [&](const nlohmann::json& saved, const nlohmann::json& now) {
     std::vector<std::pair<std::string, std::string>> found;
     for (const auto& [key, value] : saved.items()) {
       if (!now.contains(key) || now.at(key) == value) continue;
-      std::string name = key == "dims" ? "the data's dims" : "--" + key;
-      std::replace(name.begin(), name.end(), '_', '-');
-      found.emplace_back(key, fmt::format("{} {} (this run: {})", name, value.dump(), now.at(key).dump()));
+      found.emplace_back(key, fmt::format("{} (this run: {})", given(key, value), given(key, now.at(key))));
     }
     return found;
   };
@@ -259,7 +267,7 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   std::vector<std::string> other_model;
   for (const auto& [key, text] : differing(saved_config, to_json(config_))) other_model.push_back(text);
   if (!other_model.empty())
-    throw std::runtime_error(fmt::format("{}: it holds another model: {}; give the same model options to continue it",
+    throw std::runtime_error(fmt::format("{}: it holds another model: {}; give the same model options and data to continue it",
                                          path, fmt::join(other_model, ", ")));
   // An exact continuation needs the same options (the seed drives the dropout masks and the
   // validation draws; the augmentation and the schedule shape every step) and the same data (the

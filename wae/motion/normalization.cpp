@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -19,6 +20,15 @@ std::string sizes(const Normalization& n) {
 template <typename V>
 V field(const nlohmann::json& j, const char* name) {
   if (!j.contains(name)) throw std::runtime_error(fmt::format("normalization JSON: field '{}' is missing", name));
+  // nlohmann converts a float to int by a cast, undefined beyond int's range (found by fuzzing):
+  // the indices must be whole numbers, in range, before they are converted.
+  if constexpr (std::is_same_v<V, std::vector<int>>) {
+    const nlohmann::json& list = j.at(name);
+    for (std::size_t k = 0; list.is_array() && k < list.size(); ++k)
+      if (!list[k].is_number_integer() || list[k].get<long long>() < 0 || list[k].get<long long>() > 1 << 20)
+        throw std::runtime_error(fmt::format("normalization JSON: {}[{}] = {} is not a dimension index", name, k,
+                                             list[k].dump()));
+  }
   try {
     return j.at(name).get<V>();
   } catch (const nlohmann::json::exception& e) {

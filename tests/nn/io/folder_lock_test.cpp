@@ -33,13 +33,15 @@ TEST_F(FolderLockTest, AFolderThatCannotBeWrittenIsNamed) {
 
 TEST_F(FolderLockTest, AbandonedTemporaryFilesAreRemovedAndNothingElse) {
   for (const char* name : {"last.safetensors.Ab12Cd.tmp", "previous.safetensors.linked.tmp", "last.safetensors",
-                           "notes.tmp", "x.Ab12C.tmp", ".Ab12Cd.tmp"})
+                           "notes.tmp", "last.safetensors.Ab12C.tmp", "other.csv.Ab12Cd.tmp", "xlast.safetensors.Ab12Cd.tmp"})
     write(name, "bytes");
-  std::filesystem::create_directory(path("folder.Ab12Cd.tmp"));
-  std::vector<std::string> removed = io::remove_abandoned_temporary_files(dir_.string());
+  std::filesystem::create_directory(path("last.safetensors.Zz12Cd.tmp"));
+  std::vector<std::string> removed =
+      io::remove_abandoned_temporary_files(dir_.string(), {"last.safetensors", "previous.safetensors"});
   std::sort(removed.begin(), removed.end());
   EXPECT_EQ(removed, (std::vector<std::string>{"last.safetensors.Ab12Cd.tmp", "previous.safetensors.linked.tmp"}));
-  for (const char* kept : {"last.safetensors", "notes.tmp", "x.Ab12C.tmp", ".Ab12Cd.tmp", "folder.Ab12Cd.tmp"})
+  for (const char* kept : {"last.safetensors", "notes.tmp", "last.safetensors.Ab12C.tmp", "other.csv.Ab12Cd.tmp",
+                           "xlast.safetensors.Ab12Cd.tmp", "last.safetensors.Zz12Cd.tmp"})
     EXPECT_TRUE(std::filesystem::exists(path(kept))) << kept;
 }
 

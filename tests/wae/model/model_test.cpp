@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <array>
 
 #include <random>
@@ -79,6 +81,24 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.mmd_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
+  // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
+  // convert), at most 2²⁰, and the weights finite and ≥ 0.
+  for (const auto& [key, value, message] :
+       std::vector<std::tuple<const char*, nlohmann::json, const char*>>{{"hidden", 1e300, "'hidden' has the wrong type"},
+                                                                        {"hidden", 5.5, "'hidden' has the wrong type"},
+                                                                        {"frames", 1L << 21, "'frames' = 2097152 is out of range"},
+                                                                        {"latent", 0, "'latent' = 0 is out of range"},
+                                                                        {"dropout", 1.0, "'dropout' = 1.000000 is out of range"},
+                                                                        {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"}}) {
+    nlohmann::json j = wae::to_json(c);
+    j[key] = value;
+    try {
+      wae::config_from_json(j);
+      ADD_FAILURE() << key << " = " << value.dump() << " was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The whole loss as a function of the clip, the prior samples and every parameter: checked with

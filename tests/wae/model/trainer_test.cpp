@@ -129,7 +129,7 @@ TEST_F(TrainerOptions, AnOptionACheckpointPredatesIsItsDefault) {
     other.resume(path);
     ADD_FAILURE() << "resumed with another --scheduled-sampling";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("--scheduled-sampling 0 (this run: 5)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--scheduled-sampling 0 (this run: --scheduled-sampling 5)"), std::string::npos) << e.what();
   }
 }
 
