@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -46,6 +47,7 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 // The names of the temporary files in `folder` (AtomicFile's, and the rolling checkpoint's link).
 std::vector<std::string> temporary_files_in(const std::string& folder) {
   std::vector<std::string> found;
+  if (!fs::is_directory(folder)) return found;
   for (const fs::directory_entry& e : fs::directory_iterator(folder))
     if (e.path().extension() == ".tmp") found.push_back(e.path().filename().string());
   return found;
@@ -96,6 +98,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     std::string args = train_args(out, 1000000);
     const bool resuming = fs::exists(out + "/last.safetensors");
     if (resuming) args += " --resume " + out + "/last.safetensors";
+    const std::vector<std::string> left_before = temporary_files_in(out);  // by an earlier trial, if any
     const pid_t pid = start(std::string(MWAE_BINARY) + " " + args, log);
     ASSERT_GT(pid, 0);
     const long ms = delay_ms(rng);
@@ -105,7 +108,11 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     // Killed, unless it failed on its own before: then its output says why.
     ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended by itself:\n" << read_text(log);
-    if (!temporary_files_in(out).empty()) ++mid_write;
+    for (const std::string& name : temporary_files_in(out))  // one this trial left: killed mid-write
+      if (std::find(left_before.begin(), left_before.end(), name) == left_before.end()) {
+        ++mid_write;
+        break;
+      }
     if (!fs::exists(out + "/last.safetensors")) {
       EXPECT_FALSE(resuming) << "trial " << trial << ": a run resumed from last.safetensors and lost it";
       continue;
