@@ -77,8 +77,9 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
   std::mt19937_64 rng(20261217);
   // The first moments of a run load the data and write nothing; then every step writes a log row
   // and a checkpoint (fsynced), which is most of a step's time. The kills fall between a quarter of
-  // and three times the time a first run takes to its first checkpoint (measured here, as a
-  // sanitized build is slower), so that most land in the writing and a few before it.
+  // and four times the time a first run takes to its first checkpoint (measured here, as a
+  // sanitized build is slower), so that most land in the writing and a few before it (a fresh run
+  // leaves no checkpoint with a chance of 1/5, so 5 trials all without one: 1 in 3,000).
   std::chrono::milliseconds first_checkpoint{0};
   {
     const auto begin = std::chrono::steady_clock::now();
@@ -91,7 +92,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     waitpid(pid, nullptr, 0);
     ASSERT_TRUE(fs::exists(root_ + "/timing/last.safetensors")) << "no checkpoint in a minute:\n" << read_text(log);
   }
-  std::uniform_int_distribution<long> delay_ms(first_checkpoint.count() / 4, 3 * first_checkpoint.count());
+  std::uniform_int_distribution<long> delay_ms(first_checkpoint.count() / 4, 4 * first_checkpoint.count());
   long last_step = 0;
   int with_checkpoint = 0, mid_write = 0;
   for (int trial = 0; trial < trials; ++trial) {
