@@ -16,11 +16,17 @@ function(mwae_test name)
     ENVIRONMENT "MWAE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir autodiff nn wae apps fuzz docs)  # mirrors the source tree (fuzz: the readers of outside bytes; docs: the tour)
+foreach(dir autodiff nn wae apps fuzz)  # mirrors the source tree (fuzz: the readers of outside bytes)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The tour's programs (docs/tour/): run by the Release pass only. Their code is the library's,
+# which the sanitizer pass's own tests already run, and their Jet instantiations cost minutes to
+# compile (CI's time limit).
+if(NOT MWAE_SANITIZE)
+  add_subdirectory(docs)
+endif()
 
 # Every header compiles on its own (includes what it uses): one translation unit per header holding
 # only its #include. -O0: nothing is instantiated, so it costs the parsing only, yet that is about
