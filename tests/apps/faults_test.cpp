@@ -18,12 +18,12 @@
 #include <fstream>
 #include <map>
 #include <random>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "nn/checkpoint.hpp"
+#include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
 #include "wae/model/trained_model.hpp"
 #include "tests/apps/csv_log.hpp"
@@ -34,13 +34,6 @@ namespace {
 namespace fs = std::filesystem;
 
 ShellResult run(const std::string& args) { return shell(std::string(MWAE_BINARY) + " " + args + " 2>&1"); }
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -90,7 +83,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     first_checkpoint = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - begin);
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
-    ASSERT_TRUE(fs::exists(root_ + "/timing/last.safetensors")) << "no checkpoint in a minute:\n" << read_text(log);
+    ASSERT_TRUE(fs::exists(root_ + "/timing/last.safetensors")) << "no checkpoint in a minute:\n" << io::read_file(log);
   }
   std::uniform_int_distribution<long> delay_ms(first_checkpoint.count() / 4, 4 * first_checkpoint.count());
   long last_step = 0;
@@ -108,7 +101,7 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     // Killed, unless it failed on its own before: then its output says why.
-    ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended by itself:\n" << read_text(log);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended by itself:\n" << io::read_file(log);
     for (const std::string& name : temporary_files_in(out))  // one this trial left: killed mid-write
       if (std::find(left_before.begin(), left_before.end(), name) == left_before.end()) {
         ++mid_write;
@@ -170,7 +163,7 @@ TEST_F(Faults, ASecondRunIntoTheSameFolderIsRefused) {
       << second.output;
   EXPECT_FALSE(contains(second.output, "training on")) << second.output;
   // The first run was not disturbed: Ctrl-C saved its step as usual. And the folder is free again.
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << read_text(log);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << io::read_file(log);
   const ShellResult third = run(train_args(out, 2));
   EXPECT_EQ(third.status, 0) << third.output;
 }
@@ -209,14 +202,14 @@ TEST_F(Faults, AFullDiskNamesTheFileAndTheCheckpointSurvives) {
   const std::string out = root_ + "/run", args = train_args(out, 10) + " --validation-subjects ''";
   ASSERT_EQ(run(train_args(out, 3)).status, 0);
   const std::string last = out + "/last.safetensors";
-  const std::string before = read_text(last);
+  const std::string before = io::read_file(last);
   // bash's ulimit -f counts KiB (dash's, /bin/sh's, counts 512-byte blocks)
   const ShellResult r = shell("bash -c \"ulimit -f " + std::to_string(before.size() / 1024 / 2) + " && exec " +
                               MWAE_BINARY + " " + args + " --resume " + last + "\" 2>&1");
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "error: " + last + ": cannot write " + last + ".")) << r.output;
   EXPECT_TRUE(contains(r.output, ".tmp: File too large; the file was left unchanged")) << r.output;
-  EXPECT_EQ(read_text(last), before);  // byte for byte
+  EXPECT_EQ(io::read_file(last), before);  // byte for byte
   EXPECT_TRUE(temporary_files_in(out).empty());
 }
 
