@@ -15,6 +15,7 @@ option(MWAE_WERROR "Treat warnings as errors" OFF)
 option(MWAE_TESTS "Build the tests" ON)
 option(MWAE_BENCH "Build the Google Benchmark binaries (bench/)" ON)
 option(MWAE_OPENMP "Use both cores (OpenMP) for the large matrix products" ON)
+option(MWAE_MPI "Data-parallel training over OpenMPI when it is found (mpirun -np N motion-wae train; docs/distributed.md)" ON)
 option(MWAE_FUZZ "Build only the libraries and the libFuzzer targets (tests/fuzz/; Clang; bench/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -56,6 +57,17 @@ find_package(fmt REQUIRED)
 if(MWAE_OPENMP)
   # Eigen splits its large products over OpenMP's threads, and nn/packed_product.hpp its weight's rows.
   find_package(OpenMP REQUIRED)
+endif()
+set(MWAE_HAVE_MPI OFF)
+if(MWAE_MPI AND NOT MWAE_FUZZ)
+  # Optional: without it, train runs as one process (nn/distributed/communicator.hpp).
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only: MPI's C++ bindings are deprecated
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(MWAE_HAVE_MPI ON)
+  else()
+    message(STATUS "OpenMPI not found (Debian: libopenmpi-dev): train runs as one process only")
+  endif()
 endif()
 
 # Under the sanitizers the libraries and programs are compiled at -O1, the level AddressSanitizer's

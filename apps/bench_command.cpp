@@ -88,18 +88,22 @@ int run_bench(const BenchArgs& a) {
   wae::TrainOptions options;
   options.batch = a.batch;
   options.seed = a.seed;
-  wae::Trainer trainer(config, options, data);
+  // Under mpirun, one rank of a data-parallel step (docs/distributed.md); rank 0 reports.
+  nn::Communicator& ranks = nn::Communicator::world();
+  wae::Trainer trainer(config, options, data, ranks);
 
-  fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} thread(s), {}\n",
-             config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
-             Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU");
+  if (ranks.is_root())
+    fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} process(es) × {} thread(s), {}\n",
+               config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
+               ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU");
   for (long s = 0; s < a.warmup; ++s) trainer.step();
-  std::vector<double> ms;
+  std::vector<double> ms, exchange_ms;
   for (long s = 0; s < a.steps; ++s) {
     const auto t0 = Clock::now();
-    trainer.step();
+    exchange_ms.push_back(1e3 * trainer.step().exchange_seconds);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
+  if (!ranks.is_root()) return 0;
   const double rss = peak_rss_mb();  // before the ceiling's operands exist
   const double step_ms = median(ms);
   const double flop = step_flop(config, a.batch);
@@ -107,10 +111,11 @@ int run_bench(const BenchArgs& a) {
   const double ceiling = gemm_gflops(a.gemm_size, 10);
 
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n"
-             "{:<28}{:>11.0f}%\n",
+             "{:<28}{:>11.0f}%\n{:<28}{:>12.2f}\n",
              "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
              "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate,
-             fmt::format("GEMM ceiling {}³ GFLOP/s", a.gemm_size), ceiling, "of the ceiling", 100.0 * rate / ceiling);
+             fmt::format("GEMM ceiling {}³ GFLOP/s", a.gemm_size), ceiling, "of the ceiling", 100.0 * rate / ceiling,
+             "ms exchanging (median)", median(exchange_ms));
 
   const nlohmann::json j = {{"framework", "motion-wae"},
                             {"hidden", config.hidden},
@@ -120,6 +125,8 @@ int run_bench(const BenchArgs& a) {
                             {"batch", a.batch},
                             {"fused", config.fused},
                             {"threads", Eigen::nbThreads()},
+                            {"processes", ranks.size()},
+                            {"exchange_ms_per_step_median", median(exchange_ms)},
                             {"steps", a.steps},
                             {"ms_per_step_median", step_ms},
                             {"ms_per_step_min", *std::min_element(ms.begin(), ms.end())},

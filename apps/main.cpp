@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "apps/commands.hpp"
+#include "nn/distributed/communicator.hpp"
 
 namespace app {
 
@@ -106,6 +107,11 @@ int main(int argc, char** argv) {
     return cli.exit(e);
   }
   try {
+    // mpirun -np N: a run of N ranks shares one training (docs/distributed.md); the other commands
+    // would each do all the work and write the same files.
+    if (nn::launched_as_one_of_many() && !cli.got_subcommand("train") && !cli.got_subcommand("bench"))
+      throw std::runtime_error(fmt::format("{}: only train and bench run as several processes (mpirun -np N); run it "
+                                           "as one process", cli.get_subcommands().front()->get_name()));
     if (cli.got_subcommand("train")) return app::run_train(train);
     if (cli.got_subcommand("sample")) return app::run_sample(sample);
     if (cli.got_subcommand("reconstruct")) return app::run_reconstruct(reconstruct);
@@ -122,6 +128,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   } catch (const std::exception& e) {
+    // One rank's error ends every rank: the others would wait for it in their next message.
+    if (nn::Communicator* ranks = nn::Communicator::several()) {
+      fmt::print(stderr, "error ({}): {}\n", ranks->name(), e.what());
+      std::fflush(stderr);
+      ranks->abort(1);
+    }
     fmt::print(stderr, "error: {}\n", e.what());
     return 1;
   }

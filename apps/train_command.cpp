@@ -17,6 +17,7 @@
 #include "apps/progress.hpp"
 #include "apps/train_log.hpp"
 #include "nn/checkpoint.hpp"
+#include "nn/distributed/communicator.hpp"
 #include "nn/io/folder_lock.hpp"
 #include "wae/model/trainer.hpp"
 #include "wae/pictures/line_plot.hpp"
@@ -40,8 +41,10 @@ void keep_as(const std::string& file, const std::string& as) {
   std::filesystem::rename(link, as);
 }
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted = true; }
+// The signal that asks the run to stop: SIGINT (Ctrl-C), or SIGTERM (a scheduler, and mpirun, which
+// answers a Ctrl-C by sending its processes SIGTERM, then SIGKILL a second later).
+std::atomic<int> g_interrupted{0};
+extern "C" void on_stop_signal(int signal) { g_interrupted = signal; }
 
 // The curves of loss.png, kept as they are logged; on --resume they start with the rows the log
 // kept from the earlier run.
@@ -128,27 +131,36 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
 }
 
 int run_train(const TrainArgs& a) {
+  // One rank of a data-parallel run under mpirun (docs/distributed.md), else the only one. Every rank
+  // trains; rank 0 alone writes: the folder's lock, the log, the curves, the checkpoints, the lines
+  // on the terminal. Every branch of the loop below is taken on values all ranks share.
+  nn::Communicator& ranks = nn::Communicator::world();
+  const bool root = ranks.is_root();
   set_threads(a.threads);
   if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
-  std::error_code cannot;
-  std::filesystem::create_directories(a.out, cannot);
-  if (cannot) throw std::runtime_error(fmt::format("--out {}: cannot create the folder: {}", a.out, cannot.message()));
-  // Before anything else: a second run into this folder, or a folder we cannot write, stops here.
-  const io::FolderLock lock(a.out, "motion-wae train");
-  for (const std::string& name : io::remove_abandoned_temporary_files(
-           a.out, {"last.safetensors", "previous.safetensors", "best.safetensors", "final.safetensors",
-                   "diverged.safetensors", "train_log.csv", "loss.png"}))
-    fmt::print(stderr, "note: removed {}, left by a run that was stopped while writing\n", name);
+  std::optional<io::FolderLock> lock;
+  if (root) {
+    std::error_code cannot;
+    std::filesystem::create_directories(a.out, cannot);
+    if (cannot) throw std::runtime_error(fmt::format("--out {}: cannot create the folder: {}", a.out, cannot.message()));
+    // Before anything else: a second run into this folder, or a folder we cannot write, stops here.
+    lock.emplace(a.out, "motion-wae train");
+    for (const std::string& name : io::remove_abandoned_temporary_files(
+             a.out, {"last.safetensors", "previous.safetensors", "best.safetensors", "final.safetensors",
+                     "diverged.safetensors", "train_log.csv", "loss.png"}))
+      fmt::print(stderr, "note: removed {}, left by a run that was stopped while writing\n", name);
+  }
   const wae::MotionData data = load_data(a.data);
-  print_data_notes(data);
+  if (root) print_data_notes(data);
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
-  wae::Trainer trainer(config, a.options, data);
+  wae::Trainer trainer(config, a.options, data, ranks);
   if (!a.init.empty()) trainer.init_weights(a.init);
   if (!a.resume.empty()) {
     for (const std::string& c : trainer.resume(a.resume))
-      fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", c);
+      if (root) fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", c);
   }
+  trainer.check_ranks_agree();  // each rank read the data and the checkpoint on its own
 
   const std::string last = (std::filesystem::path(a.out) / "last.safetensors").string();
   const std::string previous = (std::filesystem::path(a.out) / "previous.safetensors").string();
@@ -157,30 +169,40 @@ int run_train(const TrainArgs& a) {
   const std::string best_path = (std::filesystem::path(a.out) / "best.safetensors").string();
   const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
-  TrainLog log(csv, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds",
-               a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
-  LossCurves curves(log);
-
-  fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch\n",
-             a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
-             config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps());
-  g_interrupted = false;
-  std::signal(SIGINT, on_sigint);
+  std::optional<TrainLog> log;
+  std::optional<LossCurves> curves;
+  if (root) {
+    log.emplace(csv, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds",
+                a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
+    curves.emplace(*log);
+    fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch{}\n",
+               a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
+               config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps(),
+               ranks.size() > 1 ? fmt::format("; {} processes of {} clips or so", ranks.size(), a.options.batch / ranks.size())
+                                : std::string());
+  }
+  g_interrupted = 0;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const auto restore_signals = [] {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  };
   // The best validation so far, and its step: from best.safetensors when resuming (unless it comes
-  // from beyond the step resumed, a future that this run replaces).
-  double best = std::numeric_limits<double>::infinity();
-  long best_step = trainer.step_count();
-  if (!a.resume.empty() && std::filesystem::exists(best_path)) {
+  // from beyond the step resumed, a future that this run replaces). Rank 0 reads it and tells the
+  // others: --patience stops every rank at the same step.
+  double best_and_step[2] = {std::numeric_limits<double>::infinity(), double(trainer.step_count())};
+  if (root && !a.resume.empty() && std::filesystem::exists(best_path)) {
     const nn::SafetensorsFile file = nn::read_safetensors(best_path);
     const auto meta = file.metadata();
     const auto it = meta.find("val_reconstruction");
     const long step = nn::checkpoint_step(file);
-    if (it != meta.end() && step <= trainer.step_count()) {
-      best = std::stod(it->second);
-      best_step = step;
-    }
+    if (it != meta.end() && step <= trainer.step_count()) best_and_step[0] = std::stod(it->second), best_and_step[1] = double(step);
   }
-  if (!trainer.has_validation())
+  ranks.broadcast(best_and_step, 2);
+  double best = best_and_step[0];
+  long best_step = long(best_and_step[1]);
+  if (root && !trainer.has_validation())
     fmt::print(stderr, "note: no validation clips (--validation-subjects '{}': {} clips of {} frames; validation needs 2, "
                        "the MMD of one code is undefined): no best.safetensors, no --patience\n",
                a.data.validation, trainer.validation_clip_count(), config.frames);
@@ -190,6 +212,7 @@ int run_train(const TrainArgs& a) {
   // previous one is a second name (a hard link) of the last, given before the last is replaced, so
   // that a run killed at any moment leaves a complete last.safetensors: there is no moment without one.
   auto save_last = [&] {
+    if (!root) return;
     if (std::filesystem::exists(last)) keep_as(last, previous);
     trainer.save(last);
   };
@@ -201,7 +224,9 @@ int run_train(const TrainArgs& a) {
     wae::StepLosses l;
     try {
       l = trainer.step();
-    } catch (const std::runtime_error& e) {
+    } catch (const std::runtime_error& e) {  // a non-finite loss or gradient: the same on every rank
+      restore_signals();
+      if (!root) return 3;
       progress.interrupt();
       std::string kept = "No good checkpoint was written yet.";
       if (std::filesystem::exists(last) && !good(last)) {
@@ -215,40 +240,48 @@ int run_train(const TrainArgs& a) {
       return 3;
     }
     const long s = trainer.step_count();
-    progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}", l.reconstruction, l.mmd));
+    if (root) progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}", l.reconstruction, l.mmd));
     if (s % a.log_every == 0 || s == a.steps) {
       const wae::StepLosses v = trainer.validate();
-      // Without validation subjects the validation cells stay empty.
-      auto cell = [](double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(); };
-      log.append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
-                             double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
-                             cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds()));
-      curves.add(s, l, v);
+      if (root) {
+        // Without validation subjects the validation cells stay empty.
+        auto cell = [](double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(); };
+        log->append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
+                                double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
+                                cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds()));
+        curves->add(s, l, v);
+      }
       if (std::isfinite(v.reconstruction) && v.reconstruction < best) {
         best = v.reconstruction;
         best_step = s;
-        trainer.save(best_path, {{"val_reconstruction", fmt::format("{:.17g}", best)}});
+        if (root) trainer.save(best_path, {{"val_reconstruction", fmt::format("{:.17g}", best)}});
       }
       if (a.patience > 0 && trainer.has_validation() && s - best_step >= a.patience * a.log_every) {
-        progress.interrupt();
-        fmt::print("no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
-                   a.patience, best, best_step, s);
+        if (root) {
+          progress.interrupt();
+          fmt::print("no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
+                     a.patience, best, best_step, s);
+        }
         break;
       }
     }
     if (s % a.checkpoint_every == 0) save_last();
-    if (g_interrupted) {
-      progress.interrupt();
+    // Every rank stops at the same step, when any was asked to (mpirun signals each on its own).
+    if (ranks.any(g_interrupted != 0)) {
       if (s % a.checkpoint_every != 0) save_last();  // else saved just above
-      fmt::print(stderr, "interrupted at step {}: saved {}; continue with --resume {}\n", s, last, last);
-      std::signal(SIGINT, SIG_DFL);
+      restore_signals();
+      if (!root) return 130;
+      progress.interrupt();
+      fmt::print(stderr, "interrupted at step {}{}: saved {}; continue with --resume {}\n", s,
+                 ranks.size() > 1 ? fmt::format(" (all {} processes)", ranks.size()) : std::string(), last, last);
       return 130;
     }
   }
-  std::signal(SIGINT, SIG_DFL);
+  restore_signals();
+  if (!root) return 0;
   trainer.save(final_path);
   std::filesystem::remove(previous);
-  curves.write_png(png);
+  curves->write_png(png);
   fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
   if (std::isfinite(best)) fmt::print("best        {} (validation reconstruction {:.4f} at step {})\n", best_path, best, best_step);
   return 0;

@@ -1,5 +1,6 @@
 # nn: layers and training tools. Templates are header-only; file formats live in .cpp files.
 add_subdirectory(io)
+add_subdirectory(distributed)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(nn STATIC checkpoint.cpp safetensors.cpp c2st.cpp)
 target_link_libraries(nn PUBLIC autodiff nn_io nlohmann_json::nlohmann_json)

@@ -27,3 +27,11 @@ mwae_test(apps_viewer_browser_test SOURCES viewer_browser_test.cpp LIBS wae_moti
 target_compile_definitions(apps_viewer_browser_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
                                                          MWAE_SYNTHETIC_DIR="${synthetic_dir}")
 add_dependencies(apps_viewer_browser_test motion-wae)
+# Data-parallel training under mpirun, 2 ranks on this machine (label mpi); built with MPI only.
+if(MWAE_HAVE_MPI)
+  mwae_test(apps_distributed_test SOURCES distributed_test.cpp LIBS nn LABELS "apps;mpi" FIXTURES synthetic_folder)
+  target_compile_definitions(apps_distributed_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
+                                                        MWAE_SYNTHETIC_DIR="${synthetic_dir}"
+                                                        MWAE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(apps_distributed_test motion-wae)
+endif()

@@ -22,12 +22,14 @@
 //   tape.backward(losses.total);
 //   model.take_grads();
 
+#include <functional>
 #include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "autodiff/autodiff.hpp"
 #include "autodiff/random.hpp"
+#include "nn/distributed/batch_shard.hpp"
 #include "nn/gru.hpp"
 #include "nn/gru_decoder.hpp"
 #include "nn/linear.hpp"
@@ -41,13 +43,19 @@ namespace wae {
 // In training, `teacher` is scheduled sampling's ε (Bengio et al. 2015): at each frame after the
 // first, each clip's decoder input is the target's previous frame with probability ε, else its own
 // previous output (the seed's decoder: ε = 0). The choices are drawn from `masks` too.
+// In a data-parallel run the pass holds `shard`, one rank's clips of the batch: it draws the masks
+// of the whole batch, as one process would, and keeps its clips' rows, so that a run's masks do not
+// depend on how many processes share it.
 struct ForwardMode {
   bool training = false;
   std::mt19937_64* masks = nullptr;
   double teacher = 0;
+  nn::BatchShard shard;  // the default: the whole batch
 
   static ForwardMode evaluation() { return {}; }
-  static ForwardMode train(std::mt19937_64& masks, double teacher = 0) { return {true, &masks, teacher}; }
+  static ForwardMode train(std::mt19937_64& masks, double teacher = 0, nn::BatchShard shard = {}) {
+    return {true, &masks, teacher, shard};
+  }
 };
 
 template <typename T>
@@ -120,17 +128,22 @@ class SequentialWAE : public nn::Module<T> {
   // would corrupt the very outputs it is trained to continue from, so they are left alone. Both
   // places are one op on a whole tensor outside the fused ops, so fused and composed paths see the
   // same masks, and the masks are drawn in a fixed order (X's, then h_0's, then scheduled sampling's).
+  // x is time-major (the clips, [T·B, D]) or one row a clip (h_0, [B, H]): either way its rows are
+  // whole frames of the shard's clips.
   ad::Var<T> drop(ad::Var<T> x, const ForwardMode& mode) const {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");
-    return ad::dropout(x, config.dropout, *mode.masks, true);
+    const nn::BatchShard& s = mode.shard;
+    const ad::Index rows = s.whole() ? x.rows() : x.rows() / s.count * s.total;
+    return ad::dropout(x, s.rows_of(ad::dropout_mask<T>(rows, x.cols(), config.dropout, *mode.masks)), config.dropout);
   }
 
-  // [B, 1] of 0 and 1, one draw a clip: 1 with probability mode.teacher.
+  // [B, 1] of 0 and 1, one draw a clip of the whole batch: 1 with probability mode.teacher.
   static ad::Var<T> teacher_mask(ad::Tape<T>& tape, ad::Index B, const ForwardMode& mode) {
-    ad::Tensor<T> m(B, 1);
-    for (ad::Index b = 0; b < B; ++b) m(b, 0) = ad::uniform01(*mode.masks) < mode.teacher ? T(1) : T(0);
-    return tape.constant(m);
+    const ad::Index all = mode.shard.whole() ? B : mode.shard.total;
+    ad::Tensor<T> m(all, 1);
+    for (ad::Index b = 0; b < all; ++b) m(b, 0) = ad::uniform01(*mode.masks) < mode.teacher ? T(1) : T(0);
+    return tape.constant(mode.shard.rows_of(m));
   }
 
   static const ModelConfig& checked(const ModelConfig& c) {
@@ -163,6 +176,27 @@ ad::Var<T> velocity_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
   return ad::mean(ad::groupwise_norm(velocity(Y) - velocity(target), 3));
 }
 
+// Every rank's codes [total, Z] in rank order, given this rank's [count, Z] (nn::Communicator::gather).
+template <typename T>
+using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
+
+// [others' codes before; z; others' codes after]: the batch's codes [total, Z], of which this rank's
+// z [count, Z] alone carries gradients.
+template <typename T>
+ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCodes<T>& gather) {
+  const ad::Tensor<T> all = gather(z.value());
+  if (all.rows() != shard.total || all.cols() != z.cols())
+    throw std::invalid_argument(fmt::format("wae_loss: the gathered codes are {}, expected [{}, {}]", ad::shape_str(all),
+                                            shard.total, z.cols()));
+  ad::Tape<T>& tape = z.tape();
+  std::vector<ad::Var<T>> parts;
+  const ad::Index after = shard.total - shard.begin - shard.count;
+  if (shard.begin > 0) parts.push_back(tape.constant(all.topRows(shard.begin)));
+  parts.push_back(z);
+  if (after > 0) parts.push_back(tape.constant(all.bottomRows(after)));
+  return ad::concat_rows(parts);
+}
+
 template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
@@ -171,20 +205,35 @@ struct Losses {
 };
 
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
+//
+// In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
+// whole batch's samples, and `gather` brings the other ranks' codes. The rank's loss is then its part
+// of the batch's: its distances weighted by count/total, so that the parts of the means add up to
+// the batch's means, and the MMD of all the codes, in which only its own codes are variables. The
+// MMD couples the clips of a batch, so the ranks cannot each take the MMD of their own codes; with
+// the others' as constants, the gradients of the ranks' losses add up to the batch's gradient.
 template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
-                   ForwardMode mode = {}) {
+                   ForwardMode mode = {}, const GatherCodes<T>& gather = {}) {
   if (X.rows() != target.rows() || X.cols() != target.cols())
     throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
                                             ad::shape_str(target.value())));
+  const nn::BatchShard& shard = mode.shard;
+  if (!shard.whole() && (shard.count != batch || !gather))
+    throw std::invalid_argument(fmt::format("wae_loss: a shard of {} clips needs a batch of as many and the gather of "
+                                            "the other ranks' codes (batch {})", shard.count, batch));
+  // This rank's part of a mean over the batch's clips.
+  const auto part = [&](ad::Var<T> mean) {
+    return shard.whole() ? mean : ad::scale(mean, double(shard.count) / double(shard.total));
+  };
   Losses<T> l;
   l.z = model.encode(X, batch, mode);
   const ad::Var<T> Y = model.decode(l.z, X.rows() / batch, mode, target);
-  l.reconstruction = reconstruction_loss(Y, target);
-  l.mmd = mmd(l.z, prior);
+  l.reconstruction = part(reconstruction_loss(Y, target));
+  l.mmd = mmd(shard.whole() ? l.z : all_codes(l.z, shard, gather), prior);
   l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);
   if (model.config.velocity_weight > 0 && X.rows() > batch) {
-    l.velocity = velocity_loss(Y, target, batch);
+    l.velocity = part(velocity_loss(Y, target, batch));
     l.total = l.total + ad::scale(l.velocity, model.config.velocity_weight);
   }
   return l;

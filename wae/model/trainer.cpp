@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -72,14 +73,20 @@ Trainer::Optimizer Trainer::make_optimizer(SequentialWAE<float>& model, const Tr
   return Optimizer(std::in_place_type<nn::Adam<float>>, model.parameters(), a);
 }
 
-Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data)
+Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data,
+                 nn::Communicator& ranks)
     : config_((check_options(config, options), config)),
       options_(options),
       data_(data),
       rng_(options.seed),
       model_(config, rng_),
       optimizer_(make_optimizer(model_, options)),
-      sampler_(data.train, static_cast<int>(config.frames), options.seed) {
+      sampler_(data.train, static_cast<int>(config.frames), options.seed),
+      ranks_(ranks) {
+  if (options.batch < ranks.size())
+    throw std::invalid_argument(fmt::format("--batch {}: the batch is split over {} processes, and each needs a clip or more",
+                                            options.batch, ranks.size()));
+  shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
   if (sampler_.dims() != config.dims)
     throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
   long frames = 0;
@@ -129,23 +136,46 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const ad::NoGrad<float> no_grad(tape_, /*active=*/!train);  // validation records no gradients
   model_.place_on(tape_);
   std::mt19937_64 masks = dropout_generator(options_.seed, step_count());
+  const nn::BatchShard shard = train ? shard_ : nn::BatchShard{};  // validate() splits its batches, not the clips
   const ForwardMode mode =
-      train ? ForwardMode::train(masks, teacher_probability(step_count())) : ForwardMode::evaluation();
+      train ? ForwardMode::train(masks, teacher_probability(step_count()), shard) : ForwardMode::evaluation();
+  GatherCodes<float> gather;
+  if (!shard.whole()) {
+    gather = [&](const ad::Tensor<float>& mine) {
+      std::vector<int> counts;
+      for (const ad::Index c : nn::BatchShard::counts(shard.total, ranks_.size())) counts.push_back(int(c * mine.cols()));
+      codes_.resize(shard.total, mine.cols());
+      ranks_.gather(mine.data(), codes_.data(), counts);
+      return codes_;
+    };
+  }
+  const ad::Index clips = X.rows() / config_.frames;
   const Losses<float> l =
-      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), prior.rows(), mode);
+      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather);
+  // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
+  float parts[2] = {l.reconstruction.value()(0, 0), l.velocity.id() >= 0 ? l.velocity.value()(0, 0) : 0.0f};
   StepLosses out;
-  out.reconstruction = l.reconstruction.value()(0, 0);
   out.mmd = l.mmd.value()(0, 0);
-  out.total = l.total.value()(0, 0);
   out.lr = lr();
-  if (!train) return out;
-  if (!std::isfinite(out.total))
-    throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
-                                         step_count() + 1, out.total, out.reconstruction, out.mmd));
+  const auto finish = [&] {
+    out.reconstruction = parts[0];
+    out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]);
+    out.exchange_seconds = ranks_.take_seconds();
+  };
+  if (!train) {
+    finish();
+    return out;
+  }
+  // The backward runs even when the loss is not finite: only the sum over the ranks tells every rank.
   tape_.backward(l.total);
   model_.zero_grad();
   model_.take_grads();
   nn::NamedParameters<float> params = model_.parameters();
+  sum_over_ranks(params, parts, 2);
+  finish();
+  if (!std::isfinite(out.total))
+    throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
+                                         step_count() + 1, out.total, out.reconstruction, out.mmd));
   if (options_.clip > 0) {
     out.grad_norm = nn::clip_grad_norm(params, options_.clip);  // throws on a non-finite gradient
   } else {
@@ -164,6 +194,20 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   return out;
 }
 
+void Trainer::sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count) {
+  if (ranks_.size() == 1) return;
+  flat_.clear();
+  for (auto& [name, p] : params) flat_.insert(flat_.end(), p->grad.data(), p->grad.data() + p->grad.size());
+  flat_.insert(flat_.end(), losses, losses + count);
+  ranks_.sum(flat_.data(), flat_.size());
+  const float* next = flat_.data();
+  for (auto& [name, p] : params) {
+    std::copy(next, next + p->grad.size(), p->grad.data());
+    next += p->grad.size();
+  }
+  std::copy(next, next + count, losses);
+}
+
 StepLosses Trainer::step() {
   std::vector<Clip> clips;
   for (long b = 0; b < options_.batch; ++b) clips.push_back(sampler_.draw(rng_));
@@ -177,7 +221,11 @@ StepLosses Trainer::step() {
     for (ad::Index k = 0; k < X_.size(); ++k) X_.data()[k] += float(options_.input_noise * ad::standard_normal(rng_));
   }
   draw_prior(prior_, rng_);
-  return run(X_, target_, prior_, true);
+  if (shard_.whole()) return run(X_, target_, prior_, true);
+  // Every rank draws the whole batch, as one process would, and runs its clips of it.
+  X_mine_ = shard_.rows_of(X_);
+  target_mine_ = shard_.rows_of(target_);
+  return run(X_mine_, target_mine_, prior_, true);
 }
 
 StepLosses Trainer::validate() {
@@ -187,25 +235,31 @@ StepLosses Trainer::validate() {
     return mean;
   }
   std::mt19937_64 rng(options_.seed ^ 0x5eed);  // the same prior samples at every validation
-  double weight = 0;
-  for (std::size_t begin = 0; begin + 1 < validation_clips_.size(); begin += std::size_t(options_.batch)) {
+  // Each rank scores every N-th batch (each batch's MMD is its own), and the sums are summed.
+  double sums[4] = {0, 0, 0, 0};  // weighted reconstruction, mmd, total; the weight
+  long k = 0;
+  for (std::size_t begin = 0; begin + 1 < validation_clips_.size(); begin += std::size_t(options_.batch), ++k) {
     const std::size_t end = std::min(validation_clips_.size(), begin + std::size_t(options_.batch));
     const std::vector<Clip> clips(validation_clips_.begin() + long(begin), validation_clips_.begin() + long(end));
     const ad::Index B = ad::Index(clips.size());
     if (B < 2) break;
-    ad::Tensor<float> X(config_.frames * B, config_.dims), target(config_.frames * B, config_.dims), prior(B, config_.latent);
+    ad::Tensor<float> prior(B, config_.latent);
+    draw_prior(prior, rng);  // on every rank: the generator passes every batch's samples
+    if (k % ranks_.size() != ranks_.rank()) continue;
+    ad::Tensor<float> X(config_.frames * B, config_.dims), target(config_.frames * B, config_.dims);
     held_out_->fill(clips, X, target);
-    draw_prior(prior, rng);
     const StepLosses l = run(X, target, prior, false);
-    mean.reconstruction += double(B) * l.reconstruction;
-    mean.mmd += double(B) * l.mmd;
-    mean.total += double(B) * l.total;
-    weight += double(B);
+    sums[0] += double(B) * l.reconstruction;
+    sums[1] += double(B) * l.mmd;
+    sums[2] += double(B) * l.total;
+    sums[3] += double(B);
   }
-  mean.reconstruction /= weight;
-  mean.mmd /= weight;
-  mean.total /= weight;
+  ranks_.sum(sums, 4);
+  mean.reconstruction = sums[0] / sums[3];
+  mean.mmd = sums[1] / sums[3];
+  mean.total = sums[2] / sums[3];
   mean.lr = lr();
+  mean.exchange_seconds = ranks_.take_seconds();
   return mean;
 }
 
@@ -296,5 +350,25 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
 }
 
 void Trainer::init_weights(const std::string& path) { nn::load_parameters(path, model_); }
+
+void Trainer::check_ranks_agree() {
+  // FNV-1a over the bytes of what must be equal on every rank.
+  std::uint64_t hash = 1469598103934665603ULL;
+  const auto mix = [&](const void* bytes, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) hash = (hash ^ static_cast<const unsigned char*>(bytes)[k]) * 1099511628211ULL;
+  };
+  for (const auto& [name, p] : model_.parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
+  std::ostringstream generator;
+  generator << rng_;
+  const std::string text = fmt::format("{} {} {} {}", step_count(), generator.str(), data_.stats.to_json(),
+                                       nlohmann::json(data_.actions).dump());
+  mix(text.data(), text.size());
+  const std::vector<int> differing = ranks_.differing_from_root(hash);
+  if (!differing.empty())
+    throw std::runtime_error(fmt::format(
+        "rank {} of {} holds other weights, data or options than rank 0: give every rank the same options, the same "
+        "data files and the same checkpoint",
+        fmt::join(differing, ", "), ranks_.size()));
+}
 
 }  // namespace wae

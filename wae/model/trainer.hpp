@@ -14,6 +14,12 @@
 // Every random draw of a run (clips and prior samples) comes from one generator that the checkpoint
 // stores, so a run resumed from a checkpoint continues exactly as if it had not stopped. The dropout
 // masks of step s come from a generator seeded by (seed, s) alone, so they need no stored state.
+//
+// Data-parallel (docs/distributed.md): given a communicator of N ranks, every rank holds the whole
+// model and draws the whole batch with the same generator, then runs its part of the clips
+// (nn::BatchShard); the gradients are summed over the ranks in one buffer, and each rank takes the
+// same optimizer step. So the run is one run whatever N: the same draws, the same masks, the same
+// checkpoint, which a run of any N resumes; only the rounding of the sums' order differs.
 
 #include <cstdint>
 #include <map>
@@ -25,6 +31,8 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/adam.hpp"
+#include "nn/distributed/batch_shard.hpp"
+#include "nn/distributed/communicator.hpp"
 #include "nn/sgd.hpp"
 #include "wae/motion/clips.hpp"
 #include "wae/model/config.hpp"
@@ -57,12 +65,16 @@ struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
   double grad_norm = 0;  // before clipping (0 when not training)
   double lr = 0;
+  double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)
 };
 
 class Trainer {
  public:
   // Builds a fresh model from `seed`. data.train must hold clips of config.frames frames.
-  Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data);
+  // With `ranks`, this trainer is one rank of a data-parallel run: each rank makes its Trainer with
+  // the same arguments, and calls the same methods in the same order (nn/distributed/communicator.hpp).
+  Trainer(const ModelConfig& config, const TrainOptions& options, const MotionData& data,
+          nn::Communicator& ranks = nn::Communicator::single());
 
   // One step on a fresh batch: forward, backward, clipping, optimizer update. Throws
   // std::runtime_error when a loss or gradient is not finite; the model is then left unchanged.
@@ -96,6 +108,10 @@ class Trainer {
   std::vector<std::string> resume(const std::string& path);
   // Starts from the weights of `path` (a checkpoint or a weights file), nothing else.
   void init_weights(const std::string& path);
+  // Throws, naming the ranks, unless every rank holds root's weights, step, generator and data:
+  // after init_weights or resume, which each rank reads on its own.
+  void check_ranks_agree();
+  const nn::Communicator& ranks() const { return ranks_; }
 
   // The record of the last step or validation: its forward pass and, after a step, its gradients
   // (autodiff/tape_graph.hpp draws it).
@@ -112,6 +128,8 @@ class Trainer {
   StepLosses run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
                  bool train);
   void draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const;
+  // Sums the ranks' gradients and their parts of the losses, in one message.
+  void sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count);
 
   ModelConfig config_;
   TrainOptions options_;
@@ -125,6 +143,10 @@ class Trainer {
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
   ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step
+  nn::Communicator& ranks_;
+  nn::BatchShard shard_;                  // this rank's clips of each batch
+  ad::Tensor<float> X_mine_, target_mine_, codes_;
+  std::vector<float> flat_;               // the gradients and losses, summed over the ranks
 };
 
 }  // namespace wae

@@ -254,7 +254,7 @@ TEST(Model, DropoutActsOnlyInTrainingAndAlikeOnBothPaths) {
   wae::SequentialWAE<float> model(c, init);
   ad::Tape<float> tape;
   model.place_on(tape);
-  EXPECT_THROW(model.encode(tape.constant(X), B, wae::ForwardMode{true, nullptr}), std::invalid_argument);
+  EXPECT_THROW(model.encode(tape.constant(X), B, wae::ForwardMode{true, nullptr, 0, {}}), std::invalid_argument);
   c.dropout = 1;
   EXPECT_THROW(wae::SequentialWAE<float>(c, init), std::invalid_argument);
 }

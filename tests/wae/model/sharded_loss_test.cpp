@@ -1,0 +1,142 @@
+// The data-parallel loss (wae_loss with a shard, docs/distributed.md): the ranks' losses, each of
+// its clips with the others' codes as constants, add up to the whole batch's loss, and their
+// gradients to its gradient. Checked in double, where the only difference is the order of the sums,
+// with dropout and scheduled sampling on (each rank keeps its rows of the whole batch's masks) and
+// with shards of unequal size.
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "wae/model/model.hpp"
+
+namespace {
+
+using M = ad::Tensor<double>;
+using wae::ForwardMode;
+
+M gaussian(ad::Index rows, ad::Index cols, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0, 1);
+  M m(rows, cols);
+  for (ad::Index k = 0; k < m.size(); ++k) m.data()[k] = normal(rng);
+  return m;
+}
+
+struct Result {
+  double reconstruction = 0, velocity = 0, mmd = 0;
+  std::vector<M> grads;  // the model's parameters' gradients, in its order
+};
+
+constexpr ad::Index kFrames = 4, kDims = 6;
+
+// One rank's pass: the loss of `shard`'s clips of (X, target), with the batch's codes `codes`
+// standing for the gather; every rank's masks come from one generator seeded alike.
+Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, const M& prior, nn::BatchShard shard,
+            const M& codes, double teacher) {
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  std::mt19937_64 masks(7);
+  const ForwardMode mode = ForwardMode::train(masks, teacher, shard);
+  const ad::Index clips = shard.whole() ? prior.rows() : shard.count;
+  wae::GatherCodes<double> gather;
+  if (!shard.whole()) gather = [&](const M& mine) {
+    M all = codes;
+    all.middleRows(shard.begin, shard.count) = mine;  // a rank's own rows are what it computed
+    return all;
+  };
+  const wae::Losses<double> l = wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)),
+                                              tape.constant(prior), clips, mode, gather);
+  tape.backward(l.total);
+  model.zero_grad();
+  model.take_grads();
+  Result r;
+  r.reconstruction = l.reconstruction.value()(0, 0);
+  r.velocity = l.velocity.value()(0, 0);
+  r.mmd = l.mmd.value()(0, 0);
+  for (auto& [name, p] : model.parameters()) r.grads.push_back(p->grad);
+  return r;
+}
+
+class ShardedLoss : public ::testing::TestWithParam<std::tuple<int, double, bool>> {};
+
+TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
+  const auto [ranks, teacher, fused] = GetParam();
+  const ad::Index B = 5;
+  wae::ModelConfig c;
+  c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
+  c.dropout = 0.3, c.velocity_weight = 0.5, c.mmd_weight = 2;
+  std::mt19937_64 rng(3);
+  wae::SequentialWAE<double> model(c, rng);
+  const M X = gaussian(kFrames * B, kDims, rng), target = gaussian(kFrames * B, kDims, rng), prior = gaussian(B, 3, rng);
+
+  const Result whole = pass(model, X, target, prior, {}, M(), teacher);
+  // The codes every rank would gather: each rank's own, from a pass over its clips alone.
+  M codes(B, 3);
+  for (int r = 0; r < ranks; ++r) {
+    const nn::BatchShard s = nn::BatchShard::of(B, r, ranks);
+    ad::Tape<double> tape;
+    model.place_on(tape);
+    std::mt19937_64 masks(7);
+    codes.middleRows(s.begin, s.count) =
+        model.encode(tape.constant(s.rows_of(X)), s.count, ForwardMode::train(masks, teacher, s)).value();
+  }
+  Result sum;
+  for (int r = 0; r < ranks; ++r) {
+    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher);
+    sum.reconstruction += part.reconstruction;
+    sum.velocity += part.velocity;
+    EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
+    if (sum.grads.empty()) sum.grads = part.grads;
+    else for (std::size_t k = 0; k < part.grads.size(); ++k) sum.grads[k] += part.grads[k];
+  }
+  EXPECT_NEAR(sum.reconstruction, whole.reconstruction, 1e-12);
+  EXPECT_NEAR(sum.velocity, whole.velocity, 1e-12);
+  std::size_t k = 0;
+  for (auto& [name, p] : model.parameters()) {
+    const double scale = std::max(1.0, whole.grads[k].cwiseAbs().maxCoeff());
+    EXPECT_LT((sum.grads[k] - whole.grads[k]).cwiseAbs().maxCoeff(), 1e-12 * scale) << name;
+    ++k;
+  }
+}
+
+// 2 ranks of 3 and 2 clips, 3 of 2, 2 and 1, 5 of one; teacher forcing on the composed decoder.
+INSTANTIATE_TEST_SUITE_P(Ranks, ShardedLoss,
+                         ::testing::Values(std::make_tuple(2, 0.0, true), std::make_tuple(3, 0.0, true),
+                                           std::make_tuple(5, 0.0, false), std::make_tuple(2, 0.5, false),
+                                           std::make_tuple(3, 0.5, false)));
+
+TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
+  // Dropout on X: rank r's mask is the rows of its clips of the mask one process draws.
+  const ad::Index B = 5;
+  wae::ModelConfig c;
+  c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.dropout = 0.5;
+  std::mt19937_64 rng(4);
+  wae::SequentialWAE<double> model(c, rng);
+  const M X = gaussian(kFrames * B, kDims, rng);
+  std::mt19937_64 masks(9);
+  const M whole = ad::dropout_mask<double>(kFrames * B, kDims, 0.5, masks);
+  for (int r = 0; r < 2; ++r) {
+    const nn::BatchShard s = nn::BatchShard::of(B, r, 2);
+    EXPECT_EQ(s.rows_of(whole).rows(), kFrames * s.count);
+    for (ad::Index t = 0; t < kFrames; ++t)
+      EXPECT_EQ(s.rows_of(whole).middleRows(t * s.count, s.count), whole.middleRows(t * B + s.begin, s.count));
+  }
+}
+
+TEST(ShardedLossErrors, AShardNeedsTheGather) {
+  wae::ModelConfig c;
+  c.dims = kDims, c.hidden = 4, c.latent = 2, c.frames = kFrames;
+  std::mt19937_64 rng(5);
+  wae::SequentialWAE<double> model(c, rng);
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  const nn::BatchShard s = nn::BatchShard::of(4, 1, 2);
+  std::mt19937_64 masks(1);
+  const M X = gaussian(kFrames * 2, kDims, rng);
+  EXPECT_THROW(wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
+                             ForwardMode::train(masks, 0, s)),
+               std::invalid_argument);
+}
+
+}  // namespace
