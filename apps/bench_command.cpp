@@ -123,6 +123,7 @@ int run_bench(const BenchArgs& a) {
                             {"frames", config.frames},
                             {"dims", config.dims},
                             {"batch", a.batch},
+                            {"parameters", trainer.model().parameter_count()},
                             {"fused", config.fused},
                             {"threads", Eigen::nbThreads()},
                             {"processes", ranks.size()},

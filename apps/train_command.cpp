@@ -43,6 +43,12 @@ void keep_as(const std::string& file, const std::string& as) {
 
 // The signal that asks the run to stop: SIGINT (Ctrl-C), or SIGTERM (a scheduler, and mpirun, which
 // answers a Ctrl-C by sending its processes SIGTERM, then SIGKILL a second later).
+// "4", or "3 or 4" when the batch does not split evenly (nn::BatchShard).
+std::string clips_each(long batch, int ranks) {
+  const long fewest = batch / ranks;
+  return batch % ranks == 0 ? std::to_string(fewest) : fmt::format("{} or {}", fewest, fewest + 1);
+}
+
 std::atomic<int> g_interrupted{0};
 extern "C" void on_stop_signal(int signal) { g_interrupted = signal; }
 
@@ -178,7 +184,7 @@ int run_train(const TrainArgs& a) {
     fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch{}\n",
                a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
                config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps(),
-               ranks.size() > 1 ? fmt::format("; {} processes of {} clips or so", ranks.size(), a.options.batch / ranks.size())
+               ranks.size() > 1 ? fmt::format("; {} processes, {} clips each", ranks.size(), clips_each(a.options.batch, ranks.size()))
                                 : std::string());
   }
   g_interrupted = 0;
@@ -278,6 +284,7 @@ int run_train(const TrainArgs& a) {
     }
   }
   restore_signals();
+  trainer.check_ranks_agree();  // the same sums gave every rank the same steps
   if (!root) return 0;
   trainer.save(final_path);
   std::filesystem::remove(previous);

@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libfmt-dev libgtest-dev libceres-dev libbenchmark-dev
-          nlohmann-json3-dev libcli11-dev libcairo2-dev fonts-dejavu-core zlib1g-dev pkg-config)
+          nlohmann-json3-dev libcli11-dev libcairo2-dev fonts-dejavu-core zlib1g-dev pkg-config
+          libopenmpi-dev openmpi-bin)
 scripts/install-packages.sh "${packages[@]}"
 
 build_dir=$1

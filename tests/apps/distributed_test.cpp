@@ -41,9 +41,19 @@ using namespace std::chrono_literals;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+// The options of mpirun's ranks: in the sanitizer pass, LeakSanitizer's leak check is off for the
+// ranks of several processes, as OpenMPI keeps (and frees at no point) its own tables after
+// MPI_Finalize; every other check stays on, and a run of one process (which never starts MPI)
+// keeps the leak check, over the same training code.
+std::string rank_options() {
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  return asan ? std::string(" -x ASAN_OPTIONS=") + asan + ":detect_leaks=0" : std::string();
+}
+
 // mpirun with N ranks of motion-wae; --oversubscribe lets 2 ranks share fewer cores.
 std::string mpirun(int ranks) {
-  return std::string(MWAE_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks) + " " + MWAE_BINARY;
+  return std::string(MWAE_MPIEXEC) + " --oversubscribe" + rank_options() + " -np " + std::to_string(ranks) + " " +
+         MWAE_BINARY;
 }
 
 // The weights of a checkpoint, by name.
@@ -101,6 +111,13 @@ bool alive(pid_t pid) {
   return state < line.size() && line[state] != 'Z';  // a zombie has ended
 }
 
+// Whether `pid` still runs 5 s from now: a process killed a moment ago may still be ending (a
+// sanitized one unmaps its large shadow memory).
+bool still_alive_after_5s(pid_t pid) {
+  for (int k = 0; k < 100 && alive(pid); ++k) std::this_thread::sleep_for(50ms);
+  return alive(pid);
+}
+
 // Waits for `pid` to end, at most `limit`; kills it (and the test fails) when it hangs.
 int wait_for(pid_t pid, std::chrono::seconds limit, const std::string& log) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
@@ -145,7 +162,7 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
   ASSERT_EQ(one.status, 0) << one.output;
   const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40));
   ASSERT_EQ(two.status, 0) << two.output;
-  EXPECT_TRUE(contains(two.output, "2 processes of 4 clips")) << two.output;
+  EXPECT_TRUE(contains(two.output, "2 processes, 4 clips each")) << two.output;
   expect_same_log(root_ + "/one/train_log.csv", root_ + "/two/train_log.csv");
   const double d = weight_difference(root_ + "/one/final.safetensors", root_ + "/two/final.safetensors");
   EXPECT_LT(d, 1e-5);
@@ -193,7 +210,7 @@ TEST_F(Distributed, CtrlCStopsEveryRankWithACheckpoint) {
   EXPECT_TRUE(contains(output, "(all 2 processes): saved")) << output;
   EXPECT_NO_THROW(nn::read_safetensors(root_ + "/run/last.safetensors")) << output;
   EXPECT_NE(status, 0);
-  for (pid_t r : ranks) EXPECT_FALSE(alive(r)) << "rank pid " << r << " outlived mpirun";
+  for (pid_t r : ranks) EXPECT_FALSE(still_alive_after_5s(r)) << "rank pid " << r << " outlived mpirun";
 }
 
 TEST_F(Distributed, AKilledRankStopsTheOthers) {
@@ -212,7 +229,7 @@ TEST_F(Distributed, AKilledRankStopsTheOthers) {
   const std::string output = io::read_file(log);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << output;
   EXPECT_TRUE(contains(output, "exited on signal 9")) << output;  // mpirun names the rank and its end
-  EXPECT_FALSE(alive(ranks[0])) << output;
+  EXPECT_FALSE(still_alive_after_5s(ranks[0])) << output;
 }
 
 TEST_F(Distributed, OneRanksErrorStopsEveryRankWithItsMessage) {
@@ -229,7 +246,7 @@ TEST_F(Distributed, RanksThatDisagreeAreRefused) {
   // Two seeds in one run (mpirun's MPMD form): the ranks would train different models.
   const std::string args = " train --hidden 12 --latent 4 --frames 10 --batch 8 --steps 5 --actions walking "
                            "--synthetic-dir " MWAE_SYNTHETIC_DIR " --out " + root_ + "/run";
-  const ShellResult r = shell(std::string(MWAE_MPIEXEC) + " --oversubscribe -np 1 " + MWAE_BINARY + args +
+  const ShellResult r = shell(std::string(MWAE_MPIEXEC) + " --oversubscribe" + rank_options() + " -np 1 " + MWAE_BINARY + args +
                               " --seed 1 : -np 1 " + MWAE_BINARY + args + " --seed 2 2>&1");
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(contains(r.output, "rank 1 of 2 holds other weights, data or options than rank 0")) << r.output;
