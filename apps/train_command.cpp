@@ -41,14 +41,14 @@ void keep_as(const std::string& file, const std::string& as) {
   std::filesystem::rename(link, as);
 }
 
-// The signal that asks the run to stop: SIGINT (Ctrl-C), or SIGTERM (a scheduler, and mpirun, which
-// answers a Ctrl-C by sending its processes SIGTERM, then SIGKILL a second later).
 // "4", or "3 or 4" when the batch does not split evenly (nn::BatchShard).
 std::string clips_each(long batch, int ranks) {
   const long fewest = batch / ranks;
   return batch % ranks == 0 ? std::to_string(fewest) : fmt::format("{} or {}", fewest, fewest + 1);
 }
 
+// The signal that asks the run to stop: SIGINT (Ctrl-C), or SIGTERM (a scheduler, and mpirun, which
+// answers a Ctrl-C by sending its processes SIGTERM, then SIGKILL a second later).
 std::atomic<int> g_interrupted{0};
 extern "C" void on_stop_signal(int signal) { g_interrupted = signal; }
 
@@ -203,7 +203,10 @@ int run_train(const TrainArgs& a) {
     const auto meta = file.metadata();
     const auto it = meta.find("val_reconstruction");
     const long step = nn::checkpoint_step(file);
-    if (it != meta.end() && step <= trainer.step_count()) best_and_step[0] = std::stod(it->second), best_and_step[1] = double(step);
+    if (it != meta.end() && step <= trainer.step_count()) {
+      best_and_step[0] = std::stod(it->second);
+      best_and_step[1] = double(step);
+    }
   }
   ranks.broadcast(best_and_step, 2);
   double best = best_and_step[0];
@@ -274,12 +277,12 @@ int run_train(const TrainArgs& a) {
     if (s % a.checkpoint_every == 0) save_last();
     // Every rank stops at the same step, when any was asked to (mpirun signals each on its own).
     if (ranks.any(g_interrupted != 0)) {
-      if (s % a.checkpoint_every != 0) save_last();  // else saved just above
       restore_signals();
-      if (!root) return 130;
-      progress.interrupt();
-      fmt::print(stderr, "interrupted at step {}{}: saved {}; continue with --resume {}\n", s,
-                 ranks.size() > 1 ? fmt::format(" (all {} processes)", ranks.size()) : std::string(), last, last);
+      if (root) progress.interrupt();
+      if (s % a.checkpoint_every != 0) save_last();  // else saved just above
+      if (root)
+        fmt::print(stderr, "interrupted at step {}{}: saved {}; continue with --resume {}\n", s,
+                   ranks.size() > 1 ? fmt::format(" (all {} processes)", ranks.size()) : std::string(), last, last);
       return 130;
     }
   }
