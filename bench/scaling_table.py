@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The table and plot of bench/scaling.sh's runs (docs/performance.md).
 
 Usage: bench/scaling_table.py OUT   writes OUT/scaling.png and prints the markdown table.
@@ -35,25 +35,34 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
+fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.4))
 colors = {256: "tab:blue", 512: "tab:orange", 1024: "tab:green"}
+markers = {8: "o", 32: "s", 128: "^"}
+# One line a (H, B), over T: its work grows with T alone, so the lines show batch and size apart.
 for H in sorted({k[0] for k in runs}):
-    keys = sorted((k for k in runs if k[0] == H), key=lambda k: runs[k][0]["gflop_per_step"])
-    flop = [runs[k][0]["gflop_per_step"] for k in keys]
-    left.loglog(flop, [runs[k][0]["ms_per_step_median"] for k in keys], "o-", color=colors.get(H), label=f"ours, H {H}")
-    left.loglog(flop, [runs[k][1]["ms_per_step_median"] for k in keys], "s--", color=colors.get(H), alpha=0.6,
-                label=f"PyTorch, H {H}")
-    right.semilogx(flop, [100 * runs[k][0]["ceiling_fraction"] for k in keys], "o-", color=colors.get(H), label=f"H {H}")
-left.set_xlabel("GFLOP a step (B·T·H²: batch, frames, hidden)")
+    for B in sorted({k[1] for k in runs if k[0] == H}):
+        keys = sorted((k for k in runs if k[:2] == (H, B)), key=lambda k: k[2])
+        flop = [runs[k][0]["gflop_per_step"] for k in keys]
+        c, m = colors.get(H), markers.get(B, "o")
+        left.loglog(flop, [runs[k][0]["ms_per_step_median"] for k in keys], "-", marker=m, color=c)
+        left.loglog(flop, [runs[k][1]["ms_per_step_median"] for k in keys], "--", marker=m, color=c, alpha=0.45,
+                    markerfacecolor="none")
+        right.semilogx(flop, [100 * runs[k][0]["ceiling_fraction"] for k in keys], "-", marker=m, color=c)
+from matplotlib.lines import Line2D
+handles = [Line2D([], [], color=c, label=f"H {H}") for H, c in colors.items()]
+handles += [Line2D([], [], color="gray", marker=m, linestyle="none", label=f"B {B}") for B, m in markers.items()]
+handles += [Line2D([], [], color="gray", label="ours (T 25, 50, 100)"),
+            Line2D([], [], color="gray", linestyle="--", alpha=0.45, label="PyTorch")]
+left.set_xlabel("GFLOP a step (products only)")
 left.set_ylabel("ms a step (median)")
 left.set_title("step time against work")
-left.legend(fontsize=7)
+left.legend(handles=handles, fontsize=7)
 left.grid(True, which="both", alpha=0.3)
 right.set_xlabel("GFLOP a step")
 right.set_ylabel("% of the GEMM ceiling")
 right.set_title("ours: fraction of the machine's product rate")
 right.set_ylim(0, 100)
-right.legend(fontsize=8)
+right.legend(handles=handles[:6], fontsize=7)
 right.grid(True, which="both", alpha=0.3)
 fig.tight_layout()
 fig.savefig(f"{out}/scaling.png", dpi=110)
