@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <memory>
+#include <random>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,6 +17,8 @@
 
 #include "apps/commands.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "wae/model/code_fit.hpp"
+#include "wae/model/trained_model.hpp"
 
 namespace app {
 
@@ -78,13 +82,84 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
   cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
+  cmd.add_flag("--inference", a.inference,
+               "time the model's inference instead: decoding 1,000 prior samples (sample), encoding and decoding 256 "
+               "clips (reconstruct, evaluate), and iterations of predict's code fit (120 windows × 4 starts)");
+  cmd.add_option("--fit-iterations", a.fit_iterations, "with --inference: timed iterations of the code fit")
+      ->check(CLI::Range(1L, 10000L))->capture_default_str();
 }
+
+namespace {
+
+// Seconds of `work()`, the median of `repeats` runs after one untimed run.
+template <typename F>
+double median_seconds(int repeats, F work) {
+  work();
+  std::vector<double> s;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    work();
+    s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  return median(s);
+}
+
+// The model's part of the inference commands, on a fresh model of the given size (the time does not
+// depend on the weights' values): what bench/torch_wae.py --inference does in PyTorch.
+int run_inference_bench(const BenchArgs& a, const wae::MotionData& data, const wae::ModelConfig& config) {
+  std::mt19937_64 rng(a.seed);
+  const wae::TrainedModel m{config, data.stats, data.actions, std::make_unique<wae::SequentialWAE<float>>(config, rng)};
+  const long T = config.frames, D = config.dims, K = T * 4 / 5;  // predict's 40 seen frames of 50
+  fmt::print("bench: inference of H {} Z {} T {} D {}, {} thread(s)\n", config.hidden, config.latent, T, D,
+             Eigen::nbThreads());
+  const ad::Tensor<float> codes = wae::prior_samples(1000, config.latent, rng);
+  const double decode_s = median_seconds(3, [&] { m.decode_normalized(codes); });
+  std::vector<wae::Frames> clips;
+  for (int k = 0; k < 256; ++k) clips.push_back(wae::Frames::Random(T, D));
+  const double reconstruct_s = median_seconds(3, [&] { m.decode_normalized(m.encode(clips)); });
+  // predict: every window of the 15 actions × 8 Martinez windows, each with 4 starts, in one fit.
+  std::vector<wae::Frames> windows(clips.begin(), clips.begin() + 120), seen;
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    wae::Frames mask = wae::Frames::Zero(T, D);
+    mask.topRows(K).setOnes();
+    seen.push_back(mask);
+  }
+  const ad::Tensor<float> starts = wae::prior_samples(120 * 4, config.latent, rng);
+  wae::CodeFitOptions fit;
+  fit.iterations = int(a.fit_iterations);
+  const double fit_s = median_seconds(1, [&] { wae::fit_codes(m, windows, seen, starts, fit); });
+  const double per_iteration_ms = 1e3 * fit_s / double(a.fit_iterations);
+  fmt::print("{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n",
+             "decode 1000 codes, ms", 1e3 * decode_s, "encode and decode 256 clips, ms", 1e3 * reconstruct_s,
+             "code fit, ms an iteration (480 codes)", per_iteration_ms, "code fit, predict's 200 iterations, s",
+             per_iteration_ms * 200 / 1e3);
+  const nlohmann::json j = {{"framework", "motion-wae"},  {"mode", "inference"},
+                            {"hidden", config.hidden},    {"latent", config.latent},
+                            {"frames", T},                {"dims", D},
+                            {"threads", Eigen::nbThreads()},
+                            {"decode_1000_ms", 1e3 * decode_s},
+                            {"reconstruct_256_ms", 1e3 * reconstruct_s},
+                            {"fit_iteration_ms", per_iteration_ms},
+                            {"fit_codes", 480},           {"fit_iterations", a.fit_iterations}};
+  std::filesystem::create_directories(a.out);
+  const std::string path = (std::filesystem::path(a.out) / "bench_inference.json").string();
+  io::write_file_atomically(path, j.dump(2) + "\n");
+  fmt::print("results in {}\n", path);
+  if (a.json) fmt::print("{}\n", j.dump());
+  return 0;
+}
+
+}  // namespace
 
 int run_bench(const BenchArgs& a) {
   set_threads(a.threads);
   const wae::MotionData data = load_data(a.data);
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
+  if (a.inference) {
+    if (nn::launched_as_one_of_many()) throw std::runtime_error("bench --inference runs as one process, not under mpirun");
+    return run_inference_bench(a, data, config);
+  }
   wae::TrainOptions options;
   options.batch = a.batch;
   options.seed = a.seed;

@@ -158,6 +158,9 @@ struct BenchArgs {
   std::string out = "out/bench";
   std::uint64_t seed = 1;
   bool json = false;
+  // --inference: the model's work in sample, reconstruct (and evaluate) and predict instead of a step
+  bool inference = false;
+  long fit_iterations = 10;  // of predict's 200: the time per iteration is what matters
 };
 void add_bench_options(CLI::App& command, BenchArgs& args);
 int run_bench(const BenchArgs& args);

@@ -194,6 +194,57 @@ def run_steps(args):
     }
 
 
+def median_seconds(repeats, work):
+    """The median of `repeats` timed runs of work() after one untimed run."""
+    work()
+    s = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        work()
+        s.append(time.perf_counter() - t0)
+    return statistics.median(s)
+
+
+def run_inference(args):
+    """The peer of `motion-wae bench --inference`: decode 1,000 prior samples and encode and decode
+    256 clips under torch.no_grad(), and iterations of predict's code fit: 120 windows × 4 starts,
+    the first 40 of 50 frames seen, Adam (lr 0.01) on the codes alone through the frozen decoder."""
+    setting = thread_setting(args.threads)
+    if setting:
+        torch.set_num_threads(setting[0])
+    torch.manual_seed(1)
+    T, D, Z = args.frames, args.dims, args.latent
+    model = SequentialWAE(D, args.hidden, Z)
+    for p in model.parameters():
+        p.requires_grad_(False)
+    codes = torch.randn(1000, Z)
+    clips = torch.randn(T, 256, D)
+    with torch.no_grad():
+        decode_s = median_seconds(3, lambda: model.decode(codes, T))
+        reconstruct_s = median_seconds(3, lambda: model.decode(model.encode(clips), T))
+    K, B = T * 4 // 5, 120 * 4
+    target = torch.randn(T, B, D)
+    weight = torch.zeros(T, B, D // 3)
+    weight[T - K:] = 1.0 / (K * (D // 3))  # the decoder emits the clip reversed: the seen frames come last
+    z = torch.randn(B, Z, requires_grad=True)
+    opt = torch.optim.Adam([z], lr=0.01)
+
+    def fit():
+        for _ in range(args.fit_iterations):
+            Y = model.decode(z, T)
+            loss = ((Y - target).reshape(T, B, D // 3, 3).norm(dim=-1) * weight).sum()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+
+    fit_s = median_seconds(1, fit)
+    return {"framework": "pytorch", "version": torch.__version__, "mode": "inference", "hidden": args.hidden,
+            "latent": Z, "frames": T, "dims": D, "threads": torch.get_num_threads(),
+            "decode_1000_ms": 1e3 * decode_s, "reconstruct_256_ms": 1e3 * reconstruct_s,
+            "fit_iteration_ms": 1e3 * fit_s / args.fit_iterations, "fit_codes": B,
+            "fit_iterations": args.fit_iterations, "blas": loaded_blas()}
+
+
 def run_in_subprocess(args, threads):
     cmd = [sys.executable, os.path.abspath(__file__), "--threads", str(threads), "--json",
            "--hidden", str(args.hidden), "--batch", str(args.batch), "--frames", str(args.frames),
@@ -227,11 +278,24 @@ def main():
     ap.add_argument("--check", action="store_true", help="verify the parameter set is ours, then exit")
     ap.add_argument("--checkpoint", help="with --check: a motion-wae .safetensors to compare names and shapes with")
     ap.add_argument("--in-process", action="store_true", help=argparse.SUPPRESS)  # the child of run_in_subprocess
+    ap.add_argument("--inference", action="store_true",
+                    help="time decoding, encoding and the code fit instead of a training step (at --threads, "
+                         "default: torch's own)")
+    ap.add_argument("--fit-iterations", type=int, default=10, help="with --inference: timed iterations of the code fit")
     args = ap.parse_args()
     if args.dims % 3:
         ap.error("--dims must be a multiple of 3 (joint triples)")
     if args.check:
         return check(args)
+    if args.inference:
+        if args.threads == "0":
+            args.threads = "-1"
+        result = run_inference(args)
+        print(f"torch {torch.__version__}: inference of H {args.hidden}: decode 1000 {result['decode_1000_ms']:.1f} ms, "
+              f"encode+decode 256 {result['reconstruct_256_ms']:.1f} ms, fit {result['fit_iteration_ms']:.1f} ms an iteration")
+        if args.json:
+            print(json.dumps(result))
+        return 0
     if args.steps is None:
         args.steps = 20 if args.hidden <= 256 else 5
 

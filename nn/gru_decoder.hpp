@@ -117,7 +117,10 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
 
 }  // namespace detail
 
-// The decoder of the header: h0 [B, H] → Y [T·B, D]. Saves every frame's r | z | n, g and h.
+// The decoder of the header: h0 [B, H] → Y [T·B, D]. Saves every frame's r | z | n, g and h when a
+// gradient will be asked of it; without one (a NoGrad scope, or constant inputs) nothing reads them
+// again, so it keeps one frame of gates and two of states, this frame's and the last: decoding
+// 1,000 codes of 50 frames at H = 256 then touches 2 MB rather than 360 MB.
 template <typename T>
 ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih, ad::Var<T> b_hh,
                        ad::Var<T> w_out, ad::Var<T> b_out, Index frames, bool residual) {
@@ -140,10 +143,14 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   Tensor<T>& G = y.saved[detail::kDecG];
   Tensor<T>& S = y.saved[detail::kDecStates];
   Tensor<T>& Y = y.value;
-  rzn.resize(TB, 3 * H);
-  G.resize(TB, 3 * H);
-  S.resize(TB, H);
+  const bool keep = y.requires_grad;
+  rzn.resize(keep ? TB : B, 3 * H);
+  G.resize(keep ? TB : B, 3 * H);
+  S.resize(keep ? TB : 2 * B, H);
   Y.resize(TB, D);
+  // The rows of frame f's gates and state, and of the state before it (f ≥ 1), in those buffers.
+  const auto gate_row = [&](Index f) { return keep ? f * B : 0; };
+  const auto state_row = [&](Index f) { return keep ? f * B : (f % 2) * B; };
   Tensor<T>& Wih = y.scratch[detail::kDecPackedWih];
   Tensor<T>& Whh = y.scratch[detail::kDecPackedWhh];
   Tensor<T>& Wout = y.scratch[detail::kDecPackedWout];
@@ -155,11 +162,11 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
     for (Index f = 0; f < frames; ++f) {
       const Index row = f * B + b0;
-      auto a = rzn.middleRows(row, n);
-      auto g = G.middleRows(row, n);
-      auto h = S.middleRows(row, n);
+      auto a = rzn.middleRows(gate_row(f) + b0, n);
+      auto g = G.middleRows(gate_row(f) + b0, n);
+      auto h = S.middleRows(state_row(f) + b0, n);
       auto y_f = Y.middleRows(row, n);
-      const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows(f > 0 ? row - B : b0, n);
+      const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows(f > 0 ? state_row(f - 1) + b0 : b0, n);
       // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
       a.rowwise() = b_ih.value().row(0);
       g.rowwise() = b_hh.value().row(0);

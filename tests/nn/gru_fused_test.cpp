@@ -322,6 +322,34 @@ TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
     expect_close(results[0][k], results[1][k], rounding_tolerance<S>(), "input " + std::to_string(k - 1) + "'s gradient");
 }
 
+// Without gradients the decoder keeps one frame of gates and two of states, not every frame's: the
+// outputs must be the recording decoder's, bit for bit, on one thread and on two (two parts of the
+// batch, each with its rows of the kept frames).
+TYPED_TEST(GruFused, DecoderWithoutGradientsGivesTheRecordingDecodersOutputs) {
+  using S = TypeParam;
+  const Index B = 20, D = 5, H = 40, frames = 7;
+  std::mt19937_64 rng(12);
+  const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
+                                         normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
+                                         normal<S>(1, D, rng)};
+  for (int n : {1, 2})
+    for (bool residual : {false, true}) {
+      EigenThreads threads(n);
+      Tensor<S> outputs[2];
+      for (int grad : {0, 1}) {
+        ad::Tape<S> tape;
+        const ad::NoGrad<S> no_grad(tape, /*active=*/grad == 0);
+        std::vector<ad::Var<S>> v;
+        for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(0.3) * x));
+        auto Y = nn::gru_decoder(v[0], v[1], v[2], v[3], v[4], v[5], v[6], frames, residual);
+        EXPECT_EQ(Y.requires_grad(), grad == 1);
+        outputs[grad] = Y.value();
+      }
+      EXPECT_TRUE(outputs[0] == outputs[1]) << n << " thread(s), residual " << residual << ": max difference "
+                                            << (outputs[0] - outputs[1]).cwiseAbs().maxCoeff();
+    }
+}
+
 // A bias's gradient over all frames: each thread sums its own columns, every column in row
 // order, so two threads give the one-thread numbers bit for bit; both are the column sums.
 TYPED_TEST(GruFused, ColumnSumsDoNotDependOnThreads) {
