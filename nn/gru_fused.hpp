@@ -261,7 +261,9 @@ ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh
 }
 
 // A whole sequence (torch.nn.GRU, one layer): X [T·B, I] time-major, h0 [B, H] → every state
-// [T·B, H] in the same layout (h_T is its last B rows). Saves every frame's r | z | n and g.
+// [T·B, H] in the same layout (h_T is its last B rows). Saves every frame's r | z | n and g, or,
+// when no gradient will be asked of it, one frame of g (r | z | n holds every frame's input product
+// anyway, computed in one product before the recurrence).
 template <typename T>
 ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih,
                         ad::Var<T> b_hh, Index batch) {
@@ -286,7 +288,8 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   rzn.resize(TB, 3 * H);
   rzn.rowwise() = b_ih.value().row(0);
   rzn.noalias() += X.value() * w_ih.value().transpose();
-  G.resize(TB, 3 * H);
+  const bool keep = y.requires_grad;
+  G.resize(keep ? TB : B, 3 * H);
   states.resize(TB, H);
   Tensor<T>& W_hh_packed = y.scratch[detail::kPackedW];
   detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, W_hh_packed);
@@ -295,7 +298,7 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
     for (Index f = 0; f < frames; ++f) {
       const Index row = f * B + b0;
-      auto g = G.middleRows(row, n);
+      auto g = G.middleRows(keep ? row : b0, n);
       const auto h = (f > 0 ? std::as_const(states) : h0v).middleRows(f > 0 ? row - B : b0, n);
       // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
       g.rowwise() = b.row(0);

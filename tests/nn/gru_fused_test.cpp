@@ -350,6 +350,31 @@ TYPED_TEST(GruFused, DecoderWithoutGradientsGivesTheRecordingDecodersOutputs) {
     }
 }
 
+// The same for the encoder's sequence, which then keeps one frame of g.
+TYPED_TEST(GruFused, SequenceWithoutGradientsGivesTheRecordingSequencesStates) {
+  using S = TypeParam;
+  const Index B = 20, I = 5, H = 40, frames = 7;
+  std::mt19937_64 rng(13);
+  const std::vector<Tensor<S>> inputs = {normal<S>(frames * B, I, rng), normal<S>(B, H, rng),
+                                         normal<S>(3 * H, I, rng),      normal<S>(3 * H, H, rng),
+                                         normal<S>(1, 3 * H, rng),      normal<S>(1, 3 * H, rng)};
+  for (int n : {1, 2}) {
+    EigenThreads threads(n);
+    Tensor<S> states[2];
+    for (int grad : {0, 1}) {
+      ad::Tape<S> tape;
+      const ad::NoGrad<S> no_grad(tape, /*active=*/grad == 0);
+      std::vector<ad::Var<S>> v;
+      for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(0.3) * x));
+      auto Y = nn::gru_sequence(v[0], v[1], v[2], v[3], v[4], v[5], B);
+      EXPECT_EQ(Y.requires_grad(), grad == 1);
+      states[grad] = Y.value();
+    }
+    EXPECT_TRUE(states[0] == states[1]) << n << " thread(s): max difference "
+                                        << (states[0] - states[1]).cwiseAbs().maxCoeff();
+  }
+}
+
 // A bias's gradient over all frames: each thread sums its own columns, every column in row
 // order, so two threads give the one-thread numbers bit for bit; both are the column sums.
 TYPED_TEST(GruFused, ColumnSumsDoNotDependOnThreads) {
