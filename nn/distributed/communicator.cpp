@@ -18,10 +18,11 @@ namespace nn {
 
 namespace {
 
-// The size a launcher gives its processes in their environment: OpenMPI's mpirun, and the PMI of
-// Slurm's srun and of MPICH's launchers; 1 when started alone.
+// The size a launcher gives its processes in their environment: OpenMPI's mpirun, the PMI of
+// MPICH's launchers, and Slurm's srun (its step's tasks: SLURM_NTASKS is also set in a batch
+// script, where a program started without srun runs alone); 1 when started alone.
 long launched_size() {
-  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE", "SLURM_NTASKS"}) {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"}) {
     if (const char* value = std::getenv(name)) return std::strtol(value, nullptr, 10);
   }
   return 1;
