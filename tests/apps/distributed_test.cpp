@@ -56,13 +56,12 @@ std::string mpirun(int ranks) {
          MWAE_BINARY;
 }
 
-// The weights of a checkpoint, by name.
+// The weights of a checkpoint, by name: its tensors but the optimizer's (nn/checkpoint.hpp).
 std::vector<std::pair<std::string, std::vector<double>>> weights(const std::string& path) {
   const nn::SafetensorsFile f = nn::read_safetensors(path);
   std::vector<std::pair<std::string, std::vector<double>>> w;
   for (const nn::TensorInfo& t : f.tensors())
-    if (t.name.rfind("optimizer.", 0) != 0 && t.name.rfind("rng", 0) != 0 && t.name != "step")
-      w.emplace_back(t.name, f.values(t.name));
+    if (t.name.rfind("optimizer.", 0) != 0) w.emplace_back(t.name, f.values(t.name));
   return w;
 }
 

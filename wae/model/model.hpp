@@ -134,7 +134,8 @@ class SequentialWAE : public nn::Module<T> {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");
     const nn::BatchShard& s = mode.shard;
-    const ad::Index rows = s.whole() ? x.rows() : x.rows() / s.count * s.total;
+    if (s.whole()) return ad::dropout(x, config.dropout, *mode.masks, true);
+    const ad::Index rows = x.rows() / s.count * s.total;  // the whole batch's
     return ad::dropout(x, s.rows_of(ad::dropout_mask<T>(rows, x.cols(), config.dropout, *mode.masks)), config.dropout);
   }
 

@@ -111,7 +111,6 @@ class Trainer {
   // Throws, naming the ranks, unless every rank holds root's weights, step, generator and data:
   // after init_weights or resume, which each rank reads on its own.
   void check_ranks_agree();
-  const nn::Communicator& ranks() const { return ranks_; }
 
   // The record of the last step or validation: its forward pass and, after a step, its gradients
   // (autodiff/tape_graph.hpp draws it).
