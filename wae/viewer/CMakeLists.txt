@@ -16,13 +16,28 @@ if(MWAE_THREE_TARBALL)
 elseif(NOT EXISTS ${three_tgz})
   set(three_url https://registry.npmjs.org/three/-/three-${MWAE_THREE_VERSION}.tgz)
   message(STATUS "Downloading three.js ${MWAE_THREE_VERSION} from the npm registry")
-  # EXPECTED_HASH: a download of other bytes (a proxy's error page, say) fails and is removed.
-  file(DOWNLOAD ${three_url} ${three_tgz}.part STATUS status TLS_VERIFY ON EXPECTED_HASH SHA512=${MWAE_THREE_SHA512})
-  list(GET status 0 code)
+  # Three tries: a registry's connection sometimes fails once (seen in CI). Not EXPECTED_HASH, which
+  # turns a failed download into a hard error before STATUS can be read; the hash is checked below,
+  # before the file takes its name, so that a download of other bytes (a proxy's error page, say)
+  # is removed rather than kept.
+  foreach(attempt 1 2 3)
+    file(DOWNLOAD ${three_url} ${three_tgz}.part STATUS status TLS_VERIFY ON)
+    list(GET status 0 code)
+    if(code EQUAL 0)
+      break()
+    endif()
+    message(STATUS "Downloading three.js: attempt ${attempt} failed: ${status}")
+  endforeach()
   if(NOT code EQUAL 0)
     file(REMOVE ${three_tgz}.part)
     message(FATAL_ERROR "cannot download ${three_url}: ${status}. Fetch it elsewhere and configure with "
                         "-DMWAE_THREE_TARBALL=/path/to/three-${MWAE_THREE_VERSION}.tgz")
+  endif()
+  file(SHA512 ${three_tgz}.part part_hash)
+  if(NOT part_hash STREQUAL MWAE_THREE_SHA512)
+    file(REMOVE ${three_tgz}.part)
+    message(FATAL_ERROR "${three_url} gave other bytes than three@${MWAE_THREE_VERSION} (SHA-512 ${part_hash}, "
+                        "expected ${MWAE_THREE_SHA512})")
   endif()
   file(RENAME ${three_tgz}.part ${three_tgz})
 endif()
