@@ -1,5 +1,6 @@
-// The products a training step is made of, at H = 1024 (B 32): one frame's recurrence with a
-// packed weight (nn/packed_product.hpp) against Eigen's own product of the same shapes, and the
+// The products a training step is made of, at H = 1024 (B 8 and 32) and 256: one frame's recurrence
+// with a packed weight (nn/packed_product.hpp), shared among the threads by the weight's rows as
+// the fused ops do and by the batch's rows, against Eigen's own product of the same shapes, and the
 // square product that `motion-wae bench` takes for the machine's ceiling (Eigen's 1024³). Their GFLOP/s side by
 // side say how far the per-frame products sit below the ceiling.
 //
@@ -9,8 +10,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "nn/batch_parts.hpp"
 #include "nn/packed_product.hpp"
+#include "nn/thread_parts.hpp"
 
 namespace {
 
@@ -22,14 +23,47 @@ void count_flops(benchmark::State& state, Index N, Index K, Index R) {
       benchmark::Counter(2.0 * double(N) * K * R * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// As the fused ops run it: the batch cut into one part per thread (nn/batch_parts.hpp), each
-// part's rows against the whole packed weight.
-void PackedFrame(benchmark::State& state) {
+// As the fused ops run it (nn/thread_parts.hpp): the weight's rows cut into one part per thread,
+// each thread packing its rows once, then at every frame the whole x, and multiplying the two.
+void UnitSplitFrame(benchmark::State& state) {
+  const Index N = state.range(0), K = state.range(1), R = state.range(2);
+  const Tensor<float> A = Tensor<float>::Random(R, K), x = Tensor<float>::Random(N, K);
+  Tensor<float> C = Tensor<float>::Zero(N, R), packed;
+  const Index threads = nn::detail::recurrence_threads(R);
+  const auto prepare = [&](const nn::detail::Team& team) {
+    const nn::detail::WeightPart w = nn::detail::weight_part<float>(team, true, R, K, N);
+    if (team.thread == 0) packed.resize(w.total, 1);
+    nn::detail::PackedRows<float>::reserve(w.blocking, N);
+  };
+  nn::detail::in_parallel(threads, prepare, [&](const nn::detail::Team& team, const nn::detail::Barrier&) {
+    const nn::detail::WeightPart w = nn::detail::weight_part<float>(team, true, R, K, N);
+    nn::detail::pack_weight_part<float, Eigen::RowMajor>(A.data(), R, w, team, packed);
+  });
+  for (auto _ : state) {
+    nn::detail::in_parallel(
+        threads, [](const nn::detail::Team&) {},
+        [&](const nn::detail::Team& team, const nn::detail::Barrier&) {
+          const nn::detail::WeightPart w = nn::detail::weight_part<float>(team, true, R, K, N);
+          nn::detail::add_packed_product<float>(packed.data() + w.offset, w.blocking, 0,
+                                                nn::detail::PackedRows<float>::pack(w.blocking, x), N,
+                                                C.middleCols(w.rows.begin, w.rows.count));
+        });
+    benchmark::DoNotOptimize(C.data());
+  }
+  count_flops(state, N, K, R);
+  state.counters["parts"] = double(threads);
+}
+
+// The other way to share a frame: the batch's rows cut into parts, each part against the whole
+// weight. Every thread then reads all of it, and a batch of fewer than 2 nr rows a thread cannot be
+// cut, which is why the fused ops cut a small batch by units (docs/performance.md, "Sharing a frame").
+void BatchSplitFrame(benchmark::State& state) {
   const Index N = state.range(0), K = state.range(1), R = state.range(2);
   const Tensor<float> A = Tensor<float>::Random(R, K), x = Tensor<float>::Random(N, K);
   Tensor<float> C = Tensor<float>::Zero(N, R), packed;
   nn::detail::pack_weight<float, Eigen::RowMajor>(A.data(), R, K, N, packed);
-  const nn::detail::BatchParts parts = nn::detail::batch_parts(N);
+  const Index nr = Eigen::internal::gebp_traits<float, float>::nr;
+  const nn::detail::Parts parts = nn::detail::split_for_threads(N, nr, 2 * nr);
   for (auto _ : state) {
     nn::detail::for_each_part(parts, [&](Index b0, Index n) {
       nn::detail::add_product<float>(packed, R, K, N, x.middleRows(b0, n), C.middleRows(b0, n));
@@ -62,8 +96,9 @@ void PackWeight(benchmark::State& state) {
   }
 }
 
-BENCHMARK(PackedFrame)->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({1024, 1024, 1024})->UseRealTime();
-BENCHMARK(EigenFrame)->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK(UnitSplitFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK(BatchSplitFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK(EigenFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({1024, 1024, 1024})->UseRealTime();
 BENCHMARK(PackWeight)->Args({32, 1024, 3072})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -21,6 +21,8 @@
 //   dW_out += Eᵀ [h_1 … h_T];  dW_hh += dGᵀ [h_0 … h_{T−1}];  dW_ih += dAᵀ [y_0 … y_{T−1}];
 //   db_out += Σ E;  db_hh += Σ dG;  db_ih += Σ dA
 
+#include <array>
+
 #include "nn/gru_fused.hpp"
 
 namespace nn {
@@ -57,13 +59,20 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Tensor<T>& h0 = t.value(in.h0);
   const Index B = h0.rows(), H = h0.cols(), D = Y.cols(), TB = Y.rows(), frames = TB / B;
   const bool residual = node.j != 0;
-  // The products read W_out, W_hh, W_ih transposed: each is its own storage read column-major.
+  // The products read W_out, W_hh, W_ih transposed: each is its own storage read column-major. A
+  // thread's units are the rows of W_outᵀ and W_hhᵀ it multiplies, its outputs those of W_ihᵀ.
   Tensor<T>& WoutT = node.scratch[kDecPackedWoutT];
   Tensor<T>& WhhT = node.scratch[kDecPackedWhhT];
   Tensor<T>& WihT = node.scratch[kDecPackedWihT];
-  pack_weight<T, Eigen::ColMajor>(t.value(in.w_out).data(), H, D, B, WoutT);
-  pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, WhhT);
-  pack_weight<T, Eigen::ColMajor>(t.value(in.w_ih).data(), D, 3 * H, B, WihT);
+  const T *const w_out = t.value(in.w_out).data(), *const w_hh = t.value(in.w_hh).data(),
+                *const w_ih = t.value(in.w_ih).data();
+  // A thread's parts: its units' rows of W_outᵀ [H, D] and W_hhᵀ [H, 3H], its outputs' of W_ihᵀ [D, 3H]
+  // (all of them when the threads share the batch)
+  const auto parts = [&](const Team& team) {
+    const bool by_units = frame_share<T>(team, B, H).by_units;
+    return std::array{weight_part<T>(team, by_units, H, D, B), weight_part<T>(team, by_units, H, 3 * H, B),
+                      weight_part<T>(team, by_units, D, 3 * H, B)};
+  };
   Tensor<T>& E = node.scratch[kDecE];       // [T·B, D]
   Tensor<T>& dA = node.scratch[kDecDa];     // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
   Tensor<T>& dG = node.scratch[kDecDg];     // [T·B, 3H], the hidden side
@@ -76,32 +85,53 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dh.resize(B, H);
   carry.setZero(B, H);
   dx.setZero(B, D);
-  // Each part of the batch runs its rows back through every frame (nn/batch_parts.hpp).
-  for_each_part(batch_parts<T>(B), [&](Index b0, Index n) {
-    auto dh_p = dh.middleRows(b0, n);
-    auto carry_p = carry.middleRows(b0, n);
-    auto dx_p = dx.middleRows(b0, n);
-    for (Index f = frames - 1; f >= 0; --f) {
-      const Index row = f * B + b0;
-      auto e = E.middleRows(row, n);
-      auto da = dA.middleRows(row, n);
-      auto dg = dG.middleRows(row, n);
-      auto rzn_f = rzn.middleRows(row, n);
-      e = dY.middleRows(row, n) + dx_p;
-      dh_p = carry_p;
-      add_product<T>(WoutT, H, D, B, e, dh_p);
-      gru_gates_backward<T>(dh_p, rzn_f, G.middleRows(row, n).rightCols(H),
-                            f > 0 ? S.middleRows(row - B, n) : h0.middleRows(b0, n), dg, da.rightCols(H));
-      da.leftCols(2 * H) = dg.leftCols(2 * H);
-      if (f > 0) {  // frame 0's input is the constant y_0 = 0
-        if (residual) dx_p = e;
-        else dx_p.setZero();
-        add_product<T>(WihT, D, 3 * H, B, da, dx_p);
-      }
-      carry_p = dh_p.cwiseProduct(rzn_f.middleCols(H, H));
-      add_product<T>(WhhT, H, 3 * H, B, dg, carry_p);
-    }
-  });
+  // Each thread runs its share back through every frame: its units and outputs, meeting the others
+  // when e_t, then dA_t and dG_t, are whole, or its rows (nn/thread_parts.hpp).
+  in_parallel(
+      recurrence_threads(H),
+      [&](const Team& team) {
+        const auto [wo, wh, wi] = parts(team);
+        reserve_weight_part<T>(wo, team, B, WoutT);
+        reserve_weight_part<T>(wh, team, B, WhhT);
+        reserve_weight_part<T>(wi, team, B, WihT);
+      },
+      [&](const Team& team, const Barrier& sync) {
+        const FrameShare share = frame_share<T>(team, B, H);
+        const auto [wo, wh, wi] = parts(team);
+        pack_weight_part<T, Eigen::ColMajor>(w_out, H, wo, team, WoutT);
+        pack_weight_part<T, Eigen::ColMajor>(w_hh, H, wh, team, WhhT);
+        pack_weight_part<T, Eigen::ColMajor>(w_ih, D, wi, team, WihT);
+        sync();  // shared weights are whole
+        const Range r = share.rows, u = wh.rows, o = wi.rows;
+        const Index n = r.count;
+        auto dh_p = dh.middleRows(r.begin, n);
+        auto dh_u = dh_p.middleCols(u.begin, u.count);
+        auto carry_u = carry.block(r.begin, u.begin, n, u.count);
+        auto dx_o = dx.block(r.begin, o.begin, n, o.count);
+        for (Index f = frames - 1; f >= 0; --f) {
+          const Index row = f * B + r.begin;
+          auto e = E.middleRows(row, n);
+          auto da = dA.middleRows(row, n);
+          auto dg = dG.middleRows(row, n);
+          e.middleCols(o.begin, o.count) = dY.block(row, o.begin, n, o.count) + dx_o;
+          if (share.by_units) sync();  // e is whole
+          // dh' = c + e W_out;  then the gates' gradients, and da = [dg_r, dg_z, da_n]
+          dh_u = carry_u;
+          add_packed_product<T>(WoutT.data() + wo.offset, wo.blocking, 0, PackedRows<T>::pack(wo.blocking, e), n, dh_u);
+          gru_gates_backward<T>(dh_p, rzn.middleRows(row, n), G.middleRows(row, n),
+                                f > 0 ? S.middleRows(row - B, n) : h0.middleRows(r.begin, n), dg, da.rightCols(H), H, u);
+          for (Index c = 0; c < 2; ++c)
+            da.middleCols(c * H + u.begin, u.count) = dg.middleCols(c * H + u.begin, u.count);
+          if (share.by_units) sync();  // da and dg are whole
+          if (f > 0) {  // frame 0's input is the constant y_0 = 0
+            if (residual) dx_o = e.middleCols(o.begin, o.count);
+            else dx_o.setZero();
+            add_packed_product<T>(WihT.data() + wi.offset, wi.blocking, 0, PackedRows<T>::pack(wi.blocking, da), n, dx_o);
+          }
+          carry_u = dh_u.cwiseProduct(rzn.block(row, H + u.begin, n, u.count));
+          add_packed_product<T>(WhhT.data() + wh.offset, wh.blocking, 0, PackedRows<T>::pack(wh.blocking, dg), n, carry_u);
+        }
+      });
   if (Tensor<T>* d = t.grad_of(in.h0)) *d += carry;
   if (Tensor<T>* d = t.grad_of(in.w_out)) d->noalias() += E.transpose() * S;
   if (Tensor<T>* d = t.grad_of(in.b_out)) add_column_sums<T>(E, *d);
@@ -154,31 +184,57 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   Tensor<T>& Wih = y.scratch[detail::kDecPackedWih];
   Tensor<T>& Whh = y.scratch[detail::kDecPackedWhh];
   Tensor<T>& Wout = y.scratch[detail::kDecPackedWout];
-  detail::pack_weight<T, Eigen::RowMajor>(w_ih.value().data(), 3 * H, D, B, Wih);
-  detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, Whh);
-  detail::pack_weight<T, Eigen::RowMajor>(w_out.value().data(), D, H, B, Wout);
+  const T *const W_ih = w_ih.value().data(), *const W_hh = w_hh.value().data(), *const W_out = w_out.value().data();
+  // A thread's parts: its units' rows of W_ih's and W_hh's thirds r, z, n, its outputs' of W_out
+  // (all of them when the threads share the batch)
+  const auto parts = [&](const detail::Team& team) {
+    const bool by_units = detail::frame_share<T>(team, B, H).by_units;
+    return std::array{detail::weight_part<T>(team, by_units, H, D, B, 3), detail::weight_part<T>(team, by_units, H, H, B, 3),
+                      detail::weight_part<T>(team, by_units, D, H, B)};
+  };
   const Tensor<T>& h0v = h0.value();
-  // Each part of the batch runs its rows through every frame (nn/batch_parts.hpp).
-  detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
-    for (Index f = 0; f < frames; ++f) {
-      const Index row = f * B + b0;
-      auto a = rzn.middleRows(gate_row(f) + b0, n);
-      auto g = G.middleRows(gate_row(f) + b0, n);
-      auto h = S.middleRows(state_row(f) + b0, n);
-      auto y_f = Y.middleRows(row, n);
-      const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows(f > 0 ? state_row(f - 1) + b0 : b0, n);
-      // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
-      a.rowwise() = b_ih.value().row(0);
-      g.rowwise() = b_hh.value().row(0);
-      if (f > 0) detail::add_product<T>(Wih, 3 * H, D, B, Y.middleRows(row - B, n), a);
-      detail::add_product<T>(Whh, 3 * H, H, B, h_prev, g);
-      detail::gru_gates<T>(a, g, h_prev, h);
-      // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
-      y_f.rowwise() = b_out.value().row(0);
-      detail::add_product<T>(Wout, D, H, B, h, y_f);
-      if (residual && f > 0) y_f += Y.middleRows(row - B, n);
-    }
-  });
+  // Each thread makes its share's gates, then its part of the outputs, of every frame: its units' and
+  // outputs', meeting the others when h_t, then y_t, are whole, or its rows' (nn/thread_parts.hpp).
+  detail::in_parallel(
+      detail::recurrence_threads(H),
+      [&](const detail::Team& team) {
+        const auto [wi, wh, wo] = parts(team);
+        detail::reserve_weight_part<T>(wi, team, B, Wih);
+        detail::reserve_weight_part<T>(wh, team, B, Whh);
+        detail::reserve_weight_part<T>(wo, team, B, Wout);
+      },
+      [&](const detail::Team& team, const detail::Barrier& sync) {
+        const detail::FrameShare share = detail::frame_share<T>(team, B, H);
+        const auto [wi, wh, wo] = parts(team);
+        detail::pack_weight_part<T, Eigen::RowMajor>(W_ih, H, wi, team, Wih);
+        detail::pack_weight_part<T, Eigen::RowMajor>(W_hh, H, wh, team, Whh);
+        detail::pack_weight_part<T, Eigen::RowMajor>(W_out, D, wo, team, Wout);
+        sync();  // shared weights are whole
+        const detail::Range r = share.rows, u = wh.rows, o = wo.rows;
+        const Index n = r.count;
+        for (Index f = 0; f < frames; ++f) {
+          const Index row = f * B + r.begin;
+          auto a = rzn.middleRows(gate_row(f) + r.begin, n);
+          auto g = G.middleRows(gate_row(f) + r.begin, n);
+          auto h = S.middleRows(state_row(f) + r.begin, n);
+          auto y_o = Y.block(row, o.begin, n, o.count);
+          const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows((f > 0 ? state_row(f - 1) : 0) + r.begin, n);
+          // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
+          detail::set_gate_bias<T>(a, b_ih.value(), u);
+          detail::set_gate_bias<T>(g, b_hh.value(), u);
+          if (f > 0)
+            detail::add_gate_products<T>(Wih, wi, detail::PackedRows<T>::pack(wi.blocking, Y.middleRows(row - B, n)), n, a);
+          detail::add_gate_products<T>(Whh, wh, detail::PackedRows<T>::pack(wh.blocking, h_prev), n, g);
+          detail::gru_gates<T>(a, g, h_prev, h, H, u);
+          if (share.by_units) sync();  // h_t is whole
+          // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
+          y_o.rowwise() = b_out.value().row(0).segment(o.begin, o.count);
+          detail::add_packed_product<T>(Wout.data() + wo.offset, wo.blocking, 0, detail::PackedRows<T>::pack(wo.blocking, h),
+                                        n, y_o);
+          if (residual && f > 0) y_o += Y.block(row - B, o.begin, n, o.count);
+          if (share.by_units) sync();  // y_t is whole
+        }
+      });
   return tape.finish(y);
 }
 

@@ -30,8 +30,8 @@
 #include <utility>
 
 #include "autodiff/tape.hpp"
-#include "nn/batch_parts.hpp"
 #include "nn/packed_product.hpp"
+#include "nn/thread_parts.hpp"
 
 namespace nn {
 
@@ -78,35 +78,56 @@ void check_gru_shapes(const char* op, Index B, const ad::Var<T>& x, const ad::Va
   check_gru_weights(op, B, x.cols(), h, w_ih, w_hh, b_ih, b_hh);
 }
 
-// The gates of one step. rzn [B, 3H] holds a on entry and r | z | n on return; g [B, 3H].
+// The gates of one step, for the units u of H. rzn [B, 3H] holds a on entry and r | z | n on return
+// (in u's columns); g [B, 3H], h and h_next [B, H].
 // r = σ(a_r + g_r),  z = σ(a_z + g_z),  n = tanh(a_n + r ⊙ g_n),  h' = n + z ⊙ (h − n)
 template <typename T>
-void gru_gates(Rows<T> rzn, ConstRows<T> g, ConstRows<T> h, Rows<T> h_next) {
-  const Index H = h.cols();
-  auto r = rzn.leftCols(H).array();
-  auto z = rzn.middleCols(H, H).array();
-  auto n = rzn.rightCols(H).array();
-  r = (r + g.leftCols(H).array()).logistic();  // Eigen's logistic: vectorized, no overflow
-  z = (z + g.middleCols(H, H).array()).logistic();
-  n = (n + r * g.rightCols(H).array()).tanh();
-  h_next.array() = n + z * (h.array() - n);
+void gru_gates(Rows<T> rzn, ConstRows<T> g, ConstRows<T> h, Rows<T> h_next, Index H, Range u) {
+  const Index j = u.begin, w = u.count;
+  auto r = rzn.middleCols(j, w).array();
+  auto z = rzn.middleCols(H + j, w).array();
+  auto n = rzn.middleCols(2 * H + j, w).array();
+  r = (r + g.middleCols(j, w).array()).logistic();  // Eigen's logistic: vectorized, no overflow
+  z = (z + g.middleCols(H + j, w).array()).logistic();
+  n = (n + r * g.middleCols(2 * H + j, w).array()).tanh();
+  h_next.middleCols(j, w).array() = n + z * (h.middleCols(j, w).array() - n);
 }
 
-// The gradients at the gates' pre-activations of one step, from dh' [B, H]:
+// The gradients at the gates' pre-activations of one step, for the units u, from dh' [B, H]:
 // da_n = dh' ⊙ (1 − z) ⊙ (1 − n²);  dg = [da_n ⊙ g_n ⊙ r(1 − r),  dh' ⊙ (h − n) ⊙ z(1 − z),  da_n ⊙ r]
-// (da, the input side, is dg with da_n in place of its last third.)
+// (da, the input side, is dg with da_n in place of its last third.) rzn and g are the forward's
+// [B, 3H], h its input state [B, H]; dg [B, 3H] and da_n [B, H] get u's columns.
 template <typename T>
-void gru_gates_backward(ConstRows<T> dh_next, ConstRows<T> rzn, ConstRows<T> g_n, ConstRows<T> h, Rows<T> dg,
-                        Rows<T> da_n) {
-  const Index H = h.cols();
-  const auto r = rzn.leftCols(H).array();
-  const auto z = rzn.middleCols(H, H).array();
-  const auto n = rzn.rightCols(H).array();
-  const auto dh = dh_next.array();
-  da_n.array() = dh * (T(1) - z) * (T(1) - n.square());
-  dg.leftCols(H).array() = da_n.array() * g_n.array() * r * (T(1) - r);
-  dg.middleCols(H, H).array() = dh * (h.array() - n) * z * (T(1) - z);
-  dg.rightCols(H).array() = da_n.array() * r;
+void gru_gates_backward(ConstRows<T> dh_next, ConstRows<T> rzn, ConstRows<T> g, ConstRows<T> h, Rows<T> dg,
+                        Rows<T> da_n, Index H, Range u) {
+  const Index j = u.begin, w = u.count;
+  const auto r = rzn.middleCols(j, w).array();
+  const auto z = rzn.middleCols(H + j, w).array();
+  const auto n = rzn.middleCols(2 * H + j, w).array();
+  const auto dh = dh_next.middleCols(j, w).array();
+  auto dan = da_n.middleCols(j, w).array();
+  dan = dh * (T(1) - z) * (T(1) - n.square());
+  dg.middleCols(j, w).array() = dan * g.middleCols(2 * H + j, w).array() * r * (T(1) - r);
+  dg.middleCols(H + j, w).array() = dh * (h.middleCols(j, w).array() - n) * z * (T(1) - z);
+  dg.middleCols(2 * H + j, w).array() = dan * r;
+}
+
+// g [B, 3H]: the columns of the thread's units in each third += x · W_cᵀ, for the thread's part of
+// a GRU weight shared in its three thirds (weight_part with groups = 3), x packed once for all three.
+template <typename T>
+void add_gate_products(const Tensor<T>& packed, const WeightPart& w, const T* x, Index n, Rows<T> g) {
+  const Range u = w.rows;
+  for (Index c = 0; c < 3; ++c)
+    add_packed_product<T>(packed.data() + w.offset, w.blocking, c, x, n,
+                          g.middleCols(c * (g.cols() / 3) + u.begin, u.count));
+}
+
+// The bias's columns of the units u, in each third of g [B, 3H]: where the gate products add.
+template <typename T>
+void set_gate_bias(Rows<T> g, const Tensor<T>& bias, Range u) {
+  const Index H = g.cols() / 3;
+  for (Index c = 0; c < 3; ++c)
+    g.middleCols(c * H + u.begin, u.count).rowwise() = bias.row(0).segment(c * H + u.begin, u.count);
 }
 
 // out [1, C] += Σ_rows M [R, C], a bias's gradient over all frames: each thread adds up the rows
@@ -167,7 +188,7 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   Tensor<T>& da_n = node.scratch[kDaN];
   dg.resize(B, 3 * H);
   da_n.resize(B, H);
-  gru_gates_backward<T>(node.grad, rzn, g.rightCols(H), h, dg, da_n);
+  gru_gates_backward<T>(node.grad, rzn, g, h, dg, da_n, H, Range{0, H});
   // dh += dh' ⊙ z + dg W_hh
   if (Tensor<T>* dh = t.grad_of(in.h)) {
     *dh += node.grad.cwiseProduct(rzn.middleCols(H, H));
@@ -179,8 +200,8 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
 }
 
 // Backward through time: frames T − 1 … 0, each step's dh' the upstream gradient of its state
-// plus the carry dh from the step after it, each part of the batch on its own thread; then the
-// weight gradients over all frames at once.
+// plus the carry dh from the step after it, each thread with its share, its rows or its units
+// (nn/thread_parts.hpp); then the weight gradients over all frames at once.
 template <typename T>
 void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const GruInputs in = gru_inputs(node);
@@ -190,9 +211,10 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   const Tensor<T>& G = node.saved[kG];
   const Tensor<T>& h0 = t.value(in.h);
   const Index B = node.i, H = h0.cols(), TB = states.rows(), frames = TB / B;
-  // carry += dg W_hh = dg · (W_hhᵀ)ᵀ: W_hhᵀ [H, 3H] is W_hh's storage read column-major
+  // carry += dg W_hh = dg · (W_hhᵀ)ᵀ: W_hhᵀ [H, 3H] is W_hh's storage read column-major, and a
+  // thread's units are its rows
   Tensor<T>& W_hhT_packed = node.scratch[kPackedWt];
-  pack_weight<T, Eigen::ColMajor>(t.value(in.w_hh).data(), H, 3 * H, B, W_hhT_packed);
+  const T* const W_hh = t.value(in.w_hh).data();
   Tensor<T>& dg = node.scratch[kDg];        // [T·B, 3H], every frame's, for the weight products
   Tensor<T>& da_n = node.scratch[kDaN];     // [T·B, H]
   Tensor<T>& dh = node.scratch[kDh];        // [B, H], the current frame's dh'
@@ -202,23 +224,36 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dh.resize(B, H);
   carry.setZero(B, H);
   Tensor<T>* dh0 = t.grad_of(in.h);
-  for_each_part(batch_parts<T>(B), [&](Index b0, Index n) {
-    auto dh_p = dh.middleRows(b0, n);
-    auto carry_p = carry.middleRows(b0, n);
-    for (Index f = frames - 1; f >= 0; --f) {
-      const Index row = f * B + b0;
-      dh_p = d_states.middleRows(row, n) + carry_p;
-      auto dg_f = dg.middleRows(row, n);
-      auto rzn_f = rzn.middleRows(row, n);
-      gru_gates_backward<T>(dh_p, rzn_f, G.middleRows(row, n).rightCols(H),
-                            f > 0 ? states.middleRows(row - B, n) : h0.middleRows(b0, n), dg_f,
-                            da_n.middleRows(row, n));
-      if (f == 0 && !dh0) break;  // the last carry would only feed h0's gradient
-      // carry = dh' ⊙ z + dg W_hh
-      carry_p = dh_p.cwiseProduct(rzn_f.middleCols(H, H));
-      add_product<T>(W_hhT_packed, H, 3 * H, B, dg_f, carry_p);
-    }
-  });
+  in_parallel(
+      recurrence_threads(H),
+      [&](const Team& team) {
+        const WeightPart w = weight_part<T>(team, frame_share<T>(team, B, H).by_units, H, 3 * H, B);
+        reserve_weight_part<T>(w, team, B, W_hhT_packed);
+      },
+      [&](const Team& team, const Barrier& sync) {
+        const FrameShare share = frame_share<T>(team, B, H);
+        const Range r = share.rows, u = share.units;
+        const WeightPart w = weight_part<T>(team, share.by_units, H, 3 * H, B);
+        pack_weight_part<T, Eigen::ColMajor>(W_hh, H, w, team, W_hhT_packed);
+        sync();  // a shared weight is whole
+        auto dh_p = dh.middleRows(r.begin, r.count);
+        auto dh_u = dh_p.middleCols(u.begin, u.count);
+        auto carry_u = carry.block(r.begin, u.begin, r.count, u.count);
+        for (Index f = frames - 1; f >= 0; --f) {
+          const Index row = f * B + r.begin;
+          auto dg_f = dg.middleRows(row, r.count);
+          dh_u = d_states.block(row, u.begin, r.count, u.count) + carry_u;
+          gru_gates_backward<T>(dh_p, rzn.middleRows(row, r.count), G.middleRows(row, r.count),
+                                f > 0 ? states.middleRows(row - B, r.count) : h0.middleRows(r.begin, r.count), dg_f,
+                                da_n.middleRows(row, r.count), H, u);
+          if (f == 0 && !dh0) break;       // the last carry would only feed h0's gradient
+          if (share.by_units) sync();      // dg_f is whole
+          // carry = dh' ⊙ z + dg W_hh, the share's columns
+          carry_u = dh_u.cwiseProduct(rzn.block(row, H + u.begin, r.count, u.count));
+          add_packed_product<T>(W_hhT_packed.data() + w.offset, w.blocking, 0, PackedRows<T>::pack(w.blocking, dg_f),
+                                r.count, carry_u);
+        }
+      });
   if (dh0) *dh0 += carry;
   // dW_hh += Σ_f dg_fᵀ h_{f−1}: frame 0 reads h0, the others the states before them.
   if (Tensor<T>* dW = t.grad_of(in.w_hh)) {
@@ -256,7 +291,7 @@ ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh
   g.rowwise() = b_hh.value().row(0);
   g.noalias() += h.value() * w_hh.value().transpose();
   y.value.resize(B, H);
-  detail::gru_gates<T>(rzn, g, h.value(), y.value);
+  detail::gru_gates<T>(rzn, g, h.value(), y.value, H, detail::Range{0, H});
   return tape.finish(y);
 }
 
@@ -292,20 +327,34 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   G.resize(keep ? TB : B, 3 * H);
   states.resize(TB, H);
   Tensor<T>& W_hh_packed = y.scratch[detail::kPackedW];
-  detail::pack_weight<T, Eigen::RowMajor>(w_hh.value().data(), 3 * H, H, B, W_hh_packed);
+  const T* const W_hh = w_hh.value().data();
   const Tensor<T>& h0v = h0.value();
   const Tensor<T>& b = b_hh.value();
-  detail::for_each_part(detail::batch_parts<T>(B), [&](Index b0, Index n) {
-    for (Index f = 0; f < frames; ++f) {
-      const Index row = f * B + b0;
-      auto g = G.middleRows(keep ? row : b0, n);
-      const auto h = (f > 0 ? std::as_const(states) : h0v).middleRows(f > 0 ? row - B : b0, n);
-      // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
-      g.rowwise() = b.row(0);
-      detail::add_product<T>(W_hh_packed, 3 * H, H, B, h, g);
-      detail::gru_gates<T>(rzn.middleRows(row, n), g, h, states.middleRows(row, n));
-    }
-  });
+  // Each thread makes its share's gates of every frame: its units' (from its rows of W_hh's thirds
+  // r, z, n) or its rows' (nn/thread_parts.hpp).
+  detail::in_parallel(
+      detail::recurrence_threads(H),
+      [&](const detail::Team& team) {
+        const detail::WeightPart w = detail::weight_part<T>(team, detail::frame_share<T>(team, B, H).by_units, H, H, B, 3);
+        detail::reserve_weight_part<T>(w, team, B, W_hh_packed);
+      },
+      [&](const detail::Team& team, const detail::Barrier& sync) {
+        const detail::FrameShare share = detail::frame_share<T>(team, B, H);
+        const detail::Range r = share.rows;
+        const detail::WeightPart w = detail::weight_part<T>(team, share.by_units, H, H, B, 3);
+        detail::pack_weight_part<T, Eigen::RowMajor>(W_hh, H, w, team, W_hh_packed);
+        sync();  // a shared weight is whole
+        for (Index f = 0; f < frames; ++f) {
+          const Index row = f * B + r.begin;
+          auto g = G.middleRows((keep ? f * B : 0) + r.begin, r.count);
+          const auto h = (f > 0 ? std::as_const(states) : h0v).middleRows(f > 0 ? row - B : r.begin, r.count);
+          // g_f = h_{f−1} W_hhᵀ + b_hh;  h_f = the gates of frame f
+          detail::set_gate_bias<T>(g, b, share.units);
+          detail::add_gate_products<T>(W_hh_packed, w, detail::PackedRows<T>::pack(w.blocking, h), r.count, g);
+          detail::gru_gates<T>(rzn.middleRows(row, r.count), g, h, states.middleRows(row, r.count), H, share.units);
+          if (share.by_units) sync();  // h_f is whole
+        }
+      });
   return tape.finish(y);
 }
 

@@ -9,21 +9,30 @@
 // (B 32, H 256 and 1024). It uses Eigen 3.4's internal API, which the build requires;
 // gru_fused_test holds the result to Eigen's product.
 //
-// The blocking (panels of mc rows of A by kc of K) is chosen once for a batch of N rows, and a
-// product may take any n ≤ N of them: nn/batch_parts.hpp runs the parts of a batch on their own
-// threads, each part's rows against the whole weight. Every entry of C is summed by the same
-// kernel over the same blocks of K whatever rows share the call, so the numbers do not depend
-// on how the batch is cut, as long as the cuts fall on multiples of the kernel's nr rows.
+// The blocking (panels of mc rows of A by kc of K) is chosen once for a batch of N rows, from the
+// shapes only. A team of threads that shares a recurrence by hidden units (nn/thread_parts.hpp)
+// shares each weight by its rows: each thread packs its own rows (weight_part, pack_weight_part)
+// into its own part of one buffer, packs x once, and multiplies it by every group of rows it holds.
+// A weight may hold several groups (a GRU's r, z and n thirds), each cut alike, so that a thread's
+// units of all three gates come from its one part. A team that shares the batch instead packs the
+// whole weight together, each thread its share of the panels, and every thread multiplies all of it.
 //
-//   Tensor<float> packed;
-//   nn::detail::pack_weight<float, Eigen::RowMajor>(W.data(), 3 * H, H, B, packed);  // once
-//   for (...) nn::detail::add_product<float>(packed, 3 * H, H, B, h, g);              // g += h Wᵀ
+//   Tensor<float> packed;                          // inside nn::detail::in_parallel, on each thread:
+//   const WeightPart w = weight_part<float>(team, true, H, H, B, 3);  // its rows of each third of W
+//   pack_weight_part<float, Eigen::RowMajor>(W.data(), H, w, team, packed);          // once a sweep
+//   const float* hp = PackedRows<float>::pack(w.blocking, h);                   // once a frame
+//   for (c : 0, 1, 2) add_packed_product<float>(packed.data() + w.offset, w.blocking, c, hp, B, g_c);
+//
+// Eigen's kernel sums a micro-panel's rows in one of several ways (at the end of a panel it sums
+// even and odd k apart), and a row's place in its panel depends on how the rows are cut, so the
+// numbers depend on the number of threads, to rounding.
 
 #include <algorithm>
 
 #include <Eigen/Core>
 
 #include "autodiff/tensor.hpp"
+#include "nn/thread_parts.hpp"
 
 namespace nn::detail {
 
@@ -46,11 +55,11 @@ Index panel_aligned(Index offset) {
   return (offset + step - 1) / step * step;
 }
 
-// Eigen's one-thread cache blocking for A [R, K] times N rows, and where each panel of the
-// packed weight starts: panel (i, k) holds rows i·mc … of A by columns k·kc …, row block after
-// row block, every panel aligned.
+// Eigen's one-thread cache blocking for a group of R rows of A [groups·R, K] times N rows, and
+// where each panel of the packed weight starts: group g's panel (i, k) holds its rows i·mc … by
+// columns k·kc …, row block after row block, group after group, every panel aligned.
 struct PanelBlocking {
-  Index R, K, mc, kc;
+  Index R, K, mc, kc, groups = 1;
   Index row_blocks() const { return (R + mc - 1) / mc; }
   Index k_blocks() const { return (K + kc - 1) / kc; }
   Index rows(Index i) const { return std::min(mc, R - i * mc); }
@@ -60,66 +69,158 @@ struct PanelBlocking {
     return (k_blocks() - 1) * panel_aligned<T>(rows(i) * kc) + panel_aligned<T>(rows(i) * depth(k_blocks() - 1));
   }
   template <typename T>
-  Index offset(Index i, Index k) const {
-    return i * row_block_size<T>(0) + k * panel_aligned<T>(rows(i) * kc);
+  Index group_size() const {
+    if (R == 0) return 0;
+    return (row_blocks() - 1) * row_block_size<T>(0) + row_block_size<T>(row_blocks() - 1);
+  }
+  template <typename T>
+  Index offset(Index g, Index i, Index k) const {
+    return g * group_size<T>() + i * row_block_size<T>(0) + k * panel_aligned<T>(rows(i) * kc);
   }
   template <typename T>
   Index size() const {
-    return (row_blocks() - 1) * row_block_size<T>(0) + row_block_size<T>(row_blocks() - 1);
+    return groups * group_size<T>();
   }
 };
 
+// Eigen's one-thread blocking for these shapes (none for R = 0: a thread with no rows).
 template <typename T>
-PanelBlocking panel_blocking(Index R, Index K, Index N) {
+PanelBlocking panel_blocking(Index R, Index K, Index N, Index groups = 1) {
+  if (R == 0) return {0, K, 1, std::max<Index>(K, 1), groups};
   Index kc = K, mc = R, nc = N;
   ei::computeProductBlockingSizes<T, T, Index>(kc, mc, nc, 1);
-  return {R, K, mc, kc};
+  return {R, K, mc, kc, groups};
 }
 
-// packed = A [R, K] in the kernel's layout, for products with up to N rows. `Order` is how A's
-// numbers lie in memory: RowMajor for A = W, ColMajor for A = Wᵀ read from W's storage. The
-// panels are independent copies, so both cores share them.
+// Rows r0 … r0 + b.R − 1 of each of the `groups` weights of R rows stacked in A [groups·R, K],
+// into `out` in the kernel's layout, for products with up to N rows (b = panel_blocking(b.R, K, N,
+// groups)). `Order` is how A's numbers lie in memory: RowMajor for A = W, ColMajor for A = Wᵀ read
+// from W's storage.
 template <typename T, int Order>
-void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed) {
+void pack_rows(const T* A, Index R, Index r0, const PanelBlocking& b, T* out, Index first = 0, Index step = 1) {
   using Traits = ei::gebp_traits<T, T>;
   using Mapper = ei::const_blas_data_mapper<T, Index, Order>;
-  const PanelBlocking b = panel_blocking<T>(R, K, N);
-  const Mapper a(A, Order == Eigen::RowMajor ? K : R);
-  packed.resize(b.size<T>(), 1);
-  const Index panels = b.row_blocks() * b.k_blocks();
-#ifdef _OPENMP
-#pragma omp parallel for num_threads(Eigen::nbThreads()) schedule(static) if (panels > 1 && R * K >= (Index(1) << 16))
-#endif
-  for (Index p = 0; p < panels; ++p) {
-    ei::gemm_pack_lhs<T, Index, Mapper, Traits::mr, Traits::LhsProgress, typename Traits::LhsPacket4Packing, Order> pack;
-    const Index i = p / b.k_blocks(), k = p % b.k_blocks();
-    pack(packed.data() + b.offset<T>(i, k), a.getSubMapper(i * b.mc, k * b.kc), b.depth(k), b.rows(i));
+  const Mapper a(A, Order == Eigen::RowMajor ? b.K : b.groups * R);
+  ei::gemm_pack_lhs<T, Index, Mapper, Traits::mr, Traits::LhsProgress, typename Traits::LhsPacket4Packing, Order> pack;
+  const Index per_group = b.row_blocks() * b.k_blocks();
+  for (Index p = first; p < b.groups * per_group; p += step) {  // panels first, first + step, ...
+    const Index g = p / per_group, i = p % per_group / b.k_blocks(), k = p % b.k_blocks();
+    pack(out + b.offset<T>(g, i, k), a.getSubMapper(g * R + r0 + i * b.mc, k * b.kc), b.depth(k), b.rows(i));
   }
 }
 
-// C [n, R] += x [n, K] · Aᵀ, with A packed by pack_weight for these R, K and N ≥ n. Each thread
-// packs its x into a buffer of its own, kept for the thread's life, so a step allocates nothing.
+// A thread's part of a weight that a team shares by rows: its rows of each group (a multiple of
+// the vector width, so that its gates run on whole packets), their blocking, and where its panels
+// start in the buffer that holds every thread's part, one after the other. A team that shares a
+// frame by batch rows (by_units false) multiplies the whole weight on every thread: one part, which
+// the threads pack together (`shared`).
+struct WeightPart {
+  Range rows;
+  PanelBlocking blocking;
+  Index offset, total;  // its part's start, and the whole buffer's size
+  bool shared;
+};
+
 template <typename T>
-void add_product(const Tensor<T>& packed, Index R, Index K, Index N, ConstRows<T> x, Rows<T> C) {
+WeightPart weight_part(const Team& team, bool by_units, Index R, Index K, Index N, Index groups = 1) {
+  if (!by_units) {
+    const PanelBlocking b = panel_blocking<T>(R, K, N, groups);
+    return {Range{0, R}, b, 0, b.size<T>(), team.size > 1};
+  }
+  WeightPart part{};
+  Index at = 0;
+  for (Index t = 0; t < team.size; ++t) {
+    const Range rows = Team{t, team.size}.share_rows<T>(R);
+    const PanelBlocking b = panel_blocking<T>(rows.count, K, N, groups);
+    if (t == team.thread) part = {rows, b, at, 0, false};
+    at += b.size<T>();
+  }
+  part.total = at;
+  return part;
+}
+
+// The thread's part of A [groups·R, K] into `packed`, which holds part.total numbers: its own
+// rows, or its share of the panels of a shared part. A thread reads its own part only, so only a
+// shared part needs a barrier before the products.
+template <typename T, int Order>
+void pack_weight_part(const T* A, Index R, const WeightPart& part, const Team& team, Tensor<T>& packed) {
+  eigen_assert(packed.size() == part.total && "pack_weight_part: the buffer is not sized for the team's parts");
+  if (part.shared) pack_rows<T, Order>(A, R, 0, part.blocking, packed.data(), team.thread, team.size);
+  else pack_rows<T, Order>(A, R, part.rows.begin, part.blocking, packed.data() + part.offset);
+}
+
+// The whole of A [groups·R, K] as one part, on this thread: what a product outside a team uses.
+template <typename T, int Order>
+void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed, Index groups = 1) {
+  const WeightPart whole = weight_part<T>(Team{0, 1}, true, R, K, N, groups);
+  packed.resize(whole.total, 1);
+  pack_weight_part<T, Order>(A, R, whole, Team{0, 1}, packed);
+}
+
+// x [n, K] in the kernel's layout for products with weights of this K (and blocking), in a buffer
+// of the calling thread's own, kept for the thread's life, so that a step allocates nothing: pack
+// it once and multiply it by every group and part of rows it meets (add_packed_product). Packing
+// again on the same thread overwrites it. reserve() makes the buffer's room beforehand, so that a
+// thread that must not throw later (between barriers) can take its allocation first.
+template <typename T>
+class PackedRows {
+ public:
+  static void reserve(const PanelBlocking& b, Index n) {
+    Tensor<T>& buffer = storage();
+    if (buffer.size() < offset(b, n, b.k_blocks())) buffer.resize(offset(b, n, b.k_blocks()), 1);
+  }
+  static const T* pack(const PanelBlocking& b, ConstRows<T> x) {
+    using Traits = ei::gebp_traits<T, T>;
+    using XMapper = ei::const_blas_data_mapper<T, Index, Eigen::ColMajor>;  // xᵀ [K, n]: x's rows
+    const Index n = x.rows();
+    reserve(b, n);
+    T* data = storage().data();
+    const XMapper xt(x.data(), x.outerStride());
+    ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
+    for (Index k = 0; k < b.k_blocks(); ++k) pack_x(data + offset(b, n, k), xt.getSubMapper(k * b.kc, 0), b.depth(k), n);
+    return data;
+  }
+  // x's k-th panel of K starts here
+  static Index offset(const PanelBlocking& b, Index n, Index k) { return k * panel_aligned<T>(b.kc * n); }
+
+ private:
+  static Tensor<T>& storage() {
+    static thread_local Tensor<T> buffer;
+    return buffer;
+  }
+};
+
+// What a team's thread takes before its body (in in_parallel's prepare, where an allocation may
+// throw): thread 0 sizes the buffer of every thread's part, and each thread the room of its packed x
+// of up to n rows. The body's first barrier comes after, so no thread packs into a buffer resized
+// under it.
+template <typename T>
+void reserve_weight_part(const WeightPart& part, const Team& team, Index n, Tensor<T>& packed) {
+  if (team.thread == 0) packed.resize(part.total, 1);
+  PackedRows<T>::reserve(part.blocking, n);
+}
+
+// C [n, b.R] += x [n, K] · A_gᵀ for group g of a part packed by pack_rows (`packed` its start),
+// with x packed by PackedRows::pack for the same blocking.
+template <typename T>
+void add_packed_product(const T* packed, const PanelBlocking& b, Index g, const T* x_packed, Index n, Rows<T> C) {
   using Traits = ei::gebp_traits<T, T>;
-  using XMapper = ei::const_blas_data_mapper<T, Index, Eigen::ColMajor>;  // xᵀ [K, n]: x's rows
   using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, n]
-  const Index n = x.rows();
-  const PanelBlocking b = panel_blocking<T>(R, K, N);
-  eigen_assert(packed.size() == b.size<T>() && n <= N && "add_product: the weight was packed for another R, K or N");
-  const XMapper xt(x.data(), x.outerStride());
+  eigen_assert(g < b.groups && C.cols() == b.R && C.rows() == n && "add_packed_product: C is not the part's shape");
   const CMapper ct(C.data(), C.outerStride());
-  // x's k-th panel of K starts at x_offset(k).
-  auto x_offset = [&](Index k) { return k * panel_aligned<T>(b.kc * n); };
-  static thread_local Tensor<T> x_packed;
-  if (x_packed.size() < x_offset(b.k_blocks())) x_packed.resize(x_offset(b.k_blocks()), 1);
-  ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
   ei::gebp_kernel<T, T, Index, CMapper, Traits::mr, Traits::nr> kernel;
-  for (Index k = 0; k < b.k_blocks(); ++k) pack_x(x_packed.data() + x_offset(k), xt.getSubMapper(k * b.kc, 0), b.depth(k), n);
   for (Index i = 0; i < b.row_blocks(); ++i)
     for (Index k = 0; k < b.k_blocks(); ++k)
-      kernel(ct.getSubMapper(i * b.mc, 0), packed.data() + b.offset<T>(i, k), x_packed.data() + x_offset(k), b.rows(i),
-             b.depth(k), n, T(1));
+      kernel(ct.getSubMapper(i * b.mc, 0), packed + b.offset<T>(g, i, k), x_packed + PackedRows<T>::offset(b, n, k),
+             b.rows(i), b.depth(k), n, T(1));
+}
+
+// C [n, R] += x [n, K] · Aᵀ, with A [R, K] packed whole by pack_weight for these R, K and N ≥ n.
+template <typename T>
+void add_product(const Tensor<T>& packed, Index R, Index K, Index N, ConstRows<T> x, Rows<T> C) {
+  const PanelBlocking b = panel_blocking<T>(R, K, N);
+  eigen_assert(x.rows() <= N && packed.size() == b.size<T>() && "add_product: the weight was packed for another shape");
+  add_packed_product<T>(packed.data(), b, 0, PackedRows<T>::pack(b, x), x.rows(), C);
 }
 
 }  // namespace nn::detail

@@ -225,11 +225,23 @@ TEST(GruFusedSequence, UnderNoGradRecordsNoGradientPath) {
   EXPECT_EQ(states.value(), reference.states);
 }
 
-// The thread tests need two parts of a batch of 20, which a build without OpenMP cannot give.
+// The thread tests cut 72 hidden units in two parts, which a build without OpenMP cannot give.
+// Parts are whole packets (8 or 16 floats, 4 or 8 doubles, by the vector width): 48 + 24, 40 + 32
+// or 36 + 36, each part with a tail that Eigen's kernel sums apart.
+constexpr Index kThreadTestUnits = 72;
+// A batch of 20 is too small to cut (two threads of 16 rows), so the threads share the units; one
+// of 40 gives each thread 20 rows and every unit (nn/thread_parts.hpp: frame_share).
+constexpr Index kThreadTestBatches[] = {20, 40};
+
 template <typename S>
 bool two_parts_possible() {
   EigenThreads two(2);
-  return nn::detail::batch_parts<S>(20).count == 2;
+#ifdef _OPENMP
+  return nn::detail::recurrence_threads(kThreadTestUnits) == 2 &&
+         nn::detail::Team{1, 2}.share_rows<S>(kThreadTestUnits).count > 0;
+#else
+  return false;
+#endif
 }
 
 // Eigen's product on one thread: the blocking, and so the order of the sums, that the packed
@@ -269,35 +281,101 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   }
 }
 
-// With two threads the batch is cut in two parts (12 and 8 of 20 rows), each run by its own
-// thread through every frame: the states and h0's gradient, which only the parts compute, are
-// the one-thread numbers bit for bit. The weights' gradients are Eigen's products over all
-// frames, whose blocking of K depends on the number of threads: they agree to rounding. Both
-// runs match the composed GRU.
+// A team shares a weight by rows: each thread packs its rows of each group (a GRU's three
+// thirds) into its own part of one buffer and multiplies them. For teams of 1 to 3 the parts tile
+// each group's rows, start on whole packets, and together give Eigen's product of every third. A
+// team that shares the whole weight packs it together, each thread its share of the panels.
+// (A thread may get no rows, as the third of 3 at R = one packet + 1, and then multiplies nothing.)
+TYPED_TEST(GruFused, WeightPartsOfATeamMakeTheWholeProduct) {
+  using S = TypeParam;
+  constexpr Index packet = Eigen::internal::packet_traits<S>::size;
+  EigenThreads one(1);
+  std::mt19937_64 rng(4);
+  struct Shape { Index R, K, N; };
+  for (const Shape& s : {Shape{5 * packet + 3, 37, 5}, Shape{packet + 1, 37, 5}, Shape{40, 111, 20},
+                         Shape{256, 256, 32}, Shape{1024, 64, 8}})
+    for (Index size = 1; size <= 3; ++size) {
+      const Tensor<S> A = normal<S>(3 * s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, 3 * s.R, rng);
+      const std::string what = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " +
+                               std::to_string(s.N) + ", " + std::to_string(size) + " thread(s)";
+      Tensor<S> packed, C = C0;
+      Index next = 0, empty = 0;
+      for (Index t = 0; t < size; ++t) {
+        const nn::detail::Team team{t, size};
+        const nn::detail::WeightPart w = nn::detail::weight_part<S>(team, true, s.R, s.K, s.N, 3);
+        if (t == 0) packed.resize(w.total, 1);
+        EXPECT_EQ(w.rows.begin, next) << what << ", thread " << t;
+        if (w.rows.count > 0) {
+          EXPECT_EQ(w.rows.begin % packet, 0) << what << ", thread " << t;
+        }
+        next = w.rows.begin + w.rows.count;
+        empty += w.rows.count == 0;
+        nn::detail::pack_weight_part<S, Eigen::RowMajor>(A.data(), s.R, w, team, packed);
+      }
+      // Every part is packed before any is read, as on threads that run at once: parts that
+      // overlapped in the buffer would overwrite each other.
+      for (Index t = 0; t < size; ++t) {
+        const nn::detail::WeightPart w = nn::detail::weight_part<S>(nn::detail::Team{t, size}, true, s.R, s.K, s.N, 3);
+        const S* xp = nn::detail::PackedRows<S>::pack(w.blocking, x);
+        for (Index g = 0; g < 3; ++g)
+          nn::detail::add_packed_product<S>(packed.data() + w.offset, w.blocking, g, xp, s.N,
+                                            C.middleCols(g * s.R + w.rows.begin, w.rows.count));
+      }
+      EXPECT_EQ(next, s.R) << what;
+      if (s.R == packet + 1 && size == 3) {
+        EXPECT_EQ(empty, 1) << what;
+      }
+      // Shared whole (a team that cuts the batch), each thread packs its share of the panels: the
+      // buffer is the one-thread packing of the whole weight.
+      // (Both start from zeros: the packing leaves the gaps that align its panels as they were.)
+      const nn::detail::Team alone{0, 1};
+      const nn::detail::WeightPart one = nn::detail::weight_part<S>(alone, true, s.R, s.K, s.N, 3);
+      Tensor<S> whole = Tensor<S>::Zero(one.total, 1), shared;
+      nn::detail::pack_weight_part<S, Eigen::RowMajor>(A.data(), s.R, one, alone, whole);
+      for (Index t = 0; t < size; ++t) {
+        const nn::detail::Team team{t, size};
+        const nn::detail::WeightPart w = nn::detail::weight_part<S>(team, false, s.R, s.K, s.N, 3);
+        EXPECT_EQ(w.shared, size > 1);
+        if (t == 0) shared.setZero(w.total, 1);
+        nn::detail::pack_weight_part<S, Eigen::RowMajor>(A.data(), s.R, w, team, shared);
+      }
+      EXPECT_TRUE(shared == whole) << what << ": the shared packing differs from the whole one";
+      // Cut otherwise than Eigen's one-thread product, a row's K products are summed in another
+      // order: rounding that grows as √K (5.5 ε of the scale seen at K 256; a wrong term is O(1)).
+      expect_close(eigen_product(C0, x, A), C, 4 * std::numeric_limits<S>::epsilon() * std::sqrt(double(s.K)), what);
+    }
+}
+
+// With two threads the hidden units are cut in two parts, each run by its own thread through every
+// frame, the threads meeting once a frame. A race (a thread reading a state its partner has not
+// finished) is off by O(1); the cut itself changes only the rounding (nn/packed_product.hpp), so
+// one and two threads agree to rounding, and both runs match the composed GRU.
 TYPED_TEST(GruFused, SequenceDoesNotDependOnThreads) {
   using S = TypeParam;
   if (!two_parts_possible<S>()) GTEST_SKIP() << "one thread only (built without OpenMP)";
-  Problem<S> p(6, Sizes{20, 5, 40});
-  std::vector<Result<S>> results;
-  for (int n : {1, 2}) {
-    EigenThreads threads(n);
-    EXPECT_EQ(nn::detail::batch_parts<S>(20).count, n);
-    results.push_back(p.fused());
+  for (const Index B : kThreadTestBatches) {
+    Problem<S> p(6, Sizes{B, 5, kThreadTestUnits});
+    std::vector<Result<S>> results;
+    for (int n : {1, 2}) {
+      EigenThreads threads(n);
+      EXPECT_EQ(nn::detail::recurrence_threads(kThreadTestUnits), n);
+      results.push_back(p.fused());
+    }
+    const std::string batch = "B " + std::to_string(B) + ", ";
+    expect_same(results[0], results[1], batch + "1 against 2 threads:");
+    EigenThreads two(2);
+    expect_same(p.composed(), results[1], batch + "2 threads:");
   }
-  EXPECT_TRUE(results[0].states == results[1].states)
-      << "max difference " << (results[0].states - results[1].states).cwiseAbs().maxCoeff();
-  EXPECT_TRUE(results[0].dh0 == results[1].dh0)
-      << "max difference " << (results[0].dh0 - results[1].dh0).cwiseAbs().maxCoeff();
-  expect_same(results[0], results[1], "1 against 2 threads:");
-  EigenThreads two(2);
-  expect_same(p.composed(), results[1], "2 threads:");
 }
 
-// The same for the decoder: its outputs and h0's gradient do not depend on the threads.
+// The same for the decoder: its outputs and gradients agree to rounding on one and two threads. Its
+// readout's 20 outputs are cut in two parts too, as its units are.
 TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
   using S = TypeParam;
   if (!two_parts_possible<S>()) GTEST_SKIP() << "one thread only (built without OpenMP)";
-  const Index B = 20, D = 5, H = 40, frames = 6;
+  const Index D = 20, H = kThreadTestUnits, frames = 6;
+  ASSERT_GT((nn::detail::Team{1, 2}.share_rows<S>(D).count), 0);
+  for (const Index B : kThreadTestBatches) {
   std::mt19937_64 rng(8);
   const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
                                          normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
@@ -308,26 +386,28 @@ TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
     EigenThreads threads(n);
     ad::Tape<S> tape;
     std::vector<ad::Var<S>> v;
-    for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(0.3) * x));
+    // Scaled by 1/√H, as PyTorch initializes a GRU: at 0.3 the gates saturate, and six frames of the
+    // residual decoder amplify rounding to ~50 ε of dh0's scale in float (a race is off by O(1)).
+    for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(1 / std::sqrt(double(H))) * x));
     auto Y = nn::gru_decoder(v[0], v[1], v[2], v[3], v[4], v[5], v[6], frames, /*residual=*/true);
     tape.backward(Y, V);
     results.push_back({Y.value()});
     for (const auto& x : v) results.back().push_back(x.grad());
   }
-  EXPECT_TRUE(results[0][0] == results[1][0]) << "Y, max difference "
-                                              << (results[0][0] - results[1][0]).cwiseAbs().maxCoeff();
-  EXPECT_TRUE(results[0][1] == results[1][1]) << "dh0, max difference "
-                                              << (results[0][1] - results[1][1]).cwiseAbs().maxCoeff();
-  for (size_t k = 2; k < results[0].size(); ++k)
-    expect_close(results[0][k], results[1][k], rounding_tolerance<S>(), "input " + std::to_string(k - 1) + "'s gradient");
+  const std::string batch = "B " + std::to_string(B) + ", ";
+  expect_close(results[0][0], results[1][0], rounding_tolerance<S>(), batch + "Y");
+  for (size_t k = 1; k < results[0].size(); ++k)
+    expect_close(results[0][k], results[1][k], rounding_tolerance<S>(),
+                 batch + "input " + std::to_string(k - 1) + "'s gradient");
+  }
 }
 
 // Without gradients the decoder keeps one frame of gates and two of states, not every frame's: the
 // outputs must be the recording decoder's, bit for bit, on one thread and on two (two parts of the
-// batch, each with its rows of the kept frames).
+// units, each with its columns of the kept frames).
 TYPED_TEST(GruFused, DecoderWithoutGradientsGivesTheRecordingDecodersOutputs) {
   using S = TypeParam;
-  const Index B = 20, D = 5, H = 40, frames = 7;
+  const Index B = 20, D = 54, H = kThreadTestUnits, frames = 7;
   std::mt19937_64 rng(12);
   const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
                                          normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
@@ -353,7 +433,7 @@ TYPED_TEST(GruFused, DecoderWithoutGradientsGivesTheRecordingDecodersOutputs) {
 // The same for the encoder's sequence, which then keeps one frame of g.
 TYPED_TEST(GruFused, SequenceWithoutGradientsGivesTheRecordingSequencesStates) {
   using S = TypeParam;
-  const Index B = 20, I = 5, H = 40, frames = 7;
+  const Index B = 20, I = 5, H = kThreadTestUnits, frames = 7;
   std::mt19937_64 rng(13);
   const std::vector<Tensor<S>> inputs = {normal<S>(frames * B, I, rng), normal<S>(B, H, rng),
                                          normal<S>(3 * H, I, rng),      normal<S>(3 * H, H, rng),
