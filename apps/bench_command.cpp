@@ -172,11 +172,15 @@ int run_bench(const BenchArgs& a) {
                config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
                ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU");
   for (long s = 0; s < a.warmup; ++s) trainer.step();
-  std::vector<double> ms, exchange_ms;
+  std::vector<double> ms, exchange_ms, forward_ms, backward_ms, update_ms;
   for (long s = 0; s < a.steps; ++s) {
     const auto t0 = Clock::now();
-    exchange_ms.push_back(1e3 * trainer.step().exchange_seconds);
+    const wae::StepLosses l = trainer.step();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    exchange_ms.push_back(1e3 * l.exchange_seconds);
+    forward_ms.push_back(1e3 * l.forward_seconds);
+    backward_ms.push_back(1e3 * l.backward_seconds);
+    update_ms.push_back(1e3 * l.update_seconds);
   }
   if (!ranks.is_root()) return 0;
   const double rss = peak_rss_mb();  // before the ceiling's operands exist
@@ -186,11 +190,12 @@ int run_bench(const BenchArgs& a) {
   const double ceiling = gemm_gflops(a.gemm_size, 10);
 
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n"
-             "{:<28}{:>11.0f}%\n{:<28}{:>12.2f}\n",
+             "{:<28}{:>11.0f}%\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n",
              "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
              "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate,
              fmt::format("GEMM ceiling {}³ GFLOP/s", a.gemm_size), ceiling, "of the ceiling", 100.0 * rate / ceiling,
-             "ms exchanging (median)", median(exchange_ms));
+             "ms exchanging (median)", median(exchange_ms), "ms forward (median)", median(forward_ms),
+             "ms backward (median)", median(backward_ms), "ms update (median)", median(update_ms));
 
   const nlohmann::json j = {{"framework", "motion-wae"},
                             {"hidden", config.hidden},
@@ -203,6 +208,9 @@ int run_bench(const BenchArgs& a) {
                             {"threads", Eigen::nbThreads()},
                             {"processes", ranks.size()},
                             {"exchange_ms_per_step_median", median(exchange_ms)},
+                            // the step's phases (wae::StepLosses): the rest of a step is drawing the batch
+                            {"phase_ms_median",
+                             {{"forward", median(forward_ms)}, {"backward", median(backward_ms)}, {"update", median(update_ms)}}},
                             {"steps", a.steps},
                             {"ms_per_step_median", step_ms},
                             {"ms_per_step_min", *std::min_element(ms.begin(), ms.end())},

@@ -695,11 +695,15 @@ TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
   const Result r = run("bench --json --hidden 8 --latent 4 --frames 6 --batch 4 --steps 3 --warmup 1 --gemm-size 64" +
                        data() + " --out " + root_ + "/bench");
   ASSERT_EQ(r.status, 0) << r.output;
-  const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.rfind('{')));
+  // --json prints the object as the last line (its opening brace is the first of that line)
+  const std::size_t last_line = r.output.rfind('\n', r.output.size() - 2);
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(last_line == std::string::npos ? 0 : last_line + 1));
   EXPECT_EQ(j.at("ms_per_step").size(), 3u);
   for (const char* key : {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops"})
     EXPECT_GT(j.at(key).get<double>(), 0) << key;
   EXPECT_LE(j.at("ms_per_step_min").get<double>(), j.at("ms_per_step_median").get<double>());
+  for (const char* phase : {"forward", "backward", "update"})
+    EXPECT_GT(j.at("phase_ms_median").at(phase).get<double>(), 0) << phase;
   EXPECT_TRUE(fs::exists(root_ + "/bench/bench.json"));
 }
 

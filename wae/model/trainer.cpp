@@ -1,6 +1,7 @@
 #include "wae/model/trainer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -132,6 +133,9 @@ void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
 
 StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
                         bool train) {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  auto phase_start = Clock::now();
   tape_.clear();
   const ad::NoGrad<float> no_grad(tape_, /*active=*/!train);  // validation records no gradients
   model_.place_on(tape_);
@@ -152,9 +156,11 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const ad::Index clips = X.rows() / config_.frames;
   const Losses<float> l =
       wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather);
+  const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   float parts[2] = {l.reconstruction.value()(0, 0), l.velocity.id() >= 0 ? l.velocity.value()(0, 0) : 0.0f};
   StepLosses out;
+  out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
   out.lr = lr();
   const auto finish = [&] {
@@ -167,7 +173,10 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
     return out;
   }
   // The backward runs even when the loss is not finite: only the sum over the ranks tells every rank.
+  phase_start = Clock::now();
   tape_.backward(l.total);
+  out.backward_seconds = seconds_since(phase_start);
+  phase_start = Clock::now();
   model_.zero_grad();
   model_.take_grads();
   nn::NamedParameters<float> params = model_.parameters();
@@ -191,6 +200,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
         o.step();
       },
       optimizer_);
+  out.update_seconds = seconds_since(phase_start);
   return out;
 }
 

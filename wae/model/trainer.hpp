@@ -66,6 +66,10 @@ struct StepLosses {
   double grad_norm = 0;  // before clipping (0 when not training)
   double lr = 0;
   double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)
+  // Where the step's time went (seconds): placing the weights on the tape and the forward pass; the
+  // backward sweep; the update (taking the gradients, their sum over the ranks, clipping, the
+  // optimizer). `motion-wae bench` reports their medians.
+  double forward_seconds = 0, backward_seconds = 0, update_seconds = 0;
 };
 
 class Trainer {

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -214,6 +215,21 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   o = options();
   o.warmup = -3;
   EXPECT_NE(message(config(), o).find("--warmup -3"), std::string::npos);
+}
+
+// A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
+// step.
+TEST_F(TrainerOptions, StepPhasesAddUpToAtMostTheStep) {
+  wae::Trainer t(config(), options(), *data_);
+  for (int s = 0; s < 3; ++s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const wae::StepLosses l = t.step();
+    const double step = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_GT(l.forward_seconds, 0);
+    EXPECT_GT(l.backward_seconds, 0);
+    EXPECT_GT(l.update_seconds, 0);
+    EXPECT_LE(l.forward_seconds + l.backward_seconds + l.update_seconds, step);
+  }
 }
 
 }  // namespace
