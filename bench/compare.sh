@@ -59,7 +59,14 @@ import json, os, socket, statistics, sys, time
 
 out, rounds = sys.argv[1], int(sys.argv[2])
 load = lambda side, H: [json.load(open(f"{out}/{side}-{H}-{r}.json")) for r in range(1, rounds + 1)]
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+# A VM's model name may be only "AMD EPYC": the family and model tell its generation (AMD's 25 is
+# Zen 3/4, 26 is Zen 5), and AVX-512 doubles Eigen's vector width.
+info = {}
+for l in open("/proc/cpuinfo"):
+    k, _, v = l.partition(":")
+    info.setdefault(k.strip(), v.strip())
+cpu = (f"{info.get('model name', '?')} (family {info.get('cpu family', '?')}, model {info.get('model', '?')}, "
+       f"{'with' if 'avx512f' in info.get('flags', '').split() else 'without'} AVX-512)")
 machine = f"{cpu}, {os.cpu_count()} cores, {socket.gethostname()}, {time.strftime('%Y-%m-%d %H:%M %Z')}"
 
 rows, summary = [], {"machine": machine, "rounds": rounds, "sizes": []}
@@ -72,14 +79,22 @@ for H in (256, 1024):
     print(f"H {H}: ours {o:.1f} ms ({ours[0]['threads']} threads; rounds {per_round(ours)}), "
           f"pytorch {t:.1f} ms (threads torch:BLAS {torch[-1]['setting']}; rounds {per_round(torch)}; "
           f"round 1 tried {cand or '-'})")
-    print(f"      ours at {ours[0].get('gflops', float('nan')):.1f} GFLOP/s, "
-          f"{100 * ours[0].get('ceiling_fraction', float('nan')):.0f}% of its GEMM ceiling; "
+    # each round's GEMM ceiling is measured in its own run, so the fraction is a median of rounds too
+    frac = [100 * j["ceiling_fraction"] for j in ours]
+    speedups = [t_r["ms_per_step_median"] / o_r["ms_per_step_median"] for o_r, t_r in zip(ours, torch)]
+    print(f"      ours at {statistics.median(j['gflops'] for j in ours):.1f} GFLOP/s, "
+          f"{statistics.median(frac):.0f}% of its GEMM ceiling (rounds {min(frac):.0f}-{max(frac):.0f}%); "
+          f"PyTorch / ours by round: {', '.join('%.2f' % x for x in speedups)}; "
           f"torch's BLAS: {', '.join(torch[0].get('blas', [])) or '?'}")
+    if all("phase_ms_median" in j for j in ours):
+        phase = {p: statistics.median(j["phase_ms_median"][p] for j in ours) for p in ("forward", "backward", "update")}
+        print("      ours' phases (median of rounds): " + ", ".join(f"{p} {ms:.1f} ms" for p, ms in phase.items()))
     rss_o, rss_t = max(j["peak_rss_mb"] for j in ours), max(j["peak_rss_mb"] for j in torch)
     rows.append(f"| {H} | {o:.1f} | {t:.1f} | {o / t:.2f} | {t / o:.2f}× | {rss_o:.0f} | {rss_t:.0f} |")
     summary["sizes"].append({"hidden": H, "ours_ms": o, "pytorch_ms": t, "ratio_ours_over_pytorch": o / t,
                              "ours_threads": ours[0]["threads"], "pytorch_threads": torch[-1]["setting"],
-                             "ours_peak_rss_mb": rss_o, "pytorch_peak_rss_mb": rss_t,
+                             "ours_peak_rss_mb": rss_o,
+                             "ceiling_percent_median": statistics.median(frac), "speedup_by_round": speedups, "pytorch_peak_rss_mb": rss_t,
                              "pytorch_version": torch[0]["version"], "pytorch_blas": torch[0].get("blas")})
     blas = sorted({os.path.basename(b) for b in torch[0].get("blas", []) if "dnnl" not in b}) or ["?"]
 
