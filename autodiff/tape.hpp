@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "autodiff/huge_pages.hpp"
 #include "autodiff/tensor.hpp"
 
 namespace ad {
@@ -166,7 +167,9 @@ class Tape {
                                               shape_str(dy), shape_str(y.value())));
     for (Index k = 0; k < size_; ++k) {
       Node<T>& n = nodes_[k];
-      if (n.requires_grad) n.grad.setZero(n.value.rows(), n.value.cols());  // keeps the memory
+      if (!n.requires_grad) continue;
+      resize_streamed(n.grad, n.value.rows(), n.value.cols());  // keeps the memory of the last step
+      n.grad.setZero();
     }
     Node<T>& out = nodes_[y.id()];
     if (!out.requires_grad) throw std::invalid_argument("backward: the output does not depend on any leaf that requires a gradient");

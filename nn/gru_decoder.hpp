@@ -79,9 +79,9 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   Tensor<T>& dh = node.scratch[kDecDh];     // [B, H]
   Tensor<T>& carry = node.scratch[kDecCarry];  // [B, H]
   Tensor<T>& dx = node.scratch[kDecDx];     // [B, D]
-  E.resize(TB, D);
-  dA.resize(TB, 3 * H);
-  dG.resize(TB, 3 * H);
+  ad::resize_streamed(E, TB, D);
+  ad::resize_streamed(dA, TB, 3 * H);
+  ad::resize_streamed(dG, TB, 3 * H);
   dh.resize(B, H);
   carry.setZero(B, H);
   dx.setZero(B, D);
@@ -174,10 +174,10 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   Tensor<T>& S = y.saved[detail::kDecStates];
   Tensor<T>& Y = y.value;
   const bool keep = y.requires_grad;
-  rzn.resize(keep ? TB : B, 3 * H);
-  G.resize(keep ? TB : B, 3 * H);
-  S.resize(keep ? TB : 2 * B, H);
-  Y.resize(TB, D);
+  ad::resize_streamed(rzn, keep ? TB : B, 3 * H);
+  ad::resize_streamed(G, keep ? TB : B, 3 * H);
+  ad::resize_streamed(S, keep ? TB : 2 * B, H);
+  ad::resize_streamed(Y, TB, D);
   // The rows of frame f's gates and state, and of the state before it (f ≥ 1), in those buffers.
   const auto gate_row = [&](Index f) { return keep ? f * B : 0; };
   const auto state_row = [&](Index f) { return keep ? f * B : (f % 2) * B; };

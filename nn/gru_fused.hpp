@@ -29,6 +29,7 @@
 #include <string>
 #include <utility>
 
+#include "autodiff/huge_pages.hpp"
 #include "autodiff/tape.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
@@ -219,8 +220,8 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   Tensor<T>& da_n = node.scratch[kDaN];     // [T·B, H]
   Tensor<T>& dh = node.scratch[kDh];        // [B, H], the current frame's dh'
   Tensor<T>& carry = node.scratch[kCarry];  // [B, H], dh of the previous state
-  dg.resize(TB, 3 * H);
-  da_n.resize(TB, H);
+  ad::resize_streamed(dg, TB, 3 * H);
+  ad::resize_streamed(da_n, TB, H);
   dh.resize(B, H);
   carry.setZero(B, H);
   Tensor<T>* dh0 = t.grad_of(in.h);
@@ -320,12 +321,12 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   Tensor<T>& G = y.saved[detail::kG];      // [T·B, 3H]
   Tensor<T>& states = y.value;             // [T·B, H]
   // A = X W_ihᵀ + b_ih for all frames in one product (in rzn, until the gates overwrite it)
-  rzn.resize(TB, 3 * H);
+  ad::resize_streamed(rzn, TB, 3 * H);
   rzn.rowwise() = b_ih.value().row(0);
   rzn.noalias() += X.value() * w_ih.value().transpose();
   const bool keep = y.requires_grad;
-  G.resize(keep ? TB : B, 3 * H);
-  states.resize(TB, H);
+  ad::resize_streamed(G, keep ? TB : B, 3 * H);
+  ad::resize_streamed(states, TB, H);
   Tensor<T>& W_hh_packed = y.scratch[detail::kPackedW];
   const T* const W_hh = w_hh.value().data();
   const Tensor<T>& h0v = h0.value();
