@@ -10,7 +10,9 @@
 // builds a new tape for each call, so its large buffers are fresh every time.
 //
 // Debian's kernels default to THP "madvise": huge pages only where asked, which this does. Under
-// "always" it changes nothing, and under "never" the advice is ignored.
+// "always" it changes nothing, and under "never" the advice is ignored. The advice stays with the
+// address range: a block that malloc carved from its heap, not mapped alone, leaves it to whatever
+// is allocated there later, which then also faults in 2 MiB at a time.
 
 #include <cstdint>
 
@@ -24,11 +26,13 @@ namespace ad {
 
 template <typename T>
 void resize_streamed(Tensor<T>& t, Index rows, Index cols) {
-  const T* const before = t.data();
+  [[maybe_unused]] const Index before = t.size();
   t.resize(rows, cols);
 #ifdef MADV_HUGEPAGE
   constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
-  if (t.data() == before) return;  // the same block: already touched, or empty
+  // Eigen allocates anew exactly when the size changes (the new block may start where the old one
+  // did); the same size keeps the block, which was touched already.
+  if (t.size() == before) return;
   const auto begin = reinterpret_cast<std::uintptr_t>(t.data());
   const std::uintptr_t end = begin + sizeof(T) * std::uintptr_t(t.size());
   const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1), last = end & ~(kHugePage - 1);

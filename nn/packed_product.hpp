@@ -162,12 +162,22 @@ void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed, Index
 // it once and multiply it by every group and part of rows it meets (add_packed_product). Packing
 // again on the same thread overwrites it. reserve() makes the buffer's room beforehand, so that a
 // thread that must not throw later (between barriers) can take its allocation first.
+// packed.resize(size, 1) with the strong guarantee: Eigen's resize frees the old block before it
+// allocates the new one, and when that allocation throws, the tensor keeps its old size over freed
+// memory. Here a failed allocation leaves `packed` as it was.
+template <typename T>
+void resize_or_keep(Tensor<T>& packed, Index size) {
+  if (packed.size() == size) return;
+  Tensor<T> fresh(size, 1);
+  packed.swap(fresh);
+}
+
 template <typename T>
 class PackedRows {
  public:
   static void reserve(const PanelBlocking& b, Index n) {
     Tensor<T>& buffer = storage();
-    if (buffer.size() < offset(b, n, b.k_blocks())) buffer.resize(offset(b, n, b.k_blocks()), 1);
+    if (buffer.size() < offset(b, n, b.k_blocks())) resize_or_keep(buffer, offset(b, n, b.k_blocks()));
   }
   static const T* pack(const PanelBlocking& b, ConstRows<T> x) {
     using Traits = ei::gebp_traits<T, T>;
@@ -196,7 +206,7 @@ class PackedRows {
 // under it.
 template <typename T>
 void reserve_weight_part(const WeightPart& part, const Team& team, Index n, Tensor<T>& packed) {
-  if (team.thread == 0) packed.resize(part.total, 1);
+  if (team.thread == 0) resize_or_keep(packed, part.total);
   PackedRows<T>::reserve(part.blocking, n);
 }
 

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <new>
 #include <random>
 #include <string>
 #include <vector>
@@ -279,6 +280,19 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     EXPECT_TRUE(part.bottomRows(s.N - 4) == from_rows.bottomRows(s.N - 4)) << "rows 4 … N − 1, " << shape;
     EXPECT_TRUE(part.topRows(4) == C0.topRows(4)) << "rows outside the part changed, " << shape;
   }
+}
+
+// A buffer that in_parallel's prepare fails to grow (std::bad_alloc, which in_parallel rethrows to
+// the caller) is left as it was, to be used again: Eigen's own resize would have freed it first and
+// kept its size over the freed memory. (2⁶² floats overflow size_t's bytes, so Eigen throws before
+// asking malloc, and a sanitizer build does not abort on the request.)
+TEST(PackedProduct, AFailedGrowthKeepsTheBuffer) {
+  Tensor<float> packed = Tensor<float>::Constant(100, 1, 2.0f);
+  EXPECT_THROW(nn::detail::resize_or_keep(packed, Index(1) << 62), std::bad_alloc);
+  ASSERT_EQ(packed.size(), 100);
+  EXPECT_EQ(packed.sum(), 200.0f);
+  nn::detail::resize_or_keep(packed, 300);
+  EXPECT_EQ(packed.size(), 300);
 }
 
 // A team shares a weight by rows: each thread packs its rows of each group (a GRU's three
