@@ -31,9 +31,7 @@ void UnitSplitFrame(benchmark::State& state) {
   Tensor<float> C = Tensor<float>::Zero(N, R), packed;
   const Index threads = nn::detail::recurrence_threads(R);
   const auto prepare = [&](const nn::detail::Team& team) {
-    const nn::detail::WeightPart w = nn::detail::weight_part<float>(team, true, R, K, N);
-    if (team.thread == 0) packed.resize(w.total, 1);
-    nn::detail::PackedRows<float>::reserve(w.blocking, N);
+    nn::detail::reserve_weight_part<float>(nn::detail::weight_part<float>(team, true, R, K, N), team, N, packed);
   };
   nn::detail::in_parallel(threads, prepare, [&](const nn::detail::Team& team, const nn::detail::Barrier&) {
     const nn::detail::WeightPart w = nn::detail::weight_part<float>(team, true, R, K, N);
