@@ -75,6 +75,7 @@ struct EvaluateArgs {
   std::uint64_t seed = 1;
   long samples = 256;  // prior samples for diversity, the C2ST and the Fréchet distance
   int nearest_stride = 1;  // the nearest-clip search's grid (1: every start)
+  size_t max_clips = 0;    // held-out clips scored (0: all)
   bool json = false;   // print one JSON object as the last line of standard output
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);

@@ -6,6 +6,7 @@
 
 #include "wae/motion/copies.hpp"
 #include "wae/motion/h36m.hpp"
+#include "wae/motion/mirror.hpp"
 #include "wae/motion/synthetic_folder.hpp"
 
 namespace app {
@@ -84,7 +85,8 @@ wae::MotionData load_data(const DataOptions& o) {
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
-                                     const std::vector<std::string>& trained_actions, bool with_training) {
+                                     const std::vector<std::string>& trained_actions, bool with_training,
+                                     bool mirror) {
   const std::string root = data_root(o);
   wae::MotionData d;
   d.split = split_of(o);
@@ -101,6 +103,10 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
     if (loaded > 0 && train.empty())
       throw std::runtime_error(fmt::format("{}: every training sequence of {} is a copy of a test one (--subjects {}, "
                                            "--test-subjects {})", root, o.subjects, o.subjects, o.test));
+    if (mirror) {
+      const std::vector<wae::Sequence> images = wae::mirrored(train);
+      train.insert(train.end(), images.begin(), images.end());
+    }
     d.train = wae::preprocess(train, stats);
     if (d.train.empty())
       throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.subjects, o.actions));

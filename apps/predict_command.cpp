@@ -22,7 +22,7 @@
 #include "nn/io/atomic_file.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/motion/bvh.hpp"
-#include "wae/motion/euler_error.hpp"
+#include "wae/evaluation/euler_error.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "wae/motion/synthetic.hpp"
 #include "wae/pictures/filmstrip.hpp"

@@ -24,7 +24,7 @@
 #include "wae/model/autoencoder_fill.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/motion/bvh.hpp"
-#include "wae/motion/motion_metrics.hpp"
+#include "wae/evaluation/motion_metrics.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "wae/motion/synthetic.hpp"
 #include "wae/pictures/filmstrip.hpp"

@@ -5,7 +5,7 @@ set(synthetic_dir ${CMAKE_CURRENT_BINARY_DIR}/synthetic)
 add_test(NAME apps_synthetic_folder COMMAND motion-wae train --steps 1 --hidden 4 --latent 2 --frames 10 --batch 2
          --actions walking --synthetic-dir ${synthetic_dir} --out ${CMAKE_CURRENT_BINARY_DIR}/synthetic-fixture)
 set_tests_properties(apps_synthetic_folder PROPERTIES FIXTURES_SETUP synthetic_folder LABELS apps)
-mwae_test(apps_commands_test SOURCES commands_test.cpp LIBS wae_model wae_pictures wae_viewer LABELS apps FIXTURES synthetic_folder)
+mwae_test(apps_commands_test SOURCES commands_test.cpp LIBS wae_evaluation wae_model wae_pictures wae_viewer LABELS apps FIXTURES synthetic_folder)
 target_compile_definitions(apps_commands_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
                                                    MWAE_SYNTHETIC_DIR="${synthetic_dir}"
                                                    MWAE_SUITE_MODEL_DIR="${CMAKE_CURRENT_BINARY_DIR}/commands-model")

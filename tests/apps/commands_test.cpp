@@ -24,7 +24,7 @@
 #include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
 #include "wae/model/trained_model.hpp"
-#include "wae/motion/euler_error.hpp"
+#include "wae/evaluation/euler_error.hpp"
 #include "wae/motion/synthetic_folder.hpp"
 #include "wae/viewer/viewer_layout.hpp"
 #include "tests/apps/csv_log.hpp"
@@ -278,9 +278,9 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   const Result r = run("evaluate --json --samples 8 --nearest-stride 4 --checkpoint " + checkpoint() +
                        " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST accuracy", "real vs real", "still",
-                           "reconstructions against their clips", "speed (mean |velocity|)", "fitted codes",
-                           "real training clips against held-out"})
+  for (const char* text : {"mean pose", "nearest", "model/nearest", "Euler", "C2ST against held-out", "real reference",
+                           "still", "PCA 2x", "model/PCA", "reconstructions", "speed (mean |velocity|)", "fitted codes",
+                           "PCA samples", "power-spectrum KL", "memorization"})
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
   const nlohmann::json j = last_line_json(r.output);
   // The keys scripts/results.sh reads, and the baselines and realism tests beside them.

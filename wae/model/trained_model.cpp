@@ -28,6 +28,7 @@ TrainedModel load_trained_model(const std::string& path) {
   try {
     m.config = config_from_json(nlohmann::json::parse(config));
     m.actions = nlohmann::json::parse(actions).get<std::vector<std::string>>();
+    if (const auto it = meta.find("mirrored"); it != meta.end()) m.mirrored = nlohmann::json::parse(it->second).get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(fmt::format("{}: malformed metadata: {}", path, e.what()));
   } catch (const std::runtime_error& e) {

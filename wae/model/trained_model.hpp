@@ -25,6 +25,7 @@ struct TrainedModel {
   Normalization stats;
   std::vector<std::string> actions;  // what it was trained on
   std::unique_ptr<SequentialWAE<float>> model;
+  bool mirrored = false;  // trained on mirror images too (absent from older checkpoints: false)
 
   // Clips [T, D] normalized (forward time) → codes [N, Z]
   ad::Tensor<float> encode(const std::vector<Frames>& clips) const;

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "tests/expect_error.hpp"
-#include "wae/motion/motion_metrics.hpp"
-#include "wae/motion/nearest_clip.hpp"
+#include "wae/evaluation/motion_metrics.hpp"
+#include "wae/evaluation/nearest_clip.hpp"
 
 namespace {
 

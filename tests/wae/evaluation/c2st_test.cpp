@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "nn/c2st.hpp"
+#include "wae/evaluation/c2st.hpp"
 #include "tests/expect_error.hpp"
 
 namespace {
@@ -28,9 +28,9 @@ TEST(C2st, IsChanceOnTwoDrawsOfOneDistribution) {
   for (std::uint64_t seed : {1, 2, 3}) {
     std::mt19937_64 rng(seed);
     const Eigen::MatrixXd a = gaussian(200, 8, 0, rng), b = gaussian(200, 8, 0, rng);
-    nn::C2stOptions o;
+    wae::C2stOptions o;
     o.seed = seed;
-    const nn::C2stResult r = nn::classifier_two_sample_test(a, b, o);
+    const wae::C2stResult r = wae::classifier_two_sample_test(a, b, o);
     EXPECT_NEAR(r.accuracy, 0.5, 0.1) << "seed " << seed;
     EXPECT_EQ(r.rows_each, 200);
     EXPECT_EQ(r.fold_accuracy.size(), 5u);
@@ -42,10 +42,10 @@ TEST(C2st, IsCertainOnTwoWellSeparatedDistributions) {
   // so all 200 held-out rows are right unless the fit fails; 0.98 leaves room for 4 errors.
   std::mt19937_64 rng(1);
   const Eigen::MatrixXd a = gaussian(100, 8, 0, rng), b = gaussian(100, 8, 8, rng);
-  EXPECT_GE(nn::classifier_two_sample_test(a, b).accuracy, 0.98);
+  EXPECT_GE(wae::classifier_two_sample_test(a, b).accuracy, 0.98);
   // Unequal sizes are thinned to the smaller: 300 rows against 100 still score 100 each.
   const Eigen::MatrixXd big = gaussian(300, 8, 8, rng);
-  const nn::C2stResult r = nn::classifier_two_sample_test(a, big);
+  const wae::C2stResult r = wae::classifier_two_sample_test(a, big);
   EXPECT_EQ(r.rows_each, 100);
   EXPECT_GE(r.accuracy, 0.98);
 }
@@ -53,14 +53,14 @@ TEST(C2st, IsCertainOnTwoWellSeparatedDistributions) {
 TEST(C2st, RefusesSetsItCannotCompare) {
   std::mt19937_64 rng(1);
   const Eigen::MatrixXd a = gaussian(20, 3, 0, rng);
-  expect_error([&] { nn::classifier_two_sample_test(a, gaussian(20, 4, 0, rng)); }, "the first set has 3 features, the second 4");
-  expect_error([&] { nn::classifier_two_sample_test(a, gaussian(4, 3, 0, rng)); }, "5 folds");
+  expect_error([&] { wae::classifier_two_sample_test(a, gaussian(20, 4, 0, rng)); }, "the first set has 3 features, the second 4");
+  expect_error([&] { wae::classifier_two_sample_test(a, gaussian(4, 3, 0, rng)); }, "5 folds");
   Eigen::MatrixXd nan = a;
   nan(3, 1) = std::nan("");
-  expect_error([&] { nn::classifier_two_sample_test(a, nan); }, "NaN");
-  nn::C2stOptions o;
+  expect_error([&] { wae::classifier_two_sample_test(a, nan); }, "NaN");
+  wae::C2stOptions o;
   o.folds = 1;
-  expect_error([&] { nn::classifier_two_sample_test(a, a, o); }, "folds 1");
+  expect_error([&] { wae::classifier_two_sample_test(a, a, o); }, "folds 1");
 }
 
 }  // namespace

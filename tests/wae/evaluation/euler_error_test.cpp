@@ -1,6 +1,6 @@
 // The Euler-angle metric by hand on synthetic frames, numpy's randint reproducing Martinez et al.'s
 // test starts, and on the real data the published zero-velocity errors of docs/data.md §5.
-#include "wae/motion/euler_error.hpp"
+#include "wae/evaluation/euler_error.hpp"
 
 #include <gtest/gtest.h>
 

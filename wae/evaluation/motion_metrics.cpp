@@ -1,4 +1,4 @@
-#include "wae/motion/motion_metrics.hpp"
+#include "wae/evaluation/motion_metrics.hpp"
 
 #include <cmath>
 #include <stdexcept>

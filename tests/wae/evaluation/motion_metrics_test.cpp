@@ -6,7 +6,7 @@
 #include <random>
 
 #include "tests/expect_error.hpp"
-#include "wae/motion/motion_metrics.hpp"
+#include "wae/evaluation/motion_metrics.hpp"
 
 namespace {
 

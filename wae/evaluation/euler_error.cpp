@@ -1,5 +1,5 @@
 // The Euler-angle error and Martinez et al.'s test windows; see euler_error.hpp.
-#include "wae/motion/euler_error.hpp"
+#include "wae/evaluation/euler_error.hpp"
 
 #include <fmt/format.h>
 

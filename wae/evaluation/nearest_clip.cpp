@@ -1,4 +1,4 @@
-#include "wae/motion/nearest_clip.hpp"
+#include "wae/evaluation/nearest_clip.hpp"
 
 #include <algorithm>
 #include <limits>

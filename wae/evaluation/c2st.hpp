@@ -17,7 +17,7 @@
 // Read it with its noise: under the null, the accuracy of 2n held-out rows has std ≈ 0.5/√(2n)
 // (0.05 for n = 50), so compare it with a real-vs-real reference computed the same way.
 //
-//   nn::C2stResult r = nn::classifier_two_sample_test(features_of_samples, features_of_real_clips);
+//   wae::C2stResult r = wae::classifier_two_sample_test(features_of_samples, features_of_real_clips);
 //   r.accuracy   // in [0, 1]; ≈ 0.5 when the samples pass for real
 
 #include <cstdint>
@@ -25,7 +25,7 @@
 
 #include <Eigen/Core>
 
-namespace nn {
+namespace wae {
 
 struct C2stOptions {
   int folds = 5;
@@ -45,4 +45,4 @@ struct C2stResult {
 // is not finite, or when an option is out of range (folds < 2, steps < 1, lr ≤ 0, l2 < 0).
 C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const C2stOptions& options = {});
 
-}  // namespace nn
+}  // namespace wae

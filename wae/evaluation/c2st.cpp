@@ -1,4 +1,4 @@
-#include "nn/c2st.hpp"
+#include "wae/evaluation/c2st.hpp"
 
 #include <cmath>
 #include <random>
@@ -10,7 +10,7 @@
 #include "nn/adam.hpp"
 #include "nn/linear.hpp"
 
-namespace nn {
+namespace wae {
 
 namespace {
 
@@ -43,13 +43,13 @@ long fit_and_score(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const Eig
   const Eigen::MatrixXd xs_test = (x_test.rowwise() - mean).array().rowwise() / std.array();
 
   std::mt19937_64 unused(0);
-  Linear<double> model(x.cols(), 1, unused);
+  nn::Linear<double> model(x.cols(), 1, unused);
   model.weight.value.setZero();
   model.bias.value.setZero();
-  Adam<double>::Options adam_options;
+  nn::Adam<double>::Options adam_options;
   adam_options.lr = o.lr;
-  Adam<double> adam(model.parameters(), adam_options);
-  const Tensor<double> sign = (2 * y.array() - 1).matrix();  // ±1: the label as the logit's sign
+  nn::Adam<double> adam(model.parameters(), adam_options);
+  const ad::Tensor<double> sign = (2 * y.array() - 1).matrix();  // ±1: the label as the logit's sign
   ad::Tape<double> tape;
   for (int step = 0; step < o.steps; ++step) {
     tape.clear();
@@ -118,4 +118,4 @@ C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::Mat
   return result;
 }
 
-}  // namespace nn
+}  // namespace wae
