@@ -25,5 +25,6 @@
 #include "autodiff/ops/dropout.hpp"
 #include "autodiff/ops/matmul.hpp"
 #include "autodiff/ops/reduce.hpp"
+#include "autodiff/ops/rotation.hpp"
 #include "autodiff/ops/shape.hpp"
 #include "autodiff/ops/unary.hpp"

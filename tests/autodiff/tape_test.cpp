@@ -152,6 +152,14 @@ TEST(Tape, ShapeMismatchNamesTheOpAndBothShapes) {
   EXPECT_THROW(ad::slice_cols(a, 2, 2), std::invalid_argument);
   EXPECT_THROW(ad::groupwise_norm(a, 2), std::invalid_argument);
   EXPECT_THROW(ad::concat_cols(std::vector{a, b}), std::invalid_argument);
+  try {
+    ad::rowwise_matmul(a, b, 1, 3, 2);  // b's rows hold 5 numbers, not a 3×2 matrix
+    FAIL() << "rowwise_matmul of [2, 3] and [4, 5] did not throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "rowwise_matmul: shapes [2, 3] and [4, 5] are not N rows of 1×3 and 3×2 matrices");
+  }
+  EXPECT_THROW(ad::rowwise_matmul(a, tape.leaf(M::Zero(3, 6)), 1, 3, 2), std::invalid_argument);  // 2 rows and 3
+  EXPECT_THROW(ad::expmap_to_rotation(b), std::invalid_argument);  // 5 columns are no 3-vectors
 }
 
 TEST(Tape, BackwardFromNonScalarNeedsAnUpstreamGradient) {

@@ -96,9 +96,9 @@ class EvidenceTable : public testing::Environment {
   void TearDown() override {
     if (evidence().empty()) return;
     std::printf("\nverification evidence (worst relative error over each op's cases; tolerances 1e-10, fd 1e-5)\n");
-    std::printf("%-16s %6s %12s %12s %12s\n", "op", "cases", "jet", "jacobian", "finite-diff");
+    std::printf("%-18s %6s %12s %12s %12s\n", "op", "cases", "jet", "jacobian", "finite-diff");
     for (const auto& [op, e] : evidence())
-      std::printf("%-16s %6d %12.2e %12.2e %12.2e\n", op.c_str(), e.cases, e.jet, e.jacobian, e.fd);
+      std::printf("%-18s %6d %12.2e %12.2e %12.2e\n", op.c_str(), e.cases, e.jet, e.jacobian, e.fd);
   }
 };
 const auto* const kTable = testing::AddGlobalTestEnvironment(new EvidenceTable);

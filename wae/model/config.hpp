@@ -22,12 +22,14 @@ struct ModelConfig {
   bool fused = true;         // fused GRU ops; false runs the composed reference (same numbers)
   double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
   double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
+  double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
-          {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight}};
+          {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
+          {"position_weight", c.position_weight}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -58,8 +60,10 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("fused")) get("fused", c.fused);
   if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
+  if (j.contains("position_weight")) get("position_weight", c.position_weight);  // likewise
   check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
   check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
+  check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }

@@ -12,6 +12,7 @@
 //   target:   the clip reversed, y_t ≈ x_{T+1−t}
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
+//             (+ config.position_weight · the distance of the joints' positions, position_loss.hpp)
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);
@@ -35,6 +36,7 @@
 #include "nn/linear.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/mmd.hpp"
+#include "wae/model/position_loss.hpp"
 
 namespace wae {
 
@@ -202,10 +204,12 @@ template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
   ad::Var<T> velocity;                    // [1, 1]; recorded only when config.velocity_weight > 0
+  ad::Var<T> position;                    // [1, 1]; recorded only when a PositionLoss is given
   ad::Var<T> z;                           // the codes [B, Z]
 };
 
-// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
+// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation;
+// positions: the joint-position term's constants, needed when config.position_weight > 0
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
 // whole batch's samples, and `gather` brings the other ranks' codes. The rank's loss is then its part
@@ -215,7 +219,8 @@ struct Losses {
 // the others' as constants, the gradients of the ranks' losses add up to the batch's gradient.
 template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
-                   ForwardMode mode = {}, const GatherCodes<T>& gather = {}) {
+                   ForwardMode mode = {}, const GatherCodes<T>& gather = {},
+                   const PositionLoss<T>* positions = nullptr) {
   if (X.rows() != target.rows() || X.cols() != target.cols())
     throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
                                             ad::shape_str(target.value())));
@@ -236,6 +241,11 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   if (model.config.velocity_weight > 0 && X.rows() > batch) {
     l.velocity = part(velocity_loss(Y, target, batch));
     l.total = l.total + ad::scale(l.velocity, model.config.velocity_weight);
+  }
+  if (model.config.position_weight > 0) {
+    if (!positions) throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
+    l.position = part((*positions)(Y, target));
+    l.total = l.total + ad::scale(l.position, model.config.position_weight);
   }
   return l;
 }

@@ -42,6 +42,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
   if (!(c.velocity_weight >= 0) || !std::isfinite(c.velocity_weight))
     throw std::invalid_argument(fmt::format("--velocity-weight {}: must be finite and ≥ 0", c.velocity_weight));
+  if (!(c.position_weight >= 0) || !std::isfinite(c.position_weight))
+    throw std::invalid_argument(fmt::format("position_weight {}: must be finite and ≥ 0", c.position_weight));
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("--dropout {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("--weight-decay {}: must be finite and ≥ 0", o.weight_decay));
@@ -100,6 +102,8 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
     held_out_.reset();  // no held-out sequence is long enough: validate() reports NaN
   }
   if (held_out_) validation_clips_ = spread(held_out_->grid(static_cast<int>(config.frames)), kValidationClips);
+  if (config.position_weight > 0)
+    positions_ = std::make_unique<PositionLoss<float>>(data.stats, position_std(data.train, data.stats));
   X_.resize(config.frames * options.batch, config.dims);
   target_.resize(config.frames * options.batch, config.dims);
   prior_.resize(options.batch, config.latent);
@@ -155,17 +159,20 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   }
   const ad::Index clips = X.rows() / config_.frames;
   const Losses<float> l =
-      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather);
+      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather, positions_.get());
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
-  float parts[2] = {l.reconstruction.value()(0, 0), l.velocity.id() >= 0 ? l.velocity.value()(0, 0) : 0.0f};
+  float parts[3] = {l.reconstruction.value()(0, 0), l.velocity.id() >= 0 ? l.velocity.value()(0, 0) : 0.0f,
+                    l.position.id() >= 0 ? l.position.value()(0, 0) : 0.0f};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
-    out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]);
+    out.position = parts[2];
+    out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
+                config_.position_weight * out.position;
     out.exchange_seconds = ranks_.take_seconds();
   };
   if (!train) {
@@ -180,7 +187,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   model_.zero_grad();
   model_.take_grads();
   nn::NamedParameters<float> params = model_.parameters();
-  sum_over_ranks(params, parts, 2);
+  sum_over_ranks(params, parts, 3);
   finish();
   if (!std::isfinite(out.total))
     throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
@@ -278,7 +285,9 @@ std::map<std::string, std::string> Trainer::metadata() const {
           {"config", to_json(config_).dump()},
           {"normalization", data_.stats.to_json()},
           {"train_options", options_json(options_).dump()},
-          {"actions", nlohmann::json(data_.actions).dump()}};
+          {"actions", nlohmann::json(data_.actions).dump()},
+          {"mirrored", nlohmann::json(std::any_of(data_.train.begin(), data_.train.end(),
+                                                  [](const Sequence& s) { return s.mirrored; })).dump()}};
 }
 
 void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {

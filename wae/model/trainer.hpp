@@ -63,6 +63,7 @@ struct TrainOptions {
 
 struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
+  double position = 0;   // the joint-position term, unweighted (0 when config.position_weight is 0)
   double grad_norm = 0;  // before clipping (0 when not training)
   double lr = 0;
   double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)
@@ -143,6 +144,7 @@ class Trainer {
   ClipSampler sampler_;
   std::vector<Clip> validation_clips_;
   std::unique_ptr<ClipSampler> held_out_;
+  std::unique_ptr<PositionLoss<float>> positions_;  // when config.position_weight > 0
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
   ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step

@@ -1,6 +1,6 @@
 // The trainer's regularization and schedule options: without them a run keeps its numbers; with
 // dropout it changes and still resumes exactly; the learning rate follows the step schedule; AdamW's
-// decay and bad options reach the optimizer and the user.
+// decay, the position term and bad options reach the optimizer and the user.
 
 #include <gtest/gtest.h>
 
@@ -233,3 +233,17 @@ TEST_F(TrainerOptions, StepPhasesAddUpToAtMostTheStep) {
 }
 
 }  // namespace
+
+// With a position weight the joint-position term joins the step's loss (weighted), and the
+// gradient it adds changes the update; without one the term is 0 and the run is the plain one.
+TEST_F(TrainerOptions, ThePositionTermJoinsTheLoss) {
+  wae::ModelConfig c = config();
+  c.position_weight = 5;
+  wae::Trainer with(c, options(), *data_), plain(config(), options(), *data_);
+  const wae::StepLosses l = with.step(), p = plain.step();
+  EXPECT_GT(l.position, 0);
+  EXPECT_EQ(p.position, 0);
+  EXPECT_EQ(l.reconstruction, p.reconstruction);  // the same weights and batch before the first update
+  EXPECT_NEAR(l.total, l.reconstruction + c.mmd_weight * l.mmd + 5 * l.position, 1e-6 * l.total);
+  EXPECT_NE(weights(with), weights(plain));
+}
