@@ -20,19 +20,18 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
-  // train's defaults are the winners of issue 11's ablation (docs/results.md): every action in one
-  // manifold, the mirror images too, and the residual decoder; --actions, --no-mirror and
-  // --no-residual give the seed's recipe back.
+  // train's data defaults are the winners of issue 11's ablation (docs/results.md): every action in
+  // one manifold and the mirror images too (the model's are wae::ModelConfig's); --actions walking,
+  // --no-mirror and --no-residual give the seed's recipe back.
   TrainArgs() {
     data.actions = "all";
     data.mirror = true;
-    config.residual = true;
   }
   DataOptions data;
   wae::ModelConfig config;
   wae::TrainOptions options;
   std::string out = "out/train";
-  long steps = 20000;
+  long steps = 50000;  // the final model's: 53 minutes on one thread at H 256 (docs/results.md)
   std::string init, resume;
   long checkpoint_every = 1000;
   long log_every = 100;

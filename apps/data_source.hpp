@@ -13,13 +13,10 @@ namespace app {
 
 struct DataOptions {
   std::string data;                           // a folder laid out S<n>/<action>_<k>.txt; empty: synthetic
-  // Martinez et al.'s split (train S1, S6-S9, test S5) with S6 held out for validation: model
-  // selection needs a person the model has not seen, and S5 must inform no choice. Of the training
-  // subjects, S1, S6 and S8 have all fifteen actions (S7 and S9 lack some); S6 keeps S1, the
-  // subject with the most walking, in training.
-  std::string subjects = "S1,S7,S8,S9";       // training subjects
-  std::string validation = "S6";              // validation subjects: best.safetensors, --patience
-  std::string test = "S5";                    // held-out subjects
+  // The library's split (wae::default_split: Martinez et al.'s with S6 held out for validation).
+  std::string subjects = wae::subject_list(wae::default_split().train);          // training subjects
+  std::string validation = wae::subject_list(wae::default_split().validation);  // best.safetensors, --patience
+  std::string test = wae::subject_list(wae::default_split().test);              // held-out subjects
   bool mirror = false;                        // train also on every sequence's mirror image
   std::string actions = "walking";           // or "all"
   std::string synthetic = "out/synthetic-data";  // where the synthetic default is written

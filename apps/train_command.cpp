@@ -97,6 +97,9 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "
                  "each coordinate over its training std; Jang & Lee's: 5)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--latent-consistency", c.latent_consistency,
+                 "the weight of |E(D(z)) - z|_1, the decoded clip encoded again (Jang & Lee's: 0.001)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_flag("--residual,!--no-residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
       ->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();

@@ -39,7 +39,7 @@ MMD_SCALES = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
 
 class SequentialWAE(nn.Module):
     # The attribute names are ours (wae/model/model.hpp), so state_dict() names equal our checkpoint's.
-    def __init__(self, dims, hidden, latent, residual=False):
+    def __init__(self, dims, hidden, latent, residual=True):  # as motion-wae's default
         super().__init__()
         self.residual = residual
         self.encoder = nn.GRU(dims, hidden)          # weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0

@@ -52,6 +52,19 @@ Var<T> relu(Var<T> x) {
       [](const T& v) { return v > T(0) ? v : T(0); });
 }
 
+// y = |x|;  dx += dy ⊙ sign(x)   (the L1 distance's building block; 0 at the kink)
+template <typename T>
+Var<T> abs(Var<T> x) {
+  return unary("abs", x,
+      [](Tape<T>& t, const Node<T>& n) {
+        const Tensor<T>& x = t.value(n.a());
+        t.accumulate(n.a(), n.grad.binaryExpr(x, [](const T& g, const T& v) {
+          return v > T(0) ? g : v < T(0) ? T(-g) : T(0);
+        }));
+      },
+      [](const T& v) { return v < T(0) ? T(-v) : v; });
+}
+
 // y = e^x;  dx += dy ⊙ y
 template <typename T>
 Var<T> exp(Var<T> x) {

@@ -45,6 +45,7 @@ const bool kCases = register_cases({
     op_case("sigmoid", "large arguments", {Tensor<double>(8.0 * input(3, 4))}, [](auto&, const auto& x) { return ad::sigmoid(x[0]); }),
     op_case("tanh", "", {input(3, 4)}, [](auto&, const auto& x) { return ad::tanh(x[0]); }),
     op_case("relu", "", {input(3, 4, D::away_from_zero)}, [](auto&, const auto& x) { return ad::relu(x[0]); }),
+    op_case("abs", "", {input(3, 4, D::away_from_zero)}, [](auto&, const auto& x) { return ad::abs(x[0]); }),
     op_case("exp", "", {input(3, 4)}, [](auto&, const auto& x) { return ad::exp(x[0]); }),
     op_case("log", "", {input(3, 4, D::positive)}, [](auto&, const auto& x) { return ad::log(x[0]); }),
     op_case("sqrt", "", {input(3, 4, D::positive)}, [](auto&, const auto& x) { return ad::sqrt(x[0]); }),

@@ -1,6 +1,8 @@
 #pragma once
-// The model's configuration: every choice docs/model.md leaves open, with the literature's value as
-// default. It travels with the weights, as JSON in the checkpoint's metadata.
+// The model's configuration: every choice docs/model.md leaves open, with the recipe that measured
+// best as default (docs/results.md: H 256 and the residual decoder where the literature has 1024
+// and none; within an hour on two cores, steps matter more than width). It travels with the
+// weights, as JSON in the checkpoint's metadata.
 
 #include <cmath>
 #include <stdexcept>
@@ -14,22 +16,23 @@ namespace wae {
 
 struct ModelConfig {
   long dims = 54;            // D: the normalized joint-angle dims kept by the preprocessing
-  long hidden = 1024;        // H: GRU units (Martinez et al.; the authors' code)
+  long hidden = 256;         // H: GRU units (Martinez et al. and the authors' code: 1024)
   long latent = 64;          // Z
   long frames = 50;          // T: 2 s at 25 Hz
-  bool residual = false;     // y_t = Linear(h_t) + y_{t−1} (Martinez et al.'s residual form)
+  bool residual = true;      // y_t = Linear(h_t) + y_{t−1} (Martinez et al.'s residual form; the seed: false)
   double mmd_weight = 0.1;   // λ (the authors' released configuration)
   bool fused = true;         // fused GRU ops; false runs the composed reference (same numbers)
   double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
   double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
   double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
+  double latent_consistency = 0;  // the weight of |E(D(z)) − z|₁ (model.hpp); the anchor's: 0.001
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
           {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
-          {"position_weight", c.position_weight}};
+          {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -61,9 +64,12 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
   if (j.contains("position_weight")) get("position_weight", c.position_weight);  // likewise
+  if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);  // likewise
   check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
   check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
   check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));
+  check("latent_consistency", std::isfinite(c.latent_consistency) && c.latent_consistency >= 0,
+        std::to_string(c.latent_consistency));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }

@@ -13,6 +13,7 @@
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
 //             (+ config.position_weight · the distance of the joints' positions, position_loss.hpp)
+//             (+ config.latent_consistency · |E(D(z)) − z|₁: the decoded clip encodes back to its code)
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);
@@ -205,6 +206,7 @@ struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
   ad::Var<T> velocity;                    // [1, 1]; recorded only when config.velocity_weight > 0
   ad::Var<T> position;                    // [1, 1]; recorded only when a PositionLoss is given
+  ad::Var<T> consistency;                 // [1, 1]; recorded only when config.latent_consistency > 0
   ad::Var<T> z;                           // the codes [B, Z]
 };
 
@@ -246,6 +248,13 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (!positions) throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
     l.position = part((*positions)(Y, target));
     l.total = l.total + ad::scale(l.position, model.config.position_weight);
+  }
+  if (model.config.latent_consistency > 0) {
+    // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,
+    // so their codes come out in reverse order too: E(reverse(Y)) against reverse(z).
+    const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch);
+    l.consistency = part(ad::mean(ad::abs(again - ad::reverse_rows(l.z))));
+    l.total = l.total + ad::scale(l.consistency, model.config.latent_consistency);
   }
   return l;
 }

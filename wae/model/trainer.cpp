@@ -44,6 +44,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("--velocity-weight {}: must be finite and ≥ 0", c.velocity_weight));
   if (!(c.position_weight >= 0) || !std::isfinite(c.position_weight))
     throw std::invalid_argument(fmt::format("position_weight {}: must be finite and ≥ 0", c.position_weight));
+  if (!(c.latent_consistency >= 0) || !std::isfinite(c.latent_consistency))
+    throw std::invalid_argument(fmt::format("latent_consistency {}: must be finite and ≥ 0", c.latent_consistency));
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("--dropout {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("--weight-decay {}: must be finite and ≥ 0", o.weight_decay));
@@ -162,17 +164,17 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
       wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather, positions_.get());
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
-  float parts[3] = {l.reconstruction.value()(0, 0), l.velocity.id() >= 0 ? l.velocity.value()(0, 0) : 0.0f,
-                    l.position.id() >= 0 ? l.position.value()(0, 0) : 0.0f};
+  const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
+  float parts[4] = {l.reconstruction.value()(0, 0), value_of(l.velocity), value_of(l.position), value_of(l.consistency)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
-    out.position = parts[2];
+    out.position = parts[2], out.consistency = parts[3];
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
-                config_.position_weight * out.position;
+                config_.position_weight * out.position + config_.latent_consistency * out.consistency;
     out.exchange_seconds = ranks_.take_seconds();
   };
   if (!train) {
@@ -187,7 +189,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   model_.zero_grad();
   model_.take_grads();
   nn::NamedParameters<float> params = model_.parameters();
-  sum_over_ranks(params, parts, 3);
+  sum_over_ranks(params, parts, 4);
   finish();
   if (!std::isfinite(out.total))
     throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",

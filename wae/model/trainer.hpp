@@ -63,7 +63,8 @@ struct TrainOptions {
 
 struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
-  double position = 0;   // the joint-position term, unweighted (0 when config.position_weight is 0)
+  double position = 0;     // the joint-position term, unweighted (0 when config.position_weight is 0)
+  double consistency = 0;  // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
   double grad_norm = 0;  // before clipping (0 when not training)
   double lr = 0;
   double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)

@@ -17,6 +17,13 @@
 namespace wae {
 
 Split martinez_split() { return {{1, 6, 7, 8, 9}, {}, {5}}; }
+Split default_split() { return {{1, 7, 8, 9}, {6}, {5}}; }
+
+std::string subject_list(const std::vector<int>& subjects) {
+  std::string out;
+  for (int s : subjects) out += (out.empty() ? "S" : ",S") + std::to_string(s);
+  return out;
+}
 
 void check_split(const Split& split) {
   if (split.train.empty()) throw std::invalid_argument("split: the training part has no subject");

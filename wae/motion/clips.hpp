@@ -36,6 +36,14 @@ struct Split {
 
 // Martinez et al.: train S1, S6, S7, S8, S9; no validation; test S5.
 Split martinez_split();
+// This project's: Martinez et al.'s with S6 held out to choose models on (train S1, S7, S8, S9;
+// validation S6; test S5), so that the test subject S5 informs no choice. Of the training subjects,
+// S1, S6 and S8 have all fifteen actions (S7 and S9 lack some); S6 keeps S1, the subject with the
+// most walking, in training. The program's --subjects, --validation-subjects and --test-subjects
+// default to it.
+Split default_split();
+// {1, 7} → "S1,S7"
+std::string subject_list(const std::vector<int>& subjects);
 
 // Throws std::invalid_argument when train is empty or a subject is listed twice (in one list or two).
 void check_split(const Split& split);

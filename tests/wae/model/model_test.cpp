@@ -106,11 +106,12 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 // With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
 // the double and the Jet runs (and the finite differences) see the same, fixed masks.
 void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0,
-                       double teacher = 0) {
+                       double teacher = 0, double latent_consistency = 0) {
   std::mt19937_64 rng(4);
   wae::ModelConfig config = tiny(frames, residual, fused);
   config.dropout = dropout;
   config.velocity_weight = velocity_weight;
+  config.latent_consistency = latent_consistency;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
@@ -141,6 +142,31 @@ TEST(Model, WholeLossGradientAgreesWithJetsFusedWithDropout) { check_whole_model
 TEST(Model, WholeLossGradientAgreesWithJetsWithVelocity) { check_whole_model(50, true, false, 0, 2); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedWithVelocity) { check_whole_model(50, true, true, 0, 2); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithScheduledSampling) { check_whole_model(50, true, true, 0, 0, 0.5); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithLatentConsistency) { check_whole_model(20, true, true, 0, 0, 0, 0.7); }
+
+// The consistency term is the mean |E(D(z)) − z| with the decoded clips put back in forward time
+// frame by frame here, so that the reversal of rows in wae_loss (which also reverses the clips'
+// order) is checked against the plain reading.
+TEST(Model, LatentConsistencyIsTheL1OfTheDecodedClipsCodes) {
+  std::mt19937_64 rng(8);
+  const ad::Index B = 3, T = 9;
+  wae::ModelConfig c = tiny(T, true, true);
+  c.latent_consistency = 0.25;
+  wae::SequentialWAE<double> model(c, rng);
+  const M X = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B);
+  const M Y = model.decode(l.z, T).value();  // reversed time
+  M forward(T * B, 6);
+  for (ad::Index t = 0; t < T; ++t) forward.middleRows(t * B, B) = Y.middleRows((T - 1 - t) * B, B);
+  const M again = model.encode(tape.constant(forward), B).value();
+  const double expected = (again - l.z.value()).cwiseAbs().mean();
+  ASSERT_TRUE(l.consistency.is_live());
+  EXPECT_NEAR(l.consistency.value()(0, 0), expected, 1e-12);
+  EXPECT_NEAR(l.total.value()(0, 0),
+              l.reconstruction.value()(0, 0) + c.mmd_weight * l.mmd.value()(0, 0) + 0.25 * expected, 1e-12);
+}
 
 // Scheduled sampling: ε = 0 is the seed's decoder to the bit; ε = 1 feeds the target's previous frame
 // at every frame after the first, as a loop written here from the model's own modules shows.

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Issue 28's ablation: the losses that ask for motion, each alone against the same baseline and
+# budget (H 256, one seed, a fixed number of steps), validated on S6 and scored on S6: the
+# validation subject chooses, the test subject S5 is not read here.
+# Writes OUT/<variant>/ (train.txt, train_log.csv, best.safetensors, evaluate.txt) and OUT/table.md.
+#
+# Usage: scripts/motion_ablation.sh [H36M_DIR] [OUT]   environment: STEPS (3000), HIDDEN (256),
+#        SEED (1), JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated)
+# "res" is train's default (all actions, mirrored, residual decoder); "base" is res without the
+# residual decoder; -pos<W> adds the joint-position term at weight W; -lc the latent consistency
+# term at the anchor's weight 0.001, -lc01 at 0.1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+data=${1:-../shared/data/h36m}
+out=${2:-out/motion_ablation}
+steps=${STEPS:-3000}
+hidden=${HIDDEN:-256}
+seed=${SEED:-1}
+jobs=${JOBS:-2}
+bin=${MWAE_BINARY:-build/release/apps/motion-wae}
+[[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
+
+declare -A extra=(
+  [res]="--residual"
+  [base]="--no-residual"
+  [res-pos1]="--residual --position-weight 1"
+  [res-pos5]="--residual --position-weight 5"
+  [base-pos5]="--no-residual --position-weight 5"
+  [res-lc]="--residual --latent-consistency 0.001"
+  [res-lc01]="--residual --latent-consistency 0.1"
+)
+variants=${VARIANTS:-res base res-pos5 base-pos5}
+for v in $variants; do
+  [[ -n ${extra[$v]+x} ]] || { echo "unknown variant $v (known: ${!extra[*]})" >&2; exit 2; }
+done
+
+run_one() {
+  local v=$1 dir=$out/$1
+  mkdir -p "$dir"
+  if [[ ! -f $dir/final.safetensors ]]; then
+    # shellcheck disable=SC2086
+    "$bin" train --data "$data" --actions all --mirror ${extra[$v]} --hidden "$hidden" --steps "$steps" \
+      --log-every 250 --checkpoint-every 1000 --threads 1 --seed "$seed" --out "$dir" > "$dir/train.txt" 2>&1 ||
+      { echo "training $v failed: $dir/train.txt" >&2; tail -5 "$dir/train.txt" >&2; return 1; }
+  fi
+  "$bin" evaluate --data "$data" --test-subjects S6 --actions all --checkpoint "$dir/best.safetensors" --json \
+    --out "$dir/evaluate" > "$dir/evaluate.txt" 2>&1 || { cat "$dir/evaluate.txt" >&2; return 1; }
+}
+pids=()
+failed=0
+for v in $variants; do
+  run_one "$v" &
+  pids+=($!)
+  if ((${#pids[@]} >= jobs)); then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for pid in "${pids[@]}"; do wait "$pid" || failed=1; done
+((failed == 0)) || exit 1
+
+python3 - "$out" $variants <<'PY'
+import json, sys, pathlib, csv
+out = pathlib.Path(sys.argv[1])
+head = ("| variant | S6 val rec (best) | at step | model / mean pose | model / still pose | model / PCA-Z | model / PCA-2Z "
+        "| rec. speed | rec. accel. | samples: C2ST vs training | speed | accel. | spectrum KL | memorization | seconds |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+lines = []
+ref = None
+for v in sys.argv[2:]:
+    d = out / v
+    log = list(csv.DictReader(open(d / "train_log.csv")))
+    best = min(log, key=lambda r: float(r["val_reconstruction"]))
+    ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
+    num = lambda x, f=".3f": "-" if x is None else format(x, f)
+    rec, smp = ev["reconstruction_to_real_by_feature"], ev["sample_to_real_by_feature"]
+    g = ev["generated"]["sample"]
+    ref = ev
+    lines.append(f'| {v} | {float(best["val_reconstruction"]):.4f} | {best["step"]} | {num(ev["ratio_to_mean_pose"])} '
+                 f'| {num(ev["ratio_to_still_pose"])} | {num(ev["ratio_to_pca"])} | {num(ev["ratio_to_pca_double"])} '
+                 f'| {num(rec["speed (mean |velocity|)"], ".2f")} | {num(rec["acceleration (mean |acceleration|)"], ".2f")} '
+                 f'| {num(g["c2st_training"])} | {num(smp["speed (mean |velocity|)"], ".2f")} '
+                 f'| {num(smp["acceleration (mean |acceleration|)"], ".2f")} | {num(g["spectrum_kl_training"])} '
+                 f'| {num(g["memorization"])} | {float(log[-1]["seconds"]):.0f} |\n')
+p = ref["generated"]["pca"]
+tail = (f'\nReferences on S6 (the last variant\'s units): C2ST of two takes of the training people '
+        f'{ref["c2st_reference"]:.3f}, their spectrum KL {num(ref["spectrum_kl_reference"])}; PCA-Z\'s Gaussian samples: '
+        f'C2ST vs training {num(p["c2st_training"])}, speed {num(ref["pca_to_real_by_feature"]["speed (mean |velocity|)"], ".2f")}, '
+        f'spectrum KL {num(p["spectrum_kl_training"])}, memorization {num(p["memorization"])}.\n')
+(out / "table.md").write_text(head + "".join(lines) + tail)
+print((out / "table.md").read_text())
+PY
