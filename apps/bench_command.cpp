@@ -76,8 +76,8 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
   add_model_options(cmd, a.config);
   cmd.add_option("--batch", a.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
   cmd.add_option("--steps", a.steps, "timed training steps")->check(CLI::Range(1L, 1L << 20))->capture_default_str();
-  cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")->check(at_least(0))->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")->check(CLI::Range(64L, 8192L))->capture_default_str();
   cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/data_source.hpp"
+#include "apps/option_checks.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/trainer.hpp"

@@ -12,8 +12,8 @@ namespace app {
 
 void add_demo_options(CLI::App& cmd, DemoArgs& a) {
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
-  cmd.add_option("--steps", a.steps, "training steps")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--hidden", a.hidden, "GRU units")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--steps", a.steps, "training steps")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--hidden", a.hidden, "GRU units")->check(at_least(1))->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
 }
 

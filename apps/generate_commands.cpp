@@ -122,7 +122,7 @@ void add_generate_options(CLI::App& cmd, GenerateArgs& a, const std::string& def
   cmd.add_option("--checkpoint", a.checkpoint, "a trained model (train's final.safetensors)")->required()->check(CLI::ExistingFile);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
-  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
 }
 
 int run_sample(const GenerateArgs& a) {

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "apps/commands.hpp"
+#include "apps/flag_names.hpp"
 #include "nn/distributed/communicator.hpp"
 
 namespace app {
@@ -51,13 +52,13 @@ int main(int argc, char** argv) {
   app::GenerateArgs sample, reconstruct, interpolate;
   CLI::App* sample_cmd = cli.add_subcommand("sample", "decode random points of the prior into motions");
   app::add_generate_options(*sample_cmd, sample, "out/sample");
-  sample_cmd->add_option("--count", sample.count, "motions to sample")->check(CLI::PositiveNumber)->capture_default_str();
+  sample_cmd->add_option("--count", sample.count, "motions to sample")->check(app::at_least(1))->capture_default_str();
 
   reconstruct.count = 4;
   CLI::App* reconstruct_cmd = cli.add_subcommand("reconstruct", "encode and decode clips of the test subjects");
   app::add_generate_options(*reconstruct_cmd, reconstruct, "out/reconstruct");
   app::add_data_options(*reconstruct_cmd, reconstruct.data);
-  reconstruct_cmd->add_option("--count", reconstruct.count, "random clips (without --clips)")->check(CLI::PositiveNumber)->capture_default_str();
+  reconstruct_cmd->add_option("--count", reconstruct.count, "random clips (without --clips)")->check(app::at_least(1))->capture_default_str();
   reconstruct_cmd->add_option("--clips", reconstruct.clips, "clips SEQUENCE:START,... of the test sequences");
 
   CLI::App* interpolate_cmd = cli.add_subcommand("interpolate", "decode the way between the codes of two clips");
@@ -130,11 +131,11 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // One rank's error ends every rank: the others would wait for it in their next message.
     if (nn::Communicator* ranks = nn::Communicator::several()) {
-      fmt::print(stderr, "error ({}): {}\n", ranks->name(), e.what());
+      fmt::print(stderr, "error ({}): {}\n", ranks->name(), app::with_flags(e.what()));
       std::fflush(stderr);
       ranks->abort(1);
     }
-    fmt::print(stderr, "error: {}\n", e.what());
+    fmt::print(stderr, "error: {}\n", app::with_flags(e.what()));
     return 1;
   }
   return 0;

@@ -97,12 +97,12 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed (the prior's starts)")->capture_default_str();
   cmd.add_option("--observed", a.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(at_least(1))->capture_default_str();
   add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
   cmd.add_option("--motion-scale", a.motion_scale,
                  "anchored reading: the last observed frame plus this times the decoder's motion from it")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
-  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
   add_view_flag(cmd, a.view);
 }

@@ -126,7 +126,7 @@ void add_repair_options(CLI::App& cmd, RepairArgs& a) {
   cmd.add_option("--seed", a.seed, "random seed (the prior's starts, the noise)")->capture_default_str();
   cmd.add_option("--count", a.count, "held-out clips, evenly spread over the test frames")->check(CLI::Range(1L, 4096L))->capture_default_str();
   add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a clip: the encoder's, then prior draws");
-  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
   add_view_flag(cmd, a.view);
 }

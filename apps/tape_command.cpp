@@ -42,7 +42,7 @@ void add_tape_options(CLI::App& cmd, TapeArgs& a) {
   add_data_options(cmd, a.data);
   cmd.add_option("--out", a.out, "output folder (step.dot, step.json, summary.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
-  cmd.add_option("--hidden", a.full_hidden, "H of the full-size model summed up")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--hidden", a.full_hidden, "H of the full-size model summed up")->check(at_least(1))->capture_default_str();
 }
 
 int run_tape(const TapeArgs& a) {

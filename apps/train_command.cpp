@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/flag_names.hpp"
 #include "apps/progress.hpp"
 #include "apps/train_log.hpp"
 #include "nn/checkpoint.hpp"
@@ -86,20 +87,20 @@ class LossCurves {
 }  // namespace
 
 void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
-  cmd.add_option("--hidden", c.hidden, "GRU units H")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--latent", c.latent, "latent dims Z")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--frames", c.frames, "frames T a clip (25 Hz)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd.add_option("--hidden", c.hidden, "GRU units H")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--latent", c.latent, "latent dims Z")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--frames", c.frames, "frames T a clip (25 Hz)")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(at_least(0))->capture_default_str();
   cmd.add_option("--velocity-weight", c.velocity_weight,
                  "β, the weight of the velocity term (the reconstruction distance of frame-to-frame differences)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "
                  "each coordinate over its training std; Jang & Lee's: 5)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--latent-consistency", c.latent_consistency,
                  "the weight of |E(D(z)) - z|_1, the decoded clip encoded again (Jang & Lee's: 0.001)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_flag("--residual,!--no-residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
       ->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
@@ -113,34 +114,34 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.options.seed, "random seed")->capture_default_str();
   cmd.add_option("--steps", a.steps, "training steps in all (a resumed run continues to this count; 0 saves the initial weights)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--batch", a.options.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
-  cmd.add_option("--lr", a.options.lr, "learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--lr", a.options.lr, "learning rate")->check(more_than(0))->capture_default_str();
   cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch (or per --lr-decay-every steps)")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
   cmd.add_option("--lr-decay-every", a.options.lr_decay_every, "steps between learning-rate decays (0: once an epoch)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--warmup", a.options.warmup, "steps of linear learning-rate warmup (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--warmup", a.options.warmup, "steps of linear learning-rate warmup (0: none)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay λ (AdamW; L2 with sgd)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--optimizer", a.options.optimizer, "adam or sgd")->check(CLI::IsMember({"adam", "sgd"}))->capture_default_str();
   cmd.add_option("--init", a.init, "start from the weights of this checkpoint")->check(CLI::ExistingFile);
   cmd.add_option("--resume", a.resume, "continue the run saved in this checkpoint exactly")->check(CLI::ExistingFile);
-  cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(at_least(1))->capture_default_str();
   cmd.add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
       ->capture_default_str();
-  cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(more_than(0))->capture_default_str();
+  cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(more_than(0))->capture_default_str();
   cmd.add_option("--scheduled-sampling", a.options.scheduled_sampling,
                  "scheduled sampling: the decoder's input is the true previous frame with a chance falling from 1 to 0 "
                  "over this many steps, then its own output (0: always its own)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--input-noise", a.options.input_noise, "std of Gaussian noise on the encoder's input (normalized units)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
 }
 
 int run_train(const TrainArgs& a) {
@@ -171,7 +172,7 @@ int run_train(const TrainArgs& a) {
   if (!a.init.empty()) trainer.init_weights(a.init);
   if (!a.resume.empty()) {
     for (const std::string& c : trainer.resume(a.resume))
-      if (root) fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", c);
+      if (root) fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", with_flags(c));
   }
   trainer.check_ranks_agree();  // each rank read the data and the checkpoint on its own
 

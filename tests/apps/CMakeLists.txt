@@ -19,6 +19,7 @@ add_dependencies(apps_faults_test motion-wae)
 add_test(NAME apps_kill_trials_50 COMMAND apps_faults_test --gtest_filter=Faults.KilledAtRandomMoments*)
 set_tests_properties(apps_kill_trials_50 PROPERTIES LABELS long ENVIRONMENT MWAE_KILL_TRIALS=50
                      FIXTURES_REQUIRED synthetic_folder)
+mwae_test(apps_flag_names_test SOURCES flag_names_test.cpp ${PROJECT_SOURCE_DIR}/apps/flag_names.cpp LABELS apps)
 mwae_test(apps_train_log_test SOURCES train_log_test.cpp ${PROJECT_SOURCE_DIR}/apps/train_log.cpp LIBS nn_io LABELS apps)
 # The viewer in headless Chromium (label browser: the sanitizer pass leaves it out, as what it
 # checks is the page, which the sanitizers do not see).

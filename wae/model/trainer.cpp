@@ -31,34 +31,35 @@ nlohmann::json options_json(const TrainOptions& o) {
 }
 
 void check_options(const ModelConfig& c, const TrainOptions& o) {
-  if (o.batch < 2) throw std::invalid_argument(fmt::format("--batch {}: the MMD needs at least 2 clips a batch", o.batch));
-  if (!(o.lr > 0) || !std::isfinite(o.lr)) throw std::invalid_argument(fmt::format("--lr {}: must be > 0", o.lr));
+  if (o.batch < 2) throw std::invalid_argument(fmt::format("TrainOptions::batch = {}: the MMD needs at least 2 clips a batch", o.batch));
+  if (!(o.lr > 0) || !std::isfinite(o.lr)) throw std::invalid_argument(fmt::format("TrainOptions::lr = {}: must be > 0", o.lr));
   if (!(o.lr_decay > 0 && o.lr_decay <= 1))
-    throw std::invalid_argument(fmt::format("--lr-decay {}: must be in (0, 1]", o.lr_decay));
+    throw std::invalid_argument(fmt::format("TrainOptions::lr_decay = {}: must be in (0, 1]", o.lr_decay));
   if (!(o.clip >= 0) || !std::isfinite(o.clip))
-    throw std::invalid_argument(fmt::format("--clip {}: must be ≥ 0 (0 disables clipping)", o.clip));
+    throw std::invalid_argument(fmt::format("TrainOptions::clip = {}: must be ≥ 0 (0 disables clipping)", o.clip));
   if (o.optimizer != "adam" && o.optimizer != "sgd")
-    throw std::invalid_argument(fmt::format("--optimizer '{}': expected adam or sgd", o.optimizer));
-  if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("--mmd-weight {}: must be ≥ 0", c.mmd_weight));
+    throw std::invalid_argument(fmt::format("TrainOptions::optimizer = {}: expected adam or sgd", o.optimizer));
+  if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("ModelConfig::mmd_weight = {}: must be ≥ 0", c.mmd_weight));
   if (!(c.velocity_weight >= 0) || !std::isfinite(c.velocity_weight))
-    throw std::invalid_argument(fmt::format("--velocity-weight {}: must be finite and ≥ 0", c.velocity_weight));
+    throw std::invalid_argument(fmt::format("ModelConfig::velocity_weight = {}: must be finite and ≥ 0", c.velocity_weight));
   if (!(c.position_weight >= 0) || !std::isfinite(c.position_weight))
-    throw std::invalid_argument(fmt::format("position_weight {}: must be finite and ≥ 0", c.position_weight));
+    throw std::invalid_argument(fmt::format("ModelConfig::position_weight = {}: must be finite and ≥ 0", c.position_weight));
   if (!(c.latent_consistency >= 0) || !std::isfinite(c.latent_consistency))
-    throw std::invalid_argument(fmt::format("latent_consistency {}: must be finite and ≥ 0", c.latent_consistency));
-  if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("--dropout {}: must be in [0, 1)", c.dropout));
+    throw std::invalid_argument(fmt::format("ModelConfig::latent_consistency = {}: must be finite and ≥ 0", c.latent_consistency));
+  if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
-    throw std::invalid_argument(fmt::format("--weight-decay {}: must be finite and ≥ 0", o.weight_decay));
+    throw std::invalid_argument(fmt::format("TrainOptions::weight_decay = {}: must be finite and ≥ 0", o.weight_decay));
   if (o.lr_decay_every < 0)
-    throw std::invalid_argument(fmt::format("--lr-decay-every {}: must be ≥ 0 (0: once an epoch)", o.lr_decay_every));
-  if (o.warmup < 0) throw std::invalid_argument(fmt::format("--warmup {}: must be ≥ 0", o.warmup));
+    throw std::invalid_argument(fmt::format("TrainOptions::lr_decay_every = {}: must be ≥ 0 (0: once an epoch)", o.lr_decay_every));
+  if (o.warmup < 0) throw std::invalid_argument(fmt::format("TrainOptions::warmup = {}: must be ≥ 0", o.warmup));
   if (!(o.speed_min > 0 && o.speed_min <= o.speed_max && std::isfinite(o.speed_max)))
     throw std::invalid_argument(
-        fmt::format("--speed {}:{}: need 0 < min ≤ max (1:1 plays the clips as recorded)", o.speed_min, o.speed_max));
+        fmt::format("TrainOptions::speed_min = {}, TrainOptions::speed_max = {}: need 0 < min ≤ max (1 and 1 play the clips "
+                    "as recorded)", o.speed_min, o.speed_max));
   if (o.scheduled_sampling < 0)
-    throw std::invalid_argument(fmt::format("--scheduled-sampling {}: must be ≥ 0 (0: none)", o.scheduled_sampling));
+    throw std::invalid_argument(fmt::format("TrainOptions::scheduled_sampling = {}: must be ≥ 0 (0: none)", o.scheduled_sampling));
   if (!(o.input_noise >= 0) || !std::isfinite(o.input_noise))
-    throw std::invalid_argument(fmt::format("--input-noise {}: must be ≥ 0", o.input_noise));
+    throw std::invalid_argument(fmt::format("TrainOptions::input_noise = {}: must be ≥ 0", o.input_noise));
 }
 
 }  // namespace
@@ -89,7 +90,7 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
       sampler_(data.train, static_cast<int>(config.frames), options.seed),
       ranks_(ranks) {
   if (options.batch < ranks.size())
-    throw std::invalid_argument(fmt::format("--batch {}: the batch is split over {} processes, and each needs a clip or more",
+    throw std::invalid_argument(fmt::format("TrainOptions::batch = {}: the batch is split over {} processes, and each needs a clip or more",
                                             options.batch, ranks.size()));
   shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
   if (sampler_.dims() != config.dims)
@@ -313,22 +314,17 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
       throw std::runtime_error(fmt::format("{}: malformed metadata '{}': {}", path, key, e.what()));
     }
   };
-  // How a user gives `key` its value: "--hidden 12", "--no-residual", "the data's 54 dims".
-  auto given = [](const std::string& key, const nlohmann::json& value) {
-    std::string option = "--" + key;
-    std::replace(option.begin(), option.end(), '_', '-');
-    if (key == "dims") return fmt::format("the data's {} dims", value.dump());
-    if (key == "momentum") return fmt::format("momentum {} (no option: the optimizer's)", value.dump());
-    if (key == "residual") return value.get<bool>() ? option : "--no-residual";
-    if (key == "fused") return fmt::format("{} {}", option, value.get<bool>() ? 1 : 0);
-    return fmt::format("{} {}", option, value.dump());
+  // The field and its value, in the library's words ("ModelConfig::hidden = 12"): the program says
+  // them in its flags (apps/flag_names.hpp).
+  auto given = [](const char* owner, const std::string& key, const nlohmann::json& value) {
+    return fmt::format("{}::{} = {}", owner, key, value.is_string() ? value.get<std::string>() : value.dump());
   };
   // Each key whose value differs, and its text: "--hidden 12 (this run: --hidden 8)".
-  auto differing = [&](const nlohmann::json& saved, const nlohmann::json& now) {
+  auto differing = [&](const char* owner, const nlohmann::json& saved, const nlohmann::json& now) {
     std::vector<std::pair<std::string, std::string>> found;
     for (const auto& [key, value] : saved.items()) {
       if (!now.contains(key) || now.at(key) == value) continue;
-      found.emplace_back(key, fmt::format("{} (this run: {})", given(key, value), given(key, now.at(key))));
+      found.emplace_back(key, fmt::format("{} (this run: {})", given(owner, key, value), given(owner, key, now.at(key))));
     }
     return found;
   };
@@ -340,21 +336,21 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
     throw std::runtime_error(fmt::format("{}: {}", path, e.what()));
   }
   std::vector<std::string> other_model;
-  for (const auto& [key, text] : differing(saved_config, to_json(config_))) other_model.push_back(text);
+  for (const auto& [key, text] : differing("ModelConfig", saved_config, to_json(config_))) other_model.push_back(text);
   if (!other_model.empty())
     throw std::runtime_error(fmt::format("{}: it holds another model: {}; give the same model options and data to continue it",
                                          path, fmt::join(other_model, ", ")));
   // An exact continuation needs the same options (the seed drives the dropout masks and the
   // validation draws; the augmentation and the schedule shape every step) and the same data (the
-  // statistics are refitted from the data options, so they tell --data, --subjects, --actions and
-  // --mirror apart). An option a checkpoint predates was at its default then. The learning-rate
+  // statistics are refitted from the data, so they tell its folder, subjects, actions and mirror
+  // images apart). An option a checkpoint predates was at its default then. The learning-rate
   // schedule alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
   nlohmann::json saved_options = options_json(TrainOptions{}), saved = parse("train_options");
   if (!saved.is_object()) throw std::runtime_error(fmt::format("{}: malformed metadata 'train_options': not an object", path));
   saved_options.update(saved);
   const std::vector<std::string> schedule = {"lr", "lr_decay", "lr_decay_every", "warmup"};
   std::vector<std::string> differences, changed;
-  for (const auto& [key, text] : differing(saved_options, options_json(options_))) {
+  for (const auto& [key, text] : differing("TrainOptions", saved_options, options_json(options_))) {
     const bool in_schedule = std::find(schedule.begin(), schedule.end(), key) != schedule.end();
     (in_schedule ? changed : differences).push_back(text);
   }
@@ -364,7 +360,7 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   if (field("normalization") != data_.stats.to_json() || field("actions") != nlohmann::json(data_.actions).dump())
     throw std::runtime_error(fmt::format(
         "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "
-        "--data, --subjects, --actions and --mirror or --no-mirror to continue it",
+        "data (its folder, subjects, actions and mirror images) to continue it",
         path, field("actions")));
   std::visit([&](auto& o) { nn::load_checkpoint(path, model_, o, rng_); }, optimizer_);
   return changed;

@@ -130,7 +130,7 @@ TEST_F(TrainerOptions, AnOptionACheckpointPredatesIsItsDefault) {
     other.resume(path);
     ADD_FAILURE() << "resumed with another --scheduled-sampling";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("--scheduled-sampling 0 (this run: --scheduled-sampling 5)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("TrainOptions::scheduled_sampling = 0 (this run: TrainOptions::scheduled_sampling = 5)"), std::string::npos) << e.what();
   }
 }
 
@@ -205,16 +205,16 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
     return std::string("accepted");
   };
   wae::TrainOptions o = options();
-  EXPECT_NE(message(config(1.0), o).find("--dropout 1"), std::string::npos);
-  EXPECT_NE(message(config(-0.1), o).find("--dropout -0.1"), std::string::npos);
+  EXPECT_NE(message(config(1.0), o).find("ModelConfig::dropout = 1"), std::string::npos);
+  EXPECT_NE(message(config(-0.1), o).find("ModelConfig::dropout = -0.1"), std::string::npos);
   o.weight_decay = -1;
-  EXPECT_NE(message(config(), o).find("--weight-decay -1"), std::string::npos);
+  EXPECT_NE(message(config(), o).find("TrainOptions::weight_decay = -1"), std::string::npos);
   o = options();
   o.lr_decay_every = -2;
-  EXPECT_NE(message(config(), o).find("--lr-decay-every -2"), std::string::npos);
+  EXPECT_NE(message(config(), o).find("TrainOptions::lr_decay_every = -2"), std::string::npos);
   o = options();
   o.warmup = -3;
-  EXPECT_NE(message(config(), o).find("--warmup -3"), std::string::npos);
+  EXPECT_NE(message(config(), o).find("TrainOptions::warmup = -3"), std::string::npos);
 }
 
 // A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
