@@ -35,6 +35,16 @@ void print_reconstruction(const wae::Evaluation& e, const EvaluateArgs& a, long 
   };
   for (const auto& [action, r] : e.per_action) row(action, r);
   if (e.per_action.size() > 1) row("all", e.all);
+  fmt::print("\nJoint positions (MPJPE: mean per-joint distance in mm, the root at the origin)\n");
+  fmt::print("{:<16} {:>8} {:>10} {:>8} {:>8} {:>12} {:>10}\n", "action", "model", "mean pose", "still", "PCA",
+             "model/still", "model/PCA");
+  auto mm_row = [](const std::string& name, const wae::Reconstruction& r) {
+    const double c = double(r.clips);
+    fmt::print("{:<16} {:>8.1f} {:>10.1f} {:>8.1f} {:>8.1f} {:>12.3f} {:>10.3f}\n", name, r.model_mm / c,
+               r.mean_pose_mm / c, r.still_mm / c, r.pca_mm / c, r.model_mm / r.still_mm, r.model_mm / r.pca_mm);
+  };
+  for (const auto& [action, r] : e.per_action) mm_row(action, r);
+  if (e.per_action.size() > 1) mm_row("all", e.all);
   fmt::print("nearest: the closest clip at any start (grid stride {}) of the training sequences{}, {:.2f} s\n"
              "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n"
              "PCA, PCA 2x: the best linear fit of a clip with {} and {} numbers (fitted on {} training clips)\n\n",

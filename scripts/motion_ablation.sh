@@ -64,8 +64,9 @@ python3 - "$out" $variants <<'PY'
 import json, sys, pathlib, csv
 out = pathlib.Path(sys.argv[1])
 head = ("| variant | S6 val rec (best) | at step | model / mean pose | model / still pose | model / PCA-Z | model / PCA-2Z "
-        "| rec. speed | rec. accel. | samples: C2ST vs training | speed | accel. | spectrum KL | memorization | seconds |\n"
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+        "| MPJPE mm | MPJPE / still | rec. speed | rec. accel. | samples: C2ST vs training | speed | accel. | spectrum KL "
+        "| memorization | seconds |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n")
 lines = []
 ref = None
 for v in sys.argv[2:]:
@@ -79,6 +80,7 @@ for v in sys.argv[2:]:
     ref = ev
     lines.append(f'| {v} | {float(best["val_reconstruction"]):.4f} | {best["step"]} | {num(ev["ratio_to_mean_pose"])} '
                  f'| {num(ev["ratio_to_still_pose"])} | {num(ev["ratio_to_pca"])} | {num(ev["ratio_to_pca_double"])} '
+                 f'| {num(ev["position_error_mm"], ".1f")} | {num(ev["position_error_mm"] / ev["position_error_mm_still_pose"])} '
                  f'| {num(rec["speed (mean |velocity|)"], ".2f")} | {num(rec["acceleration (mean |acceleration|)"], ".2f")} '
                  f'| {num(g["c2st_training"])} | {num(smp["speed (mean |velocity|)"], ".2f")} '
                  f'| {num(smp["acceleration (mean |acceleration|)"], ".2f")} | {num(g["spectrum_kl_training"])} '

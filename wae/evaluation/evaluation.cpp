@@ -16,12 +16,27 @@
 #include "wae/evaluation/power_spectrum.hpp"
 #include "wae/model/code_density.hpp"
 #include "wae/model/mmd.hpp"
+#include "wae/motion/skeleton.hpp"
 
 namespace wae {
 
 void Reconstruction::add(const Reconstruction& r) {
   clips += r.clips, model += r.model, mean_pose += r.mean_pose, nearest += r.nearest, still += r.still;
   pca += r.pca, pca_double += r.pca_double, euler += r.euler, euler_mean_pose += r.euler_mean_pose;
+  model_mm += r.model_mm, mean_pose_mm += r.mean_pose_mm, still_mm += r.still_mm, pca_mm += r.pca_mm;
+}
+
+double position_error(const Frames& a, const Frames& b) {
+  if (a.rows() != b.rows() || a.cols() != kFrameDims || b.cols() != kFrameDims)
+    throw std::invalid_argument(fmt::format("position_error: clips [{}, {}] and [{}, {}], not [T, {}] both", a.rows(),
+                                            a.cols(), b.rows(), b.cols(), kFrameDims));
+  double sum = 0;
+  for (Eigen::Index t = 0; t < a.rows(); ++t) {
+    Eigen::RowVectorXd fa = a.row(t), fb = b.row(t);
+    fa.head(3).setZero(), fb.head(3).setZero();
+    sum += (forward_kinematics(fa) - forward_kinematics(fb)).rowwise().norm().sum();
+  }
+  return sum / double(a.rows() * kNumJoints);
 }
 
 namespace {
@@ -155,6 +170,10 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
     r.pca_double = joint_distance(by_pca_double[k], real[k]);
     r.euler = euler_error(m.stats.unnormalize(recon[k]), truth, dims).mean();
     r.euler_mean_pose = euler_error(mean_pose_raw, truth, dims).mean();
+    r.model_mm = position_error(m.stats.unnormalize(recon[k]), truth);
+    r.mean_pose_mm = position_error(mean_pose_raw, truth);
+    r.still_mm = position_error(m.stats.unnormalize(Frames(real[k].colwise().mean().replicate(T, 1))), truth);
+    r.pca_mm = position_error(m.stats.unnormalize(by_pca[k]), truth);
     e.per_action[test.sequences()[size_t(clips[k].sequence)].action].add(r);
     e.all.add(r);
   }
@@ -240,7 +259,11 @@ nlohmann::json to_json(const Reconstruction& r) {
           {"pca_double_error", r.pca_double / n},
           {"ratio_to_pca_double", number_or_null(r.model / r.pca_double)},
           {"euler_error", r.euler / n},
-          {"euler_error_mean_pose", r.euler_mean_pose / n}};
+          {"euler_error_mean_pose", r.euler_mean_pose / n},
+          {"position_error_mm", r.model_mm / n},
+          {"position_error_mm_mean_pose", r.mean_pose_mm / n},
+          {"position_error_mm_still_pose", r.still_mm / n},
+          {"position_error_mm_pca", r.pca_mm / n}};
 }
 
 nlohmann::json to_json(const Evaluation& e) {

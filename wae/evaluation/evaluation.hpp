@@ -36,10 +36,12 @@ struct EvaluationOptions {
   size_t max_fitted_clips = 4096; // training clips encoded for the density fitted to their codes
 };
 
-// Sums over the clips of one action (or of all); a report divides by `clips`.
+// Sums over the clips of one action (or of all); a report divides by `clips`. The *_mm sums are
+// the mean per-joint position error (MPJPE, mm) through the skeleton, the root at the origin.
 struct Reconstruction {
   long clips = 0;
   double model = 0, mean_pose = 0, nearest = 0, still = 0, pca = 0, pca_double = 0, euler = 0, euler_mean_pose = 0;
+  double model_mm = 0, mean_pose_mm = 0, still_mm = 0, pca_mm = 0;
   void add(const Reconstruction& r);
 };
 
@@ -91,6 +93,10 @@ struct Evaluation {
 // data: the held-out part (data.test) and the training part (data.train) in the model's
 // normalization. Throws when fewer than 2 held-out clips have the model's T frames.
 Evaluation evaluate(const TrainedModel& model, const MotionData& data, const EvaluationOptions& options = {});
+
+// The mean over frames and the 32 joints of the distance (mm) between the joints of two raw clips
+// [T, 99], each frame's root at the origin.
+double position_error(const Frames& a, const Frames& b);
 
 // The median distance of `clips` to their nearest clip of `train` (nearest_clips, at `stride`) over
 // the median of the same for `held_out`: 0 for copies of training clips, 1 for clips as far from the

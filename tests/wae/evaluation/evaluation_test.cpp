@@ -10,6 +10,7 @@
 #include "wae/evaluation/motion_metrics.hpp"
 #include "wae/motion/normalization.hpp"
 #include "wae/motion/pi.hpp"
+#include "wae/motion/skeleton.hpp"
 
 namespace {
 
@@ -86,6 +87,27 @@ TEST(Evaluation, BaselinesMatchSumsWrittenOut) {
   EXPECT_NEAR(e.all.pca_double / double(clips), 0.0, 1e-9);
   EXPECT_GT(still / double(clips), 0.1);
   EXPECT_FALSE(e.mirrored_training);
+  // In positions too PCA is exact here, and the mean pose is not.
+  EXPECT_NEAR(e.all.pca_mm / double(clips), 0.0, 1e-6);
+  EXPECT_GT(e.all.mean_pose_mm / double(clips), 1.0);
+}
+
+TEST(Evaluation, PositionErrorIsTheMeanJointDistanceInMm) {
+  // The rest pose against the same with the right hip turned a quarter about z: the right leg's
+  // joints below the hip (1 is its own centre; 2-5 move) swing on a 90° arc about joint 1.
+  wae::Frames rest = wae::Frames::Zero(1, wae::kFrameDims), turned = rest;
+  turned(0, wae::expmap_dim(1) + 2) = wae::kPi / 2;
+  double sum = 0;
+  const wae::Pose a = wae::forward_kinematics(rest.row(0)), b = wae::forward_kinematics(turned.row(0));
+  for (int j = 0; j < wae::kNumJoints; ++j) sum += (a.row(j) - b.row(j)).norm();
+  EXPECT_GT(sum, 0);
+  EXPECT_NEAR(wae::position_error(rest, turned), sum / wae::kNumJoints, 1e-9);
+  // The root's translation is left out: a clip moved across the room is still the same pose.
+  wae::Frames moved = rest;
+  moved(0, 0) = 1000;
+  EXPECT_NEAR(wae::position_error(rest, moved), 0.0, 1e-12);
+  // The knee 442.9 mm below the hip swings 90°: √2 · 442.9 mm (the leg's other joints farther).
+  EXPECT_NEAR((a.row(2) - b.row(2)).norm(), std::sqrt(2.0) * 442.894612, 1e-6);
 }
 
 TEST(Evaluation, MemorizationIsZeroForCopiesAndOneForTheHeldOut) {
