@@ -31,12 +31,22 @@ wae::FilmstripRow write_motion(const std::string& out, const std::string& name, 
   return row;
 }
 
-void write_strip(const GenerateArgs& a, const std::string& file, const std::vector<wae::FilmstripRow>& rows) {
+// `total`: the rows there were, when `rows` holds only the first of them.
+void write_strip(const GenerateArgs& a, const std::string& file, const std::vector<wae::FilmstripRow>& rows,
+                 std::size_t total = 0) {
+  total = std::max(total, rows.size());
   wae::FilmstripOptions o;
   o.every = int(a.every);
   const std::string path = (fs::path(a.out) / file).string();
-  wae::write_filmstrip(path, rows, o);
-  fmt::print("filmstrip   {}\n", path);
+  // A picture holds so many rows; the clips the user asked for are written whatever their number.
+  const std::size_t fit = wae::filmstrip_max_rows(o);
+  if (total <= fit) {
+    wae::write_filmstrip(path, rows, o);
+    fmt::print("filmstrip   {}\n", path);
+    return;
+  }
+  wae::write_filmstrip(path, std::vector<wae::FilmstripRow>(rows.begin(), rows.begin() + long(std::min(fit, rows.size()))), o);
+  fmt::print("filmstrip   {} (the first {} of {} rows: a picture holds at most {})\n", path, fit, total, fit);
 }
 
 // The clips to encode: --clips "k:start,…" over the test sequences, or `count` random ones.
@@ -129,18 +139,31 @@ int run_sample(const GenerateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
   fs::create_directories(a.out);
   std::mt19937_64 rng(a.seed);
-  const std::vector<wae::Frames> motions = m.decode(wae::prior_samples(a.count, m.config.latent, rng));
+  // Decoded and written a part at a time, so that memory does not grow with --count; the filmstrip
+  // keeps the rows a picture holds, and the viewer's page the first kMaxViewed clips.
+  constexpr long kPart = 1024;
+  constexpr std::size_t kMaxViewed = 100;
+  const ad::Tensor<float> codes = wae::prior_samples(a.count, m.config.latent, rng);
   std::vector<wae::FilmstripRow> rows;
   std::vector<wae::ViewerClip> clips;
-  for (size_t k = 0; k < motions.size(); ++k) {
-    const std::string name = fmt::format("sample_{:02}", k);
-    rows.push_back(write_motion(a.out, name, motions[k]));
-    clips.push_back({name + ".bvh", fmt::format("sample {}", k)});
+  const std::size_t kept_rows = wae::filmstrip_max_rows(wae::FilmstripOptions{});
+  for (long begin = 0; begin < a.count; begin += kPart) {
+    const std::vector<wae::Frames> motions = m.decode(codes.middleRows(begin, std::min(kPart, a.count - begin)));
+    for (size_t i = 0; i < motions.size(); ++i) {
+      const long k = begin + long(i);
+      const std::string name = fmt::format("sample_{:02}", k);
+      wae::FilmstripRow row = write_motion(a.out, name, motions[i]);
+      if (rows.size() < kept_rows) rows.push_back(std::move(row));
+      if (clips.size() < kMaxViewed) clips.push_back({name + ".bvh", fmt::format("sample {}", k)});
+    }
   }
-  write_strip(a, "samples.png", rows);
-  fmt::print("{} samples  {}/sample_*.bvh, .txt (99 exp-map values a frame, 25 Hz)\n", motions.size(), a.out);
+  write_strip(a, "samples.png", rows, std::size_t(a.count));
+  fmt::print("{} samples  {}/sample_*.bvh, .txt (99 exp-map values a frame, 25 Hz)\n", a.count, a.out);
   const auto columns = static_cast<std::size_t>(std::ceil(std::sqrt(double(clips.size()))));
-  write_views(a.out, wae::grid_layout(fmt::format("{} samples of the prior", clips.size()), clips, columns), a.view);
+  const std::string title = long(clips.size()) < a.count
+                                ? fmt::format("the first {} of {} samples of the prior", clips.size(), a.count)
+                                : fmt::format("{} samples of the prior", clips.size());
+  write_views(a.out, wae::grid_layout(title, clips, columns), a.view);
   return 0;
 }
 

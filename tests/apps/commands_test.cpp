@@ -239,6 +239,21 @@ TEST_F(Commands, ResumeNamesTheLineOfABrokenLog) {
   EXPECT_NE(r.output.find("train_log.csv:2: the step"), std::string::npos) << r.output;
 }
 
+// More clips than a picture holds rows: every clip is written, decoded a part at a time (1,024
+// codes), the filmstrip draws the first 96 and says so, and a bad count is named.
+TEST_F(Commands, SampleWritesEveryClipWhenThePictureCannotHoldThem) {
+  const std::string out = root_ + "/many";
+  const Result r = run("sample --count 1030 --checkpoint " + checkpoint() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "sample_1029.bvh"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "sample_1030.bvh"));
+  EXPECT_NE(r.output.find("the first 96 of 1030 rows"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "samples.png"));
+  const Result zero = run("sample --count 0 --checkpoint " + checkpoint() + " --out " + out);
+  EXPECT_NE(zero.status, 0);
+  EXPECT_NE(zero.output.find("--count: must be at least 1, not 0"), std::string::npos) << zero.output;
+}
+
 TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
   const std::string out = root_ + "/sample";
   const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);

@@ -14,6 +14,8 @@ namespace wae {
 
 namespace {
 
+constexpr long kMaxSide = 16384;  // px: Canvas's limit
+
 const Eigen::Vector3d kUp(0, 1, 0);
 
 // The view's image-right and toward-the-camera directions, for a body whose left is L.
@@ -149,7 +151,7 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
   }
   const long width = 2L * options.margin + static_cast<long>(label_width) + static_cast<long>(columns) * options.cell_width;
   const long height = 2L * options.margin + static_cast<long>(rows.size()) * options.cell_height;
-  if (width > 16384 || height > 16384)
+  if (width > kMaxSide || height > kMaxSide)
     throw std::invalid_argument(fmt::format("write_filmstrip {}: the picture would be {} x {} px (more than 16384); "
                                             "draw fewer frames (option every) or rows", path, width, height));
   Canvas canvas(static_cast<int>(width), static_cast<int>(height));
@@ -201,6 +203,10 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
   }
   canvas.check(path);
   canvas.write_png(path);
+}
+
+std::size_t filmstrip_max_rows(const FilmstripOptions& o) {
+  return std::size_t(std::max(0L, (kMaxSide - 2L * o.margin) / o.cell_height));
 }
 
 }  // namespace wae

@@ -34,6 +34,7 @@
 //             height = 2·margin + rows · cell_height,
 // the label column being 0 px when no row has a label.
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,9 @@ struct FilmstripOptions {
   Rgb right{0.86, 0.20, 0.17};   // right limbs: red
   Rgb centre{0.20, 0.20, 0.20};  // hips, spine, neck, head: near black
 };
+
+// The most rows a picture of these options holds (a picture is at most 16384 px a side).
+std::size_t filmstrip_max_rows(const FilmstripOptions& options);
 
 // Draws the rows and writes the PNG atomically to `path`. Throws std::invalid_argument on no
 // rows, an empty row, a non-finite position (naming row, frame and joint), or bad options
