@@ -49,7 +49,7 @@ void print_reconstruction(const wae::Evaluation& e, const EvaluateArgs& a, long 
              "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n"
              "PCA, PCA 2x: the best linear fit of a clip with {} and {} numbers (fitted on {} training clips)\n\n",
              a.nearest_stride, e.mirrored_training ? " and their mirror images" : "", e.nearest_seconds, frames,
-             e.pca_components / 2, e.pca_components, e.pca_clips);
+             e.pca_components, e.pca_double_components, e.pca_clips);
 }
 
 void print_realism(const wae::Evaluation& e, const EvaluateArgs& a) {
@@ -87,7 +87,7 @@ void print_realism(const wae::Evaluation& e, const EvaluateArgs& a) {
              "h, two halves of the training clips (take 1 against take 2); r, the held-out clips themselves.\n"
              "Diversity of {} samples; fitted codes: draws of a Gaussian fitted to the codes of {} training clips;\n"
              "PCA samples: a Gaussian over the codes of the {}-number PCA\n",
-             e.realism_clips, a.samples, e.fitted_clips, e.pca_components / 2);
+             e.realism_clips, a.samples, e.fitted_clips, e.pca_components);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 namespace app {
 
 std::string with_flags(const std::string& message) {
-  // A field, and its value when one follows: up to a comma, a parenthesis, a colon and space, or the end.
+  // A field, and its value when one follows: up to a comma, a parenthesis, a colon, a space or the end.
   static const std::regex field(R"((ModelConfig|TrainOptions)::([a-z_]+)( = ([^,():\s]+))?)");
   std::string out;
   auto from = message.cbegin();
@@ -21,7 +21,7 @@ std::string with_flags(const std::string& message) {
     if (!has_value) out += flag;
     else if (key == "dims") out += "the data's " + value + " dims";
     else if (key == "momentum") out += "momentum " + value + " (no option: the optimizer's)";
-    else if (key == "residual" || key == "mirror") out += value == "true" ? flag : "--no-" + key;
+    else if (key == "residual") out += value == "true" ? flag : "--no-residual";
     else if (key == "fused") out += flag + (value == "true" ? " 1" : " 0");
     else out += flag + " " + value;
   }

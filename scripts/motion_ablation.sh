@@ -75,19 +75,21 @@ for v in sys.argv[2:]:
     best = min(log, key=lambda r: float(r["val_reconstruction"]))
     ev = json.loads((d / "evaluate.txt").read_text().strip().splitlines()[-1])
     num = lambda x, f=".3f": "-" if x is None else format(x, f)
+    ratio = lambda a, b: None if a is None or not b else a / b
     rec, smp = ev["reconstruction_to_real_by_feature"], ev["sample_to_real_by_feature"]
     g = ev["generated"]["sample"]
     ref = ev
     lines.append(f'| {v} | {float(best["val_reconstruction"]):.4f} | {best["step"]} | {num(ev["ratio_to_mean_pose"])} '
                  f'| {num(ev["ratio_to_still_pose"])} | {num(ev["ratio_to_pca"])} | {num(ev["ratio_to_pca_double"])} '
-                 f'| {num(ev["position_error_mm"], ".1f")} | {num(ev["position_error_mm"] / ev["position_error_mm_still_pose"])} '
+                 f'| {num(ev["position_error_mm"], ".1f")} | {num(ratio(ev["position_error_mm"], ev["position_error_mm_still_pose"]))} '
                  f'| {num(rec["speed (mean |velocity|)"], ".2f")} | {num(rec["acceleration (mean |acceleration|)"], ".2f")} '
                  f'| {num(g["c2st_training"])} | {num(smp["speed (mean |velocity|)"], ".2f")} '
                  f'| {num(smp["acceleration (mean |acceleration|)"], ".2f")} | {num(g["spectrum_kl_training"])} '
                  f'| {num(g["memorization"])} | {float(log[-1]["seconds"]):.0f} |\n')
 p = ref["generated"]["pca"]
+num = lambda x, f=".3f": "-" if x is None else format(x, f)
 tail = (f'\nReferences on S6 (the last variant\'s units): C2ST of two takes of the training people '
-        f'{ref["c2st_reference"]:.3f}, their spectrum KL {num(ref["spectrum_kl_reference"])}; PCA-Z\'s Gaussian samples: '
+        f'{num(ref["c2st_reference"])}, their spectrum KL {num(ref["spectrum_kl_reference"])}; PCA-Z\'s Gaussian samples: '
         f'C2ST vs training {num(p["c2st_training"])}, speed {num(ref["pca_to_real_by_feature"]["speed (mean |velocity|)"], ".2f")}, '
         f'spectrum KL {num(p["spectrum_kl_training"])}, memorization {num(p["memorization"])}.\n')
 (out / "table.md").write_text(head + "".join(lines) + tail)

@@ -46,9 +46,9 @@ ClipPca fit_clip_pca(const std::vector<Frames>& clips, long components);
 
 // The top k eigenpairs of a symmetric positive semi-definite matrix C [n, n], by decreasing
 // eigenvalue: vectors [n, k] (columns, orthonormal), values [k]. A dense eigensolver when n is small;
-// otherwise subspace iteration with Rayleigh-Ritz, run until the top k values agree with the
-// previous sweep's to 1e-12 (relative): the whole 2,700-dim covariance of 50-frame clips costs an
-// eigensolver about 15 s, its top 128 pairs about 1 s this way.
+// otherwise subspace iteration with Rayleigh-Ritz, run until each of the top k values has agreed
+// with the previous sweep's to 1e-12 (relative) five sweeps in a row: the whole 2,700-dim covariance
+// of 50-frame clips costs an eigensolver about 15 s, its top 128 pairs about 1 s this way.
 struct Eigenpairs {
   Eigen::MatrixXd vectors;
   Eigen::VectorXd values;

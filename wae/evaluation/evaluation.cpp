@@ -147,14 +147,20 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   const auto nearest_begin = std::chrono::steady_clock::now();
   const std::vector<NearestClip> nearest = nearest_clips(real, data.train, o.nearest_stride);
   e.nearest_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - nearest_begin).count();
+  // PCA with Z and 2Z numbers, as many as the training clips and their T·D numbers allow.
   std::vector<Frames> pca_fit_clips;
   for (const Clip& c : spread(seen.grid(o.pca_stride), o.max_pca_clips)) pca_fit_clips.push_back(seen.frames_of(c));
   e.pca_clips = long(pca_fit_clips.size());
-  e.pca_components = std::min<long>(2 * m.config.latent, e.pca_clips - 1);
-  const ClipPca pca_double = fit_clip_pca(pca_fit_clips, e.pca_components);
+  e.pca_double_components = std::min({2 * m.config.latent, e.pca_clips - 1, long(T) * m.config.dims});
+  e.pca_components = std::min(m.config.latent, e.pca_double_components);
+  std::vector<Frames> by_pca, by_pca_double;
+  ClipPca pca;
+  if (e.pca_components >= 1) {
+    const ClipPca pca_double = fit_clip_pca(pca_fit_clips, e.pca_double_components);
+    pca = pca_double.with_components(e.pca_components);
+    by_pca = pca.reconstruct(real), by_pca_double = pca_double.reconstruct(real);
+  }
   pca_fit_clips = {};
-  const ClipPca pca = pca_double.with_components(std::min<long>(m.config.latent, e.pca_components));
-  const std::vector<Frames> by_pca = pca.reconstruct(real), by_pca_double = pca_double.reconstruct(real);
   const std::vector<int> dims = metric_dims(m.stats);
   const Frames mean_pose = Frames::Zero(T, m.config.dims);  // 0 in normalized units: the training mean
   const Frames mean_pose_raw = m.stats.unnormalize(mean_pose);
@@ -166,14 +172,14 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
     r.mean_pose = joint_distance(mean_pose, real[k]);
     r.nearest = nearest[k].error;
     r.still = joint_distance(Frames(real[k].colwise().mean().replicate(T, 1)), real[k]);
-    r.pca = joint_distance(by_pca[k], real[k]);
-    r.pca_double = joint_distance(by_pca_double[k], real[k]);
+    r.pca = by_pca.empty() ? kNaN : joint_distance(by_pca[k], real[k]);
+    r.pca_double = by_pca.empty() ? kNaN : joint_distance(by_pca_double[k], real[k]);
     r.euler = euler_error(m.stats.unnormalize(recon[k]), truth, dims).mean();
     r.euler_mean_pose = euler_error(mean_pose_raw, truth, dims).mean();
     r.model_mm = position_error(m.stats.unnormalize(recon[k]), truth);
     r.mean_pose_mm = position_error(mean_pose_raw, truth);
     r.still_mm = position_error(m.stats.unnormalize(Frames(real[k].colwise().mean().replicate(T, 1))), truth);
-    r.pca_mm = position_error(m.stats.unnormalize(by_pca[k]), truth);
+    r.pca_mm = by_pca.empty() ? kNaN : position_error(m.stats.unnormalize(by_pca[k]), truth);
     e.per_action[test.sequences()[size_t(clips[k].sequence)].action].add(r);
     e.all.add(r);
   }
@@ -204,7 +210,7 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
     e.fitted_code_mmd = code_mmd(z, density.sample(long(clips.size()), rng));
   }
   // PCA's own samples: a Gaussian over its codes, the linear model's counterpart of the prior.
-  const std::vector<Frames> pca_samples = pca.sample(o.samples, rng);
+  const std::vector<Frames> pca_samples = by_pca.empty() ? std::vector<Frames>{} : pca.sample(o.samples, rng);
 
   const size_t n = std::min({samples.size(), real.size(), halves[0].size(), halves[1].size()});
   e.realism_clips = n;
@@ -213,7 +219,11 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   // A second reference: the real training clips against the held-out ones. A model that sampled the
   // training people perfectly would score this against a new person, not the halves' level.
   e.new_person = compare(training_f, real_f, o.seed);
-  const Eigen::MatrixXd real_spectrum = power_spectrum(real), training_spectrum = power_spectrum(training_clips);
+  // Without training clips of T frames there is no training spectrum: its KLs are NaN.
+  const Eigen::MatrixXd real_spectrum = power_spectrum(real),
+                        training_spectrum = training_clips.empty() ? Eigen::MatrixXd::Zero(real_spectrum.rows(),
+                                                                                            real_spectrum.cols())
+                                                                   : power_spectrum(training_clips);
   if (!halves[0].empty() && !halves[1].empty())
     e.spectrum_kl_reference = spectrum_kl(power_spectrum(halves[0]), power_spectrum(halves[1]));
   e.spectrum_kl_new_person = spectrum_kl(real_spectrum, training_spectrum);
@@ -228,14 +238,19 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   e.reconstructions = set("reconstructions", recon);
   std::vector<double> held_out_nearest;
   for (const NearestClip& c : nearest) held_out_nearest.push_back(c.error);
-  e.samples.memorization = median_nearest(samples, data.train, o.nearest_stride) / median(held_out_nearest);
-  e.pca_samples.memorization = median_nearest(pca_samples, data.train, o.nearest_stride) / median(held_out_nearest);
+  const double reference = median(held_out_nearest);
+  if (reference > 0) {  // 0 when the held-out clips are in the training data: no scale to read
+    e.samples.memorization = median_nearest(samples, data.train, o.nearest_stride) / reference;
+    if (!pca_samples.empty())
+      e.pca_samples.memorization = median_nearest(pca_samples, data.train, o.nearest_stride) / reference;
+  }
   return e;
 }
 
 double memorization(const std::vector<Frames>& clips, const std::vector<Frames>& held_out,
                     const std::vector<Sequence>& train, int stride) {
-  return median_nearest(clips, train, stride) / median_nearest(held_out, train, stride);
+  const double reference = median_nearest(held_out, train, stride);
+  return reference > 0 ? median_nearest(clips, train, stride) / reference : kNaN;
 }
 
 namespace {
@@ -274,6 +289,7 @@ nlohmann::json to_json(const Evaluation& e) {
             {"mirrored_training", e.mirrored_training},
             {"nearest_clip_seconds", e.nearest_seconds},
             {"pca_components", e.pca_components},
+            {"pca_double_components", e.pca_double_components},
             {"pca_clips", e.pca_clips},
             {"code_mmd", e.code_mmd},
             {"sample_diversity", number_or_null(e.samples.diversity)},

@@ -70,7 +70,8 @@ struct GeneratedSet {
   double spectrum_kl = std::numeric_limits<double>::quiet_NaN();           // KL(held-out ‖ set)
   double spectrum_kl_training = std::numeric_limits<double>::quiet_NaN();  // KL(training ‖ set)
   // The median distance of the set's clips to their nearest training clip over the same for the
-  // held-out clips: a decoder that copies training clips scores near 0 (NaN for reconstructions).
+  // held-out clips: a decoder that copies training clips scores near 0. Computed for the prior's
+  // and PCA's samples (each a nearest-clip search); NaN for the others.
   double memorization = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -80,7 +81,7 @@ struct Evaluation {
   std::map<std::string, Reconstruction> per_action;
   Reconstruction all;
   double nearest_seconds = 0;
-  long pca_components = 0, pca_clips = 0;
+  long pca_components = 0, pca_double_components = 0, pca_clips = 0;  // Z and 2Z unless the clips allow fewer
   double code_mmd = 0, fitted_code_mmd = std::numeric_limits<double>::quiet_NaN();
   double real_diversity = 0;
   size_t realism_clips = 0, fitted_clips = 0;
@@ -91,7 +92,8 @@ struct Evaluation {
 };
 
 // data: the held-out part (data.test) and the training part (data.train) in the model's
-// normalization. Throws when fewer than 2 held-out clips have the model's T frames.
+// normalization. Throws when fewer than 2 held-out clips have the model's T frames; a baseline the
+// data cannot support (PCA without 2 training clips, spectra without training clips) is NaN.
 Evaluation evaluate(const TrainedModel& model, const MotionData& data, const EvaluationOptions& options = {});
 
 // The mean over frames and the 32 joints of the distance (mm) between the joints of two raw clips
@@ -100,7 +102,7 @@ double position_error(const Frames& a, const Frames& b);
 
 // The median distance of `clips` to their nearest clip of `train` (nearest_clips, at `stride`) over
 // the median of the same for `held_out`: 0 for copies of training clips, 1 for clips as far from the
-// training people as the held-out person's are.
+// training people as the held-out person's are; NaN when the held-out clips are in the training data.
 double memorization(const std::vector<Frames>& clips, const std::vector<Frames>& held_out,
                     const std::vector<Sequence>& train, int stride);
 

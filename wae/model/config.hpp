@@ -25,7 +25,7 @@ struct ModelConfig {
   double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
   double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
   double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
-  double latent_consistency = 0;  // the weight of |E(D(z)) − z|₁ (model.hpp); the anchor's: 0.001
+  double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {

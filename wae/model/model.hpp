@@ -13,7 +13,7 @@
 //   loss:     mean over B, T and the D/3 joints of ‖y_t,g − x_{T+1−t},g‖₂  +  λ·MMD(z, z̃),  z̃ ~ N(0, I)
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
 //             (+ config.position_weight · the distance of the joints' positions, position_loss.hpp)
-//             (+ config.latent_consistency · |E(D(z)) − z|₁: the decoded clip encodes back to its code)
+//             (+ config.latent_consistency · mean |E(D(z)) − z|: the decoded clip encodes back to its code)
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);

@@ -14,7 +14,7 @@
 // 1 mm (the hips, at the origin, and the spine, 0.1 mm from them) is left out: dividing by its
 // tiny std would weigh the root's rotation a thousandfold.
 //
-//   wae::PositionLoss<float> positions(data.stats, data.train);
+//   wae::PositionLoss<float> positions(data.stats, wae::position_std(data.train, data.stats));
 //   ad::Var<float> loss = positions(Y, target);   // [1, 1]
 
 #include <cmath>
@@ -38,7 +38,7 @@ Eigen::RowVectorXd position_std(const std::vector<Sequence>& normalized, const N
 template <typename T>
 class PositionLoss {
  public:
-  static constexpr double kMinStd = 1.0;  // mm
+  static constexpr double kMinMovement = 1.0;  // mm: a joint's largest coordinate std to count
 
   PositionLoss(const Normalization& stats, const Eigen::RowVectorXd& coordinate_std) {
     const long D = stats.dims();
@@ -55,7 +55,7 @@ class PositionLoss {
     }
     std::vector<int> moving;
     for (int j = 0; j < kNumJoints; ++j)
-      if (coordinate_std.segment(3 * j, 3).maxCoeff() >= kMinStd) moving.push_back(j);
+      if (coordinate_std.segment(3 * j, 3).maxCoeff() >= kMinMovement) moving.push_back(j);
     if (moving.empty()) throw std::invalid_argument("PositionLoss: no joint moves by 1 mm or more in the training frames");
     select_ = ad::Tensor<T>::Zero(3 * kNumJoints, 3 * long(moving.size()));
     for (size_t m = 0; m < moving.size(); ++m)
@@ -70,7 +70,7 @@ class PositionLoss {
 
   long joints() const { return select_.cols() / 3; }  // J'
 
-  // Y, target [N, D] → [N, 96] positions in mm
+  // Y [N, D] → [N, 96] positions in mm
   ad::Var<T> positions(ad::Var<T> Y) const {
     ad::Tape<T>& tape = Y.tape();
     const ad::Var<T> raw = ad::matmul(ad::mul(Y, tape.constant(sigma_)) + tape.constant(mu_), tape.constant(scatter_)) +

@@ -319,7 +319,7 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   auto given = [](const char* owner, const std::string& key, const nlohmann::json& value) {
     return fmt::format("{}::{} = {}", owner, key, value.is_string() ? value.get<std::string>() : value.dump());
   };
-  // Each key whose value differs, and its text: "--hidden 12 (this run: --hidden 8)".
+  // Each key whose value differs, and its text: "ModelConfig::hidden = 12 (this run: ModelConfig::hidden = 8)".
   auto differing = [&](const char* owner, const nlohmann::json& saved, const nlohmann::json& now) {
     std::vector<std::pair<std::string, std::string>> found;
     for (const auto& [key, value] : saved.items()) {

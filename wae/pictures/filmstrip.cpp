@@ -206,6 +206,8 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
 }
 
 std::size_t filmstrip_max_rows(const FilmstripOptions& o) {
+  if (o.cell_height < 1 || o.margin < 0)
+    throw std::invalid_argument(fmt::format("filmstrip_max_rows: cell height {} and margin {} px", o.cell_height, o.margin));
   return std::size_t(std::max(0L, (kMaxSide - 2L * o.margin) / o.cell_height));
 }
 

@@ -62,9 +62,9 @@ TEST(ClipPca, SamplesHaveTheFittedVariances) {
   EXPECT_EQ(two.components, pca.components.topRows(2));
 }
 
-TEST(ClipPca, SubspaceIterationFindsTheDenseSolversPairs) {
-  // A 600-dim covariance with a decaying spectrum: subspace iteration (600 > 4 · 56) against Eigen's
-  // dense solver on the same matrix.
+TEST(ClipPca, SubspaceIterationFindsKnownEigenpairs) {
+  // A 600-dim covariance U·diag(λ)·Uᵀ of a decaying spectrum, built here: subspace iteration
+  // (600 > 4 · 56, so not the dense solver) must find its λ and U.
   const long n = 600, k = 20;
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -82,7 +83,8 @@ TEST(Evaluation, BaselinesMatchSumsWrittenOut) {
   EXPECT_NEAR(e.all.nearest / double(clips), nearest / double(clips), 1e-9);
   // The held-out clips are windows of the same swing at other phases and sizes: in the plane that
   // PCA with Z = 2 numbers finds, so it reconstructs them exactly, where the still pose cannot.
-  EXPECT_EQ(e.pca_components, 4);
+  EXPECT_EQ(e.pca_components, 2);
+  EXPECT_EQ(e.pca_double_components, 4);
   EXPECT_NEAR(e.all.pca / double(clips), 0.0, 1e-9);
   EXPECT_NEAR(e.all.pca_double / double(clips), 0.0, 1e-9);
   EXPECT_GT(still / double(clips), 0.1);
@@ -110,15 +112,34 @@ TEST(Evaluation, PositionErrorIsTheMeanJointDistanceInMm) {
   EXPECT_NEAR((a.row(2) - b.row(2)).norm(), std::sqrt(2.0) * 442.894612, 1e-6);
 }
 
-TEST(Evaluation, MemorizationIsZeroForCopiesAndOneForTheHeldOut) {
+TEST(Evaluation, MemorizationIsZeroForCopiesAndTheRatioOfMedianNearestDistances) {
   const Fixture f = small_world();
-  std::vector<wae::Frames> copies, held_out;
+  std::vector<wae::Frames> copies, held_out, shifted;
   for (long start = 0; start + kT <= f.data.train[0].frames.rows(); start += 5)
     copies.push_back(f.data.train[0].frames.middleRows(start, kT));
-  for (long start = 0; start + kT <= f.data.test[0].frames.rows(); start += kT)
+  for (long start = 0; start + kT <= f.data.test[0].frames.rows(); start += kT) {
     held_out.push_back(f.data.test[0].frames.middleRows(start, kT));
+    shifted.push_back(held_out.back().array() + 0.3 * double(start % 3));
+  }
   EXPECT_NEAR(wae::memorization(copies, held_out, f.data.train, 1), 0.0, 1e-12);
-  EXPECT_NEAR(wae::memorization(held_out, held_out, f.data.train, 1), 1.0, 1e-12);
+  // The same ratio by brute force: every start of every training sequence.
+  auto median_nearest = [&](const std::vector<wae::Frames>& clips) {
+    std::vector<double> d;
+    for (const wae::Frames& c : clips) {
+      double best = INFINITY;
+      for (const wae::Sequence& s : f.data.train)
+        for (long b = 0; b + kT <= s.frames.rows(); ++b)
+          best = std::min(best, wae::joint_distance(s.frames.middleRows(b, kT), c));
+      d.push_back(best);
+    }
+    std::sort(d.begin(), d.end());
+    return d.size() % 2 ? d[d.size() / 2] : 0.5 * (d[d.size() / 2 - 1] + d[d.size() / 2]);
+  };
+  const double expected = median_nearest(shifted) / median_nearest(held_out);
+  EXPECT_GT(expected, 1.0);
+  EXPECT_NEAR(wae::memorization(shifted, held_out, f.data.train, 1), expected, 1e-9);
+  // Held-out clips that are training clips give no scale: NaN, not a division by 0.
+  EXPECT_TRUE(std::isnan(wae::memorization(held_out, copies, f.data.train, 1)));
 }
 
 }  // namespace

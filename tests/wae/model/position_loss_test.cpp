@@ -60,6 +60,31 @@ TEST(PositionLoss, IsTheMeanJointDistanceOverEachCoordinatesStd) {
   EXPECT_NEAR(loss(tape.constant(x), tape.constant(x)).value()(0, 0), 0.0, 1e-12);
 }
 
+// Each coordinate's std over the frames, computed here in two passes from the skeleton's positions.
+TEST(PositionLoss, PositionStdIsEachCoordinatesSampleStd) {
+  std::mt19937_64 rng(4);
+  const wae::Normalization stats = some_stats(rng);
+  std::normal_distribution<double> normal;
+  wae::Sequence a, b;
+  a.frames = wae::Frames::NullaryExpr(7, stats.dims(), [&] { return normal(rng); });
+  b.frames = wae::Frames::NullaryExpr(5, stats.dims(), [&] { return normal(rng); });
+  std::vector<Eigen::RowVectorXd> positions;
+  for (const wae::Sequence* s : {&a, &b}) {
+    const wae::Frames raw = stats.unnormalize(s->frames);
+    for (long t = 0; t < raw.rows(); ++t) {
+      Eigen::RowVectorXd frame = raw.row(t);
+      frame.head(3).setZero();
+      const wae::Pose p = wae::forward_kinematics(frame);
+      positions.push_back(Eigen::Map<const Eigen::RowVectorXd>(p.data(), p.size()));
+    }
+  }
+  Eigen::RowVectorXd mean = Eigen::RowVectorXd::Zero(96), var = mean;
+  for (const auto& p : positions) mean += p / double(positions.size());
+  for (const auto& p : positions) var += (p - mean).cwiseAbs2() / double(positions.size() - 1);
+  const Eigen::RowVectorXd got = wae::position_std({a, b}, stats);
+  for (int c = 0; c < 96; ++c) EXPECT_NEAR(got(c), std::sqrt(var(c)), 1e-6 * (1 + std::sqrt(var(c)))) << c;
+}
+
 TEST(PositionLoss, ErrorsSayWhatIsWrong) {
   std::mt19937_64 rng(2);
   const wae::Normalization stats = some_stats(rng);
