@@ -11,6 +11,7 @@
 #include <set>
 
 #include "autodiff/gradcheck.hpp"
+#include "nn/thread_parts.hpp"
 #include "wae/model/model.hpp"
 #include "tests/eigen_threads.hpp"
 
@@ -303,16 +304,22 @@ namespace {
 
 // The fused GRU ops give the composed reference's loss and gradients to float rounding; with
 // `threads` 2 and a batch of 20 the fused ops run their batch in two parts.
-void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0) {
+void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0, long hidden = 5) {
   std::mt19937_64 rng(5);
   const ad::Index T = 20;
   EigenThreads guard(threads);
+  // A test of the threaded recurrence must run it: at H < 2 · 16 units it runs on one thread.
+  if (threads > 1) {
+    ASSERT_EQ(nn::detail::recurrence_threads(hidden), threads);
+  }
   const M X = gaussian(T * B, 6, rng), target = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
   std::vector<std::vector<ad::Tensor<float>>> grads(2);
   std::vector<float> losses;
   for (bool fused : {false, true}) {
     std::mt19937_64 init(7);
-    wae::SequentialWAE<float> model(tiny(T, residual, fused), init);
+    wae::ModelConfig c = tiny(T, residual, fused);
+    c.hidden = hidden;
+    wae::SequentialWAE<float> model(c, init);
     ad::Tape<float> tape;
     model.place_on(tape);
     auto l = wae::wae_loss(model, tape.constant(X.cast<float>()), tape.constant(target.cast<float>()),
@@ -364,6 +371,8 @@ TEST(Model, FlippingConfigFusedChangesWhichOpsAreRecorded) {
 
 TEST(Model, FusedEqualsComposed) { expect_fused_equals_composed(false); }
 TEST(Model, FusedEqualsComposedResidual) { expect_fused_equals_composed(true); }
-TEST(Model, FusedEqualsComposedTwoThreads) { expect_fused_equals_composed(true, 20, 2); }
+// Two threads over H = 32 units: B = 20 is cut by units (10 rows a thread are too few), B = 40 by rows.
+TEST(Model, FusedEqualsComposedTwoThreadsByUnits) { expect_fused_equals_composed(true, 20, 2, 32); }
+TEST(Model, FusedEqualsComposedTwoThreadsByRows) { expect_fused_equals_composed(true, 40, 2, 32); }
 
 }  // namespace
