@@ -9,6 +9,8 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -55,16 +57,36 @@ extern "C" void on_stop_signal(int signal) { g_interrupted = signal; }
 
 // The curves of loss.png, kept as they are logged; on --resume they start with the rows the log
 // kept from the earlier run.
+// The training terms a configuration adds to the log and the curves beyond the four every run has,
+// each a column "train_<name>" and its value in a step's losses (unweighted).
+struct ExtraTerm {
+  std::string column;
+  double wae::StepLosses::*value;
+};
+std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
+  std::vector<ExtraTerm> terms;
+  if (c.position_weight > 0) terms.push_back({"train_position", &wae::StepLosses::position});
+  if (c.latent_consistency > 0) terms.push_back({"train_consistency", &wae::StepLosses::consistency});
+  if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
+  if (c.adversarial_weight > 0) {
+    terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
+    terms.push_back({"train_critic", &wae::StepLosses::critic});
+  }
+  return terms;
+}
+
 class LossCurves {
  public:
-  explicit LossCurves(const TrainLog& log) {
+  LossCurves(const TrainLog& log, std::vector<ExtraTerm> extra) : extra_(std::move(extra)) {
     const std::vector<double> steps = log.kept_column("step");
     for (const char* name : {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"})
       series_.push_back(wae::Series{name, steps, log.kept_column(name)});
+    for (const ExtraTerm& term : extra_) series_.push_back(wae::Series{term.column, steps, log.kept_column(term.column)});
   }
   // Without validation its values are NaN: gaps in the validation curves.
   void add(long step, const wae::StepLosses& train, const wae::StepLosses& validation) {
-    const double values[] = {train.reconstruction, validation.reconstruction, train.mmd, validation.mmd};
+    std::vector<double> values = {train.reconstruction, validation.reconstruction, train.mmd, validation.mmd};
+    for (const ExtraTerm& term : extra_) values.push_back(train.*term.value);
     for (std::size_t k = 0; k < series_.size(); ++k) {
       series_[k].x.push_back(double(step));
       series_[k].y.push_back(std::isfinite(values[k]) ? values[k] : std::numeric_limits<double>::quiet_NaN());
@@ -74,13 +96,15 @@ class LossCurves {
   void write_png(const std::string& path) const {
     if (series_[0].x.empty()) return;
     wae::PlotOptions plot;
-    plot.title = "reconstruction and MMD, training and validation";
+    plot.title = extra_.empty() ? "reconstruction and MMD, training and validation"
+                                : "reconstruction and MMD, training and validation; the other training terms";
     plot.y_label = "loss";
     plot.log_y = true;
     wae::write_line_plot(path, series_, plot);
   }
 
  private:
+  std::vector<ExtraTerm> extra_;
   std::vector<wae::Series> series_;
 };
 
@@ -103,6 +127,14 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
       ->check(at_least(0))->capture_default_str();
   cmd.add_flag("--residual,!--no-residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
       ->capture_default_str();
+  cmd.add_flag("--dual-decoder,!--no-dual-decoder", c.dual_decoder,
+               "train a second decoder of the other form (residual or not) from the same code, with the same terms; "
+               "the commands decode with the first (Jang & Lee's: both)")
+      ->capture_default_str();
+  cmd.add_option("--adversarial-weight", c.adversarial_weight,
+                 "the weight of a critic's LSGAN term (a 1-D convolution over time trained alternately with its own "
+                 "Adam; Jang & Lee's: 0.001)")
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
   cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
@@ -185,10 +217,12 @@ int run_train(const TrainArgs& a) {
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
   std::optional<TrainLog> log;
   std::optional<LossCurves> curves;
+  const std::vector<ExtraTerm> extra = extra_terms(config);
   if (root) {
-    log.emplace(csv, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds",
-                a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
-    curves.emplace(*log);
+    std::string header = "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds";
+    for (const ExtraTerm& term : extra) header += "," + term.column;
+    log.emplace(csv, header, a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
+    curves.emplace(*log, extra);
     fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch{}\n",
                a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
                config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps(),
@@ -263,9 +297,11 @@ int run_train(const TrainArgs& a) {
       if (root) {
         // Without validation subjects the validation cells stay empty.
         auto cell = [](double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(); };
-        log->append(fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
-                                double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
-                                cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds()));
+        std::string row = fmt::format("{},{:.4f},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.2f}", s,
+                                      double(s) / double(trainer.epoch_steps()), l.lr, l.reconstruction, l.mmd,
+                                      cell(v.reconstruction), cell(v.mmd), l.grad_norm, progress.seconds());
+        for (const ExtraTerm& term : extra) row += fmt::format(",{:.6g}", l.*term.value);
+        log->append(row);
         curves->add(s, l, v);
       }
       if (std::isfinite(v.reconstruction) && v.reconstruction < best) {

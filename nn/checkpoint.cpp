@@ -1,5 +1,6 @@
 #include "nn/checkpoint.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <limits>
 #include <locale>
@@ -28,7 +29,7 @@ const std::string& metadata_value(const SafetensorsFile& file, const std::string
 
 void check_checkpoint_tensors(const SafetensorsFile& file,
                               const std::vector<std::pair<std::string, std::vector<std::int64_t>>>& expected,
-                              const std::string& skipped_prefix) {
+                              const std::vector<std::string>& skipped_prefixes) {
   std::vector<std::string> problems;
   std::set<std::string> wanted;
   for (const auto& [name, shape] : expected) {
@@ -40,7 +41,9 @@ void check_checkpoint_tensors(const SafetensorsFile& file,
                                      shape_text(t->shape), shape_text(shape)));
   }
   for (const TensorInfo& t : file.tensors()) {
-    const bool skipped = !skipped_prefix.empty() && t.name.compare(0, skipped_prefix.size(), skipped_prefix) == 0;
+    const bool skipped = std::any_of(skipped_prefixes.begin(), skipped_prefixes.end(), [&](const std::string& prefix) {
+      return t.name.compare(0, prefix.size(), prefix) == 0;
+    });
     if (!skipped && !wanted.count(t.name))
       problems.push_back(fmt::format("tensor '{}' {} is not in the model", t.name, shape_text(t.shape)));
   }

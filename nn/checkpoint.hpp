@@ -16,7 +16,10 @@
 //     in the shape of the parameter it follows;
 //   - metadata "step" (the optimizer's step_count()) and "rng" (the std::mt19937_64's state as its
 //     operator<< writes it), besides the caller's own strings.
-// A checkpoint's weights load alone with load_parameters, which skips the "optimizer." tensors.
+//   - a companion trained beside the model but not part of it (a GAN's critic) may be saved with it
+//     under "training." + its name, its optimizer's tensors then under "optimizer.…training.…".
+// A checkpoint's weights load alone with load_parameters, which skips the "optimizer." and
+// "training." tensors.
 //
 // The optimizer is any type with torch-like state: nn::Adam, nn::SGD, i.e.
 //   std::vector<std::pair<std::string, Tensor<T>*>> state();  long step_count();  set_step_count(long).
@@ -52,10 +55,10 @@ struct CheckpointEntry {
 // ---- untyped helpers (checkpoint.cpp) ----
 
 // Throws, listing every problem, unless the file holds exactly `expected` (name, shape) — apart from
-// tensors whose names start with `skipped_prefix` (when not empty), which are ignored.
+// tensors whose names start with one of `skipped_prefixes`, which are ignored.
 void check_checkpoint_tensors(const SafetensorsFile& file,
                               const std::vector<std::pair<std::string, std::vector<std::int64_t>>>& expected,
-                              const std::string& skipped_prefix);
+                              const std::vector<std::string>& skipped_prefixes);
 // Throws std::invalid_argument unless the product of `shape` is `size` (a layer's bookkeeping error).
 void check_parameter_shape(const std::string& name, const std::vector<std::int64_t>& shape, std::int64_t size);
 // Throws std::invalid_argument when the caller's metadata uses a key the checkpoint reserves.
@@ -110,10 +113,10 @@ void write_checkpoint_entries(const std::string& path, const std::vector<Checkpo
 // the first pass of a load, which changes nothing.
 template <typename T>
 void check_checkpoint_entries(const SafetensorsFile& file, const std::vector<CheckpointEntry<T>>& entries,
-                              const std::string& skipped_prefix) {
+                              const std::vector<std::string>& skipped_prefixes) {
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
   for (const CheckpointEntry<T>& e : entries) expected.emplace_back(e.name, e.shape);
-  check_checkpoint_tensors(file, expected, skipped_prefix);
+  check_checkpoint_tensors(file, expected, skipped_prefixes);
   const DType precision = std::is_same_v<T, float> ? DType::F32 : DType::F64;
   for (const CheckpointEntry<T>& e : entries)
     if (!file.finite_as(e.name, precision))  // a diverged run's NaN would otherwise come back silently
@@ -137,12 +140,12 @@ void save_parameters(const std::string& path, const Module<T>& model,
 }
 
 // Every parameter of `model` from `path`, which must hold each under its name in exactly its shape,
-// and no other tensor besides "optimizer." ones. Returns the file's metadata.
+// and no other tensor besides "optimizer." and "training." ones. Returns the file's metadata.
 template <typename T>
 std::map<std::string, std::string> load_parameters(const std::string& path, Module<T>& model) {
   const SafetensorsFile file = read_safetensors(path);
   const std::vector<CheckpointEntry<T>> entries = parameter_entries<T>(model);
-  check_checkpoint_entries(file, entries, "optimizer.");
+  check_checkpoint_entries(file, entries, {"optimizer.", "training."});
   assign_checkpoint_entries(file, entries);
   return file.metadata();
 }
@@ -173,7 +176,7 @@ std::map<std::string, std::string> load_checkpoint(const std::string& path, Modu
   entries.insert(entries.end(), state.begin(), state.end());
   const long step = checkpoint_step(file);
   const std::mt19937_64 saved_rng = checkpoint_rng(file);
-  check_checkpoint_entries(file, entries, "");
+  check_checkpoint_entries(file, entries, {});
   assign_checkpoint_entries(file, entries);
   optimizer.set_step_count(step);
   rng = saved_rng;

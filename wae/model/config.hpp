@@ -26,13 +26,18 @@ struct ModelConfig {
   double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
   double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
+  // A second decoder of the other form (residual when the first is not) from the same code, trained
+  // with the same terms; the commands decode with the first (model.hpp). The anchor's: both.
+  bool dual_decoder = false;
+  double adversarial_weight = 0;  // the weight of the critic's LSGAN term (critic.hpp); the anchor's: 0.001
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
           {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
-          {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency}};
+          {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
+          {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -65,11 +70,15 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
   if (j.contains("position_weight")) get("position_weight", c.position_weight);  // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);  // likewise
+  if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
+  if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
   check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
   check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
   check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));
   check("latent_consistency", std::isfinite(c.latent_consistency) && c.latent_consistency >= 0,
         std::to_string(c.latent_consistency));
+  check("adversarial_weight", std::isfinite(c.adversarial_weight) && c.adversarial_weight >= 0,
+        std::to_string(c.adversarial_weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }

@@ -14,6 +14,10 @@
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
 //             (+ config.position_weight · the distance of the joints' positions, position_loss.hpp)
 //             (+ config.latent_consistency · mean |E(D(z)) − z|: the decoded clip encodes back to its code)
+//             (+ config.adversarial_weight · the critic's LSGAN term, critic.hpp)
+//   dual:     with config.dual_decoder, a second decoder of the other form (residual when the first
+//             is not), with its own h_0 layer, GRU cell and readout, decodes the same z; the loss
+//             adds its own terms above (all but the MMD). decode() is the first's: the commands'.
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //
 //   std::mt19937_64 rng(1);
@@ -25,6 +29,7 @@
 //   model.take_grads();
 
 #include <functional>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -36,6 +41,7 @@
 #include "nn/gru_decoder.hpp"
 #include "nn/linear.hpp"
 #include "wae/model/config.hpp"
+#include "wae/model/critic.hpp"
 #include "wae/model/mmd.hpp"
 #include "wae/model/position_loss.hpp"
 
@@ -70,7 +76,9 @@ class SequentialWAE : public nn::Module<T> {
         to_latent(c.hidden, c.latent, rng),
         from_latent(c.latent, c.hidden, rng),
         decoder(c.dims, c.hidden, rng),
-        readout(c.hidden, c.dims, rng) {}
+        readout(c.hidden, c.dims, rng) {
+    if (c.dual_decoder) second.emplace(c, rng);
+  }
 
   ModelConfig config;  // read at every forward: config.fused is the one switch of the fused ops
   nn::GRU<T> encoder;         // "encoder.weight_ih_l0", …
@@ -78,6 +86,17 @@ class SequentialWAE : public nn::Module<T> {
   nn::Linear<T> from_latent;  // z → the decoder's h_0
   nn::GRUCell<T> decoder;     // "decoder.weight_ih", …
   nn::Linear<T> readout;      // h_t → y_t
+
+  // The second decoder of config.dual_decoder: "second.from_latent.weight", …; its form is
+  // residual when the first's is not.
+  struct SecondDecoder {
+    SecondDecoder(const ModelConfig& c, std::mt19937_64& rng)
+        : from_latent(c.latent, c.hidden, rng), decoder(c.dims, c.hidden, rng), readout(c.hidden, c.dims, rng) {}
+    nn::Linear<T> from_latent;
+    nn::GRUCell<T> decoder;
+    nn::Linear<T> readout;
+  };
+  std::optional<SecondDecoder> second;
 
   // X [T·B, D] → z [B, Z]
   ad::Var<T> encode(ad::Var<T> X, ad::Index batch, ForwardMode mode = {}) const {
@@ -89,28 +108,12 @@ class SequentialWAE : public nn::Module<T> {
   // needs `target` [T·B, D] (what the decoder is trained to output) and runs the composed loop: the
   // fused op has no teacher input.
   ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
-    const ad::Index B = z.rows();
-    ad::Var<T> h = drop(from_latent.forward(z), mode);
-    const bool teacher = mode.training && mode.teacher > 0;
-    if (teacher && (!mode.masks || !target.is_live()))
-      throw std::invalid_argument("model: scheduled sampling needs the masks' generator and the target");
-    if (config.fused && !teacher) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
-      const ad::Tape<T>& tape = z.tape();
-      return nn::gru_decoder(h, decoder.weight_ih.var(tape), decoder.weight_hh.var(tape), decoder.bias_ih.var(tape),
-                             decoder.bias_hh.var(tape), readout.weight.var(tape), readout.bias.var(tape), frames,
-                             config.residual);
-    }
-    ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
-    std::vector<ad::Var<T>> ys;
-    ys.reserve(static_cast<size_t>(frames));
-    for (ad::Index t = 0; t < frames; ++t) {
-      // input = y + m ⊙ (target_{t−1} − y), m ∈ {0, 1} a clip: the target's frame where m = 1
-      if (teacher && t > 0) y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
-      h = decoder.forward(y, h);
-      y = config.residual ? readout.forward(h) + y : readout.forward(h);
-      ys.push_back(y);
-    }
-    return ad::concat_rows(ys);
+    return decode_with(from_latent, decoder, readout, config.residual, z, frames, mode, target);
+  }
+  // The same through the second decoder (config.dual_decoder), of the other form.
+  ad::Var<T> decode_second(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
+    if (!second) throw std::logic_error("model: decode_second needs config.dual_decoder");
+    return decode_with(second->from_latent, second->decoder, second->readout, !config.residual, z, frames, mode, target);
   }
 
   void collect(const std::string& prefix, nn::ConstNamedParameters<T>& out) const override {
@@ -119,9 +122,40 @@ class SequentialWAE : public nn::Module<T> {
     from_latent.collect(prefix + "from_latent.", out);
     decoder.collect(prefix + "decoder.", out);
     readout.collect(prefix + "readout.", out);
+    if (second) {
+      second->from_latent.collect(prefix + "second.from_latent.", out);
+      second->decoder.collect(prefix + "second.decoder.", out);
+      second->readout.collect(prefix + "second.readout.", out);
+    }
   }
 
  private:
+  ad::Var<T> decode_with(const nn::Linear<T>& h0_layer, const nn::GRUCell<T>& cell, const nn::Linear<T>& out,
+                         bool residual, ad::Var<T> z, ad::Index frames, const ForwardMode& mode, ad::Var<T> target) const {
+    const ad::Index B = z.rows();
+    ad::Var<T> h = drop(h0_layer.forward(z), mode);
+    const bool teacher = mode.training && mode.teacher > 0;
+    if (teacher && (!mode.masks || !target.is_live()))
+      throw std::invalid_argument("model: scheduled sampling needs the masks' generator and the target");
+    if (config.fused && !teacher) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
+      const ad::Tape<T>& tape = z.tape();
+      return nn::gru_decoder(h, cell.weight_ih.var(tape), cell.weight_hh.var(tape), cell.bias_ih.var(tape),
+                             cell.bias_hh.var(tape), out.weight.var(tape), out.bias.var(tape), frames,
+                             residual);
+    }
+    ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
+    std::vector<ad::Var<T>> ys;
+    ys.reserve(static_cast<size_t>(frames));
+    for (ad::Index t = 0; t < frames; ++t) {
+      // input = y + m ⊙ (target_{t−1} − y), m ∈ {0, 1} a clip: the target's frame where m = 1
+      if (teacher && t > 0) y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
+      h = cell.forward(y, h);
+      y = residual ? out.forward(h) + y : out.forward(h);
+      ys.push_back(y);
+    }
+    return ad::concat_rows(ys);
+  }
+
   // Where dropout goes: where each recurrence takes its input as one tensor. On the clip X, every
   // joint angle of every frame, before the encoder: it must then infer the motion from partial
   // poses (a denoising autoencoder's task) rather than key on exact values of the training people.
@@ -204,14 +238,25 @@ ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCode
 template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
-  ad::Var<T> velocity;                    // [1, 1]; recorded only when config.velocity_weight > 0
-  ad::Var<T> position;                    // [1, 1]; recorded only when a PositionLoss is given
-  ad::Var<T> consistency;                 // [1, 1]; recorded only when config.latent_consistency > 0
-  ad::Var<T> z;                           // the codes [B, Z]
+  // The terms below are the first decoder's, each recorded only when its weight is > 0 (position:
+  // when a PositionLoss is given; adversarial: when a critic is).
+  ad::Var<T> velocity, position, consistency, adversarial;  // [1, 1]
+  ad::Var<T> second_reconstruction;  // the second decoder's reconstruction, with config.dual_decoder
+  ad::Var<T> second;                 // the second decoder's weighted terms, all of them, in total
+  ad::Var<T> z;                      // the codes [B, Z]
+  ad::Var<T> decoded, second_decoded;  // Y [T·B, D] of each decoder (what the critic is trained on)
 };
 
-// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation;
-// positions: the joint-position term's constants, needed when config.position_weight > 0
+// What some terms need besides the model: the joint-position term's constants when
+// config.position_weight > 0, the critic when config.adversarial_weight > 0 (its weights placed
+// on the tape, as constants: this loss trains the decoders, not it).
+template <typename T>
+struct LossContext {
+  const PositionLoss<T>* positions = nullptr;
+  const Critic<T>* critic = nullptr;
+};
+
+// X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
 // whole batch's samples, and `gather` brings the other ranks' codes. The rank's loss is then its part
@@ -221,8 +266,7 @@ struct Losses {
 // the others' as constants, the gradients of the ranks' losses add up to the batch's gradient.
 template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
-                   ForwardMode mode = {}, const GatherCodes<T>& gather = {},
-                   const PositionLoss<T>* positions = nullptr) {
+                   ForwardMode mode = {}, const GatherCodes<T>& gather = {}, const LossContext<T>& context = {}) {
   if (X.rows() != target.rows() || X.cols() != target.cols())
     throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
                                             ad::shape_str(target.value())));
@@ -230,31 +274,49 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   if (!shard.whole() && (shard.count != batch || !gather))
     throw std::invalid_argument(fmt::format("wae_loss: a shard of {} clips needs a batch of as many and the gather of "
                                             "the other ranks' codes (batch {})", shard.count, batch));
+  const ModelConfig& c = model.config;
+  if (c.position_weight > 0 && !context.positions)
+    throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
+  if (c.adversarial_weight > 0 && !context.critic)
+    throw std::invalid_argument("wae_loss: config.adversarial_weight > 0 needs the critic");
   // This rank's part of a mean over the batch's clips.
   const auto part = [&](ad::Var<T> mean) {
     return shard.whole() ? mean : ad::scale(mean, double(shard.count) / double(shard.total));
   };
+  // Every term of one decoder's output Y, into `l` (its fields), and their weighted sum.
+  const auto decoder_terms = [&](ad::Var<T> Y, Losses<T>& l) {
+    l.reconstruction = part(reconstruction_loss(Y, target));
+    ad::Var<T> sum = l.reconstruction;
+    const auto add = [&](ad::Var<T>& term, ad::Var<T> value, double weight) {
+      term = part(value);
+      sum = sum + ad::scale(term, weight);
+    };
+    if (c.velocity_weight > 0 && X.rows() > batch) add(l.velocity, velocity_loss(Y, target, batch), c.velocity_weight);
+    if (c.position_weight > 0) add(l.position, (*context.positions)(Y, target), c.position_weight);
+    if (c.latent_consistency > 0) {
+      // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,
+      // so their codes come out in reverse order too: E(reverse(Y)) against reverse(z).
+      const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch);
+      add(l.consistency, ad::mean(ad::abs(again - ad::reverse_rows(l.z))), c.latent_consistency);
+    }
+    if (c.adversarial_weight > 0)
+      add(l.adversarial, adversarial_loss(*context.critic, Y, batch, mode.training ? mode.masks : nullptr),
+          c.adversarial_weight);
+    return sum;
+  };
   Losses<T> l;
   l.z = model.encode(X, batch, mode);
-  const ad::Var<T> Y = model.decode(l.z, X.rows() / batch, mode, target);
-  l.reconstruction = part(reconstruction_loss(Y, target));
+  const ad::Index frames = X.rows() / batch;
+  l.decoded = model.decode(l.z, frames, mode, target);
   l.mmd = mmd(shard.whole() ? l.z : all_codes(l.z, shard, gather), prior);
-  l.total = l.reconstruction + ad::scale(l.mmd, model.config.mmd_weight);
-  if (model.config.velocity_weight > 0 && X.rows() > batch) {
-    l.velocity = part(velocity_loss(Y, target, batch));
-    l.total = l.total + ad::scale(l.velocity, model.config.velocity_weight);
-  }
-  if (model.config.position_weight > 0) {
-    if (!positions) throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
-    l.position = part((*positions)(Y, target));
-    l.total = l.total + ad::scale(l.position, model.config.position_weight);
-  }
-  if (model.config.latent_consistency > 0) {
-    // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,
-    // so their codes come out in reverse order too: E(reverse(Y)) against reverse(z).
-    const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch);
-    l.consistency = part(ad::mean(ad::abs(again - ad::reverse_rows(l.z))));
-    l.total = l.total + ad::scale(l.consistency, model.config.latent_consistency);
+  l.total = decoder_terms(l.decoded, l) + ad::scale(l.mmd, c.mmd_weight);
+  if (c.dual_decoder) {
+    Losses<T> other;
+    other.z = l.z;
+    l.second_decoded = model.decode_second(l.z, frames, mode, target);
+    l.second = decoder_terms(l.second_decoded, other);
+    l.second_reconstruction = other.reconstruction;
+    l.total = l.total + l.second;
   }
   return l;
 }

@@ -46,6 +46,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("ModelConfig::position_weight = {}: must be finite and ≥ 0", c.position_weight));
   if (!(c.latent_consistency >= 0) || !std::isfinite(c.latent_consistency))
     throw std::invalid_argument(fmt::format("ModelConfig::latent_consistency = {}: must be finite and ≥ 0", c.latent_consistency));
+  if (!(c.adversarial_weight >= 0) || !std::isfinite(c.adversarial_weight))
+    throw std::invalid_argument(fmt::format("ModelConfig::adversarial_weight = {}: must be finite and ≥ 0", c.adversarial_weight));
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("TrainOptions::weight_decay = {}: must be finite and ≥ 0", o.weight_decay));
@@ -61,6 +63,50 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (!(o.input_noise >= 0) || !std::isfinite(o.input_noise))
     throw std::invalid_argument(fmt::format("TrainOptions::input_noise = {}: must be ≥ 0", o.input_noise));
 }
+
+constexpr const char* kCriticPrefix = "training.critic.";
+
+// The model and its critic as one module, for a checkpoint: the critic's parameters under
+// kCriticPrefix. Both are the trainer's own (not const), which loading writes through.
+class WithCritic : public nn::Module<float> {
+ public:
+  WithCritic(const nn::Module<float>& model, const nn::Module<float>& critic) : model_(model), critic_(critic) {}
+  void collect(const std::string& prefix, nn::ConstNamedParameters<float>& out) const override {
+    model_.collect(prefix, out);
+    critic_.collect(prefix + kCriticPrefix, out);
+  }
+
+ private:
+  const nn::Module<float>& model_;
+  const nn::Module<float>& critic_;
+};
+
+// The model's optimizer and the critic's as one, for a checkpoint: their states side by side (the
+// critic's named after its parameters' checkpoint names), and one step count, which both share.
+template <typename Optimizer>
+class WithCriticOptimizer {
+ public:
+  WithCriticOptimizer(const Optimizer& model, const nn::Adam<float>& critic) : model_(model), critic_(critic) {}
+  std::vector<std::pair<std::string, const ad::Tensor<float>*>> state() const {
+    auto all = model_.state();
+    for (const auto& entry : critic_.state()) all.push_back(entry);
+    return all;
+  }
+  std::vector<std::pair<std::string, ad::Tensor<float>*>> state() {
+    std::vector<std::pair<std::string, ad::Tensor<float>*>> out;
+    for (const auto& [name, t] : std::as_const(*this).state()) out.emplace_back(name, const_cast<ad::Tensor<float>*>(t));
+    return out;
+  }
+  long step_count() const { return model_.step_count(); }
+  void set_step_count(long t) {
+    const_cast<Optimizer&>(model_).set_step_count(t);
+    const_cast<nn::Adam<float>&>(critic_).set_step_count(t);
+  }
+
+ private:
+  const Optimizer& model_;
+  const nn::Adam<float>& critic_;
+};
 
 }  // namespace
 
@@ -107,6 +153,12 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
   if (held_out_) validation_clips_ = spread(held_out_->grid(static_cast<int>(config.frames)), kValidationClips);
   if (config.position_weight > 0)
     positions_ = std::make_unique<PositionLoss<float>>(data.stats, position_std(data.train, data.stats));
+  if (config.adversarial_weight > 0) {
+    critic_ = std::make_unique<Critic<float>>(config.dims, rng_);
+    typename nn::Adam<float>::Options a;
+    a.lr = options.lr;
+    critic_optimizer_ = std::make_unique<nn::Adam<float>>(critic_parameters(), a);
+  }
   X_.resize(config.frames * options.batch, config.dims);
   target_.resize(config.frames * options.batch, config.dims);
   prior_.resize(options.batch, config.latent);
@@ -160,22 +212,28 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
       return codes_;
     };
   }
+  if (critic_) critic_->place_on(tape_, /*requires_grad=*/false);  // this loss trains the decoders, not it
   const ad::Index clips = X.rows() / config_.frames;
-  const Losses<float> l =
-      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather, positions_.get());
+  const Losses<float> l = wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode,
+                                   gather, {positions_.get(), critic_.get()});
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
-  float parts[4] = {l.reconstruction.value()(0, 0), value_of(l.velocity), value_of(l.position), value_of(l.consistency)};
+  constexpr std::size_t kParts = 7;
+  float parts[kParts] = {l.reconstruction.value()(0, 0), value_of(l.velocity), value_of(l.position),
+                         value_of(l.consistency), value_of(l.adversarial), value_of(l.second_reconstruction),
+                         value_of(l.second)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
-    out.position = parts[2], out.consistency = parts[3];
+    out.position = parts[2], out.consistency = parts[3], out.adversarial = parts[4];
+    out.second_reconstruction = parts[5];
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
-                config_.position_weight * out.position + config_.latent_consistency * out.consistency;
+                config_.position_weight * out.position + config_.latent_consistency * out.consistency +
+                config_.adversarial_weight * out.adversarial + double(parts[6]);
     out.exchange_seconds = ranks_.take_seconds();
   };
   if (!train) {
@@ -190,7 +248,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   model_.zero_grad();
   model_.take_grads();
   nn::NamedParameters<float> params = model_.parameters();
-  sum_over_ranks(params, parts, 4);
+  sum_over_ranks(params, parts, kParts);
   finish();
   if (!std::isfinite(out.total))
     throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
@@ -210,8 +268,35 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
         o.step();
       },
       optimizer_);
+  if (critic_) out.critic = critic_step(l, target, clips, masks);
   out.update_seconds = seconds_since(phase_start);
   return out;
+}
+
+nn::NamedParameters<float> Trainer::critic_parameters() {
+  nn::NamedParameters<float> named;
+  for (auto& [name, p] : critic_->parameters()) named.emplace_back(kCriticPrefix + name, p);
+  return named;
+}
+
+double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& real, ad::Index clips,
+                            std::mt19937_64& masks) {
+  critic_tape_.clear();
+  critic_->place_on(critic_tape_);
+  const ad::Var<float> target = critic_tape_.constant(real);
+  ad::Var<float> loss = critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks);
+  if (l.second_decoded.is_live())
+    loss = loss + critic_loss(*critic_, critic_tape_.constant(l.second_decoded.value()), target, clips, &masks);
+  if (!shard_.whole()) loss = ad::scale(loss, double(shard_.count) / double(shard_.total));  // this rank's part
+  critic_tape_.backward(loss);
+  critic_->zero_grad();
+  critic_->take_grads();
+  nn::NamedParameters<float> params = critic_parameters();
+  float value = loss.value()(0, 0);
+  sum_over_ranks(params, &value, 1);
+  critic_optimizer_->set_lr(lr());
+  critic_optimizer_->step();
+  return value;
 }
 
 void Trainer::sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count) {
@@ -296,7 +381,12 @@ std::map<std::string, std::string> Trainer::metadata() const {
 void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {
   std::map<std::string, std::string> meta = metadata();
   meta.insert(extra.begin(), extra.end());
-  std::visit([&](const auto& o) { nn::save_checkpoint(path, model_, o, rng_, meta); }, optimizer_);
+  std::visit(
+      [&](const auto& o) {
+        if (!critic_) return nn::save_checkpoint(path, model_, o, rng_, meta);
+        nn::save_checkpoint(path, WithCritic(model_, *critic_), WithCriticOptimizer(o, *critic_optimizer_), rng_, meta);
+      },
+      optimizer_);
 }
 
 std::vector<std::string> Trainer::resume(const std::string& path) {
@@ -362,7 +452,14 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
         "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "
         "data (its folder, subjects, actions and mirror images) to continue it",
         path, field("actions")));
-  std::visit([&](auto& o) { nn::load_checkpoint(path, model_, o, rng_); }, optimizer_);
+  std::visit(
+      [&](auto& o) {
+        if (!critic_) return void(nn::load_checkpoint(path, model_, o, rng_));
+        WithCritic both(model_, *critic_);
+        WithCriticOptimizer optimizers(o, *critic_optimizer_);
+        nn::load_checkpoint(path, both, optimizers, rng_);
+      },
+      optimizer_);
   return changed;
 }
 
@@ -375,6 +472,8 @@ void Trainer::check_ranks_agree() {
     for (std::size_t k = 0; k < n; ++k) hash = (hash ^ static_cast<const unsigned char*>(bytes)[k]) * 1099511628211ULL;
   };
   for (const auto& [name, p] : model_.parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
+  if (critic_)
+    for (const auto& [name, p] : critic_->parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
   std::ostringstream generator;
   generator << rng_;
   const std::string text = fmt::format("{} {} {} {}", step_count(), generator.str(), data_.stats.to_json(),

@@ -11,6 +11,11 @@
 //   }
 //   trainer.save("run/last.safetensors");       // weights, optimizer, step, generator, config, statistics
 //
+// With config.adversarial_weight > 0 the trainer also holds the critic (critic.hpp) and its own Adam,
+// stepped alternately with the model: the model's step sees the critic as it is, then the critic
+// steps on that step's decoded clips. Both travel in the checkpoint (the critic's tensors under
+// "training.critic.", which loading the weights alone skips).
+//
 // Every random draw of a run (clips and prior samples) comes from one generator that the checkpoint
 // stores, so a run resumed from a checkpoint continues exactly as if it had not stopped. The dropout
 // masks of step s come from a generator seeded by (seed, s) alone, so they need no stored state.
@@ -65,6 +70,9 @@ struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
   double position = 0;     // the joint-position term, unweighted (0 when config.position_weight is 0)
   double consistency = 0;  // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
+  double adversarial = 0;  // the decoder's LSGAN term, unweighted (0 without a critic)
+  double critic = 0;       // the critic's own loss at this step, before its update (0 without a critic)
+  double second_reconstruction = 0;  // the second decoder's (0 without config.dual_decoder)
   double grad_norm = 0;  // before clipping (0 when not training)
   double lr = 0;
   double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)
@@ -135,6 +143,11 @@ class Trainer {
   void draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const;
   // Sums the ranks' gradients and their parts of the losses, in one message.
   void sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count);
+  // One Adam step of the critic on this step's decoded clips (constants) against the real ones;
+  // returns its loss.
+  double critic_step(const Losses<float>& l, const ad::Tensor<float>& real, ad::Index clips, std::mt19937_64& masks);
+  // The critic's parameters under their checkpoint names, "training.critic.conv1.weight", …
+  nn::NamedParameters<float> critic_parameters();
 
   ModelConfig config_;
   TrainOptions options_;
@@ -146,6 +159,9 @@ class Trainer {
   std::vector<Clip> validation_clips_;
   std::unique_ptr<ClipSampler> held_out_;
   std::unique_ptr<PositionLoss<float>> positions_;  // when config.position_weight > 0
+  std::unique_ptr<Critic<float>> critic_;            // when config.adversarial_weight > 0, with:
+  std::unique_ptr<nn::Adam<float>> critic_optimizer_;
+  ad::Tape<float> critic_tape_;
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
   ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step

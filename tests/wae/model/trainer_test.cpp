@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/checkpoint.hpp"
 #include "nn/schedule.hpp"
 #include "wae/model/trainer.hpp"
 #include "wae/motion/synthetic.hpp"
@@ -246,4 +247,37 @@ TEST_F(TrainerOptions, ThePositionTermJoinsTheLoss) {
   EXPECT_EQ(l.reconstruction, p.reconstruction);  // the same weights and batch before the first update
   EXPECT_NEAR(l.total, l.reconstruction + c.mmd_weight * l.mmd + 5 * l.position, 1e-6 * l.total);
   EXPECT_NE(weights(with), weights(plain));
+}
+
+// With a critic, a step reports both players' losses (total holds the decoder's, weighted), and
+// a run resumed from step 3 continues as the straight run: the critic's weights and its Adam's
+// moments travel in the checkpoint. Its weights alone load into the model without the critic.
+TEST_F(TrainerOptions, ACriticRunResumesExactly) {
+  wae::ModelConfig c = config(0.2);  // dropout: the critic's masks come from the step's generator
+  c.adversarial_weight = 0.5;
+  c.dual_decoder = true;
+  const std::string path = dir_ + "/critic.safetensors";
+  wae::Trainer straight(c, options(), *data_);
+  const wae::StepLosses l = straight.step();
+  EXPECT_GT(l.adversarial, 0);
+  EXPECT_GT(l.critic, 0);
+  EXPECT_GT(l.second_reconstruction, 0);
+  EXPECT_GT(l.total, l.reconstruction + c.mmd_weight * l.mmd + 0.5 * l.adversarial + l.second_reconstruction);
+  const std::vector<double> all = losses(straight, 5);
+  wae::Trainer first(c, options(), *data_);
+  losses(first, 3);
+  first.save(path);
+  wae::Trainer second(c, options(), *data_);
+  second.resume(path);
+  const std::vector<double> rest = losses(second, 3);
+  EXPECT_EQ(rest, std::vector<double>(all.begin() + 8, all.end()));
+  EXPECT_EQ(weights(second), weights(straight));
+  // Had the critic not been restored, the decoders' gradients (through its term) would differ above.
+  const nn::SafetensorsFile file = nn::read_safetensors(path);
+  EXPECT_NE(file.find("training.critic.conv1.weight"), nullptr);
+  EXPECT_NE(file.find("optimizer.exp_avg.training.critic.score.bias"), nullptr);
+  std::mt19937_64 unused(0);
+  wae::SequentialWAE<float> model(c, unused);
+  nn::load_parameters(path, model);
+  EXPECT_EQ(model.encoder.weight_ih.value, first.model().encoder.weight_ih.value);
 }
