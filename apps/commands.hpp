@@ -8,6 +8,7 @@
 
 #include "apps/data_source.hpp"
 #include "apps/option_checks.hpp"
+#include "wae/evaluation/prediction.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/trainer.hpp"
@@ -86,17 +87,11 @@ void add_code_fit_options(CLI::App& command, wae::CodeFitOptions& fit, long& sta
 
 // predict: Martinez et al.'s test windows of the test subjects, continued by the manifold.
 struct PredictArgs {
-  // The checkpoint's actions; the fit's rate and the motion's scale chosen on the validation
-  // subject S6 (docs/applications.md).
-  PredictArgs() { data.actions = "", fit.lr = 0.01; }
+  PredictArgs() { data.actions = ""; }  // the checkpoint's actions
   DataOptions data;
   std::string checkpoint;
   std::string out = "out/predict";
-  std::uint64_t seed = 1;
-  long observed = 40;  // K of the model's T frames seen (1.6 s of 2 s)
-  long starts = 4;     // the encoder's code and 3 prior draws a window
-  wae::CodeFitOptions fit;
-  double motion_scale = 0.5;  // anchored: the last observed frame plus α times the decoder's motion
+  wae::PredictionOptions prediction;  // K, the starts, the fit and α (wae/evaluation/prediction.hpp)
   long every = 5;      // filmstrip: one figure each `every` frames
   bool json = false;
   bool view = false;

@@ -1,28 +1,19 @@
-// motion-wae predict: the manifold as a predictor of motion. For each of Martinez et al.'s eight
-// test windows of each action of the test subject, the code whose decoding matches the window's
-// last K observed frames is found by Adam on z through the frozen decoder (wae/model/code_fit.hpp);
-// the decoding's last T − K frames are the prediction. It is scored by the field's Euler-angle
-// error at 80, 160, 320 and 400 ms beside the zero-velocity baseline (the last observed frame held),
-// computed by the same code. Two readings of the decoding are reported, each on its own:
-//   model:    the decoded frames K … T − 1 as they are;
-//   anchored: the same frames shifted (in normalized units) by the gap between the last observed
-//             frame and its decoding, so that the prediction starts where the motion is: the
-//             zero-velocity baseline plus the decoder's motion from that frame on, scaled by
-//             --motion-scale α (x_{K−1} + α (y_t − y_{K−1}); α = 1 the plain shift, α = 0 the
-//             baseline itself).
+// motion-wae predict: the manifold as a predictor of motion (wae/evaluation/prediction.hpp). For each
+// of Martinez et al.'s eight test windows of each action of the test subject, a code is fitted to
+// the window's last K observed frames, and its decoding's last T − K frames, read as they are
+// ("model") and anchored to the last observed frame ("anchored"), are scored by the field's
+// Euler-angle error at 80, 160, 320 and 400 ms beside zero-velocity, with each action's worst window.
 
+#include <algorithm>
 #include <filesystem>
-#include <map>
-#include <random>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
 #include "nn/io/atomic_file.hpp"
-#include "wae/model/code_fit.hpp"
+#include "wae/evaluation/prediction.hpp"
 #include "wae/motion/bvh.hpp"
-#include "wae/evaluation/euler_error.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "wae/motion/synthetic.hpp"
 #include "wae/pictures/filmstrip.hpp"
@@ -33,22 +24,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One subject's action: its eight windows and what each method predicted for them ([F, 99] raw).
-struct Case {
-  std::string name;  // "walking", or "S5/walking" when several subjects are tested
-  std::vector<wae::TestWindow> windows;
-  std::vector<wae::Frames> model, anchored;
-  std::vector<double> fit_error;  // each window's seen-frame distance after the fit
-  std::vector<int> start;         // each window's winning start (0: the encoder's code)
-};
-
 // The Martinez windows of every test subject × action that has both sub-sequences; the others are
 // named in `skipped`.
-std::vector<Case> test_cases(const PredictArgs& a, const std::vector<std::string>& actions, int future,
+std::vector<wae::PredictionCase> test_cases(const PredictArgs& a, const std::vector<std::string>& actions, int future,
                              std::vector<std::string>& skipped) {
   const std::string root = data_root(a.data);
   const std::vector<int> subjects = parse_subjects("--test-subjects", a.data.test);
-  std::vector<Case> cases;
+  std::vector<wae::PredictionCase> cases;
   for (int subject : subjects)
     for (const std::string& action : actions) {
       // An action without files is skipped, not an error (the loader throws when it finds nothing
@@ -66,7 +48,7 @@ std::vector<Case> test_cases(const PredictArgs& a, const std::vector<std::string
         skipped.push_back(fmt::format("S{}/{}", subject, action));
         continue;
       }
-      cases.push_back({name, wae::martinez_test_windows(two, future), {}, {}, {}, {}});
+      cases.push_back({name, wae::martinez_test_windows(two, future)});
     }
   if (cases.empty())
     throw std::runtime_error(fmt::format("{}: no test subject ({}) has sub-sequences 1 and 2 of any action of {}", root,
@@ -95,11 +77,11 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
   cmd.add_option("--checkpoint", a.checkpoint, "a trained model")->required()->check(CLI::ExistingFile);
   add_data_options(cmd, a.data);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
-  cmd.add_option("--seed", a.seed, "random seed (the prior's starts)")->capture_default_str();
-  cmd.add_option("--observed", a.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
+  cmd.add_option("--seed", a.prediction.seed, "random seed (the prior's starts)")->capture_default_str();
+  cmd.add_option("--observed", a.prediction.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
       ->check(at_least(1))->capture_default_str();
-  add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
-  cmd.add_option("--motion-scale", a.motion_scale,
+  add_code_fit_options(cmd, a.prediction.fit, a.prediction.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
+  cmd.add_option("--motion-scale", a.prediction.motion_scale,
                  "anchored reading: the last observed frame plus this times the decoder's motion from it")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
@@ -109,105 +91,79 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
 
 int run_predict(const PredictArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const long T = m.config.frames, K = a.observed, F = T - K, S = a.starts;
+  const wae::PredictionOptions& o = a.prediction;
+  const long T = m.config.frames, K = o.observed, F = T - K;
   if (K >= T)
     throw CLI::ValidationError("--observed", fmt::format("{} leaves nothing to predict: the model's clips are {} frames", K, T));
   if (K > 50) throw CLI::ValidationError("--observed", fmt::format("{}: Martinez's windows observe 50 frames", K));
   const std::vector<std::string> actions = a.data.actions.empty() ? m.actions : parse_actions(a.data.actions);
   std::vector<std::string> skipped;
-  std::vector<Case> cases = test_cases(a, actions, int(F), skipped);
+  const std::vector<wae::PredictionCase> cases = test_cases(a, actions, int(F), skipped);
   if (!skipped.empty())
     fmt::print(stderr, "note: no Martinez windows (sub-sequence 1 or 2 missing) for {}\n", fmt::join(skipped, ", "));
+  const wae::PredictionResult r = wae::predict_windows(m, cases, o);
 
-  // Every window of every case in one fit: its seen frames, and its starts.
-  std::vector<wae::Frames> clips, seen, padded;
-  for (const Case& c : cases)
-    for (const wae::TestWindow& w : c.windows) {
-      const wae::Frames observed = m.stats.normalize(w.observed.bottomRows(K));  // [K, D]
-      wae::Frames clip = wae::Frames::Zero(T, m.config.dims), mask = clip;
-      clip.topRows(K) = observed;
-      mask.topRows(K).setOnes();
-      clips.push_back(clip);
-      seen.push_back(mask);
-      clip.bottomRows(F) = observed.bottomRows(1).replicate(F, 1);
-      padded.push_back(clip);
-    }
-  const long N = long(clips.size());
-  std::mt19937_64 rng(a.seed);
-  const wae::CodeFit fit = wae::fit_codes(m, clips, seen, wae::encoder_and_prior_starts(m, padded, S, rng), a.fit);
-  const std::vector<wae::Frames> decoded = m.decode_normalized(fit.z);
-
-  long n = 0;
-  for (Case& c : cases)
-    for (size_t k = 0; k < c.windows.size(); ++k, ++n) {
-      const wae::Frames& y = decoded[size_t(n)];
-      const wae::Frames motion = y.bottomRows(F).rowwise() - y.row(K - 1);
-      c.model.push_back(m.stats.unnormalize(y.bottomRows(F)));
-      c.anchored.push_back(m.stats.unnormalize(wae::Frames((a.motion_scale * motion).rowwise() + clips[size_t(n)].row(K - 1))));
-      c.fit_error.push_back(fit.seen_error[size_t(n)]);
-      c.start.push_back(fit.start[size_t(n)]);
-    }
-
-  // The errors, per case and averaged over the cases.
+  // The errors, per case and averaged over the cases, and each case's worst window at the last frame.
   const std::vector<int> frames = horizons(int(F));
   std::vector<int> ms;
   for (int f : frames) ms.push_back((f + 1) * 40);
   nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"observed", K}, {"predicted", F},
-                      {"starts", S}, {"iterations", a.fit.iterations}, {"lr", a.fit.lr},
-                      {"prior_weight", a.fit.prior_weight}, {"motion_scale", a.motion_scale}, {"horizons_ms", ms},
+                      {"starts", o.starts}, {"iterations", o.fit.iterations}, {"lr", o.fit.lr},
+                      {"prior_weight", o.fit.prior_weight}, {"motion_scale", o.motion_scale}, {"horizons_ms", ms},
                       {"per_action", nlohmann::json::object()}};
   const char* methods[] = {"zero_velocity", "model", "anchored"};
-  std::map<std::string, Eigen::VectorXd> mean;
-  for (const char* method : methods) mean[method] = Eigen::VectorXd::Zero(F);
   fmt::print("Euler-angle error of Martinez et al.'s test windows of {} ({} observed frames of each, the last {} used;\n"
              "{} predicted): zero-velocity holds the last observed frame; model decodes the fitted code; anchored\n"
              "shifts that decoding to start at the last observed frame{}\n",
-             a.data.test, 50, K, F, a.motion_scale == 1 ? "" : fmt::format(", its motion scaled by {}", a.motion_scale));
+             a.data.test, 50, K, F, o.motion_scale == 1 ? "" : fmt::format(", its motion scaled by {}", o.motion_scale));
   fmt::print("{:<18} {:<14}", "action", "method");
   for (int t : ms) fmt::print(" {:>7}", fmt::format("{} ms", t));
-  fmt::print("\n");
-  for (const Case& c : cases) {
-    const Eigen::VectorXd errors[] = {wae::mean_euler_error(c.windows, wae::zero_velocity(c.windows)),
-                                      wae::mean_euler_error(c.windows, c.model), wae::mean_euler_error(c.windows, c.anchored)};
+  fmt::print("   worst window at {} ms (zero-velocity there)\n", F * 40);
+  for (const wae::PredictedCase& c : r.cases) {
     nlohmann::json& cj = j["per_action"][c.name];
     double fit_error = 0;
-    for (double e : c.fit_error) fit_error += e / double(c.fit_error.size());
-    cj = {{"windows", c.windows.size()}, {"seen_frame_error", fit_error},
+    for (double e : c.seen_error) fit_error += e / double(c.seen_error.size());
+    cj = {{"windows", c.model.size()}, {"seen_frame_error", fit_error},
           {"encoder_start_won", std::count(c.start.begin(), c.start.end(), 0)}};
     for (int k = 0; k < 3; ++k) {
-      cj[methods[k]] = at(errors[k], frames);
-      cj[std::string(methods[k]) + "_every_frame"] = std::vector<double>(errors[k].data(), errors[k].data() + F);
-      mean[methods[k]] += errors[k] / double(cases.size());
+      const Eigen::VectorXd& e = c.error.of(methods[k]);
+      const wae::WorstWindow w = c.worst(methods[k]);
+      cj[methods[k]] = at(e, frames);
+      cj[std::string(methods[k]) + "_every_frame"] = std::vector<double>(e.data(), e.data() + F);
+      cj[std::string(methods[k]) + "_worst_window"] = {{"window", w.index}, {"error", w.error},
+                                                       {"zero_velocity", w.zero_velocity}};
       fmt::print("{:<18} {:<14}", k == 0 ? c.name : "", methods[k]);
-      for (double e : at(errors[k], frames)) fmt::print(" {:>7.3f}", e);
-      fmt::print("\n");
+      for (double v : at(e, frames)) fmt::print(" {:>7.3f}", v);
+      fmt::print("   #{} {:.3f} ({:.3f})\n", w.index, w.error, w.zero_velocity);
     }
   }
-  if (cases.size() > 1) {
+  if (r.cases.size() > 1) {
     for (int k = 0; k < 3; ++k) {
-      j["mean"][methods[k]] = at(mean[methods[k]], frames);
+      j["mean"][methods[k]] = at(r.mean.of(methods[k]), frames);
       fmt::print("{:<18} {:<14}", k == 0 ? "mean" : "", methods[k]);
-      for (double e : at(mean[methods[k]], frames)) fmt::print(" {:>7.3f}", e);
+      for (double v : at(r.mean.of(methods[k]), frames)) fmt::print(" {:>7.3f}", v);
       fmt::print("\n");
     }
   }
-  double seen_error = 0;
-  for (double e : fit.seen_error) seen_error += e / double(N);
-  j["seen_frame_error"] = seen_error;
+  long windows = 0;
+  for (const wae::PredictedCase& c : r.cases) windows += long(c.model.size());
+  j["seen_frame_error"] = r.seen_error;
   fmt::print("the fit: {} windows x {} starts, {} Adam steps (lr {}), seen-frame error {:.4f} (the training loss's units)\n",
-             N, S, a.fit.iterations, a.fit.lr, seen_error);
+             windows, o.starts, o.fit.iterations, o.fit.lr, r.seen_error);
 
   // The first window of each case, seen then predicted, beside the truth: text, BVH and one filmstrip.
   fs::create_directories(a.out);
   std::vector<wae::FilmstripRow> rows;
   wae::ViewerLayout layout{fmt::format("the first window of each action: {} frames seen, then predicted", K), {}};
-  for (const Case& c : cases) {
+  for (size_t n = 0; n < cases.size(); ++n) {
+    const wae::PredictionCase& c = cases[n];
+    const wae::PredictedCase& p = r.cases[n];
     std::string base = c.name;
     std::replace(base.begin(), base.end(), '/', '_');
     const wae::TestWindow& w = c.windows.front();
     const wae::Frames seen_raw = w.observed.bottomRows(K);
     for (const auto& [kind, future] : {std::pair<const char*, const wae::Frames*>{"truth", &w.future},
-                                       {"anchored", &c.anchored.front()}, {"model", &c.model.front()}}) {
+                                       {"anchored", &p.anchored.front()}, {"model", &p.model.front()}}) {
       wae::Frames motion(T, wae::kFrameDims);
       motion << seen_raw, *future;
       const std::string name = fmt::format("{}_{}", base, kind);
@@ -218,10 +174,10 @@ int run_predict(const PredictArgs& a) {
       layout.rows.back().clips.push_back({name + ".bvh", kind, K});
     }
   }
-  wae::FilmstripOptions o;
-  o.every = int(a.every);
+  wae::FilmstripOptions strip_options;
+  strip_options.every = int(a.every);
   const std::string strip = (fs::path(a.out) / "predictions.png").string();
-  wae::write_filmstrip(strip, rows, o);
+  wae::write_filmstrip(strip, rows, strip_options);
   const std::string path = (fs::path(a.out) / "prediction.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("filmstrip   {} (the predicted frames on grey)\nresults     {}; each action's first window as "
