@@ -21,7 +21,7 @@ std::string with_flags(const std::string& message) {
     if (!has_value) out += flag;
     else if (key == "dims") out += "the data's " + value + " dims";
     else if (key == "momentum") out += "momentum " + value + " (no option: the optimizer's)";
-    else if (key == "residual" || key == "dual_decoder") out += value == "true" ? flag : "--no-" + flag.substr(2);
+    else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples") out += value == "true" ? flag : "--no-" + flag.substr(2);
     else if (key == "fused") out += flag + (value == "true" ? " 1" : " 0");
     else out += flag + " " + value;
   }

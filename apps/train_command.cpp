@@ -71,6 +71,7 @@ std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   if (c.adversarial_weight > 0) {
     terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
     terms.push_back({"train_critic", &wae::StepLosses::critic});
+    if (c.adversarial_samples) terms.push_back({"train_adversarial_samples", &wae::StepLosses::adversarial_samples});
   }
   return terms;
 }
@@ -135,6 +136,10 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
                  "the weight of a critic's LSGAN term (a 1-D convolution over time trained alternately with its own "
                  "Adam; Jang & Lee's: 0.001)")
       ->check(at_least(0))->capture_default_str();
+  cmd.add_flag("--adversarial-samples,!--no-adversarial-samples", c.adversarial_samples,
+               "the critic also judges the decodings of prior draws, which the decoder learns to pass as real "
+               "(Jang & Lee's: reconstructions only)")
+      ->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
   cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();

@@ -10,8 +10,9 @@
 # residual decoder; -pos<W> adds the joint-position term at weight W; -lc the latent consistency
 # term at the anchor's weight 0.001, -lc01 at 0.1; -dual the second decoder of the other form (the
 # commands decode with the first: res-pos5-dual and base-pos5-dual train the same pair of decoders
-# and are scored through either); -adv the critic at weight 0.001, -adv01 at 0.01; "anchor" is Jang
-# & Lee's combination: both decoders, positions at 5, consistency and critic at 0.001.
+# and are scored through either); -adv the critic at weight 0.001, -adv01 at 0.01; -advs01 and
+# -advs1 the critic judging the prior draws' decodings too, at 0.01 and 0.1; "anchor" is Jang &
+# Lee's combination: both decoders, positions at 5, consistency and critic at 0.001.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,6 +37,8 @@ declare -A extra=(
   [base-pos5-dual]="--no-residual --position-weight 5 --dual-decoder"
   [res-pos5-adv]="--residual --position-weight 5 --adversarial-weight 0.001"
   [res-pos5-adv01]="--residual --position-weight 5 --adversarial-weight 0.01"
+  [res-pos5-advs01]="--residual --position-weight 5 --adversarial-weight 0.01 --adversarial-samples"
+  [res-pos5-advs1]="--residual --position-weight 5 --adversarial-weight 0.1 --adversarial-samples"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}

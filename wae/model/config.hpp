@@ -30,6 +30,8 @@ struct ModelConfig {
   // with the same terms; the commands decode with the first (model.hpp). The anchor's: both.
   bool dual_decoder = false;
   double adversarial_weight = 0;  // the weight of the critic's LSGAN term (critic.hpp); the anchor's: 0.001
+  // The critic also judges the decodings of the batch's prior draws (the anchor's: reconstructions only)
+  bool adversarial_samples = false;
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
@@ -37,7 +39,8 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
           {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
           {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
-          {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight}};
+          {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
+          {"adversarial_samples", c.adversarial_samples}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -72,6 +75,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);  // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
   if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
+  if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);  // likewise
   check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
   check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
   check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));

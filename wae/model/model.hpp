@@ -14,7 +14,8 @@
 //             (+ β · the same distance between frame-to-frame differences, with config.velocity_weight β)
 //             (+ config.position_weight · the distance of the joints' positions, position_loss.hpp)
 //             (+ config.latent_consistency · mean |E(D(z)) − z|: the decoded clip encodes back to its code)
-//             (+ config.adversarial_weight · the critic's LSGAN term, critic.hpp)
+//             (+ config.adversarial_weight · the critic's LSGAN term, critic.hpp; with
+//              config.adversarial_samples also of the first decoder's decodings of the prior draws)
 //   dual:     with config.dual_decoder, a second decoder of the other form (residual when the first
 //             is not), with its own h_0 layer, GRU cell and readout, decodes the same z; the loss
 //             adds its own terms above (all but the MMD). decode() is the first's: the commands'.
@@ -245,6 +246,8 @@ struct Losses {
   ad::Var<T> second;                 // the second decoder's weighted terms, all of them, in total
   ad::Var<T> z;                      // the codes [B, Z]
   ad::Var<T> decoded, second_decoded;  // Y [T·B, D] of each decoder (what the critic is trained on)
+  ad::Var<T> sampled;     // the prior draws decoded [T·B, D], with config.adversarial_samples
+  ad::Var<T> adversarial_samples;  // the critic's term of those, [1, 1]
 };
 
 // What some terms need besides the model: the joint-position term's constants when
@@ -317,6 +320,13 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     l.second = decoder_terms(l.second_decoded, other);
     l.second_reconstruction = other.reconstruction;
     l.total = l.total + l.second;
+  }
+  if (c.adversarial_weight > 0 && c.adversarial_samples) {
+    // This rank's clips' draws: the prior holds the whole batch's.
+    const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
+    l.sampled = model.decode(draws, frames);
+    l.adversarial_samples = part(adversarial_loss(*context.critic, l.sampled, batch, mode.training ? mode.masks : nullptr));
+    l.total = l.total + ad::scale(l.adversarial_samples, c.adversarial_weight);
   }
   return l;
 }

@@ -48,6 +48,8 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("ModelConfig::latent_consistency = {}: must be finite and ≥ 0", c.latent_consistency));
   if (!(c.adversarial_weight >= 0) || !std::isfinite(c.adversarial_weight))
     throw std::invalid_argument(fmt::format("ModelConfig::adversarial_weight = {}: must be finite and ≥ 0", c.adversarial_weight));
+  if (c.adversarial_samples && !(c.adversarial_weight > 0))
+    throw std::invalid_argument("ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("TrainOptions::weight_decay = {}: must be finite and ≥ 0", o.weight_decay));
@@ -219,10 +221,10 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
-  constexpr std::size_t kParts = 7;
+  constexpr std::size_t kParts = 8;
   float parts[kParts] = {l.reconstruction.value()(0, 0), value_of(l.velocity), value_of(l.position),
                          value_of(l.consistency), value_of(l.adversarial), value_of(l.second_reconstruction),
-                         value_of(l.second)};
+                         value_of(l.second), value_of(l.adversarial_samples)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
@@ -230,10 +232,10 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const auto finish = [&] {
     out.reconstruction = parts[0];
     out.position = parts[2], out.consistency = parts[3], out.adversarial = parts[4];
-    out.second_reconstruction = parts[5];
+    out.second_reconstruction = parts[5], out.adversarial_samples = parts[7];
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
                 config_.position_weight * out.position + config_.latent_consistency * out.consistency +
-                config_.adversarial_weight * out.adversarial + double(parts[6]);
+                config_.adversarial_weight * (out.adversarial + out.adversarial_samples) + double(parts[6]);
     out.exchange_seconds = ranks_.take_seconds();
   };
   if (!train) {
@@ -285,8 +287,8 @@ double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& rea
   critic_->place_on(critic_tape_);
   const ad::Var<float> target = critic_tape_.constant(real);
   ad::Var<float> loss = critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks);
-  if (l.second_decoded.is_live())
-    loss = loss + critic_loss(*critic_, critic_tape_.constant(l.second_decoded.value()), target, clips, &masks);
+  for (const ad::Var<float>& fake : {l.second_decoded, l.sampled})
+    if (fake.is_live()) loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks);
   if (!shard_.whole()) loss = ad::scale(loss, double(shard_.count) / double(shard_.total));  // this rank's part
   critic_tape_.backward(loss);
   critic_->zero_grad();

@@ -71,6 +71,7 @@ struct StepLosses {
   double position = 0;     // the joint-position term, unweighted (0 when config.position_weight is 0)
   double consistency = 0;  // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
   double adversarial = 0;  // the decoder's LSGAN term, unweighted (0 without a critic)
+  double adversarial_samples = 0;  // the same of the prior draws' decodings (config.adversarial_samples)
   double critic = 0;       // the critic's own loss at this step, before its update (0 without a critic)
   double second_reconstruction = 0;  // the second decoder's (0 without config.dual_decoder)
   double grad_norm = 0;  // before clipping (0 when not training)

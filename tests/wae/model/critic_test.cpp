@@ -108,6 +108,7 @@ TEST(Critic, WholeLossWithBothDecodersAndTheCriticAgreesWithJets) {
   config.dual_decoder = true;
   config.adversarial_weight = 0.5;
   config.latent_consistency = 0.3;
+  config.adversarial_samples = true;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   wae::Critic<double> reference_critic(config.dims, rng);
@@ -130,6 +131,32 @@ TEST(Critic, WholeLossWithBothDecodersAndTheCriticAgreesWithJets) {
   options.jacobian_max_entries = 0;
   const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
   EXPECT_TRUE(r.ok()) << r.summary();
+}
+
+// With adversarial_samples the critic's term of the prior draws' decodings joins the loss.
+TEST(Critic, TheSamplesTermJudgesThePriorDrawsDecodings) {
+  std::mt19937_64 rng(5);
+  const ad::Index B = 3, T = 8;
+  wae::ModelConfig config = tiny(T, true);
+  config.adversarial_weight = 0.5;
+  wae::SequentialWAE<double> model(config, rng);
+  wae::Critic<double> critic(config.dims, rng);
+  const M X = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  critic.place_on(tape);
+  const auto plain = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
+                                   {nullptr, &critic});
+  config.adversarial_samples = true;
+  model.config = config;
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {}, {nullptr, &critic});
+  const ad::Var<double> decoded = model.decode(tape.constant(prior), T);
+  ASSERT_TRUE(l.sampled.is_live());
+  EXPECT_EQ(l.sampled.value(), decoded.value());
+  const double term = wae::adversarial_loss(critic, decoded, B).value()(0, 0);
+  EXPECT_NEAR(l.adversarial_samples.value()(0, 0), term, 1e-15);
+  EXPECT_NEAR(l.total.value()(0, 0), plain.total.value()(0, 0) + 0.5 * term, 1e-12);
+  EXPECT_FALSE(plain.sampled.is_live());
 }
 
 // The second decoder is the other form: with a residual first decoder, it decodes as a model
