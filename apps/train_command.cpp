@@ -22,27 +22,13 @@
 #include "nn/checkpoint.hpp"
 #include "nn/distributed/communicator.hpp"
 #include "nn/io/folder_lock.hpp"
+#include "wae/model/run_folder.hpp"
 #include "wae/model/trainer.hpp"
 #include "wae/pictures/line_plot.hpp"
 
 namespace app {
 
 namespace {
-
-// `as` becomes a second name of `file`, replacing what it named in one step (rename). A hard link
-// costs no copy; a file system without them gets a copy. The link is made under a name of
-// AtomicFile's pattern, so one left by a killed run is removed as its temporary files are.
-void keep_as(const std::string& file, const std::string& as) {
-  // Already so (a run killed between the link and the new checkpoint): rename() of two names of
-  // one file does nothing and would leave the link behind.
-  if (std::filesystem::exists(as) && std::filesystem::equivalent(file, as)) return;
-  const std::string link = as + ".linked.tmp";
-  std::filesystem::remove(link);
-  std::error_code no_links;
-  std::filesystem::create_hard_link(file, link, no_links);
-  if (no_links) std::filesystem::copy_file(file, link);
-  std::filesystem::rename(link, as);
-}
 
 // "4", or "3 or 4" when the batch does not split evenly (nn::BatchShard).
 std::string clips_each(long batch, int ranks) {
@@ -213,11 +199,7 @@ int run_train(const TrainArgs& a) {
   }
   trainer.check_ranks_agree();  // each rank read the data and the checkpoint on its own
 
-  const std::string last = (std::filesystem::path(a.out) / "last.safetensors").string();
-  const std::string previous = (std::filesystem::path(a.out) / "previous.safetensors").string();
-  const std::string diverged = (std::filesystem::path(a.out) / "diverged.safetensors").string();
-  const std::string final_path = (std::filesystem::path(a.out) / "final.safetensors").string();
-  const std::string best_path = (std::filesystem::path(a.out) / "best.safetensors").string();
+  const wae::RunFolder folder(a.out);
   const std::string csv = (std::filesystem::path(a.out) / "train_log.csv").string();
   const std::string png = (std::filesystem::path(a.out) / "loss.png").string();
   std::optional<TrainLog> log;
@@ -241,40 +223,20 @@ int run_train(const TrainArgs& a) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
   };
-  // The best validation so far, and its step: from best.safetensors when resuming (unless it comes
-  // from beyond the step resumed, a future that this run replaces). Rank 0 reads it and tells the
-  // others: --patience stops every rank at the same step.
-  double best_and_step[2] = {std::numeric_limits<double>::infinity(), double(trainer.step_count())};
-  if (root && !a.resume.empty() && std::filesystem::exists(best_path)) {
-    const nn::SafetensorsFile file = nn::read_safetensors(best_path);
-    const auto meta = file.metadata();
-    const auto it = meta.find("val_reconstruction");
-    const long step = nn::checkpoint_step(file);
-    if (it != meta.end() && step <= trainer.step_count()) {
-      best_and_step[0] = std::stod(it->second);
-      best_and_step[1] = double(step);
-    }
-  }
+  // The best validation so far, and its step: from best.safetensors when resuming. Rank 0 reads it
+  // and tells the others: --patience stops every rank at the same step.
+  const wae::BestValidation resumed =
+      root && !a.resume.empty() ? folder.resumed_best(trainer.step_count()) : wae::BestValidation{INFINITY, trainer.step_count()};
+  double best_and_step[2] = {resumed.value, double(resumed.step)};
   ranks.broadcast(best_and_step, 2);
-  double best = best_and_step[0];
-  long best_step = long(best_and_step[1]);
+  wae::Patience patience({best_and_step[0], long(best_and_step[1])}, a.patience, a.log_every);
   if (root && !trainer.has_validation())
     fmt::print(stderr, "note: no validation clips (--validation-subjects '{}': {} clips of {} frames; validation needs 2, "
                        "the MMD of one code is undefined): no best.safetensors, no --patience\n",
                a.data.validation, trainer.validation_clip_count(), config.frames);
   Progress progress(trainer.step_count(), a.steps, a.log_every);
-  // The rolling checkpoint keeps the one before it: when a step fails, the checkpoint written just
-  // before holds the very weights that failed, and the one before it is the last good one. The
-  // previous one is a second name (a hard link) of the last, given before the last is replaced, so
-  // that a run killed at any moment leaves a complete last.safetensors: there is no moment without one.
   auto save_last = [&] {
-    if (!root) return;
-    if (std::filesystem::exists(last)) keep_as(last, previous);
-    trainer.save(last);
-  };
-  // Good: some step ran on its weights and gave finite losses.
-  auto good = [&](const std::string& path) {
-    return std::filesystem::exists(path) && nn::checkpoint_step(nn::read_safetensors(path)) < trainer.step_count();
+    if (root) folder.save_last(trainer);
   };
   while (trainer.step_count() < a.steps) {
     wae::StepLosses l;
@@ -284,14 +246,7 @@ int run_train(const TrainArgs& a) {
       restore_signals();
       if (!root) return 3;
       progress.interrupt();
-      std::string kept = "No good checkpoint was written yet.";
-      if (std::filesystem::exists(last) && !good(last)) {
-        std::filesystem::rename(last, diverged);
-        if (good(previous)) std::filesystem::rename(previous, last);
-        kept += fmt::format(" The weights that failed are in {}.", diverged);
-      }
-      if (good(last)) kept = fmt::format("The last good checkpoint is {} (step {}).", last,
-                                         nn::checkpoint_step(nn::read_safetensors(last)));
+      const std::string kept = folder.recover(trainer.step_count());
       fmt::print(stderr, "error: {}; stopped. {}\n", e.what(), kept);
       return 3;
     }
@@ -309,16 +264,12 @@ int run_train(const TrainArgs& a) {
         log->append(row);
         curves->add(s, l, v);
       }
-      if (std::isfinite(v.reconstruction) && v.reconstruction < best) {
-        best = v.reconstruction;
-        best_step = s;
-        if (root) trainer.save(best_path, {{"val_reconstruction", fmt::format("{:.17g}", best)}});
-      }
-      if (a.patience > 0 && trainer.has_validation() && s - best_step >= a.patience * a.log_every) {
+      if (patience.improves(v.reconstruction, s) && root) folder.save_best(trainer, v.reconstruction);
+      if (trainer.has_validation() && patience.exhausted(s)) {
         if (root) {
           progress.interrupt();
           fmt::print("no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
-                     a.patience, best, best_step, s);
+                     a.patience, patience.best().value, patience.best().step, s);
         }
         break;
       }
@@ -331,18 +282,20 @@ int run_train(const TrainArgs& a) {
       if (s % a.checkpoint_every != 0) save_last();  // else saved just above
       if (root)
         fmt::print(stderr, "interrupted at step {}{}: saved {}; continue with --resume {}\n", s,
-                   ranks.size() > 1 ? fmt::format(" (all {} processes)", ranks.size()) : std::string(), last, last);
+                   ranks.size() > 1 ? fmt::format(" (all {} processes)", ranks.size()) : std::string(), folder.last(),
+                   folder.last());
       return 130;
     }
   }
   restore_signals();
   trainer.check_ranks_agree();  // the same sums gave every rank the same steps
   if (!root) return 0;
-  trainer.save(final_path);
-  std::filesystem::remove(previous);
+  folder.save_final(trainer);
   curves->write_png(png);
-  fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", final_path, csv, png);
-  if (std::isfinite(best)) fmt::print("best        {} (validation reconstruction {:.4f} at step {})\n", best_path, best, best_step);
+  fmt::print("checkpoint  {}\nlog         {}\ncurves      {}\n", folder.final_checkpoint(), csv, png);
+  if (std::isfinite(patience.best().value))
+    fmt::print("best        {} (validation reconstruction {:.4f} at step {})\n", folder.best(), patience.best().value,
+               patience.best().step);
   return 0;
 }
 
