@@ -1,6 +1,7 @@
 #include "nn/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -20,6 +21,19 @@ namespace {
 constexpr std::size_t kBufferSize = std::size_t(1) << 20;  // large writes go straight through
 
 std::string system_reason() { return std::strerror(errno); }
+
+// Whether this commit of `path` is the one MWAE_KILL_DURING_WRITE=NAME:N names (the header).
+bool kill_requested(const std::string& path) {
+  static const char* const spec = std::getenv("MWAE_KILL_DURING_WRITE");
+  if (!spec) return false;
+  const std::string text = spec;
+  const auto colon = text.rfind(':');
+  const std::string name = text.substr(0, colon);
+  if (colon == std::string::npos || path.size() < name.size() || path.compare(path.size() - name.size(), name.size(), name) != 0)
+    return false;
+  static long seen = 0;
+  return ++seen == std::atol(text.c_str() + colon + 1);
+}
 
 // The directory holding `path`, whose entry rename() changes.
 std::string directory_of(const std::string& path) {
@@ -62,6 +76,10 @@ void AtomicFile::write(const void* data, std::size_t size) {
 
 void AtomicFile::commit() {
   if (done_) throw std::logic_error(fmt::format("{}: commit after commit or after a failed write", path_));
+  if (kill_requested(path_)) {
+    write_fully(buffer_.data(), buffer_.size() / 2);
+    ::kill(::getpid(), SIGKILL);
+  }
   flush_buffer();
   // The data must be on disk before the name points at it, or a crash could leave an empty file.
   if (::fsync(fd_) != 0) fail(fmt::format("cannot flush {} to disk: {}", tmp_path_, system_reason()));

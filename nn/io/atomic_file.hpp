@@ -13,6 +13,11 @@
 // other's bytes: each commit installs one complete file, and the last rename wins. An AtomicFile
 // destroyed without commit() (an exception on the way) removes its temporary file. Every failure
 // throws std::runtime_error naming the file and the system's reason.
+//
+// A fault to test with: MWAE_KILL_DURING_WRITE=NAME:N in the environment kills the process
+// (SIGKILL, as a crash or the OOM killer would) in the N-th commit of a file whose name ends in
+// NAME, with half its bytes written and no rename, so that tests can stop a writer mid-file at a
+// moment of their choosing rather than by a lucky timer.
 
 #include <cstddef>
 #include <string>

@@ -4,7 +4,8 @@
 // must end in a clear error naming the file or option at fault, and lose nothing already saved.
 //
 // The kill trials: MWAE_KILL_TRIALS of them (5 here; the test apps_kill_trials_50, label long,
-// runs 50; docs/reliability.md records its output).
+// runs 50; docs/reliability.md records its output). A kill in the middle of a checkpoint's write is
+// also forced, at a chosen write, so that every run of the suite tries one.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -144,6 +145,35 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
   if (trials >= 20) {
     EXPECT_GT(mid_write, 0) << "no kill landed during a write: the trials did not test one";
   }
+}
+
+// The same, forced: MWAE_KILL_DURING_WRITE (nn/io/atomic_file.hpp) kills the run in its third write
+// of last.safetensors, half of it written. The second checkpoint stays whole under its name, and a
+// resumed run removes the half-written file and finishes the log in order.
+TEST_F(Faults, KilledWhileWritingACheckpointItResumesFromTheOneBefore) {
+  const std::string out = root_ + "/run";
+  const ShellResult killed =
+      shell("MWAE_KILL_DURING_WRITE=last.safetensors:3 " + std::string(MWAE_BINARY) + " " + train_args(out, 100) + " 2>&1");
+  // Killed: by the signal, or as the shell reports a child it killed (128 + 9).
+  const bool by_sigkill = (WIFSIGNALED(killed.status) && WTERMSIG(killed.status) == SIGKILL) ||
+                          (WIFEXITED(killed.status) && WEXITSTATUS(killed.status) == 128 + SIGKILL);
+  ASSERT_TRUE(by_sigkill) << killed.status << "\n" << killed.output;
+  const std::vector<std::string> left = temporary_files_in(out);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].rfind("last.safetensors.", 0), 0u) << left[0];
+  EXPECT_EQ(nn::checkpoint_step(nn::read_safetensors(out + "/last.safetensors")), 2);
+  // previous became a second name of the last one before its replacement began.
+  EXPECT_TRUE(fs::equivalent(out + "/previous.safetensors", out + "/last.safetensors"));
+  EXPECT_NO_THROW(wae::load_trained_model(out + "/last.safetensors"));
+
+  const ShellResult r = run(train_args(out, 5) + " --resume " + out + "/last.safetensors");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "removed")) << r.output;
+  EXPECT_TRUE(temporary_files_in(out).empty());
+  const CsvLog csv = read_csv_log(out + "/train_log.csv");
+  const std::vector<double>& steps = csv.column("step");
+  ASSERT_EQ(steps.size(), 5u);
+  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_EQ(steps[k], double(k + 1)) << "row " << k;
 }
 
 TEST_F(Faults, ASecondRunIntoTheSameFolderIsRefused) {
