@@ -22,18 +22,22 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
-  // train's data defaults are the winners of issue 11's ablation (docs/results.md): every action in
-  // one manifold and the mirror images too (the model's are wae::ModelConfig's); --actions walking,
-  // --no-mirror and --no-residual give the seed's recipe back.
+  // train's defaults are the final recipe of docs/results.md (round 4, chosen on S6): every action
+  // in one manifold with the mirror images (issue 11's ablation), the model's sizes and residual
+  // decoder from wae::ModelConfig, and the joint-position term at 5 (issue 28's ablation). The
+  // position term stays 0 in the library's ModelConfig: it needs the training data's statistics,
+  // which only a Trainer holds. --actions walking, --no-mirror, --no-residual and
+  // --position-weight 0 give the seed's recipe back.
   TrainArgs() {
     data.actions = "all";
     data.mirror = true;
+    config.position_weight = 5;
   }
   DataOptions data;
   wae::ModelConfig config;
   wae::TrainOptions options;
   std::string out = "out/train";
-  long steps = 50000;  // the final model's: 53 minutes on one thread at H 256 (docs/results.md)
+  long steps = 35000;  // the final model's: 51 minutes on one thread, the other core busy (docs/results.md)
   std::string init, resume;
   long checkpoint_every = 1000;
   long log_every = 100;

@@ -23,7 +23,11 @@ for v in "lr0.05-scale1:--lr 0.05 --motion-scale 1" "scale1:--motion-scale 1" "d
     --out "$out/predict-s6-$name" > "$out/predict-s6-$name.txt" 2>&1
   echo "== predict on S6, $name"; sed -n '/^action/,/^the fit/p' "$out/predict-s6-$name.txt"
 done
-# 2. predict with the defaults on every action of S5 that has its two takes here
+# 2. predict with the defaults on every action of S6, then of S5 (each with its worst windows)
+"$bin" predict --checkpoint "$checkpoint" --data "$data" --test-subjects S6 --actions all --out "$out/predict-s6" \
+  > "$out/predict-s6.txt" 2>&1
+echo "== predict on S6, every action"; sed -n '/^action/,/^the fit/p' "$out/predict-s6.txt"
+
 "$bin" predict --checkpoint "$checkpoint" --data "$data" --actions all --out "$out/predict" > "$out/predict.txt" 2>&1
 echo "== predict on S5"; sed -n '/^action/,/^the fit/p' "$out/predict.txt"
 
