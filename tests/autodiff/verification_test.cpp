@@ -51,12 +51,13 @@ std::string case_name(const testing::TestParamInfo<size_t>& info) {
 INSTANTIATE_TEST_SUITE_P(Ops, OpCheck, testing::Range<size_t>(0, op_cases().size()), case_name);
 
 // The ops that the sources record: every `record("name"` (or `unary("name"`, which records) in
-// autodiff/ and nn/.
+// every library folder and the program: an op written anywhere but the tour's own example needs
+// its check.
 std::set<std::string> ops_in_sources() {
   namespace fs = std::filesystem;
   std::set<std::string> ops;
   std::vector<fs::path> files;
-  for (const char* dir : {"autodiff", "nn"}) {
+  for (const char* dir : {"autodiff", "nn", "wae", "apps"}) {
     const fs::path root = fs::path(MWAE_SOURCE_DIR) / dir;
     if (!fs::exists(root)) continue;
     for (const auto& entry : fs::recursive_directory_iterator(root))
