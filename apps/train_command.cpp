@@ -41,18 +41,16 @@ std::string clips_each(long batch, int ranks) {
 std::atomic<int> g_interrupted{0};
 extern "C" void on_stop_signal(int signal) { g_interrupted = signal; }
 
-// The curves of loss.png, kept as they are logged; on --resume they start with the rows the log
-// kept from the earlier run.
 // The training terms a configuration adds to the log and the curves beyond the four every run has,
-// each a column "train_<name>" and its value in a step's losses (unweighted).
+// each a column "train_<name>" and its value in a step's losses (unweighted): the second decoder's
+// and the critic's. (The position and consistency terms predate the extra columns; a column for
+// them would refuse to resume those runs' logs.)
 struct ExtraTerm {
   std::string column;
   double wae::StepLosses::*value;
 };
 std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   std::vector<ExtraTerm> terms;
-  if (c.position_weight > 0) terms.push_back({"train_position", &wae::StepLosses::position});
-  if (c.latent_consistency > 0) terms.push_back({"train_consistency", &wae::StepLosses::consistency});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
     terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
@@ -62,6 +60,8 @@ std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   return terms;
 }
 
+// The curves of loss.png, kept as they are logged; on --resume they start with the rows the log
+// kept from the earlier run.
 class LossCurves {
  public:
   LossCurves(const TrainLog& log, std::vector<ExtraTerm> extra) : extra_(std::move(extra)) {

@@ -6,7 +6,7 @@
 #
 # Usage: scripts/motion_ablation.sh [H36M_DIR] [OUT]   environment: STEPS (3000), HIDDEN (256),
 #        SEED (1), JOBS (2: variants trained at once, one thread each), VARIANTS (space-separated)
-# "res" is train's default (all actions, mirrored, residual decoder); "base" is res without the
+# "res" is issue 11's recipe (all actions, mirrored, residual decoder, no position term); "base" is res without the
 # residual decoder; -pos<W> adds the joint-position term at weight W; -lc the latent consistency
 # term at the anchor's weight 0.001, -lc01 at 0.1; -dual the second decoder of the other form (the
 # commands decode with the first: res-pos5-dual and base-pos5-dual train the same pair of decoders
@@ -26,13 +26,13 @@ bin=${MWAE_BINARY:-build/release/apps/motion-wae}
 [[ -x $bin ]] || { echo "build first: scripts/setup.sh build/release (or set MWAE_BINARY)" >&2; exit 2; }
 
 declare -A extra=(
-  [res]="--residual"
-  [base]="--no-residual"
+  [res]="--residual --position-weight 0"
+  [base]="--no-residual --position-weight 0"
   [res-pos1]="--residual --position-weight 1"
   [res-pos5]="--residual --position-weight 5"
   [base-pos5]="--no-residual --position-weight 5"
-  [res-lc]="--residual --latent-consistency 0.001"
-  [res-lc01]="--residual --latent-consistency 0.1"
+  [res-lc]="--residual --position-weight 0 --latent-consistency 0.001"
+  [res-lc01]="--residual --position-weight 0 --latent-consistency 0.1"
   [res-pos5-dual]="--residual --position-weight 5 --dual-decoder"
   [base-pos5-dual]="--no-residual --position-weight 5 --dual-decoder"
   [res-pos5-adv]="--residual --position-weight 5 --adversarial-weight 0.001"

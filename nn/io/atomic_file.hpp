@@ -16,7 +16,8 @@
 //
 // A fault to test with: MWAE_KILL_DURING_WRITE=NAME:N in the environment kills the process
 // (SIGKILL, as a crash or the OOM killer would) in the N-th commit of a file whose name ends in
-// NAME, with half its bytes written and no rename, so that tests can stop a writer mid-file at a
+// NAME, with half of what its buffer holds written and no rename (writes of 1 MiB or more reach the
+// file at once, so a large file may be mostly written), so that tests can stop a writer mid-file at a
 // moment of their choosing rather than by a lucky timer.
 
 #include <cstddef>

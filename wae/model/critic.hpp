@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "autodiff/autodiff.hpp"
+#include "nn/distributed/batch_shard.hpp"
 #include "nn/linear.hpp"
 
 namespace wae {
@@ -31,7 +32,7 @@ namespace wae {
 // frames stride·t' − padding + k, k = 0 … kernel − 1, each [B, C] side by side, zeros outside.
 template <typename T>
 ad::Var<T> time_windows(ad::Var<T> x, ad::Index batch, ad::Index kernel, ad::Index stride, ad::Index padding) {
-  const ad::Index frames = x.rows() / batch;
+  const ad::Index frames = batch > 0 ? x.rows() / batch : 0;
   if (batch <= 0 || frames * batch != x.rows() || frames + 2 * padding < kernel)
     throw std::invalid_argument(fmt::format("time_windows: {} rows are not frames of {} clips with a window of {} "
                                             "(padding {})", x.rows(), batch, kernel, padding));
@@ -65,9 +66,18 @@ class Critic : public nn::Module<T> {
 
   nn::Linear<T> conv1, conv2, score;
 
-  // Y [T·B, D] → scores [T₂·B, 1]. With `masks`, a training pass: dropout on Y drawn from it.
-  ad::Var<T> forward(ad::Var<T> Y, ad::Index batch, std::mt19937_64* masks = nullptr) const {
-    if (masks) Y = ad::dropout(Y, kDropout, *masks, true);
+  // The fewest frames a clip needs: conv2 must see a whole window.
+  static constexpr ad::Index kMinFrames = 4;
+
+  // Y [T·B, D] → scores [T₂·B, 1]. With `masks`, a training pass: dropout on Y drawn from it. In a
+  // data-parallel run, Y holds `shard`'s clips of the batch: the mask of the whole batch is drawn,
+  // as one process would, and its rows kept (model.hpp's dropout does the same).
+  ad::Var<T> forward(ad::Var<T> Y, ad::Index batch, std::mt19937_64* masks = nullptr, const nn::BatchShard& shard = {}) const {
+    if (masks && shard.whole()) Y = ad::dropout(Y, kDropout, *masks, true);
+    if (masks && !shard.whole()) {
+      const ad::Index rows = Y.rows() / shard.count * shard.total;
+      Y = ad::dropout(Y, shard.rows_of(ad::dropout_mask<T>(rows, Y.cols(), kDropout, *masks)), kDropout);
+    }
     const ad::Var<T> h1 = leaky_relu(conv1.forward(time_windows(Y, batch, kKernel, kStride, kPadding)));
     const ad::Var<T> h2 = leaky_relu(conv2.forward(time_windows(h1, batch, kKernel, kStride, kPadding)));
     return score.forward(h2);
@@ -89,14 +99,16 @@ ad::Var<T> least_squares(ad::Var<T> scores, double target) {
 // L_C, fake and real [T·B, D]: what the critic minimizes, its own weights the variables.
 template <typename T>
 ad::Var<T> critic_loss(const Critic<T>& critic, ad::Var<T> fake, ad::Var<T> real, ad::Index batch,
-                       std::mt19937_64* masks = nullptr) {
-  return least_squares(critic.forward(fake, batch, masks), 0) + least_squares(critic.forward(real, batch, masks), 1);
+                       std::mt19937_64* masks = nullptr, const nn::BatchShard& shard = {}) {
+  return least_squares(critic.forward(fake, batch, masks, shard), 0) +
+         least_squares(critic.forward(real, batch, masks, shard), 1);
 }
 
 // L_G, fake [T·B, D]: what the decoder minimizes through the critic.
 template <typename T>
-ad::Var<T> adversarial_loss(const Critic<T>& critic, ad::Var<T> fake, ad::Index batch, std::mt19937_64* masks = nullptr) {
-  return least_squares(critic.forward(fake, batch, masks), 1);
+ad::Var<T> adversarial_loss(const Critic<T>& critic, ad::Var<T> fake, ad::Index batch, std::mt19937_64* masks = nullptr,
+                            const nn::BatchShard& shard = {}) {
+  return least_squares(critic.forward(fake, batch, masks, shard), 1);
 }
 
 }  // namespace wae

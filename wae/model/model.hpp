@@ -303,7 +303,7 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
       add(l.consistency, ad::mean(ad::abs(again - ad::reverse_rows(l.z))), c.latent_consistency);
     }
     if (c.adversarial_weight > 0)
-      add(l.adversarial, adversarial_loss(*context.critic, Y, batch, mode.training ? mode.masks : nullptr),
+      add(l.adversarial, adversarial_loss(*context.critic, Y, batch, mode.training ? mode.masks : nullptr, shard),
           c.adversarial_weight);
     return sum;
   };
@@ -325,7 +325,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     // This rank's clips' draws: the prior holds the whole batch's.
     const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
     l.sampled = model.decode(draws, frames);
-    l.adversarial_samples = part(adversarial_loss(*context.critic, l.sampled, batch, mode.training ? mode.masks : nullptr));
+    l.adversarial_samples =
+        part(adversarial_loss(*context.critic, l.sampled, batch, mode.training ? mode.masks : nullptr, shard));
     l.total = l.total + ad::scale(l.adversarial_samples, c.adversarial_weight);
   }
   return l;

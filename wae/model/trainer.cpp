@@ -48,6 +48,9 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("ModelConfig::latent_consistency = {}: must be finite and ≥ 0", c.latent_consistency));
   if (!(c.adversarial_weight >= 0) || !std::isfinite(c.adversarial_weight))
     throw std::invalid_argument(fmt::format("ModelConfig::adversarial_weight = {}: must be finite and ≥ 0", c.adversarial_weight));
+  if (c.adversarial_weight > 0 && c.frames < Critic<float>::kMinFrames)
+    throw std::invalid_argument(fmt::format("ModelConfig::frames = {}: the critic needs clips of {} frames or more",
+                                            c.frames, Critic<float>::kMinFrames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument("ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
@@ -264,13 +267,15 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
     if (!std::isfinite(out.grad_norm))
       throw std::runtime_error(fmt::format("step {}: the gradient is not finite", step_count() + 1));
   }
+  // The critic steps before the model, at the same rate: its step reads only this step's decoded
+  // clips, and a failure in it (a non-finite gradient) then leaves both unchanged.
+  if (critic_) out.critic = critic_step(l, target, clips, masks, out.lr);
   std::visit(
       [&](auto& o) {
         o.set_lr(out.lr);
         o.step();
       },
       optimizer_);
-  if (critic_) out.critic = critic_step(l, target, clips, masks);
   out.update_seconds = seconds_since(phase_start);
   return out;
 }
@@ -282,13 +287,17 @@ nn::NamedParameters<float> Trainer::critic_parameters() {
 }
 
 double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& real, ad::Index clips,
-                            std::mt19937_64& masks) {
+                            std::mt19937_64& masks, double lr) {
   critic_tape_.clear();
   critic_->place_on(critic_tape_);
   const ad::Var<float> target = critic_tape_.constant(real);
-  ad::Var<float> loss = critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks);
+  // One L_C for each kind of fake (the decoders', the prior draws'), each against the real clips,
+  // as the anchor sums one for each of its two decoders.
+  ad::Var<float> loss =
+      critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks, shard_);
   for (const ad::Var<float>& fake : {l.second_decoded, l.sampled})
-    if (fake.is_live()) loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks);
+    if (fake.is_live())
+      loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks, shard_);
   if (!shard_.whole()) loss = ad::scale(loss, double(shard_.count) / double(shard_.total));  // this rank's part
   critic_tape_.backward(loss);
   critic_->zero_grad();
@@ -296,7 +305,7 @@ double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& rea
   nn::NamedParameters<float> params = critic_parameters();
   float value = loss.value()(0, 0);
   sum_over_ranks(params, &value, 1);
-  critic_optimizer_->set_lr(lr());
+  critic_optimizer_->set_lr(lr);
   critic_optimizer_->step();
   return value;
 }

@@ -146,7 +146,8 @@ class Trainer {
   void sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count);
   // One Adam step of the critic on this step's decoded clips (constants) against the real ones;
   // returns its loss.
-  double critic_step(const Losses<float>& l, const ad::Tensor<float>& real, ad::Index clips, std::mt19937_64& masks);
+  double critic_step(const Losses<float>& l, const ad::Tensor<float>& real, ad::Index clips, std::mt19937_64& masks,
+                     double lr);
   // The critic's parameters under their checkpoint names, "training.critic.conv1.weight", …
   nn::NamedParameters<float> critic_parameters();
 

@@ -1,8 +1,8 @@
 // The data-parallel loss (wae_loss with a shard, docs/distributed.md): the ranks' losses, each of
 // its clips with the others' codes as constants, add up to the whole batch's loss, and their
 // gradients to its gradient. Checked in double, where the only difference is the order of the sums,
-// with dropout and scheduled sampling on (each rank keeps its rows of the whole batch's masks) and
-// with shards of unequal size.
+// with dropout and scheduled sampling on (each rank keeps its rows of the whole batch's masks), with
+// shards of unequal size, and with the second decoder and the critic (its dropout drawn likewise).
 
 #include <gtest/gtest.h>
 
@@ -33,9 +33,10 @@ constexpr ad::Index kFrames = 4, kDims = 6;
 // One rank's pass: the loss of `shard`'s clips of (X, target), with the batch's codes `codes`
 // standing for the gather; every rank's masks come from one generator seeded alike.
 Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, const M& prior, nn::BatchShard shard,
-            const M& codes, double teacher) {
+            const M& codes, double teacher, wae::Critic<double>* critic = nullptr) {
   ad::Tape<double> tape;
   model.place_on(tape);
+  if (critic) critic->place_on(tape, /*requires_grad=*/false);
   std::mt19937_64 masks(7);
   const ForwardMode mode = ForwardMode::train(masks, teacher, shard);
   const ad::Index clips = shard.whole() ? prior.rows() : shard.count;
@@ -46,7 +47,7 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
     return all;
   };
   const wae::Losses<double> l = wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)),
-                                              tape.constant(prior), clips, mode, gather);
+                                              tape.constant(prior), clips, mode, gather, {nullptr, critic});
   tape.backward(l.total);
   model.zero_grad();
   model.take_grads();
@@ -58,19 +59,22 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   return r;
 }
 
-class ShardedLoss : public ::testing::TestWithParam<std::tuple<int, double, bool>> {};
+class ShardedLoss : public ::testing::TestWithParam<std::tuple<int, double, bool, bool>> {};
 
 TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
-  const auto [ranks, teacher, fused] = GetParam();
+  const auto [ranks, teacher, fused, with_critic] = GetParam();
   const ad::Index B = 5;
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
   c.dropout = 0.3, c.velocity_weight = 0.5, c.mmd_weight = 2;
+  if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
   std::mt19937_64 rng(3);
   wae::SequentialWAE<double> model(c, rng);
+  wae::Critic<double> critic_weights(kDims, rng);
+  wae::Critic<double>* critic = with_critic ? &critic_weights : nullptr;
   const M X = gaussian(kFrames * B, kDims, rng), target = gaussian(kFrames * B, kDims, rng), prior = gaussian(B, 3, rng);
 
-  const Result whole = pass(model, X, target, prior, {}, M(), teacher);
+  const Result whole = pass(model, X, target, prior, {}, M(), teacher, critic);
   // The codes every rank would gather: each rank's own, from a pass over its clips alone.
   M codes(B, 3);
   for (int r = 0; r < ranks; ++r) {
@@ -83,7 +87,7 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   }
   Result sum;
   for (int r = 0; r < ranks; ++r) {
-    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher);
+    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher, critic);
     sum.reconstruction += part.reconstruction;
     sum.velocity += part.velocity;
     EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
@@ -100,11 +104,13 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   }
 }
 
-// 2 ranks of 3 and 2 clips, 3 of 2, 2 and 1, 5 of one; teacher forcing on the composed decoder.
+// 2 ranks of 3 and 2 clips, 3 of 2, 2 and 1, 5 of one; teacher forcing on the composed decoder;
+// both decoders and the critic on reconstructions and samples.
 INSTANTIATE_TEST_SUITE_P(Ranks, ShardedLoss,
-                         ::testing::Values(std::make_tuple(2, 0.0, true), std::make_tuple(3, 0.0, true),
-                                           std::make_tuple(5, 0.0, false), std::make_tuple(2, 0.5, false),
-                                           std::make_tuple(3, 0.5, false)));
+                         ::testing::Values(std::make_tuple(2, 0.0, true, false), std::make_tuple(3, 0.0, true, false),
+                                           std::make_tuple(5, 0.0, false, false), std::make_tuple(2, 0.5, false, false),
+                                           std::make_tuple(3, 0.5, false, false), std::make_tuple(2, 0.0, true, true),
+                                           std::make_tuple(3, 0.5, false, true)));
 
 TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
   // Dropout on X: rank r's mask is the rows of its clips of the mask one process draws.
