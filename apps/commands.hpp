@@ -22,22 +22,25 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
-  // train's defaults are the final recipe of docs/results.md (round 4, chosen on S6): every action
+  // train's defaults are the final recipe of docs/results.md (round 5, chosen on S6): every action
   // in one manifold with the mirror images (issue 11's ablation), the model's sizes and residual
-  // decoder from wae::ModelConfig, and the joint-position term at 5 (issue 28's ablation). The
-  // position term stays 0 in the library's ModelConfig: it needs the training data's statistics,
-  // which only a Trainer holds. --actions walking, --no-mirror, --no-residual and
-  // --position-weight 0 give the seed's recipe back.
+  // decoder from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on
+  // reconstructions and prior samples (issue 28's ablation, rounds 3 and 4). Those two stay 0 in
+  // the library's ModelConfig: the position term needs the training data's statistics and the
+  // critic its own optimizer, which only a Trainer holds. --actions walking, --no-mirror,
+  // --no-residual, --position-weight 0 and --adversarial-weight 0 give the seed's recipe back.
   TrainArgs() {
     data.actions = "all";
     data.mirror = true;
     config.position_weight = 5;
+    config.adversarial_weight = 0.1;
+    config.adversarial_samples = true;
   }
   DataOptions data;
   wae::ModelConfig config;
   wae::TrainOptions options;
   std::string out = "out/train";
-  long steps = 35000;  // the final model's: 51 minutes on one thread, the other core busy (docs/results.md)
+  long steps = 30000;  // the final model's: under an hour on one thread, the other core busy (docs/results.md)
   std::string init, resume;
   long checkpoint_every = 1000;
   long log_every = 100;

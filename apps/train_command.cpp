@@ -165,6 +165,10 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")
       ->check(at_least(0))->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
+  // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
+  cmd.parse_complete_callback([&a, &cmd] {
+    if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0) a.config.adversarial_samples = false;
+  });
 }
 
 int run_train(const TrainArgs& a) {

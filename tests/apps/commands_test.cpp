@@ -638,13 +638,14 @@ TEST_F(Commands, ActionsAllMeansTheFifteen) {
   }
 }
 
-// train's defaults are the ablations' winners: the residual decoder, the joint-position term at 5
-// (and the mirror images, which change the statistics); --no-residual, --position-weight 0 and
-// --no-mirror give the seed's recipe.
+// train's defaults are the ablations' winners: the residual decoder, the joint-position term at 5,
+// the critic at 0.1 on reconstructions and samples (and the mirror images, which change the
+// statistics); --no-residual, --position-weight 0, --adversarial-weight 0 and --no-mirror give the
+// seed's recipe.
 TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
   const std::string base = "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + data() + " --out " + root_;
   ASSERT_EQ(run(base + "/defaults").status, 0);
-  const Result r = run(base + "/seed-recipe --no-residual --no-mirror --position-weight 0");
+  const Result r = run(base + "/seed-recipe --no-residual --no-mirror --position-weight 0 --adversarial-weight 0");
   ASSERT_EQ(r.status, 0) << r.output;
   const wae::TrainedModel on = wae::load_trained_model(root_ + "/defaults/final.safetensors"),
                           off = wae::load_trained_model(root_ + "/seed-recipe/final.safetensors");
@@ -652,6 +653,9 @@ TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
   EXPECT_FALSE(off.config.residual);
   EXPECT_EQ(on.config.position_weight, 5);
   EXPECT_EQ(off.config.position_weight, 0);
+  EXPECT_EQ(on.config.adversarial_weight, 0.1);
+  EXPECT_TRUE(on.config.adversarial_samples);
+  EXPECT_EQ(off.config.adversarial_weight, 0);
   EXPECT_NE(on.stats.mean, off.stats.mean);  // the mirror images are in one's statistics only
 }
 
