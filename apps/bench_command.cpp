@@ -1,6 +1,7 @@
 // motion-wae bench: the time of one training step (forward, backward, clipping, Adam) of the model
-// at a given size, its peak memory, and its arithmetic rate against a matrix-product ceiling measured
-// on this machine in the same run. bench/compare.sh sets it side by side with PyTorch.
+// at a given size, its peak memory, and its arithmetic rate as a fraction of the machine's FMA peak
+// (nn/fma_peak.hpp) and of Eigen's square product, both measured in the same run. bench/compare.sh
+// sets it side by side with PyTorch.
 
 #include <sys/resource.h>
 
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "nn/fma_peak.hpp"
 #include "nn/io/atomic_file.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/trained_model.hpp"
@@ -189,13 +191,20 @@ int run_bench(const BenchArgs& a) {
   const double rate = flop / (step_ms * 1e-3) / 1e9;
   const double ceiling = gemm_gflops(a.gemm_size, 10);
 
-  fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n"
-             "{:<28}{:>11.0f}%\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n",
+  // The peak on as many threads as the products ran on, and on one (what a core can do).
+  const nn::FmaPeak peak = nn::measure_fma_peak(Eigen::nbThreads()), core = nn::measure_fma_peak(1);
+
+  fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n",
              "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
-             "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate,
-             fmt::format("GEMM ceiling {}³ GFLOP/s", a.gemm_size), ceiling, "of the ceiling", 100.0 * rate / ceiling,
-             "ms exchanging (median)", median(exchange_ms), "ms forward (median)", median(forward_ms),
-             "ms backward (median)", median(backward_ms), "ms update (median)", median(update_ms));
+             "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate);
+  fmt::print("{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>11.0f}%\n",
+             fmt::format("FMA peak, {} thread(s)", peak.threads), peak.gflops,
+             fmt::format("FMA peak, 1 thread ({})", core.isa), core.gflops, "step, of the peak",
+             100.0 * rate / peak.gflops, fmt::format("GEMM {}³ GFLOP/s", a.gemm_size), ceiling,
+             "GEMM, of the peak", 100.0 * ceiling / peak.gflops, "step, of the GEMM", 100.0 * rate / ceiling);
+  fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n", "ms exchanging (median)",
+             median(exchange_ms), "ms forward (median)", median(forward_ms), "ms backward (median)",
+             median(backward_ms), "ms update (median)", median(update_ms));
 
   const nlohmann::json j = {{"framework", "motion-wae"},
                             {"hidden", config.hidden},
@@ -220,7 +229,14 @@ int run_bench(const BenchArgs& a) {
                             {"gflops", rate},
                             {"gemm_size", a.gemm_size},
                             {"gemm_ceiling_gflops", ceiling},
-                            {"ceiling_fraction", rate / ceiling}};
+                            {"ceiling_fraction", rate / ceiling},
+                            // the machine's FMA peak on the products' threads and on one, and the
+                            // fractions of it the step and Eigen's square product reach
+                            {"peak_gflops", peak.gflops},
+                            {"peak_gflops_one_thread", core.gflops},
+                            {"peak_isa", core.isa},
+                            {"peak_fraction", rate / peak.gflops},
+                            {"gemm_peak_fraction", ceiling / peak.gflops}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "bench.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");

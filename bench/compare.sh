@@ -81,9 +81,11 @@ for H in (256, 1024):
           f"round 1 tried {cand or '-'})")
     # each round's GEMM ceiling is measured in its own run, so the fraction is a median of rounds too
     frac = [100 * j["ceiling_fraction"] for j in ours]
+    peak = [100 * j["peak_fraction"] for j in ours if "peak_fraction" in j]
     speedups = [t_r["ms_per_step_median"] / o_r["ms_per_step_median"] for o_r, t_r in zip(ours, torch)]
     print(f"      ours at {statistics.median(j['gflops'] for j in ours):.1f} GFLOP/s, "
-          f"{statistics.median(frac):.0f}% of its GEMM ceiling (rounds {min(frac):.0f}-{max(frac):.0f}%); "
+          f"{statistics.median(frac):.0f}% of its GEMM ceiling (rounds {min(frac):.0f}-{max(frac):.0f}%), "
+          f"{statistics.median(peak) if peak else float('nan'):.0f}% of the FMA peak; "
           f"PyTorch / ours by round: {', '.join('%.2f' % x for x in speedups)}; "
           f"torch's BLAS: {', '.join(torch[0].get('blas', [])) or '?'}")
     if all("phase_ms_median" in j for j in ours):
@@ -94,7 +96,8 @@ for H in (256, 1024):
     summary["sizes"].append({"hidden": H, "ours_ms": o, "pytorch_ms": t, "ratio_ours_over_pytorch": o / t,
                              "ours_threads": ours[0]["threads"], "pytorch_threads": torch[-1]["setting"],
                              "ours_peak_rss_mb": rss_o,
-                             "ceiling_percent_median": statistics.median(frac), "speedup_by_round": speedups, "pytorch_peak_rss_mb": rss_t,
+                             "ceiling_percent_median": statistics.median(frac),
+                             "peak_percent_median": statistics.median(peak) if peak else None, "speedup_by_round": speedups, "pytorch_peak_rss_mb": rss_t,
                              "pytorch_version": torch[0]["version"], "pytorch_blas": torch[0].get("blas")})
     blas = sorted({os.path.basename(b) for b in torch[0].get("blas", []) if "dnnl" not in b}) or ["?"]
 

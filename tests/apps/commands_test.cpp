@@ -721,8 +721,14 @@ TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
   const std::size_t last_line = r.output.rfind('\n', r.output.size() - 2);
   const nlohmann::json j = nlohmann::json::parse(r.output.substr(last_line == std::string::npos ? 0 : last_line + 1));
   EXPECT_EQ(j.at("ms_per_step").size(), 3u);
-  for (const char* key : {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops"})
+  for (const char* key : {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops", "peak_gflops",
+                          "peak_gflops_one_thread"})
     EXPECT_GT(j.at(key).get<double>(), 0) << key;
+  // every rate also as a fraction of the measured FMA peak, and which vectors the peak ran on
+  EXPECT_DOUBLE_EQ(j.at("peak_fraction").get<double>(), j.at("gflops").get<double>() / j.at("peak_gflops").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("gemm_peak_fraction").get<double>(),
+                   j.at("gemm_ceiling_gflops").get<double>() / j.at("peak_gflops").get<double>());
+  EXPECT_TRUE(j.at("peak_isa") == "avx512f" || j.at("peak_isa") == "avx2+fma" || j.at("peak_isa") == "generic") << j.at("peak_isa");
   EXPECT_LE(j.at("ms_per_step_min").get<double>(), j.at("ms_per_step_median").get<double>());
   for (const char* phase : {"forward", "backward", "update"})
     EXPECT_GT(j.at("phase_ms_median").at(phase).get<double>(), 0) << phase;
