@@ -19,6 +19,7 @@
 #include "apps/commands.hpp"
 #include "nn/fma_peak.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "nn/packed_product.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/trained_model.hpp"
 
@@ -81,6 +82,9 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
   cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")->check(CLI::Range(64L, 8192L))->capture_default_str();
+  cmd.add_option("--kernel", a.kernel,
+                 "the float products' kernel: eigen (Eigen's gebp) or tile (ours, AVX-512; default: MWAE_KERNEL's, else eigen)")
+      ->check(CLI::IsMember({"eigen", "tile"}));
   cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
@@ -155,6 +159,13 @@ int run_inference_bench(const BenchArgs& a, const wae::MotionData& data, const w
 
 int run_bench(const BenchArgs& a) {
   set_threads(a.threads);
+  namespace pp = nn::detail;
+  if (!a.kernel.empty()) {
+    const pp::Kernel want = a.kernel == "tile" ? pp::Kernel::tile : pp::Kernel::eigen;
+    if (pp::set_product_kernel(want) != want)
+      throw std::runtime_error("--kernel tile: this build has no AVX-512 (MWAE_NATIVE=OFF or another processor)");
+  }
+  const std::string kernel = pp::kernel_name(pp::product_kernel());
   const wae::MotionData data = load_data(a.data);
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
@@ -170,9 +181,10 @@ int run_bench(const BenchArgs& a) {
   wae::Trainer trainer(config, options, data, ranks);
 
   if (ranks.is_root())
-    fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} process(es) × {} thread(s), {}\n",
+    fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} process(es) × {} thread(s), {}, "
+               "kernel {}\n",
                config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
-               ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU");
+               ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU", kernel);
   for (long s = 0; s < a.warmup; ++s) trainer.step();
   std::vector<double> ms, exchange_ms, forward_ms, backward_ms, update_ms;
   for (long s = 0; s < a.steps; ++s) {
@@ -214,6 +226,7 @@ int run_bench(const BenchArgs& a) {
                             {"batch", a.batch},
                             {"parameters", trainer.model().parameter_count()},
                             {"fused", config.fused},
+                            {"kernel", kernel},
                             {"threads", Eigen::nbThreads()},
                             {"processes", ranks.size()},
                             {"exchange_ms_per_step_median", median(exchange_ms)},

@@ -1,8 +1,8 @@
 // The products a training step is made of, at H = 1024 (B 8 and 32) and 256: one frame's recurrence
 // with a packed weight (nn/packed_product.hpp), shared among the threads by the weight's rows as
-// the fused ops do and by the batch's rows, against Eigen's own product of the same shapes, and the
-// square product that `motion-wae bench` takes for the machine's ceiling (Eigen's 1024³). Their GFLOP/s side by
-// side say how far the per-frame products sit below the ceiling.
+// the fused ops do (with Eigen's kernel and with ours, nn/tile_kernel.hpp) and by the batch's rows,
+// against Eigen's own product of the same shapes. Each reports its GFLOP/s and its fraction of the
+// machine's FMA peak on as many threads (nn/fma_peak.hpp, "of peak").
 //
 //   build/bench/product_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
@@ -10,6 +10,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <map>
+
+#include "nn/fma_peak.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
 
@@ -18,15 +21,29 @@ namespace {
 using ad::Index;
 using ad::Tensor;
 
-void count_flops(benchmark::State& state, Index N, Index K, Index R) {
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(2.0 * double(N) * K * R * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+// The machine's FMA peak on as many threads as a benchmark's parts (nn/fma_peak.hpp), measured once.
+double peak_gflops(Index threads) {
+  static std::map<Index, double> peaks;
+  if (!peaks.count(threads)) peaks[threads] = nn::measure_fma_peak(int(threads)).gflops;
+  return peaks[threads];
+}
+
+void count_flops(benchmark::State& state, Index N, Index K, Index R, Index threads = 1) {
+  const double gflop = 2.0 * double(N) * K * R * 1e-9;
+  state.counters["GFLOP/s"] = benchmark::Counter(gflop, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["of peak"] = benchmark::Counter(gflop / peak_gflops(threads), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // As the fused ops run it (nn/thread_parts.hpp): the weight's rows cut into one part per thread,
-// each thread packing its rows once, then at every frame the whole x, and multiplying the two.
+// each thread packing its rows once, then at every frame the whole x, and multiplying the two; with
+// Eigen's kernel or ours (nn/tile_kernel.hpp).
+template <nn::detail::Kernel kernel>
 void UnitSplitFrame(benchmark::State& state) {
   const Index N = state.range(0), K = state.range(1), R = state.range(2);
+  if (nn::detail::set_product_kernel(kernel) != kernel) {
+    state.SkipWithError("this build has no AVX-512");
+    return;
+  }
   const Tensor<float> A = Tensor<float>::Random(R, K), x = Tensor<float>::Random(N, K);
   Tensor<float> C = Tensor<float>::Zero(N, R), packed;
   const Index threads = nn::detail::recurrence_threads(R);
@@ -48,7 +65,8 @@ void UnitSplitFrame(benchmark::State& state) {
         });
     benchmark::DoNotOptimize(C.data());
   }
-  count_flops(state, N, K, R);
+  nn::detail::set_product_kernel(nn::detail::Kernel::eigen);
+  count_flops(state, N, K, R, threads);
   state.counters["parts"] = double(threads);
 }
 
@@ -68,7 +86,7 @@ void BatchSplitFrame(benchmark::State& state) {
     });
     benchmark::DoNotOptimize(C.data());
   }
-  count_flops(state, N, K, R);
+  count_flops(state, N, K, R, parts.count);
   state.counters["parts"] = double(parts.count);
 }
 
@@ -80,7 +98,7 @@ void EigenFrame(benchmark::State& state) {
     C.noalias() += x * A.transpose();
     benchmark::DoNotOptimize(C.data());
   }
-  count_flops(state, N, K, R);
+  count_flops(state, N, K, R, Eigen::nbThreads());
 }
 
 // Packing the weight, once per sweep.
@@ -94,7 +112,8 @@ void PackWeight(benchmark::State& state) {
   }
 }
 
-BENCHMARK(UnitSplitFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::eigen)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::tile)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
 BENCHMARK(BatchSplitFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
 BENCHMARK(EigenFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({1024, 1024, 1024})->UseRealTime();
 BENCHMARK(PackWeight)->Args({32, 1024, 3072})->Unit(benchmark::kMillisecond)->UseRealTime();

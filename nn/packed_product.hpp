@@ -28,11 +28,18 @@
 // numbers depend on the number of threads, to rounding.
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
 #include "autodiff/tensor.hpp"
 #include "nn/thread_parts.hpp"
+#include "nn/tile_kernel.hpp"
 
 namespace nn::detail {
 
@@ -40,6 +47,29 @@ using ad::Index;
 using ad::Tensor;
 
 namespace ei = Eigen::internal;
+
+// Which kernel the float products run: Eigen's gebp (the default) or ours (nn/tile_kernel.hpp,
+// AVX-512 only). The environment's MWAE_KERNEL=tile|eigen chooses at start, set_product_kernel
+// later (bench --kernel, the tests). Each blocking records the kernel it was made for, so a weight
+// packed for one kernel is never multiplied by the other; change it only between sweeps.
+enum class Kernel { eigen, tile };
+
+inline std::atomic<Kernel>& kernel_choice() {
+  static std::atomic<Kernel> choice = [] {
+    const char* env = std::getenv("MWAE_KERNEL");
+    if (env == nullptr || std::strcmp(env, "eigen") == 0) return Kernel::eigen;
+    if (std::strcmp(env, "tile") == 0) return tile::kAvailable ? Kernel::tile : Kernel::eigen;
+    throw std::invalid_argument(std::string("MWAE_KERNEL=") + env + ": the kernels are 'eigen' and 'tile'");
+  }();
+  return choice;
+}
+inline Kernel product_kernel() { return kernel_choice().load(); }
+// Returns the kernel in use after the call: the tile kernel only where the build has AVX-512.
+inline Kernel set_product_kernel(Kernel k) {
+  kernel_choice().store(k == Kernel::tile && !tile::kAvailable ? Kernel::eigen : k);
+  return product_kernel();
+}
+inline const char* kernel_name(Kernel k) { return k == Kernel::tile ? "tile (AVX-512, 48x8)" : "eigen (gebp)"; }
 
 // A view of rows or columns of a Tensor (a block of a row-major matrix, no copy).
 template <typename T>
@@ -58,14 +88,19 @@ Index panel_aligned(Index offset) {
 // Eigen's one-thread cache blocking for a group of R rows of A [groups·R, K] times N rows, and
 // where each panel of the packed weight starts: group g's panel (i, k) holds its rows i·mc … by
 // columns k·kc …, row block after row block, group after group, every panel aligned.
+//
+// For the tile kernel (`tile`), a group is one block of all its rows by all of K (mc = R, kc = K),
+// in nn/tile_kernel.hpp's layout.
 struct PanelBlocking {
   Index R, K, mc, kc, groups = 1;
+  bool tile = false;
   Index row_blocks() const { return (R + mc - 1) / mc; }
   Index k_blocks() const { return (K + kc - 1) / kc; }
   Index rows(Index i) const { return std::min(mc, R - i * mc); }
   Index depth(Index k) const { return std::min(kc, K - k * kc); }
   template <typename T>
   Index row_block_size(Index i) const {
+    if (tile) return tile::lhs_size(R, K);
     return (k_blocks() - 1) * panel_aligned<T>(rows(i) * kc) + panel_aligned<T>(rows(i) * depth(k_blocks() - 1));
   }
   template <typename T>
@@ -83,10 +118,12 @@ struct PanelBlocking {
   }
 };
 
-// Eigen's one-thread blocking for these shapes (none for R = 0: a thread with no rows).
+// Eigen's one-thread blocking for these shapes (none for R = 0: a thread with no rows), or the
+// tile kernel's one block for float when it is chosen.
 template <typename T>
 PanelBlocking panel_blocking(Index R, Index K, Index N, Index groups = 1) {
   if (R == 0) return {0, K, 1, std::max<Index>(K, 1), groups};
+  if (std::is_same_v<T, float> && product_kernel() == Kernel::tile) return {R, K, R, std::max<Index>(K, 1), groups, true};
   Index kc = K, mc = R, nc = N;
   ei::computeProductBlockingSizes<T, T, Index>(kc, mc, nc, 1);
   return {R, K, mc, kc, groups};
@@ -98,6 +135,18 @@ PanelBlocking panel_blocking(Index R, Index K, Index N, Index groups = 1) {
 // from W's storage.
 template <typename T, int Order>
 void pack_rows(const T* A, Index R, Index r0, const PanelBlocking& b, T* out, Index first = 0, Index step = 1) {
+  if constexpr (std::is_same_v<T, float>) {
+    if (b.tile) {  // the tile kernel's panels of 48 rows, each group's in turn, shared as Eigen's are
+      const Index ld = Order == Eigen::RowMajor ? b.K : b.groups * R, per_group = tile::panels(b.R);
+      for (Index g = 0; g < b.groups; ++g) {
+        const Index row0 = g * R + r0;
+        const auto a = [&](Index r, Index k) { return Order == Eigen::RowMajor ? A[(row0 + r) * ld + k] : A[k * ld + row0 + r]; };
+        const Index mine = ((first - g * per_group) % step + step) % step;  // this thread's first panel of group g
+        tile::pack_lhs(a, b.R, b.K, out + b.offset<T>(g, 0, 0), mine, step);
+      }
+      return;
+    }
+  }
   using Traits = ei::gebp_traits<T, T>;
   using Mapper = ei::const_blas_data_mapper<T, Index, Order>;
   const Mapper a(A, Order == Eigen::RowMajor ? b.K : b.groups * R);
@@ -177,7 +226,8 @@ class PackedRows {
  public:
   static void reserve(const PanelBlocking& b, Index n) {
     Tensor<T>& buffer = storage();
-    if (buffer.size() < offset(b, n, b.k_blocks())) resize_or_keep(buffer, offset(b, n, b.k_blocks()));
+    const Index size = b.tile ? tile::rhs_size(n, b.K) : offset(b, n, b.k_blocks());
+    if (buffer.size() < size) resize_or_keep(buffer, size);
   }
   static const T* pack(const PanelBlocking& b, ConstRows<T> x) {
     using Traits = ei::gebp_traits<T, T>;
@@ -185,6 +235,12 @@ class PackedRows {
     const Index n = x.rows();
     reserve(b, n);
     T* data = storage().data();
+    if constexpr (std::is_same_v<T, float>) {
+      if (b.tile) {
+        tile::pack_rhs(x.data(), x.outerStride(), n, b.K, data);
+        return data;
+      }
+    }
     const XMapper xt(x.data(), x.outerStride());
     ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
     for (Index k = 0; k < b.k_blocks(); ++k) pack_x(data + offset(b, n, k), xt.getSubMapper(k * b.kc, 0), b.depth(k), n);
@@ -217,6 +273,9 @@ void add_packed_product(const T* packed, const PanelBlocking& b, Index g, const 
   using Traits = ei::gebp_traits<T, T>;
   using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, n]
   eigen_assert(g < b.groups && C.cols() == b.R && C.rows() == n && "add_packed_product: C is not the part's shape");
+  if constexpr (std::is_same_v<T, float>) {
+    if (b.tile) return tile::add_product(packed + b.offset<T>(g, 0, 0), b.R, b.K, x_packed, n, C.data(), C.outerStride());
+  }
   const CMapper ct(C.data(), C.outerStride());
   ei::gebp_kernel<T, T, Index, CMapper, Traits::mr, Traits::nr> kernel;
   for (Index i = 0; i < b.row_blocks(); ++i)

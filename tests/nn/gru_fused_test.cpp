@@ -274,9 +274,13 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     nn::detail::pack_weight<S, Eigen::ColMajor>(At.data(), s.R, s.K, s.N, packed);
     nn::detail::add_product<S>(packed, s.R, s.K, s.N, x, from_cols);
     const std::string shape = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " + std::to_string(s.N);
-    expect_close(expected, from_rows, 4 * std::numeric_limits<S>::epsilon(), "A row-major, " + shape);
-    expect_close(expected, from_cols, 4 * std::numeric_limits<S>::epsilon(), "A column-major, " + shape);
-    // A part starting on a multiple of nr (4) meets the whole product's arithmetic exactly.
+    // Eigen's kernel, packed once, sums as Eigen's product does; ours (MWAE_KERNEL=tile) sums each
+    // entry over k in order, within K·ε of any other order (tile_kernel_test holds it to a triple loop).
+    const bool tile = nn::detail::panel_blocking<S>(s.R, s.K, s.N).tile;
+    const double tolerance = (tile ? double(s.K) : 4.0) * std::numeric_limits<S>::epsilon();
+    expect_close(expected, from_rows, tolerance, "A row-major, " + shape);
+    expect_close(expected, from_cols, tolerance, "A column-major, " + shape);
+    // A part starting on a multiple of nr (4) meets the whole product's arithmetic exactly (ours: any part).
     EXPECT_TRUE(part.bottomRows(s.N - 4) == from_rows.bottomRows(s.N - 4)) << "rows 4 … N − 1, " << shape;
     EXPECT_TRUE(part.topRows(4) == C0.topRows(4)) << "rows outside the part changed, " << shape;
   }
