@@ -83,7 +83,7 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(at_least(0))->capture_default_str();
   cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")->check(CLI::Range(64L, 8192L))->capture_default_str();
   cmd.add_option("--kernel", a.kernel,
-                 "the float products' kernel: eigen (Eigen's gebp) or tile (ours, AVX-512; default: MWAE_KERNEL's, else eigen)")
+                 "the float products' kernel: eigen (Eigen's gebp) or tile (ours, AVX-512; default: MWAE_KERNEL's, else tile where the build has AVX-512)")
       ->check(CLI::IsMember({"eigen", "tile"}));
   cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();

@@ -158,7 +158,7 @@ struct BenchArgs {
   long warmup = 3;
   int threads = 0;
   long gemm_size = 1024;
-  std::string kernel;  // the float products' kernel, "eigen" or "tile" (empty: MWAE_KERNEL's, else Eigen's)
+  std::string kernel;  // the float products' kernel, "eigen" or "tile" (empty: MWAE_KERNEL's, else tile with AVX-512)
   std::string out = "out/bench";
   std::uint64_t seed = 1;
   bool json = false;

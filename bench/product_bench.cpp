@@ -40,6 +40,7 @@ void count_flops(benchmark::State& state, Index N, Index K, Index R, Index threa
 template <nn::detail::Kernel kernel>
 void UnitSplitFrame(benchmark::State& state) {
   const Index N = state.range(0), K = state.range(1), R = state.range(2);
+  const nn::detail::Kernel before = nn::detail::product_kernel();
   if (nn::detail::set_product_kernel(kernel) != kernel) {
     state.SkipWithError("this build has no AVX-512");
     return;
@@ -65,7 +66,7 @@ void UnitSplitFrame(benchmark::State& state) {
         });
     benchmark::DoNotOptimize(C.data());
   }
-  nn::detail::set_product_kernel(nn::detail::Kernel::eigen);
+  nn::detail::set_product_kernel(before);
   count_flops(state, N, K, R, threads);
   state.counters["parts"] = double(threads);
 }

@@ -4,10 +4,12 @@
 // Eigen's product copies both operands into its kernel's panel layout ("packs" them) on every
 // call. A recurrence multiplies by the same weight at every frame, so T calls would repack the
 // same numbers T times: a fifth of a GRU's time at H = 1024. Here the weight is packed once per
-// sweep and every frame calls Eigen's own kernel (gebp) on it, packing only the frame's rows:
-// the same kernel, blocking and sums as `C.noalias() += x * Aᵀ`, and 20–45% faster per product
-// (B 32, H 256 and 1024). It uses Eigen 3.4's internal API, which the build requires;
-// gru_fused_test holds the result to Eigen's product.
+// sweep and every frame calls a kernel on it, packing only the frame's rows. The kernel is ours
+// for float where the build has AVX-512 (nn/tile_kernel.hpp: 94% of the FMA peak on a frame's
+// product, where Eigen's reaches 66%), else Eigen's own (gebp): the same kernel, blocking and sums
+// as `C.noalias() += x * Aᵀ`, and 20–45% faster per product than it (B 32, H 256 and 1024). Eigen's
+// path uses Eigen 3.4's internal API, which the build requires; gru_fused_test holds the result to
+// Eigen's product, tile_kernel_test ours to a triple loop.
 //
 // The blocking (panels of mc rows of A by kc of K) is chosen once for a batch of N rows, from the
 // shapes only. A team of threads that shares a recurrence by hidden units (nn/thread_parts.hpp)
@@ -24,8 +26,9 @@
 //   for (c : 0, 1, 2) add_packed_product<float>(packed.data() + w.offset, w.blocking, c, hp, B, g_c);
 //
 // Eigen's kernel sums a micro-panel's rows in one of several ways (at the end of a panel it sums
-// even and odd k apart), and a row's place in its panel depends on how the rows are cut, so the
-// numbers depend on the number of threads, to rounding.
+// even and odd k apart), and a row's place in its panel depends on how the rows are cut, so its
+// numbers depend on the number of threads, to rounding. Ours sums every entry in one order: its
+// numbers do not.
 
 #include <algorithm>
 #include <atomic>
@@ -48,17 +51,18 @@ using ad::Tensor;
 
 namespace ei = Eigen::internal;
 
-// Which kernel the float products run: Eigen's gebp (the default) or ours (nn/tile_kernel.hpp,
-// AVX-512 only). The environment's MWAE_KERNEL=tile|eigen chooses at start, set_product_kernel
-// later (bench --kernel, the tests). Each blocking records the kernel it was made for, so a weight
-// packed for one kernel is never multiplied by the other; change it only between sweeps.
+// Which kernel the float products run: ours (nn/tile_kernel.hpp, the default where the build has
+// AVX-512: 1.4x Eigen's on a frame's product) or Eigen's gebp (everywhere else, and double and Jet
+// always). The environment's MWAE_KERNEL=tile|eigen chooses at start, set_product_kernel later
+// (bench --kernel, the tests). Each blocking records the kernel it was made for, so a weight packed
+// for one kernel is never multiplied by the other; change it only between sweeps.
 enum class Kernel { eigen, tile };
 
 inline std::atomic<Kernel>& kernel_choice() {
   static std::atomic<Kernel> choice = [] {
     const char* env = std::getenv("MWAE_KERNEL");
-    if (env == nullptr || std::strcmp(env, "eigen") == 0) return Kernel::eigen;
-    if (std::strcmp(env, "tile") == 0) return tile::kAvailable ? Kernel::tile : Kernel::eigen;
+    if (env != nullptr && std::strcmp(env, "eigen") == 0) return Kernel::eigen;
+    if (env == nullptr || std::strcmp(env, "tile") == 0) return tile::kAvailable ? Kernel::tile : Kernel::eigen;
     throw std::invalid_argument(std::string("MWAE_KERNEL=") + env + ": the kernels are 'eigen' and 'tile'");
   }();
   return choice;

@@ -7,10 +7,11 @@ foreach(src ${test_sources})
 endforeach()
 add_subdirectory(io)
 add_subdirectory(distributed)
-# The float products again through our AVX-512 kernel (nn/tile_kernel.hpp) while Eigen's is the
-# default: the fused GRU against the composed one, the PyTorch references, whole training steps.
+# The float products again through Eigen's kernel (MWAE_KERNEL=eigen), which the builds without
+# AVX-512 run, where ours (nn/tile_kernel.hpp) is the default: the fused GRU against the composed
+# one, the PyTorch references, whole training steps.
 foreach(name nn_gru_fused_test nn_gru_test nn_training_test)
-  add_test(NAME ${name}_tile_kernel COMMAND ${name} --gtest_brief=1)
-  set_tests_properties(${name}_tile_kernel PROPERTIES LABELS nn
-    ENVIRONMENT "MWAE_KERNEL=tile;MWAE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_test(NAME ${name}_eigen_kernel COMMAND ${name} --gtest_brief=1)
+  set_tests_properties(${name}_eigen_kernel PROPERTIES LABELS nn
+    ENVIRONMENT "MWAE_KERNEL=eigen;MWAE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()

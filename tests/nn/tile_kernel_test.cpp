@@ -17,14 +17,15 @@ using ad::Index;
 using ad::Tensor;
 namespace d = nn::detail;
 
-// The tile kernel for the test's life, Eigen's again after.
+// The tile kernel for the test's life (whatever MWAE_KERNEL says), the one before after.
 class TileKernel : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!nn::detail::tile::kAvailable) GTEST_SKIP() << "built without AVX-512";
     ASSERT_EQ(d::set_product_kernel(d::Kernel::tile), d::Kernel::tile);
   }
-  void TearDown() override { d::set_product_kernel(d::Kernel::eigen); }
+  void TearDown() override { d::set_product_kernel(before_); }
+  const d::Kernel before_ = d::product_kernel();
 };
 
 Tensor<float> random(Index rows, Index cols, std::mt19937& rng) {
