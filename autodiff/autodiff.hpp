@@ -22,6 +22,7 @@
 #include "autodiff/tape.hpp"
 #include "autodiff/tensor.hpp"
 #include "autodiff/ops/arithmetic.hpp"
+#include "autodiff/ops/cross_entropy.hpp"
 #include "autodiff/ops/dropout.hpp"
 #include "autodiff/ops/matmul.hpp"
 #include "autodiff/ops/reduce.hpp"

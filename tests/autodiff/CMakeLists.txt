@@ -9,7 +9,7 @@ target_compile_definitions(verification PRIVATE MWAE_SOURCE_DIR="${PROJECT_SOURC
 add_test(NAME verification COMMAND verification)
 set_tests_properties(verification PROPERTIES LABELS verification)
 
-mwae_test(autodiff_test SOURCES tape_test.cpp composite_test.cpp dropout_test.cpp LIBS autodiff_gradcheck LABELS autodiff)
+mwae_test(autodiff_test SOURCES tape_test.cpp composite_test.cpp cross_entropy_test.cpp dropout_test.cpp LIBS autodiff_gradcheck LABELS autodiff)
 mwae_test(autodiff_random_test SOURCES random_test.cpp LIBS autodiff LABELS autodiff)
 mwae_test(autodiff_huge_pages_test SOURCES huge_pages_test.cpp LIBS autodiff LABELS autodiff)
 mwae_test(autodiff_tape_graph_test SOURCES tape_graph_test.cpp LIBS autodiff_graph LABELS autodiff)

@@ -63,6 +63,13 @@ const bool kCases = register_cases({
             [](auto&, const auto& x) { return ad::mul(ad::slice_rows(x[0], 0, 3), ad::slice_rows(x[0], 2, 3)); }),
     op_case("slice_cols", "", {input(3, 6)}, [](auto&, const auto& x) { return ad::slice_cols(x[0], 2, 3); }),
     op_case("reverse_rows", "", {input(4, 3)}, [](auto&, const auto& x) { return ad::reverse_rows(x[0]); }),
+    op_case("softmax_cross_entropy", "", {input(4, 5)},
+            [](auto&, const auto& x) { return ad::softmax_cross_entropy(x[0], {0, 3, 4, 1}); }),
+    // logits near 1000, where exp overflows in double unless each row's largest is taken out first
+    op_case("softmax_cross_entropy", "logits near 1000", {input(3, 4)},
+            [](auto&, const auto& x) { return ad::softmax_cross_entropy(x[0] + 1000.0, {2, 2, 0}); }),
+    op_case("softmax_cross_entropy", "one class, input used twice", {input(3, 1)},
+            [](auto&, const auto& x) { return ad::softmax_cross_entropy(x[0] + x[0], {0, 0, 0}); }),
     op_case("groupwise_norm", "groups of 3", {input(4, 9)}, [](auto&, const auto& x) { return ad::groupwise_norm(x[0], 3); }),
     op_case("groupwise_norm", "one group", {input(2, 5)}, [](auto&, const auto& x) { return ad::groupwise_norm(x[0], 5); }),
 });
