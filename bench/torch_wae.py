@@ -127,7 +127,10 @@ def check(args):
     ok = count == expected
     if args.checkpoint:
         # A motion-wae checkpoint names its weights as torch's state_dict: they must load strictly.
-        ours = {k: v for k, v in read_safetensors_header(args.checkpoint).items() if not k.startswith("optimizer.")}
+        # Skipped, as nn::load_parameters skips them: the optimizer's moments and what only training
+        # keeps (the critic's weights, "training.critic.*").
+        ours = {k: v for k, v in read_safetensors_header(args.checkpoint).items()
+                if not k.startswith(("optimizer.", "training."))}
         theirs = {k: list(v.shape) for k, v in model.state_dict().items()}
         same = {k: v["shape"] for k, v in ours.items()} == theirs and all(v["dtype"] == "F32" for v in ours.values())
         print(f"{args.checkpoint}: {'same' if same else 'DIFFERENT'} names, shapes and dtype (F32)")
