@@ -18,6 +18,7 @@
 #include "apps/commands.hpp"
 #include "apps/flag_names.hpp"
 #include "nn/distributed/communicator.hpp"
+#include "nn/packed_product.hpp"
 
 namespace app {
 
@@ -108,6 +109,8 @@ int main(int argc, char** argv) {
     return cli.exit(e);
   }
   try {
+    // An unknown MWAE_KERNEL is an error here, before any thread of the products reads it.
+    nn::detail::product_kernel();
     // mpirun -np N: a run of N ranks shares one training (docs/distributed.md); the other commands
     // would each do all the work and write the same files.
     if (nn::launched_as_one_of_many() && !cli.got_subcommand("train") && !cli.got_subcommand("bench"))

@@ -621,6 +621,11 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   EXPECT_NE(r.output.find("--actions"), std::string::npos) << r.output;
   r = run("nosuchcommand");
   EXPECT_NE(r.status, 0);
+  // an unknown product kernel in the environment, before any work
+  r = shell("MWAE_KERNEL=fast " + std::string(MWAE_BINARY) + " train --steps 0 --out " + root_ + "/bad" + data() + " 2>&1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("error: MWAE_KERNEL=fast: the kernels are 'eigen' and 'tile'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(root_ + "/bad/final.safetensors"));
 }
 
 TEST_F(Commands, ActionsAllMeansTheFifteen) {
