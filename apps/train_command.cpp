@@ -51,6 +51,7 @@ struct ExtraTerm {
 };
 std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   std::vector<ExtraTerm> terms;
+  if (c.speed_match_weight > 0) terms.push_back({"train_speed_match", &wae::StepLosses::speed_match});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
     terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
@@ -104,6 +105,10 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(at_least(0))->capture_default_str();
   cmd.add_option("--velocity-weight", c.velocity_weight,
                  "β, the weight of the velocity term (the reconstruction distance of frame-to-frame differences)")
+      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--speed-match", c.speed_match_weight,
+                 "the weight of the speed-matching term (each clip's mean speed of each joint against its target's, "
+                 "whatever the phase)")
       ->check(at_least(0))->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "

@@ -12,7 +12,10 @@
 # commands decode with the first: res-pos5-dual and base-pos5-dual train the same pair of decoders
 # and are scored through either); -adv the critic at weight 0.001, -adv01 at 0.01; -advs01 and
 # -advs1 the critic judging the prior draws' decodings too, at 0.01 and 0.1; "anchor" is Jang &
-# Lee's combination: both decoders, positions at 5, consistency and critic at 0.001.
+# Lee's combination: both decoders, positions at 5, consistency and critic at 0.001. (These name every
+# option they change from round 4's defaults; since then train's defaults carry the critic at 0.1 on
+# samples too, so rerun them with --adversarial-weight 0 to reproduce round 4.) "default" is train's
+# recipe as it stands, -sm<W> adds the speed-matching term at weight W.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -39,6 +42,10 @@ declare -A extra=(
   [res-pos5-adv01]="--residual --position-weight 5 --adversarial-weight 0.01"
   [res-pos5-advs01]="--residual --position-weight 5 --adversarial-weight 0.01 --adversarial-samples"
   [res-pos5-advs1]="--residual --position-weight 5 --adversarial-weight 0.1 --adversarial-samples"
+  [default]=""
+  [default-sm1]="--speed-match 1"
+  [default-sm5]="--speed-match 5"
+  [default-sm20]="--speed-match 20"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}

@@ -215,6 +215,26 @@ ad::Var<T> velocity_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
   return ad::mean(ad::groupwise_norm(velocity(Y) - velocity(target), 3));
 }
 
+// How far each clip's amount of motion is from its target's, Y, target [T·B, D] (time-major, B clips)
+// → [1, 1]: (1/(B·J)) Σ_{b,g} |s_b,g(Y) − s_b,g(target)|, with s_b,g = (1/(T−1)) Σ_t ‖(y_{t+1} − y_t)_g‖
+// a clip's mean speed of joint g. The distances above are minimized by the mean of what the code
+// leaves uncertain, and a mean of motions out of phase moves less than any of them; this term does
+// not care when a joint moves, only how much, so uncertainty about the phase no longer pays for
+// stillness.
+template <typename T>
+ad::Var<T> speed_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
+  const ad::Index steps = Y.rows() - batch;  // (T − 1)·B rows of differences
+  // [B, (T−1)·B] of 1/(T−1) where a row of differences belongs to clip b: the per-clip time mean.
+  ad::Tensor<T> per_clip = ad::Tensor<T>::Zero(batch, steps);
+  for (ad::Index r = 0; r < steps; ++r) per_clip(r % batch, r) = T(double(batch) / double(steps));
+  const ad::Var<T> mean_over_time = Y.tape().constant(per_clip);
+  const auto speeds = [&](ad::Var<T> x) {
+    return ad::matmul(mean_over_time,
+                      ad::groupwise_norm(ad::slice_rows(x, batch, steps) - ad::slice_rows(x, 0, steps), 3));
+  };
+  return ad::mean(ad::abs(speeds(Y) - speeds(target)));
+}
+
 // Every rank's codes [total, Z] in rank order, given this rank's [count, Z] (nn::Communicator::gather).
 template <typename T>
 using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
@@ -241,7 +261,7 @@ struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
   // The terms below are the first decoder's, each recorded only when its weight is > 0 (position:
   // when a PositionLoss is given; adversarial: when a critic is).
-  ad::Var<T> velocity, position, consistency, adversarial;  // [1, 1]
+  ad::Var<T> velocity, speed_match, position, consistency, adversarial;  // [1, 1]
   ad::Var<T> second_reconstruction;  // the second decoder's reconstruction, with config.dual_decoder
   ad::Var<T> second;                 // the second decoder's weighted terms, all of them, in total
   ad::Var<T> z;                      // the codes [B, Z]
@@ -295,6 +315,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
       sum = sum + ad::scale(term, weight);
     };
     if (c.velocity_weight > 0 && X.rows() > batch) add(l.velocity, velocity_loss(Y, target, batch), c.velocity_weight);
+    if (c.speed_match_weight > 0 && X.rows() > batch)
+      add(l.speed_match, speed_match_loss(Y, target, batch), c.speed_match_weight);
     if (c.position_weight > 0) add(l.position, (*context.positions)(Y, target), c.position_weight);
     if (c.latent_consistency > 0) {
       // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,

@@ -75,12 +75,14 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   wae::ModelConfig c = tiny(9, true, false);
   c.mmd_weight = 0.25;
   c.velocity_weight = 0.5;
+  c.speed_match_weight = 0.25;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
   EXPECT_TRUE(back.residual);
   EXPECT_DOUBLE_EQ(back.mmd_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
+  EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -107,12 +109,13 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 // With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
 // the double and the Jet runs (and the finite differences) see the same, fixed masks.
 void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0,
-                       double teacher = 0, double latent_consistency = 0) {
+                       double teacher = 0, double latent_consistency = 0, double speed_match = 0) {
   std::mt19937_64 rng(4);
   wae::ModelConfig config = tiny(frames, residual, fused);
   config.dropout = dropout;
   config.velocity_weight = velocity_weight;
   config.latent_consistency = latent_consistency;
+  config.speed_match_weight = speed_match;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
@@ -144,6 +147,7 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithVelocity) { check_whole_model(50,
 TEST(Model, WholeLossGradientAgreesWithJetsFusedWithVelocity) { check_whole_model(50, true, true, 0, 2); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithScheduledSampling) { check_whole_model(50, true, true, 0, 0, 0.5); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithLatentConsistency) { check_whole_model(20, true, true, 0, 0, 0, 0.7); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithSpeedMatch) { check_whole_model(20, true, true, 0, 0, 0, 0, 3); }
 
 // The consistency term is the mean |E(D(z)) − z| with the decoded clips put back in forward time
 // frame by frame here, so that the reversal of rows in wae_loss (which also reverses the clips'
@@ -225,6 +229,49 @@ TEST(Model, VelocityLossIsTheDistanceOfFrameDifferences) {
   const double expected = (5 + 5 + 1 + 3) / 4.0;
   EXPECT_DOUBLE_EQ(wae::velocity_loss(tape.constant(Y), tape.constant(X), 2).value()(0, 0), expected);
   EXPECT_DOUBLE_EQ(wae::velocity_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
+}
+
+// The speed-matching term by hand on the same clips: X's mean speeds are 5 (clip 0) and 1 (clip 1).
+// Y's clip 1 makes X's move a frame early: the velocity term counts it twice, this term not at all.
+TEST(Model, SpeedMatchLossComparesEachClipsMeanSpeed) {
+  ad::Tape<double> tape;
+  ad::Tensor<double> Y(6, 3), X(6, 3);
+  Y.setZero();
+  X.setZero();
+  X(2, 0) = 3, X(2, 1) = 4;  // clip 0: speeds 5, 5
+  X(5, 2) = 2;               // clip 1: speeds 0, 2
+  Y(3, 2) = 2, Y(5, 2) = 2;  // clip 1 of Y: speeds 2, 0; clip 0 of Y stands still
+  // |0 − 5| for clip 0 and |1 − 1| for clip 1, over B·J = 2
+  EXPECT_DOUBLE_EQ(wae::speed_match_loss(tape.constant(Y), tape.constant(X), 2).value()(0, 0), 2.5);
+  EXPECT_DOUBLE_EQ(wae::speed_match_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
+  ad::Tensor<double> Y1 = X;
+  Y1.row(5).setZero(), Y1(3, 2) = 2, Y1(5, 2) = 2;  // clip 0 as X, clip 1 as Y: out of phase only
+  EXPECT_DOUBLE_EQ(wae::speed_match_loss(tape.constant(Y1), tape.constant(X), 2).value()(0, 0), 0.0);
+  EXPECT_GT(wae::velocity_loss(tape.constant(Y1), tape.constant(X), 2).value()(0, 0), 0.0);
+}
+
+// The speed-matching weight adds its term to the total, and the reconstruction does not change.
+TEST(Model, SpeedMatchWeightAddsItsTermToTheTotal) {
+  std::mt19937_64 rng(6);
+  const ad::Index B = 4, T = 12;
+  const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
+                          prior = gaussian(B, 3, rng).cast<float>();
+  auto losses = [&](double w) {
+    wae::ModelConfig c = tiny(T, true, true);
+    c.speed_match_weight = w;
+    std::mt19937_64 init(7);
+    wae::SequentialWAE<float> model(c, init);
+    ad::Tape<float> tape;
+    model.place_on(tape);
+    const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B);
+    return std::array<float, 3>{l.total.value()(0, 0), l.reconstruction.value()(0, 0),
+                                l.speed_match.is_live() ? l.speed_match.value()(0, 0) : -1.0f};
+  };
+  const auto plain = losses(0), weighted = losses(3);
+  EXPECT_EQ(plain[2], -1.0f);
+  EXPECT_EQ(weighted[1], plain[1]);
+  EXPECT_GT(weighted[2], 0.0f);
+  EXPECT_NEAR(weighted[0], plain[0] + 3.0f * weighted[2], 1e-5f * weighted[0]);
 }
 
 // β adds β times the velocity term to the total, and nothing else changes.
