@@ -1,6 +1,6 @@
 # One binary per *_test.cpp file (a broken test file stays its own failure), each linked to the
 # library it tests: tests/wae/<part>/ mirrors wae/<part>/.
-foreach(part evaluation model motion pictures viewer)
+foreach(part evaluation model motion pictures recognition viewer)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cpp)
   foreach(src ${test_sources})
     get_filename_component(name ${src} NAME_WE)

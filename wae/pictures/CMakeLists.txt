@@ -1,4 +1,4 @@
-# Pictures: PNG line plots and skeleton filmstrips, drawn with Cairo.
+# Pictures: PNG line plots, skeleton filmstrips and confusion matrices, drawn with Cairo.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 file(GLOB wae_pictures_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
