@@ -7,6 +7,8 @@
 // Shapes: B clips, T frames, D normalized dims, H GRU units, F features, C actions.
 //   X [T·B, D] time-major, forward time  →  GRU  →  h_T [B, H]
 //   features = tanh(h_T W_fᵀ + b_f)   [B, F]   (what the Fréchet distance and diversity use)
+//   (in training, dropout on the clip and on the features: the training people are few, and a
+//   GRU learns to tell their takes apart long before it learns their actions)
 //   logits   = features W_cᵀ + b_c    [B, C]   (trained with softmax cross-entropy)
 //
 //   std::mt19937_64 rng(1);
@@ -44,11 +46,13 @@ class ActionRecognizer : public nn::Module<T> {
     ad::Var<T> logits;    // [B, C]
   };
 
-  Output forward(ad::Var<T> X, ad::Index batch, bool fused = true) const {
+  // With `masks`, a training pass: dropout p on the clip and on the features.
+  Output forward(ad::Var<T> X, ad::Index batch, std::mt19937_64* masks = nullptr, double p = 0) const {
+    const auto drop = [&](ad::Var<T> x) { return masks && p > 0 ? ad::dropout(x, p, *masks, true) : x; };
     const auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, encoder.hidden_size()));
     Output out;
-    out.features = ad::tanh(to_features.forward(encoder.forward(X, h0, batch, fused).last));
-    out.logits = classify.forward(out.features);
+    out.features = ad::tanh(to_features.forward(encoder.forward(drop(X), h0, batch, /*fused=*/true).last));
+    out.logits = classify.forward(drop(out.features));
     return out;
   }
 

@@ -50,6 +50,8 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
   if (options.batch < 1 || options.steps < 1 || options.validate_every < 1)
     throw std::invalid_argument(fmt::format("recognizer: batch = {}, steps = {}, validate_every = {} must be positive",
                                             options.batch, options.steps, options.validate_every));
+  if (!(options.dropout >= 0 && options.dropout < 1))
+    throw std::invalid_argument(fmt::format("recognizer: dropout = {} must be in [0, 1)", options.dropout));
   std::mt19937_64 rng(options.seed);
   TrainedRecognizer r = make_recognizer(config, data.actions, data.stats, rng);
   const ClipSampler sampler(data.train, int(config.frames));
@@ -75,9 +77,10 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
       labels[b] = sequence_labels[clips[b].sequence];
     }
     sampler.fill(clips, X, unused);
+    r.hide(X);
     tape.clear();
     r.model->place_on(tape);
-    const ad::Var<float> loss = ad::mean(ad::softmax_cross_entropy(r.model->forward(tape.constant(X), B).logits, labels));
+    const ad::Var<float> loss = ad::mean(ad::softmax_cross_entropy(r.model->forward(tape.constant(X), B, &rng, options.dropout).logits, labels));
     tape.backward(loss);
     r.model->zero_grad();
     r.model->take_grads();

@@ -18,6 +18,7 @@ struct RecognizerOptions {
   long batch = 64;
   double lr = 1e-3;
   double clip = 1;  // the gradient's largest norm (0: no clipping)
+  double dropout = 0.3;  // on the clip and on the features, in training
   std::uint64_t seed = 1;
   long validate_every = 250;  // and at the last step
   int stride = 10;            // held-out clips start at every stride-th frame

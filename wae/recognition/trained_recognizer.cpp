@@ -11,7 +11,7 @@
 namespace wae {
 
 nlohmann::json to_json(const RecognizerConfig& c) {
-  return {{"dims", c.dims}, {"hidden", c.hidden}, {"features", c.features}, {"frames", c.frames}};
+  return {{"dims", c.dims}, {"hidden", c.hidden}, {"features", c.features}, {"frames", c.frames}, {"root", c.root}};
 }
 
 RecognizerConfig recognizer_config_from_json(const nlohmann::json& j) {
@@ -25,6 +25,9 @@ RecognizerConfig recognizer_config_from_json(const nlohmann::json& j) {
     if (*field < 1 || *field > (1L << 20))
       throw std::runtime_error(fmt::format("recognizer config: field '{}' = {} is out of range", key, *field));
   }
+  if (!j.contains("root") || !j.at("root").is_boolean())
+    throw std::runtime_error("recognizer config: field 'root' is missing or not true/false");
+  c.root = j.at("root").get<bool>();
   return c;
 }
 
@@ -62,6 +65,7 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> run(const TrainedRecognizer& r, cons
     ad::Tensor<float> X(T * B, D);
     for (long b = 0; b < B; ++b)
       for (long t = 0; t < T; ++t) X.row(t * B + b) = clips[first + b].row(t).cast<float>();
+    r.hide(X);
     tape.clear();
     ad::NoGrad<float> no_grad(tape);
     r.model->place_on(tape, /*requires_grad=*/false);
@@ -89,6 +93,12 @@ int TrainedRecognizer::label_of(const std::string& action) const {
     throw std::invalid_argument(fmt::format("the recognizer knows no action '{}'; it knows: {}", action,
                                             fmt::join(actions, ", ")));
   return int(it - actions.begin());
+}
+
+void TrainedRecognizer::hide(ad::Tensor<float>& X) const {
+  if (config.root) return;
+  for (int k = 0; k < stats.dims(); ++k)
+    if (stats.used[std::size_t(k)] < 6) X.col(k).setZero();
 }
 
 void save_recognizer(const std::string& path, const TrainedRecognizer& r) {

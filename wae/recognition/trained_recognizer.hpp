@@ -25,6 +25,10 @@ struct RecognizerConfig {
   long hidden = 128;   // H (Action2Motion's recognizer: 128)
   long features = 30;  // F (theirs: 30)
   long frames = 50;    // T of the clips it was trained on
+  // Whether it sees the root's position and orientation (the first six of the 99 values). Without
+  // them it judges the body's motion, not where in the room the person stood or which way they
+  // faced, which tell the training people's takes apart and no action.
+  bool root = false;
 };
 
 nlohmann::json to_json(const RecognizerConfig& c);
@@ -43,6 +47,9 @@ struct TrainedRecognizer {
   std::vector<int> classify(const std::vector<Frames>& clips) const;
   // The label of `action`; throws listing the recognizer's actions when it has none of that name.
   int label_of(const std::string& action) const;
+  // Zeroes the columns of X [T·B, D] that the recognizer does not see (config.root); every input of
+  // the model passes through it, in training and after.
+  void hide(ad::Tensor<float>& X) const;
 };
 
 // A fresh recognizer of `config` for `actions`, its weights drawn from `rng`.

@@ -40,7 +40,8 @@ wae::Normalization identity_stats(int D) {
   return n;
 }
 
-// The whole classifier's loss as a function of the clips and every weight, checked with Jets.
+// The whole classifier's training loss (dropout included) as a function of the clips and every
+// weight, checked with Jets.
 TEST(Recognizer, GradientAgreesWithJets) {
   std::mt19937_64 rng(3);
   const ad::Index T = 6, B = 3, D = 4;
@@ -56,7 +57,8 @@ TEST(Recognizer, GradientAgreesWithJets) {
     wae::ActionRecognizer<S> model(D, 5, 3, 4, unused);
     std::size_t k = 1;
     for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
-    return ad::mean(ad::softmax_cross_entropy(model.forward(x[0], B).logits, {2, 0, 3}));
+    std::mt19937_64 masks(17);  // the same dropout masks in the double and the Jet runs
+    return ad::mean(ad::softmax_cross_entropy(model.forward(x[0], B, &masks, 0.3).logits, {2, 0, 3}));
   };
   ad::GradcheckOptions options;
   options.jacobian_max_entries = 0;
@@ -98,20 +100,21 @@ TEST(Recognizer, LabelledClipsStartAtEveryStrideThatFits) {
   }
 }
 
-// Two actions a GRU tells apart at once: a slow swing of dims 0–2 against a fast one of 3–5.
+// Two actions a GRU tells apart at once: a slow swing of dims 6–8 against a fast one of 9–11 (the
+// first six, the root's, are hidden from it).
 wae::MotionData two_actions() {
   wae::MotionData data;
   data.actions = {"slow", "fast"};
-  data.stats = identity_stats(6);
+  data.stats = identity_stats(12);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0, 0.1);
   std::uniform_real_distribution<double> phase(0, 6.3);
   auto make = [&](int label, int index) {
-    wae::Frames f(120, 6);
+    wae::Frames f(120, 12);
     const double p = phase(rng);
     for (int t = 0; t < f.rows(); ++t)
-      for (int d = 0; d < 6; ++d) {
-        const bool moving = label == 0 ? d < 3 : d >= 3;
+      for (int d = 0; d < 12; ++d) {
+        const bool moving = d >= 6 && (label == 0 ? d < 9 : d >= 9);
         f(t, d) = noise(rng) + (moving ? std::sin((label == 0 ? 0.2 : 1.1) * t + p + d) : 0.0);
       }
     return sequence(data.actions[label], index, f);
@@ -126,7 +129,7 @@ class RecognizerFile : public TempFolder {};
 TEST_F(RecognizerFile, LearnsTwoActionsApartAndRoundTrips) {
   const wae::MotionData data = two_actions();
   wae::RecognizerConfig config;
-  config.dims = 6, config.hidden = 16, config.features = 8, config.frames = 20;
+  config.dims = 12, config.hidden = 16, config.features = 8, config.frames = 20;
   wae::RecognizerOptions options;
   options.steps = 150, options.batch = 16, options.lr = 3e-3, options.validate_every = 50;
   std::vector<double> accuracies;
@@ -160,7 +163,7 @@ TEST(Recognizer, KeepsTheWeightsOfTheBestValidation) {
   wae::MotionData data = two_actions();
   for (wae::Sequence& s : data.validation) s.action = s.action == "slow" ? "fast" : "slow";
   wae::RecognizerConfig config;
-  config.dims = 6, config.hidden = 16, config.features = 8, config.frames = 20;
+  config.dims = 12, config.hidden = 16, config.features = 8, config.frames = 20;
   wae::RecognizerOptions options;
   options.steps = 100, options.batch = 16, options.lr = 3e-3, options.validate_every = 1;
   std::vector<double> accuracies;
@@ -173,6 +176,23 @@ TEST(Recognizer, KeepsTheWeightsOfTheBestValidation) {
   const double accuracy = wae::confusion(clips.labels, r.classify(clips.clips), r.actions).accuracy();
   EXPECT_DOUBLE_EQ(accuracy, *std::max_element(accuracies.begin(), accuracies.end()));
   EXPECT_GT(accuracy, 0.2);
+}
+
+// Without config.root the recognizer does not see the first six raw values (the root's position and
+// orientation): changing them changes nothing; with it, they count.
+TEST(Recognizer, HidesTheRootUnlessAsked) {
+  std::mt19937_64 rng(2);
+  wae::RecognizerConfig config;
+  config.dims = 8, config.hidden = 4, config.features = 3, config.frames = 5;
+  wae::TrainedRecognizer r = wae::make_recognizer(config, {"a", "b"}, identity_stats(8), rng);
+  wae::Frames clip = wae::Frames::Constant(5, 8, 0.3), moved = clip;
+  moved.leftCols(6).setConstant(2.0);  // raw values 0–5: the root
+  EXPECT_EQ(r.features({clip}), r.features({moved}));
+  moved(0, 6) = 1.0;  // a joint
+  EXPECT_NE(r.features({clip}), r.features({moved}));
+  r.config.root = true;
+  moved(0, 6) = 0.3;
+  EXPECT_NE(r.features({clip}), r.features({moved}));
 }
 
 TEST_F(RecognizerFile, RefusesFilesThatAreNotRecognizersOrDisagreeWithTheirMetadata) {
