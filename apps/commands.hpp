@@ -12,6 +12,7 @@
 #include "wae/model/code_fit.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/trainer.hpp"
+#include "wae/recognition/recognizer_training.hpp"
 #include "wae/viewer/viewer_layout.hpp"
 
 namespace app {
@@ -22,13 +23,14 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
-  // train's defaults are the final recipe of docs/results.md (round 5, chosen on S6): every action
-  // in one manifold with the mirror images (issue 11's ablation), the model's sizes and residual
-  // decoder from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on
-  // reconstructions and prior samples (issue 28's ablation, rounds 3 and 4). Those two stay 0 in
-  // the library's ModelConfig: the position term needs the training data's statistics and the
-  // critic its own optimizer, which only a Trainer holds. --actions walking, --no-mirror,
-  // --no-residual, --position-weight 0 and --adversarial-weight 0 give the seed's recipe back.
+  // train's defaults are the final recipe of docs/results.md (chosen on S6): every action in one
+  // manifold with the mirror images (issue 11's ablation), the model's sizes and residual decoder
+  // from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on reconstructions
+  // and prior samples (issue 28's rounds 3 and 4), and the speed-matching term at 5 (round 6).
+  // Those three stay 0 in the library's ModelConfig for now: the position term needs the training
+  // data's statistics and the critic its own optimizer, which only a Trainer holds. --actions
+  // walking, --no-mirror, --no-residual, --position-weight 0, --adversarial-weight 0 and
+  // --speed-match 0 give the seed's recipe back.
   TrainArgs() {
     data.actions = "all";
     data.mirror = true;
@@ -84,6 +86,8 @@ struct EvaluateArgs {
   long samples = 256;  // prior samples for diversity, the C2ST and the Fréchet distance
   int nearest_stride = 1;  // the nearest-clip search's grid (1: every start)
   size_t max_clips = 0;    // held-out clips scored (0: all)
+  std::string recognizer;  // an action recognizer: also ACTOR's measures of each action's samples
+  int repetitions = 20;    // of those measures (ACTOR's)
   bool json = false;   // print one JSON object as the last line of standard output
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
@@ -177,5 +181,21 @@ struct DemoArgs {
 };
 void add_demo_options(CLI::App& command, DemoArgs& args);
 int run_demo(const DemoArgs& args);
+
+// recognizer train: the action recognizer of issue 29 (wae/recognition), on every action with the
+// mirror images, as train's default data.
+struct RecognizerArgs {
+  RecognizerArgs() {
+    data.actions = "all";
+    data.mirror = true;
+  }
+  DataOptions data;
+  wae::RecognizerConfig config;
+  wae::RecognizerOptions options;
+  std::string out = "out/recognizer";
+  int threads = 0;
+};
+void add_recognizer_options(CLI::App& command, RecognizerArgs& args);
+int run_recognizer(const RecognizerArgs& args);
 
 }  // namespace app

@@ -2,6 +2,8 @@
 // the held-out subjects; prints its tables and writes the same as JSON.
 
 #include <filesystem>
+#include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -9,8 +11,10 @@
 
 #include "apps/commands.hpp"
 #include "nn/io/atomic_file.hpp"
+#include "wae/evaluation/action_evaluation.hpp"
 #include "wae/evaluation/evaluation.hpp"
 #include "wae/model/trained_model.hpp"
+#include "wae/recognition/trained_recognizer.hpp"
 
 namespace app {
 
@@ -90,6 +94,28 @@ void print_realism(const wae::Evaluation& e, const EvaluateArgs& a) {
              e.realism_clips, a.samples, e.fitted_clips, e.pca_components);
 }
 
+void print_actions(const wae::ActionEvaluation& e, const EvaluateArgs& a) {
+  fmt::print("\nSamples of each action judged by the recognizer {} (ACTOR's measures on its features; {} repetitions "
+             "of {} clips an action, mean ± 95 % interval; FID against {} real training clips)\n",
+             a.recognizer, a.repetitions, wae::ActionEvaluationOptions{}.per_action, e.training_clips);
+  const auto both = [](const wae::Interval& i, int decimals) {
+    return std::isfinite(i.mean) ? fmt::format("{:.{}f} ± {:.{}f}", i.mean, decimals, i.half_width, decimals) : "n/a";
+  };
+  fmt::print("{:<34} {:>16} {:>18} {:>16} {:>16}\n", "set", "accuracy", "FID", "diversity", "multimodality");
+  const std::pair<std::string, const wae::ActionScores*> rows[] = {
+      {fmt::format("real held-out clips ({})", a.data.test), &e.real},
+      {"samples of each action (fitted codes)", &e.samples},
+      {"prior samples (no action asked)", &e.prior}};
+  for (const auto& [name, s] : rows)
+    fmt::print("{:<34} {:>16} {:>18} {:>16} {:>16}\n", name, both(s->accuracy, 3), both(s->fid, 2), both(s->diversity, 2),
+               both(s->multimodality, 2));
+  fmt::print("accuracy by action (real / samples):");
+  for (std::size_t k = 0; k < e.actions.size(); ++k)
+    fmt::print("{} {}: {} / {}", k == 0 ? "" : ",", e.actions[k], cell(e.real.accuracy_by_action[k], 2),
+               cell(e.samples.accuracy_by_action[k], 2));
+  fmt::print("\n");
+}
+
 }  // namespace
 
 void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
@@ -103,6 +129,11 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
       ->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_option("--max-clips", a.max_clips, "score at most this many held-out clips, evenly spread (0: all)")
       ->capture_default_str();
+  cmd.add_option("--recognizer", a.recognizer,
+                 "an action recognizer (recognizer train): also score each action's samples by ACTOR's measures")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--repetitions", a.repetitions, "repetitions of the recognizer's measures")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
 
@@ -113,7 +144,16 @@ int run_evaluate(const EvaluateArgs& a) {
   const std::string actions = a.data.actions.empty() ? fmt::format("{}", fmt::join(data.actions, ",")) : a.data.actions;
   wae::EvaluationOptions o;
   o.seed = a.seed, o.samples = a.samples, o.nearest_stride = a.nearest_stride, o.max_clips = a.max_clips;
+  // The recognizer is read first, so that a wrong file stops the command before the long part.
+  std::optional<wae::TrainedRecognizer> recognizer;
+  if (!a.recognizer.empty()) recognizer = wae::load_recognizer(a.recognizer);
   const wae::Evaluation e = wae::evaluate(m, data, o);
+  std::optional<wae::ActionEvaluation> by_action;
+  if (recognizer) {
+    wae::ActionEvaluationOptions ao;
+    ao.seed = a.seed, ao.repetitions = a.repetitions;
+    by_action = wae::evaluate_actions(m, *recognizer, data, ao);
+  }
 
   nlohmann::json j = wae::to_json(e);
   j.update({{"checkpoint", a.checkpoint},
@@ -122,12 +162,18 @@ int run_evaluate(const EvaluateArgs& a) {
             {"actions", actions},
             {"nearest_stride", a.nearest_stride},
             {"samples", a.samples}});
+  if (by_action) {
+    j["recognized"] = wae::to_json(*by_action);
+    j["recognized"]["recognizer"] = a.recognizer;
+    j["recognized"]["repetitions"] = a.repetitions;
+  }
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "evaluation.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
 
   print_reconstruction(e, a, m.config.dims, m.config.frames);
   print_realism(e, a);
+  if (by_action) print_actions(*by_action, a);
   fmt::print("{} of {} held-out clips of {} ({}); results in {}\n", e.clips, e.clips_available, a.data.test, actions, path);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;

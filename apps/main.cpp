@@ -1,5 +1,5 @@
 // motion-wae: train, sample, reconstruct, interpolate, analogy, evaluate, predict, complete, denoise,
-// view, tape, bench, demo.
+// view, tape, recognizer, bench, demo.
 //   motion-wae <command> --help   lists a command's options and their defaults.
 
 #include <csignal>
@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
   app::add_view_options(*cli.add_subcommand("view", "write view.html: a page that plays a folder's BVH files in 3D"), view);
   app::TapeArgs tape;
   app::add_tape_options(*cli.add_subcommand("tape", "write the graph of one training step (DOT, JSON) and its memory by op"), tape);
+  app::RecognizerArgs recognizer;
+  app::add_recognizer_options(*cli.add_subcommand("recognizer", "the action recognizer that judges samples"), recognizer);
   app::BenchArgs bench;
   app::add_bench_options(*cli.add_subcommand("bench", "time a training step against this machine's matrix-product ceiling"), bench);
   app::DemoArgs demo;
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
     if (cli.got_subcommand("denoise")) return app::run_denoise(denoise);
     if (cli.got_subcommand("view")) return app::run_view(view);
     if (cli.got_subcommand("tape")) return app::run_tape(tape);
+    if (cli.got_subcommand("recognizer")) return app::run_recognizer(recognizer);
     if (cli.got_subcommand("bench")) return app::run_bench(bench);
     if (cli.got_subcommand("demo")) return app::run_demo(demo);
   } catch (const CLI::ParseError& e) {

@@ -664,6 +664,47 @@ TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
   EXPECT_NE(on.stats.mean, off.stats.mean);  // the mirror images are in one's statistics only
 }
 
+// recognizer train on the synthetic motions, then evaluate --recognizer: ACTOR's measures of each
+// action's samples beside the real held-out clips', and a recognizer of other clips refused.
+TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
+  const std::string rec = root_ + "/recognizer";
+  const Result t = run("recognizer train --hidden 8 --features 4 --frames 10 --steps 40 --validate-every 20 --batch 8 "
+                       "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + rec);
+  ASSERT_EQ(t.status, 0) << t.output;
+  for (const char* file : {"recognizer.safetensors", "recognizer.json", "confusion_validation.png", "confusion_test.png"})
+    EXPECT_TRUE(fs::exists(rec + "/" + file)) << file;
+  const nlohmann::json report = nlohmann::json::parse(io::read_file(rec + "/recognizer.json"));
+  const double test_accuracy = report.at("test").at("accuracy").get<double>();
+  EXPECT_GE(test_accuracy, 0.0);
+  EXPECT_LE(test_accuracy, 1.0);
+  EXPECT_NE(t.output.find(fmt::format("accuracy {:.3f}", test_accuracy)), std::string::npos) << t.output;
+
+  const Result r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 3 --recognizer " + rec +
+                       "/recognizer.safetensors --checkpoint " + checkpoint() + " --synthetic-dir " + synthetic() +
+                       " --out " + root_ + "/eval-recognized");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("multimodality"), std::string::npos) << r.output;
+  const nlohmann::json j = last_line_json(r.output).at("recognized");
+  EXPECT_EQ(j.at("actions"), nlohmann::json({"walking", "greeting"}));
+  for (const char* set : {"real_held_out", "samples"})
+    for (const char* measure : {"accuracy", "fid", "diversity", "multimodality"}) {
+      const nlohmann::json& m = j.at(set).at(measure);
+      EXPECT_GE(m.at("mean").get<double>(), 0.0) << set << " " << measure;
+      EXPECT_GE(m.at("interval").get<double>(), 0.0) << set << " " << measure;
+    }
+  EXPECT_LE(j.at("samples").at("accuracy").at("mean").get<double>(), 1.0);
+  EXPECT_TRUE(j.at("prior").at("accuracy").at("mean").is_null());  // no action asked of the prior
+  EXPECT_GT(j.at("prior").at("fid").at("mean").get<double>(), 0.0);
+
+  // A recognizer of 12-frame clips cannot judge the model's 10-frame ones: said before any work.
+  ASSERT_EQ(run("recognizer train --hidden 4 --features 2 --frames 12 --steps 2 --validate-every 2 --batch 4 "
+                "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + root_ + "/rec12").status, 0);
+  const Result bad = run("evaluate --recognizer " + root_ + "/rec12/recognizer.safetensors --checkpoint " + checkpoint() +
+                         " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval-bad");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("12 frames"), std::string::npos) << bad.output;
+}
+
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   const std::string out = root_ + "/interrupted", log = root_ + "/interrupted.txt";
   const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(out, 1000000, 1000000), log);  // no rolling checkpoint: Ctrl-C's own
@@ -782,7 +823,7 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
 }
 
 TEST_F(Commands, EveryCommandHasHelp) {
-  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "bench", "demo"}) {
+  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "bench", "demo", "recognizer train"}) {
     const Result r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_NE(r.output.find("--out"), std::string::npos) << c << ": " << r.output;

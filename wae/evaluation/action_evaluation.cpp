@@ -1,0 +1,133 @@
+#include "wae/evaluation/action_evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "wae/evaluation/motion_metrics.hpp"
+#include "wae/model/action_codes.hpp"
+#include "wae/recognition/recognizer_training.hpp"
+
+namespace wae {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Clips in the model's normalization → the recognizer's.
+std::vector<Frames> for_recognizer(const std::vector<Frames>& clips, const Normalization& model,
+                                   const Normalization& recognizer) {
+  std::vector<Frames> out;
+  out.reserve(clips.size());
+  for (const Frames& c : clips) out.push_back(recognizer.normalize(model.unnormalize(c)));
+  return out;
+}
+
+// What one repetition measured of one set; labels asked for (empty: none asked).
+struct Repetition {
+  std::vector<double> accuracy, fid, diversity, multimodality;
+  std::vector<std::vector<double>> by_action;  // [action][repetition]
+};
+
+void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vector<Frames>& clips,
+             const std::vector<int>& asked, int actions, const Eigen::MatrixXd& training_features,
+             const ActionEvaluationOptions& o, std::mt19937_64& rng) {
+  const Eigen::MatrixXd f = recognizer.features(clips);
+  r.fid.push_back(frechet_distance(f, training_features));
+  r.diversity.push_back(feature_diversity(f, o.diversity_pairs, rng));
+  if (asked.empty()) return;
+  const std::vector<int> labels = recognizer.classify(clips);
+  r.accuracy.push_back(label_accuracy(labels, asked));
+  r.multimodality.push_back(feature_multimodality(f, asked, o.multimodality_pairs, rng));
+  r.by_action.resize(actions);
+  for (int a = 0; a < actions; ++a) {
+    long n = 0, right = 0;
+    for (std::size_t k = 0; k < asked.size(); ++k)
+      if (asked[k] == a) ++n, right += labels[k] == a;
+    r.by_action[a].push_back(n > 0 ? double(right) / double(n) : kNaN);
+  }
+}
+
+ActionScores summary(const Repetition& r) {
+  const auto interval = [](const std::vector<double>& v) { return v.empty() ? Interval{kNaN, kNaN} : mean_interval(v); };
+  ActionScores s{interval(r.accuracy), interval(r.fid), interval(r.diversity), interval(r.multimodality), {}};
+  for (const std::vector<double>& a : r.by_action) s.accuracy_by_action.push_back(interval(a).mean);
+  return s;
+}
+
+}  // namespace
+
+ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer& recognizer, const MotionData& data,
+                                  const ActionEvaluationOptions& o) {
+  const long T = m.config.frames;
+  if (recognizer.config.frames != T)
+    throw std::invalid_argument(fmt::format("evaluate_actions: the recognizer reads clips of {} frames, the model "
+                                            "makes clips of {}", recognizer.config.frames, T));
+  if (o.repetitions < 1 || o.per_action < 2)
+    throw std::invalid_argument(fmt::format("evaluate_actions: repetitions = {} and per_action = {}: need ≥ 1 and ≥ 2",
+                                            o.repetitions, o.per_action));
+  const ActionCodes codes = fit_action_codes(m, data.train, o.stride);
+  ActionEvaluation e;
+  std::vector<std::vector<Frames>> held_out;  // [action] the held-out grid clips, the recognizer's units
+  for (const std::string& action : recognizer.actions) {
+    if (std::find(codes.actions.begin(), codes.actions.end(), action) == codes.actions.end()) continue;
+    std::vector<Sequence> of_action;
+    for (const Sequence& s : data.test)
+      if (s.action == action) of_action.push_back(s);
+    const LabelledClips clips = labelled_clips(of_action, {action}, int(T), int(T));
+    if (clips.clips.size() < 2) continue;
+    e.actions.push_back(action);
+    held_out.push_back(for_recognizer(clips.clips, m.stats, recognizer.stats));
+  }
+  if (e.actions.empty())
+    throw std::invalid_argument(fmt::format("evaluate_actions: no action of the recognizer ({}) has held-out clips "
+                                            "and training codes of the model", fmt::join(recognizer.actions, ", ")));
+  std::vector<Frames> training;
+  for (const Sequence& s : data.train)
+    for (long start = 0; start + T <= s.frames.rows(); start += o.stride) training.push_back(s.frames.middleRows(start, T));
+  e.training_clips = long(training.size());
+  const Eigen::MatrixXd training_features = recognizer.features(for_recognizer(training, m.stats, recognizer.stats));
+  training = {};
+
+  const int A = int(e.actions.size());
+  std::vector<int> asked;
+  for (int a = 0; a < A; ++a) asked.insert(asked.end(), std::size_t(o.per_action), a);
+  std::mt19937_64 rng(o.seed);
+  Repetition real, samples, prior;
+  for (int rep = 0; rep < o.repetitions; ++rep) {
+    std::vector<Frames> real_clips, sample_clips;
+    for (int a = 0; a < A; ++a) {
+      std::uniform_int_distribution<std::size_t> pick(0, held_out[a].size() - 1);
+      for (long k = 0; k < o.per_action; ++k) real_clips.push_back(held_out[a][pick(rng)]);
+      for (Frames& c : m.decode_normalized(codes.sample(e.actions[a], o.per_action, rng)))
+        sample_clips.push_back(recognizer.stats.normalize(m.stats.unnormalize(c)));
+    }
+    measure(real, recognizer, real_clips, asked, A, training_features, o, rng);
+    measure(samples, recognizer, sample_clips, asked, A, training_features, o, rng);
+    const std::vector<Frames> prior_clips =
+        for_recognizer(m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng)), m.stats,
+                       recognizer.stats);
+    measure(prior, recognizer, prior_clips, {}, A, training_features, o, rng);
+  }
+  e.real = summary(real), e.samples = summary(samples), e.prior = summary(prior);
+  return e;
+}
+
+nlohmann::json to_json(const ActionEvaluation& e) {
+  const auto number = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+  const auto interval = [&](const Interval& i) { return nlohmann::json{{"mean", number(i.mean)}, {"interval", number(i.half_width)}}; };
+  const auto scores = [&](const ActionScores& s) {
+    nlohmann::json by_action = nlohmann::json::object();
+    for (std::size_t a = 0; a < s.accuracy_by_action.size(); ++a) by_action[e.actions[a]] = number(s.accuracy_by_action[a]);
+    return nlohmann::json{{"accuracy", interval(s.accuracy)},       {"fid", interval(s.fid)},
+                          {"diversity", interval(s.diversity)},     {"multimodality", interval(s.multimodality)},
+                          {"accuracy_by_action", by_action}};
+  };
+  return {{"actions", e.actions}, {"training_clips", e.training_clips}, {"real_held_out", scores(e.real)},
+          {"samples", scores(e.samples)}, {"prior", scores(e.prior)}};
+}
+
+}  // namespace wae

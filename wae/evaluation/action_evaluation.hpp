@@ -1,0 +1,59 @@
+#pragma once
+// Samples of each action judged as ACTOR (Petrovich et al. 2021) judges them, by an action
+// recognizer trained on real clips (wae/recognition). Each repetition draws `per_action` clips of
+// every action, and measures on the recognizer's features (action_measures.hpp):
+//
+//   accuracy       of the labels the recognizer gives against the action asked for
+//   FID            frechet_distance against the features of every real training clip on the grid
+//   diversity      over `diversity_pairs` random pairs of the repetition's clips
+//   multimodality  over `multimodality_pairs` random pairs within each action
+//
+// and the report gives each as its mean over the repetitions with a 95 % interval. Three sets are
+// measured alike: the real held-out clips (drawn from the test part: the recognizer's own accuracy,
+// the ceiling, and the FID of a new person, the reference), the model's samples of each action, and
+// the prior's samples (asked for no action: FID and diversity only).
+//
+// The samples of an action come from fit_action_codes (a Gaussian fitted to that action's training
+// codes): how a model trained without the condition answers a request for an action.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "wae/evaluation/action_measures.hpp"
+#include "wae/model/trained_model.hpp"
+#include "wae/motion/clips.hpp"
+#include "wae/recognition/trained_recognizer.hpp"
+
+namespace wae {
+
+struct ActionEvaluationOptions {
+  std::uint64_t seed = 1;
+  int repetitions = 20;          // ACTOR's
+  long per_action = 50;          // clips of each action a repetition
+  long diversity_pairs = 200;    // ACTOR's S_d
+  long multimodality_pairs = 20; // ACTOR's S_l
+  int stride = 25;               // training clips (codes fitted, real features) start every this many frames
+};
+
+struct ActionScores {
+  Interval accuracy, fid, diversity, multimodality;  // NaN means where a set has no labels
+  std::vector<double> accuracy_by_action;            // the mean over repetitions, in ActionEvaluation::actions' order
+};
+
+struct ActionEvaluation {
+  std::vector<std::string> actions;  // scored: the recognizer's, the model's, with held-out and training clips
+  long training_clips = 0;           // real training clips whose features FID compares with
+  ActionScores real, samples, prior;
+};
+
+// data: the model's normalization, with data.train and data.test. Throws when the recognizer's
+// clip length is not the model's, or no action is known to both with clips in both parts.
+ActionEvaluation evaluate_actions(const TrainedModel& model, const TrainedRecognizer& recognizer,
+                                  const MotionData& data, const ActionEvaluationOptions& options = {});
+
+nlohmann::json to_json(const ActionEvaluation& e);
+
+}  // namespace wae
