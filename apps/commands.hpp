@@ -37,6 +37,7 @@ struct TrainArgs {
     config.position_weight = 5;
     config.adversarial_weight = 0.1;
     config.adversarial_samples = true;
+    config.speed_match_weight = 5;
   }
   DataOptions data;
   wae::ModelConfig config;

@@ -45,6 +45,7 @@ declare -A extra=(
   [default]=""
   [default-sm1]="--speed-match 1"
   [default-sm5]="--speed-match 5"
+  [default-sm10]="--speed-match 10"
   [default-sm20]="--speed-match 20"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )

@@ -661,6 +661,8 @@ TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
   EXPECT_EQ(on.config.adversarial_weight, 0.1);
   EXPECT_TRUE(on.config.adversarial_samples);
   EXPECT_EQ(off.config.adversarial_weight, 0);
+  EXPECT_EQ(on.config.speed_match_weight, 5);
+  EXPECT_EQ(off.config.speed_match_weight, 5);  // not part of the seed's switches: --speed-match 0
   EXPECT_NE(on.stats.mean, off.stats.mean);  // the mirror images are in one's statistics only
 }
 
