@@ -67,6 +67,7 @@ struct GenerateArgs {
   // analogy: A, B and C as SUBJECT/ACTION_TAKE:START (25 Hz frames)
   std::string analogy[3] = {"S1/walking_1:0", "S1/walkingdog_1:0", "S5/walking_1:0"};
   bool view = false;    // write view.html, the browser viewer of the clips
+  std::string action;   // sample: draws of a Gaussian fitted to this action's training codes (wae/model/action_codes)
 };
 void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
 int run_sample(const GenerateArgs& args);

@@ -7,8 +7,10 @@
 #include <random>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "apps/commands.hpp"
+#include "wae/model/action_codes.hpp"
 #include "wae/motion/bvh.hpp"
 #include "wae/pictures/filmstrip.hpp"
 #include "wae/model/trained_model.hpp"
@@ -20,6 +22,9 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+
+// sample --action fits its Gaussian to the training clips starting every this many frames (1 s).
+constexpr int kActionCodeStride = 25;
 
 // name.bvh and name.txt for one motion [T, 99]; returns the filmstrip row.
 wae::FilmstripRow write_motion(const std::string& out, const std::string& name, const wae::Frames& motion) {
@@ -143,7 +148,21 @@ int run_sample(const GenerateArgs& a) {
   // keeps the rows a picture holds, and the viewer's page the first kMaxViewed clips.
   constexpr long kPart = 1024;
   constexpr std::size_t kMaxViewed = 100;
-  const ad::Tensor<float> codes = wae::prior_samples(a.count, m.config.latent, rng);
+  ad::Tensor<float> codes;
+  if (a.action.empty()) {
+    codes = wae::prior_samples(a.count, m.config.latent, rng);
+  } else {
+    if (std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
+      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which was trained on: {}", a.action,
+                                                        a.checkpoint, fmt::join(m.actions, ", ")));
+    DataOptions only = a.data;
+    only.actions = a.action;
+    const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, /*with_training=*/true, m.mirrored);
+    const wae::ActionCodes fitted = wae::fit_action_codes(m, data.train, kActionCodeStride);
+    codes = fitted.sample(a.action, a.count, rng);
+    fmt::print("{}: a Gaussian fitted to the codes of {} training clips of {}\n", a.action, fitted.clips.front(),
+               a.data.subjects);
+  }
   std::vector<wae::FilmstripRow> rows;
   std::vector<wae::ViewerClip> clips;
   const std::size_t kept_rows = wae::filmstrip_max_rows(wae::FilmstripOptions{});
@@ -160,9 +179,10 @@ int run_sample(const GenerateArgs& a) {
   write_strip(a, "samples.png", rows, std::size_t(a.count));
   fmt::print("{} samples  {}/sample_*.bvh, .txt (99 exp-map values a frame, 25 Hz)\n", a.count, a.out);
   const auto columns = static_cast<std::size_t>(std::ceil(std::sqrt(double(clips.size()))));
+  const std::string of = a.action.empty() ? "the prior" : a.action;
   const std::string title = long(clips.size()) < a.count
-                                ? fmt::format("the first {} of {} samples of the prior", clips.size(), a.count)
-                                : fmt::format("{} samples of the prior", clips.size());
+                                ? fmt::format("the first {} of {} samples of {}", clips.size(), a.count, of)
+                                : fmt::format("{} samples of {}", clips.size(), of);
   write_views(a.out, wae::grid_layout(title, clips, columns), a.view);
   return 0;
 }

@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
   CLI::App* sample_cmd = cli.add_subcommand("sample", "decode random points of the prior into motions");
   app::add_generate_options(*sample_cmd, sample, "out/sample");
   sample_cmd->add_option("--count", sample.count, "motions to sample")->check(app::at_least(1))->capture_default_str();
+  sample_cmd->add_option("--action", sample.action,
+                         "samples of one action: draws of a Gaussian fitted to the codes of its training clips (read "
+                         "from --data)");
+  app::add_data_options(*sample_cmd, sample.data);
 
   reconstruct.count = 4;
   CLI::App* reconstruct_cmd = cli.add_subcommand("reconstruct", "encode and decode clips of the test subjects");

@@ -254,6 +254,21 @@ TEST_F(Commands, SampleWritesEveryClipWhenThePictureCannotHoldThem) {
   EXPECT_NE(zero.output.find("--count: must be at least 1, not 0"), std::string::npos) << zero.output;
 }
 
+// sample --action: draws of a Gaussian fitted to that action's training codes; an action the model
+// was not trained on is refused, naming the ones it was.
+TEST_F(Commands, SampleOfOneAction) {
+  const std::string out = root_ + "/greeting";
+  const Result r = run("sample --count 3 --action greeting --checkpoint " + checkpoint() + " --synthetic-dir " +
+                       synthetic() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("greeting: a Gaussian fitted to the codes of"), std::string::npos) << r.output;
+  for (const char* file : {"sample_00.bvh", "sample_02.txt", "samples.png"}) EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+  const Result bad = run("sample --action sitting --checkpoint " + checkpoint() + " --synthetic-dir " + synthetic() +
+                         " --out " + root_ + "/sitting");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("walking, greeting"), std::string::npos) << bad.output;
+}
+
 TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
   const std::string out = root_ + "/sample";
   const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);
