@@ -32,7 +32,7 @@ void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
       ->check(at_least(1))->capture_default_str();
   train->add_option("--frames", a.config.frames, "frames a clip (25 Hz)")->check(at_least(1))->capture_default_str();
   train->add_flag("--root,!--no-root", a.config.root,
-                  "show it the root's position and orientation too (--no-root: the body's motion alone)")
+                  "show it the root's position and orientation (--no-root: the body's motion alone)")
       ->capture_default_str();
   train->add_option("--steps", a.options.steps, "training steps")->check(at_least(1))->capture_default_str();
   train->add_option("--batch", a.options.batch, "clips a step")->check(at_least(1))->capture_default_str();

@@ -7,8 +7,8 @@
 // Shapes: B clips, T frames, D normalized dims, H GRU units, F features, C actions.
 //   X [T·B, D] time-major, forward time  →  GRU  →  h_T [B, H]
 //   features = tanh(h_T W_fᵀ + b_f)   [B, F]   (what the Fréchet distance and diversity use)
-//   (in training, dropout on the clip and on the features: the training people are few, and a
-//   GRU learns to tell their takes apart long before it learns their actions)
+//   (in training, dropout on the clip and on the features may be asked for: the training people are
+//   few, and a GRU learns to tell their takes apart long before it learns their actions)
 //   logits   = features W_cᵀ + b_c    [B, C]   (trained with softmax cross-entropy)
 //
 //   std::mt19937_64 rng(1);

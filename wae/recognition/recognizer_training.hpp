@@ -14,11 +14,11 @@
 namespace wae {
 
 struct RecognizerOptions {
-  long steps = 3000;
+  long steps = 6000;
   long batch = 64;
   double lr = 1e-3;
   double clip = 1;  // the gradient's largest norm (0: no clipping)
-  double dropout = 0.3;  // on the clip and on the features, in training
+  double dropout = 0;  // on the clip and on the features, in training (0.3 and 0.5 did not help on S6)
   std::uint64_t seed = 1;
   long validate_every = 250;  // and at the last step
   int stride = 10;            // held-out clips start at every stride-th frame

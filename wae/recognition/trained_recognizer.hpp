@@ -26,9 +26,10 @@ struct RecognizerConfig {
   long features = 30;  // F (theirs: 30)
   long frames = 50;    // T of the clips it was trained on
   // Whether it sees the root's position and orientation (the first six of the 99 values). Without
-  // them it judges the body's motion, not where in the room the person stood or which way they
-  // faced, which tell the training people's takes apart and no action.
-  bool root = false;
+  // them it would judge the body's motion alone, not where in the room a person stood or which way
+  // they faced; measured on S6, it then recognizes fewer clips (accuracy 0.29–0.32 against
+  // 0.34–0.38 with them, docs/results.md): the pelvis's height tells sitting from standing.
+  bool root = true;
 };
 
 nlohmann::json to_json(const RecognizerConfig& c);

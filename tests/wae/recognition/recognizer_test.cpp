@@ -184,6 +184,7 @@ TEST(Recognizer, HidesTheRootUnlessAsked) {
   std::mt19937_64 rng(2);
   wae::RecognizerConfig config;
   config.dims = 8, config.hidden = 4, config.features = 3, config.frames = 5;
+  config.root = false;
   wae::TrainedRecognizer r = wae::make_recognizer(config, {"a", "b"}, identity_stats(8), rng);
   wae::Frames clip = wae::Frames::Constant(5, 8, 0.3), moved = clip;
   moved.leftCols(6).setConstant(2.0);  // raw values 0–5: the root
