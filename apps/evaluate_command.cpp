@@ -101,13 +101,13 @@ void print_actions(const wae::ActionEvaluation& e, const EvaluateArgs& a) {
   const auto both = [](const wae::Interval& i, int decimals) {
     return std::isfinite(i.mean) ? fmt::format("{:.{}f} ± {:.{}f}", i.mean, decimals, i.half_width, decimals) : "n/a";
   };
-  fmt::print("{:<34} {:>16} {:>18} {:>16} {:>16}\n", "set", "accuracy", "FID", "diversity", "multimodality");
+  fmt::print("{:<40} {:>16} {:>18} {:>16} {:>16}\n", "set", "accuracy", "FID", "diversity", "multimodality");
   const std::pair<std::string, const wae::ActionScores*> rows[] = {
       {fmt::format("real held-out clips ({})", a.data.test), &e.real},
       {"samples of each action (fitted codes)", &e.samples},
       {"prior samples (no action asked)", &e.prior}};
   for (const auto& [name, s] : rows)
-    fmt::print("{:<34} {:>16} {:>18} {:>16} {:>16}\n", name, both(s->accuracy, 3), both(s->fid, 2), both(s->diversity, 2),
+    fmt::print("{:<40} {:>16} {:>18} {:>16} {:>16}\n", name, both(s->accuracy, 3), both(s->fid, 2), both(s->diversity, 2),
                both(s->multimodality, 2));
   fmt::print("accuracy by action (real / samples):");
   for (std::size_t k = 0; k < e.actions.size(); ++k)
