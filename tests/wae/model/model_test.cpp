@@ -7,6 +7,7 @@
 
 #include <array>
 
+#include <functional>
 #include <random>
 #include <set>
 
@@ -250,52 +251,42 @@ TEST(Model, SpeedMatchLossComparesEachClipsMeanSpeed) {
   EXPECT_GT(wae::velocity_loss(tape.constant(Y1), tape.constant(X), 2).value()(0, 0), 0.0);
 }
 
-// The speed-matching weight adds its term to the total, and the reconstruction does not change.
-TEST(Model, SpeedMatchWeightAddsItsTermToTheTotal) {
+// A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
+// is not recorded at w = 0, and the reconstruction does not change.
+void check_weight_adds_its_term(double w, const std::function<void(wae::ModelConfig&, double)>& weigh,
+                                const std::function<ad::Var<float>(const wae::Losses<float>&)>& term) {
   std::mt19937_64 rng(6);
   const ad::Index B = 4, T = 12;
   const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
                           prior = gaussian(B, 3, rng).cast<float>();
-  auto losses = [&](double w) {
+  auto losses = [&](double weight) {
     wae::ModelConfig c = tiny(T, true, true);
-    c.speed_match_weight = w;
+    weigh(c, weight);
     std::mt19937_64 init(7);
     wae::SequentialWAE<float> model(c, init);
     ad::Tape<float> tape;
     model.place_on(tape);
     const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B);
     return std::array<float, 3>{l.total.value()(0, 0), l.reconstruction.value()(0, 0),
-                                l.speed_match.is_live() ? l.speed_match.value()(0, 0) : -1.0f};
+                                term(l).is_live() ? term(l).value()(0, 0) : -1.0f};
   };
-  const auto plain = losses(0), weighted = losses(3);
+  const auto plain = losses(0), weighted = losses(w);
   EXPECT_EQ(plain[2], -1.0f);
   EXPECT_EQ(weighted[1], plain[1]);
   EXPECT_GT(weighted[2], 0.0f);
-  EXPECT_NEAR(weighted[0], plain[0] + 3.0f * weighted[2], 1e-5f * weighted[0]);
+  EXPECT_NEAR(weighted[0], plain[0] + float(w) * weighted[2], 1e-5f * weighted[0]);
 }
 
-// β adds β times the velocity term to the total, and nothing else changes.
+TEST(Model, SpeedMatchWeightAddsItsTermToTheTotal) {
+  check_weight_adds_its_term(
+      3, [](wae::ModelConfig& c, double w) { c.speed_match_weight = w; },
+      [](const wae::Losses<float>& l) { return l.speed_match; });
+}
+
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {
-  std::mt19937_64 rng(6);
-  const ad::Index B = 4, T = 12;
-  const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
-                          prior = gaussian(B, 3, rng).cast<float>();
-  auto losses = [&](double beta) {
-    wae::ModelConfig c = tiny(T, true, true);
-    c.velocity_weight = beta;
-    std::mt19937_64 init(7);
-    wae::SequentialWAE<float> model(c, init);
-    ad::Tape<float> tape;
-    model.place_on(tape);
-    const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B);
-    return std::array<float, 3>{l.total.value()(0, 0), l.reconstruction.value()(0, 0),
-                                l.velocity.is_live() ? l.velocity.value()(0, 0) : -1.0f};
-  };
-  const auto plain = losses(0), weighted = losses(2.5);
-  EXPECT_EQ(plain[2], -1.0f);  // not recorded at β = 0
-  EXPECT_EQ(weighted[1], plain[1]);
-  EXPECT_GT(weighted[2], 0.0f);
-  EXPECT_NEAR(weighted[0], plain[0] + 2.5f * weighted[2], 1e-5f * weighted[0]);
+  check_weight_adds_its_term(
+      2.5, [](wae::ModelConfig& c, double w) { c.velocity_weight = w; },
+      [](const wae::Losses<float>& l) { return l.velocity; });
 }
 
 // Dropout acts in training only: an evaluation pass, or p = 0, gives the plain loss to the bit;

@@ -124,12 +124,18 @@ wae::MotionData two_actions() {
   return data;
 }
 
+// A recognizer small enough to learn two_actions() in a fraction of a second, on 20-frame clips.
+wae::RecognizerConfig two_actions_config() {
+  wae::RecognizerConfig config;
+  config.dims = 12, config.hidden = 16, config.features = 8, config.frames = 20;
+  return config;
+}
+
 class RecognizerFile : public TempFolder {};
 
 TEST_F(RecognizerFile, LearnsTwoActionsApartAndRoundTrips) {
   const wae::MotionData data = two_actions();
-  wae::RecognizerConfig config;
-  config.dims = 12, config.hidden = 16, config.features = 8, config.frames = 20;
+  const wae::RecognizerConfig config = two_actions_config();
   wae::RecognizerOptions options;
   options.steps = 150, options.batch = 16, options.lr = 3e-3, options.validate_every = 50;
   std::vector<double> accuracies;
@@ -162,8 +168,7 @@ TEST_F(RecognizerFile, LearnsTwoActionsApartAndRoundTrips) {
 TEST(Recognizer, KeepsTheWeightsOfTheBestValidation) {
   wae::MotionData data = two_actions();
   for (wae::Sequence& s : data.validation) s.action = s.action == "slow" ? "fast" : "slow";
-  wae::RecognizerConfig config;
-  config.dims = 12, config.hidden = 16, config.features = 8, config.frames = 20;
+  const wae::RecognizerConfig config = two_actions_config();
   wae::RecognizerOptions options;
   options.steps = 100, options.batch = 16, options.lr = 3e-3, options.validate_every = 1;
   std::vector<double> accuracies;
