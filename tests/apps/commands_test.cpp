@@ -685,8 +685,10 @@ TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
 // action's samples beside the real held-out clips', and a recognizer of other clips refused.
 TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   const std::string rec = root_ + "/recognizer";
+  // An action the model was not trained on comes first, so that the recognizer's labels and the
+  // scored actions' indices differ.
   const Result t = run("recognizer train --hidden 8 --features 4 --frames 10 --steps 40 --validate-every 20 --batch 8 "
-                       "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + rec);
+                       "--stride 10 --actions sittingdown,walking,greeting --synthetic-dir " + synthetic() + " --out " + rec);
   ASSERT_EQ(t.status, 0) << t.output;
   for (const char* file : {"recognizer.safetensors", "recognizer.json", "confusion_validation.png", "confusion_test.png"})
     EXPECT_TRUE(fs::exists(rec + "/" + file)) << file;
@@ -703,6 +705,11 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   EXPECT_NE(r.output.find("multimodality"), std::string::npos) << r.output;
   const nlohmann::json j = last_line_json(r.output).at("recognized");
   EXPECT_EQ(j.at("actions"), nlohmann::json({"walking", "greeting"}));
+  // Over every held-out clip (the recognizer's own test clips: stride 10 = T), its recall of each
+  // action as recognizer train measured it.
+  for (const char* action : {"walking", "greeting"})
+    EXPECT_NEAR(j.at("real_held_out_recall").at(action).get<double>(),
+                report.at("test").at("recall").at(action).get<double>(), 1e-12) << action;
   for (const char* set : {"real_held_out", "samples"})
     for (const char* measure : {"accuracy", "fid", "diversity", "multimodality"}) {
       const nlohmann::json& m = j.at(set).at(measure);

@@ -32,8 +32,23 @@ struct Repetition {
   std::vector<std::vector<double>> by_action;  // [action][repetition]
 };
 
+// The share of the clips asked for each action (`label_of[a]`, the recognizer's label) that it
+// gives that label: NaN for an action none was asked for.
+std::vector<double> recall(const std::vector<int>& labels, const std::vector<int>& asked, const std::vector<int>& label_of) {
+  std::vector<double> out;
+  for (int l : label_of) {
+    long n = 0, right = 0;
+    for (std::size_t k = 0; k < asked.size(); ++k)
+      if (asked[k] == l) ++n, right += labels[k] == l;
+    out.push_back(n > 0 ? double(right) / double(n) : kNaN);
+  }
+  return out;
+}
+
+// asked: the recognizer's labels of the actions asked for (empty: none asked); label_of: the
+// recognizer's label of each scored action.
 void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vector<Frames>& clips,
-             const std::vector<int>& asked, int actions, const Eigen::MatrixXd& training_features,
+             const std::vector<int>& asked, const std::vector<int>& label_of, const Eigen::MatrixXd& training_features,
              const ActionEvaluationOptions& o, std::mt19937_64& rng) {
   const Eigen::MatrixXd f = recognizer.features(clips);
   r.fid.push_back(frechet_distance(f, training_features));
@@ -42,13 +57,9 @@ void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vect
   const std::vector<int> labels = recognizer.classify(clips);
   r.accuracy.push_back(label_accuracy(labels, asked));
   r.multimodality.push_back(feature_multimodality(f, asked, o.multimodality_pairs, rng));
-  r.by_action.resize(actions);
-  for (int a = 0; a < actions; ++a) {
-    long n = 0, right = 0;
-    for (std::size_t k = 0; k < asked.size(); ++k)
-      if (asked[k] == a) ++n, right += labels[k] == a;
-    r.by_action[a].push_back(n > 0 ? double(right) / double(n) : kNaN);
-  }
+  r.by_action.resize(label_of.size());
+  const std::vector<double> by_action = recall(labels, asked, label_of);
+  for (std::size_t a = 0; a < label_of.size(); ++a) r.by_action[a].push_back(by_action[a]);
 }
 
 ActionScores summary(const Repetition& r) {
@@ -93,8 +104,19 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
   training = {};
 
   const int A = int(e.actions.size());
-  std::vector<int> asked;
-  for (int a = 0; a < A; ++a) asked.insert(asked.end(), std::size_t(o.per_action), a);
+  std::vector<int> label_of, asked, every_label;
+  for (int a = 0; a < A; ++a) {
+    label_of.push_back(recognizer.label_of(e.actions[a]));
+    asked.insert(asked.end(), std::size_t(o.per_action), label_of.back());
+  }
+  // The recognizer's recall of each action on every held-out clip, without the repetitions' draws.
+  std::vector<Frames> every;
+  for (int a = 0; a < A; ++a) {
+    every.insert(every.end(), held_out[a].begin(), held_out[a].end());
+    every_label.insert(every_label.end(), held_out[a].size(), label_of[a]);
+  }
+  e.real_recall = recall(recognizer.classify(every), every_label, label_of);
+  every = {};
   std::mt19937_64 rng(o.seed);
   Repetition real, samples, prior;
   for (int rep = 0; rep < o.repetitions; ++rep) {
@@ -105,12 +127,12 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
       for (Frames& c : m.decode_normalized(codes.sample(e.actions[a], o.per_action, rng)))
         sample_clips.push_back(recognizer.stats.normalize(m.stats.unnormalize(c)));
     }
-    measure(real, recognizer, real_clips, asked, A, training_features, o, rng);
-    measure(samples, recognizer, sample_clips, asked, A, training_features, o, rng);
+    measure(real, recognizer, real_clips, asked, label_of, training_features, o, rng);
+    measure(samples, recognizer, sample_clips, asked, label_of, training_features, o, rng);
     const std::vector<Frames> prior_clips =
         for_recognizer(m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng)), m.stats,
                        recognizer.stats);
-    measure(prior, recognizer, prior_clips, {}, A, training_features, o, rng);
+    measure(prior, recognizer, prior_clips, {}, label_of, training_features, o, rng);
   }
   e.real = summary(real), e.samples = summary(samples), e.prior = summary(prior);
   return e;
@@ -126,7 +148,10 @@ nlohmann::json to_json(const ActionEvaluation& e) {
                           {"diversity", interval(s.diversity)},     {"multimodality", interval(s.multimodality)},
                           {"accuracy_by_action", by_action}};
   };
+  nlohmann::json recall = nlohmann::json::object();
+  for (std::size_t a = 0; a < e.real_recall.size(); ++a) recall[e.actions[a]] = number(e.real_recall[a]);
   return {{"actions", e.actions}, {"training_clips", e.training_clips}, {"real_held_out", scores(e.real)},
+          {"real_held_out_recall", recall},
           {"samples", scores(e.samples)}, {"prior", scores(e.prior)}};
 }
 

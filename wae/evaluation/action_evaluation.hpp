@@ -46,6 +46,7 @@ struct ActionScores {
 struct ActionEvaluation {
   std::vector<std::string> actions;  // scored: the recognizer's, the model's, with held-out and training clips
   long training_clips = 0;           // real training clips whose features FID compares with
+  std::vector<double> real_recall;   // the recognizer's recall of each action on every held-out clip
   ActionScores real, samples, prior;
 };
 
