@@ -71,13 +71,16 @@ class LossCurves {
       series_.push_back(wae::Series{name, steps, log.kept_column(name)});
     for (const ExtraTerm& term : extra_) series_.push_back(wae::Series{term.column, steps, log.kept_column(term.column)});
   }
-  // Without validation its values are NaN: gaps in the validation curves.
+  // Without validation its values are NaN: gaps in the validation curves. Each value is drawn as
+  // the log writes it (6 significant digits), so that a resumed run, which reads the earlier rows
+  // back from the log, draws the same picture to the pixel.
   void add(long step, const wae::StepLosses& train, const wae::StepLosses& validation) {
     std::vector<double> values = {train.reconstruction, validation.reconstruction, train.mmd, validation.mmd};
     for (const ExtraTerm& term : extra_) values.push_back(train.*term.value);
     for (std::size_t k = 0; k < series_.size(); ++k) {
       series_[k].x.push_back(double(step));
-      series_[k].y.push_back(std::isfinite(values[k]) ? values[k] : std::numeric_limits<double>::quiet_NaN());
+      series_[k].y.push_back(std::isfinite(values[k]) ? std::stod(fmt::format("{:.6g}", values[k]))
+                                                      : std::numeric_limits<double>::quiet_NaN());
     }
   }
   // Draws them on a log y axis; nothing when no step was logged (--steps 0).

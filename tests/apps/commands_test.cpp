@@ -209,8 +209,8 @@ TEST_F(Commands, ResumeContinuesExactly) {
 
 TEST_F(Commands, AResumedRunsCurvesHoldTheEarlierRows) {
   // Resumed at the step it stopped at, the run trains no further: its loss.png can only come from
-  // the rows the log kept, and shows the first run's curves. The first run drew its values in
-  // full, the resumed one as logged (6 significant digits): a pixel may differ by a level or two.
+  // the rows the log kept, and shows the first run's curves. Both draw the values as logged (6
+  // significant digits), so the pictures are the same to the pixel.
   const std::string out = root_ + "/curves";
   ASSERT_EQ(run(train_args(out, 3)).status, 0);
   const RgbImage first = read_png(out + "/loss.png");
@@ -223,7 +223,7 @@ TEST_F(Commands, AResumedRunsCurvesHoldTheEarlierRows) {
   std::size_t differ = 0;
   for (std::size_t i = 0; i < first.pixels.size(); ++i) {
     const wae::Rgb a = first.pixels[i], b = resumed.pixels[i];
-    if (std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)}) > 2.5 / 255) ++differ;
+    if (a.r != b.r || a.g != b.g || a.b != b.b) ++differ;
   }
   EXPECT_EQ(differ, 0u);
 }
