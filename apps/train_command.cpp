@@ -52,6 +52,7 @@ struct ExtraTerm {
 std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   std::vector<ExtraTerm> terms;
   if (c.speed_match_weight > 0) terms.push_back({"train_speed_match", &wae::StepLosses::speed_match});
+  if (c.accel_match_weight > 0) terms.push_back({"train_accel_match", &wae::StepLosses::accel_match});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
     terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
@@ -112,6 +113,10 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--speed-match", c.speed_match_weight,
                  "the weight of the speed-matching term (each clip's mean speed of each joint against its target's, "
                  "whatever the phase)")
+      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--accel-match", c.accel_match_weight,
+                 "the weight of the acceleration-matching term (the same of each joint's mean acceleration: "
+                 "a wiggle no longer pays for speed)")
       ->check(at_least(0))->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "

@@ -15,7 +15,8 @@
 # Lee's combination: both decoders, positions at 5, consistency and critic at 0.001. (These name every
 # option they change from round 4's defaults; since then train's defaults carry the critic at 0.1 on
 # samples too, so rerun them with --adversarial-weight 0 to reproduce round 4.) "default" is train's
-# recipe as it stands, -sm<W> adds the speed-matching term at weight W.
+# recipe as it stands, -sm<W> adds the speed-matching term at weight W, -am<W> the acceleration-matching
+# term.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -47,6 +48,9 @@ declare -A extra=(
   [default-sm5]="--speed-match 5"
   [default-sm10]="--speed-match 10"
   [default-sm20]="--speed-match 20"
+  [default-am1]="--accel-match 1"
+  [default-am5]="--accel-match 5"
+  [default-am20]="--accel-match 20"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}

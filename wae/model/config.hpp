@@ -25,6 +25,7 @@ struct ModelConfig {
   double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
   double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
   double speed_match_weight = 0;  // the weight of the speed-matching term (model.hpp speed_match_loss)
+  double accel_match_weight = 0;  // the weight of the acceleration-matching term (model.hpp accel_match_loss)
   double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
   // A second decoder of the other form (residual when the first is not) from the same code, trained
@@ -39,7 +40,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
           {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
           {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
-          {"speed_match_weight", c.speed_match_weight},
+          {"speed_match_weight", c.speed_match_weight}, {"accel_match_weight", c.accel_match_weight},
           {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
           {"adversarial_samples", c.adversarial_samples}};
@@ -74,6 +75,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
   if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);  // likewise
+  if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);  // likewise
   if (j.contains("position_weight")) get("position_weight", c.position_weight);  // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);  // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
@@ -83,6 +85,8 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
   check("speed_match_weight", std::isfinite(c.speed_match_weight) && c.speed_match_weight >= 0,
         std::to_string(c.speed_match_weight));
+  check("accel_match_weight", std::isfinite(c.accel_match_weight) && c.accel_match_weight >= 0,
+        std::to_string(c.accel_match_weight));
   check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));
   check("latent_consistency", std::isfinite(c.latent_consistency) && c.latent_consistency >= 0,
         std::to_string(c.latent_consistency));

@@ -41,6 +41,7 @@
 #include "nn/gru.hpp"
 #include "nn/gru_decoder.hpp"
 #include "nn/linear.hpp"
+#include "nn/sequence.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/critic.hpp"
 #include "wae/model/mmd.hpp"
@@ -210,29 +211,37 @@ ad::Var<T> reconstruction_loss(ad::Var<T> Y, ad::Var<T> target) {
 // guessed as none under this distance too).
 template <typename T>
 ad::Var<T> velocity_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
-  const ad::Index steps = Y.rows() - batch;  // (T − 1)·B rows of differences
-  const auto velocity = [&](ad::Var<T> x) { return ad::slice_rows(x, batch, steps) - ad::slice_rows(x, 0, steps); };
-  return ad::mean(ad::groupwise_norm(velocity(Y) - velocity(target), 3));
+  return ad::mean(ad::groupwise_norm(nn::time_differences(Y, batch, 1) - nn::time_differences(target, batch, 1), 3));
 }
 
-// How far each clip's amount of motion is from its target's, Y, target [T·B, D] (time-major, B clips)
-// → [1, 1]: (1/(B·J)) Σ_{b,g} |s_b,g(Y) − s_b,g(target)|, with s_b,g = (1/(T−1)) Σ_t ‖(y_{t+1} − y_t)_g‖
-// a clip's mean speed of joint g. The distances above are minimized by the mean of what the code
+// How far each clip's amount of motion of order k is from its target's, Y, target [T·B, D]
+// (time-major, B clips) → [1, 1]: (1/(B·J)) Σ_{b,g} |a_b,g(Y) − a_b,g(target)|, with
+// a_b,g = (1/(T−k)) Σ_t ‖(Δᵏy_t)_g‖ the clip's mean speed (k = 1) or acceleration (k = 2) of joint g.
+template <typename T>
+ad::Var<T> motion_amount_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch, int order) {
+  const auto amount = [&](ad::Var<T> x) {
+    return nn::mean_over_time(ad::groupwise_norm(nn::time_differences(x, batch, order), 3), batch);
+  };
+  return ad::mean(ad::abs(amount(Y) - amount(target)));
+}
+
+// The speed-matching term, k = 1. The distances above are minimized by the mean of what the code
 // leaves uncertain, and a mean of motions out of phase moves less than any of them; this term does
 // not care when a joint moves, only how much, so uncertainty about the phase no longer pays for
 // stillness.
 template <typename T>
 ad::Var<T> speed_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
-  const ad::Index steps = Y.rows() - batch;  // (T − 1)·B rows of differences
-  // [B, (T−1)·B] of 1/(T−1) where a row of differences belongs to clip b: the per-clip time mean.
-  ad::Tensor<T> per_clip = ad::Tensor<T>::Zero(batch, steps);
-  for (ad::Index r = 0; r < steps; ++r) per_clip(r % batch, r) = T(double(batch) / double(steps));
-  const ad::Var<T> mean_over_time = Y.tape().constant(per_clip);
-  const auto speeds = [&](ad::Var<T> x) {
-    return ad::matmul(mean_over_time,
-                      ad::groupwise_norm(ad::slice_rows(x, batch, steps) - ad::slice_rows(x, 0, steps), 3));
-  };
-  return ad::mean(ad::abs(speeds(Y) - speeds(target)));
+  return motion_amount_match_loss(Y, target, batch, 1);
+}
+
+// The acceleration-matching term, k = 2. Speed matching alone is paid as well by a frame-to-frame
+// wiggle of the right amplitude as by the real motion (measured: at the full budget the
+// reconstructions moved at 0.85 of the real speed with 1.44 of its acceleration). A wiggle at
+// frequency f of amplitude a has speed ∝ a·f and acceleration ∝ a·f², so matching both amounts asks
+// for the real frequencies too.
+template <typename T>
+ad::Var<T> accel_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
+  return motion_amount_match_loss(Y, target, batch, 2);
 }
 
 // Every rank's codes [total, Z] in rank order, given this rank's [count, Z] (nn::Communicator::gather).
@@ -261,7 +270,7 @@ struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
   // The terms below are the first decoder's, each recorded only when its weight is > 0 (position:
   // when a PositionLoss is given; adversarial: when a critic is).
-  ad::Var<T> velocity, speed_match, position, consistency, adversarial;  // [1, 1]
+  ad::Var<T> velocity, speed_match, accel_match, position, consistency, adversarial;  // [1, 1]
   ad::Var<T> second_reconstruction;  // the second decoder's reconstruction, with config.dual_decoder
   ad::Var<T> second;                 // the second decoder's weighted terms, all of them, in total
   ad::Var<T> z;                      // the codes [B, Z]
@@ -317,6 +326,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (c.velocity_weight > 0 && X.rows() > batch) add(l.velocity, velocity_loss(Y, target, batch), c.velocity_weight);
     if (c.speed_match_weight > 0 && X.rows() > batch)
       add(l.speed_match, speed_match_loss(Y, target, batch), c.speed_match_weight);
+    if (c.accel_match_weight > 0 && X.rows() > 2 * batch)
+      add(l.accel_match, accel_match_loss(Y, target, batch), c.accel_match_weight);
     if (c.position_weight > 0) add(l.position, (*context.positions)(Y, target), c.position_weight);
     if (c.latent_consistency > 0) {
       // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,

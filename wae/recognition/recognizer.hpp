@@ -27,6 +27,7 @@
 #include "autodiff/autodiff.hpp"
 #include "nn/gru.hpp"
 #include "nn/linear.hpp"
+#include "nn/sequence.hpp"
 
 namespace wae {
 
@@ -52,12 +53,8 @@ class ActionRecognizer : public nn::Module<T> {
     const auto drop = [&](ad::Var<T> x) { return masks && p > 0 ? ad::dropout(x, p, *masks, true) : x; };
     const auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, encoder.hidden_size()));
     const ad::Var<T> states = encoder.forward(drop(X), h0, batch, /*fused=*/true).states;
-    // The mean state over time, a product with [B, T·B] of 1/T where a row belongs to clip b.
-    const ad::Index rows = states.rows();
-    ad::Tensor<T> average = ad::Tensor<T>::Zero(batch, rows);
-    for (ad::Index r = 0; r < rows; ++r) average(r % batch, r) = T(double(batch) / double(rows));
     Output out;
-    out.features = ad::tanh(to_features.forward(ad::matmul(X.tape().constant(average), states)));
+    out.features = ad::tanh(to_features.forward(nn::mean_over_time(states, batch)));
     out.logits = classify.forward(drop(out.features));
     return out;
   }

@@ -77,6 +77,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.mmd_weight = 0.25;
   c.velocity_weight = 0.5;
   c.speed_match_weight = 0.25;
+  c.accel_match_weight = 0.75;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
@@ -84,6 +85,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.mmd_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
   EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
+  EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -93,7 +95,8 @@ TEST(Model, ConfigRoundTripsThroughJson) {
                                                                         {"frames", 1L << 21, "'frames' = 2097152 is out of range"},
                                                                         {"latent", 0, "'latent' = 0 is out of range"},
                                                                         {"dropout", 1.0, "'dropout' = 1.000000 is out of range"},
-                                                                        {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"}}) {
+                                                                        {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"},
+                                                                        {"accel_match_weight", -2, "'accel_match_weight' = -2.000000 is out of range"}}) {
     nlohmann::json j = wae::to_json(c);
     j[key] = value;
     try {
@@ -110,13 +113,15 @@ TEST(Model, ConfigRoundTripsThroughJson) {
 // With dropout > 0 it is a training pass whose masks come from a generator seeded inside f, so
 // the double and the Jet runs (and the finite differences) see the same, fixed masks.
 void check_whole_model(long frames, bool residual, bool fused, double dropout = 0, double velocity_weight = 0,
-                       double teacher = 0, double latent_consistency = 0, double speed_match = 0) {
+                       double teacher = 0, double latent_consistency = 0, double speed_match = 0,
+                       double accel_match = 0) {
   std::mt19937_64 rng(4);
   wae::ModelConfig config = tiny(frames, residual, fused);
   config.dropout = dropout;
   config.velocity_weight = velocity_weight;
   config.latent_consistency = latent_consistency;
   config.speed_match_weight = speed_match;
+  config.accel_match_weight = accel_match;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   std::vector<M> inputs = {gaussian(frames * B, 6, rng), gaussian(frames * B, 6, rng), gaussian(B, 3, rng)};
@@ -149,6 +154,7 @@ TEST(Model, WholeLossGradientAgreesWithJetsFusedWithVelocity) { check_whole_mode
 TEST(Model, WholeLossGradientAgreesWithJetsWithScheduledSampling) { check_whole_model(50, true, true, 0, 0, 0.5); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithLatentConsistency) { check_whole_model(20, true, true, 0, 0, 0, 0.7); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithSpeedMatch) { check_whole_model(20, true, true, 0, 0, 0, 0, 3); }
+TEST(Model, WholeLossGradientAgreesWithJetsWithAccelMatch) { check_whole_model(20, true, true, 0, 0, 0, 0, 0, 3); }
 
 // The consistency term is the mean |E(D(z)) − z| with the decoded clips put back in forward time
 // frame by frame here, so that the reversal of rows in wae_loss (which also reverses the clips'
@@ -251,6 +257,22 @@ TEST(Model, SpeedMatchLossComparesEachClipsMeanSpeed) {
   EXPECT_GT(wae::velocity_loss(tape.constant(Y1), tape.constant(X), 2).value()(0, 0), 0.0);
 }
 
+// The acceleration-matching term by hand: clip 0 of X moves steadily (speeds 1, 1, 1; no
+// acceleration), clip 0 of Y wiggles at the same speeds (accelerations 2, 2); clip 1 stands still
+// in both. Speed matching sees nothing between them; this term sees |2 − 0| over B·J = 2.
+TEST(Model, AccelMatchLossTellsAWiggleFromSteadyMotion) {
+  ad::Tape<double> tape;
+  ad::Tensor<double> Y = ad::Tensor<double>::Zero(8, 3), X = ad::Tensor<double>::Zero(8, 3);
+  for (int t = 0; t < 4; ++t) X(2 * t, 0) = t, Y(2 * t, 0) = t % 2;
+  EXPECT_DOUBLE_EQ(wae::speed_match_loss(tape.constant(Y), tape.constant(X), 2).value()(0, 0), 0.0);
+  EXPECT_DOUBLE_EQ(wae::accel_match_loss(tape.constant(Y), tape.constant(X), 2).value()(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(wae::accel_match_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
+  // A clip moving with constant acceleration, x_t = t², against one at rest: Δ²x = 2 each frame.
+  for (int t = 0; t < 4; ++t) X(2 * t, 0) = t * t;
+  EXPECT_DOUBLE_EQ(wae::accel_match_loss(tape.constant(ad::Tensor<double>::Zero(8, 3)), tape.constant(X), 2)
+                       .value()(0, 0), 1.0);
+}
+
 // A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
 // is not recorded at w = 0, and the reconstruction does not change.
 void check_weight_adds_its_term(double w, const std::function<void(wae::ModelConfig&, double)>& weigh,
@@ -281,6 +303,12 @@ TEST(Model, SpeedMatchWeightAddsItsTermToTheTotal) {
   check_weight_adds_its_term(
       3, [](wae::ModelConfig& c, double w) { c.speed_match_weight = w; },
       [](const wae::Losses<float>& l) { return l.speed_match; });
+}
+
+TEST(Model, AccelMatchWeightAddsItsTermToTheTotal) {
+  check_weight_adds_its_term(
+      2, [](wae::ModelConfig& c, double w) { c.accel_match_weight = w; },
+      [](const wae::Losses<float>& l) { return l.accel_match; });
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {

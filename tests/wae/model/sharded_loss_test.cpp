@@ -1,8 +1,8 @@
 // The data-parallel loss (wae_loss with a shard, docs/distributed.md): the ranks' losses, each of
 // its clips with the others' codes as constants, add up to the whole batch's loss, and their
 // gradients to its gradient. Checked in double, where the only difference is the order of the sums,
-// with dropout, scheduled sampling and the velocity and speed-matching terms on (each rank keeps its rows of the whole batch's masks), with
-// shards of unequal size, and with the second decoder and the critic (its dropout drawn likewise).
+// with dropout, scheduled sampling and the velocity, speed- and acceleration-matching terms on (each
+// rank keeps its rows of the whole batch's masks), with shards of unequal size, and with the second decoder and the critic (its dropout drawn likewise).
 
 #include <gtest/gtest.h>
 
@@ -66,7 +66,8 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   const ad::Index B = 5;
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
-  c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.mmd_weight = 2;
+  c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
+  c.mmd_weight = 2;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
   std::mt19937_64 rng(3);
   wae::SequentialWAE<double> model(c, rng);

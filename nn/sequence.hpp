@@ -1,0 +1,42 @@
+#pragma once
+// Operations along time on a batch of sequences in the GRU's time-major layout: x [T·B, C], where
+// row t·B + b is frame t of sequence b. Both are compositions of the tape's ops (their derivatives
+// are the ops' own, checked against Jets).
+//
+//   auto speed = nn::time_differences(X, B, 1);                 // [(T−1)·B, C]
+//   auto mean = nn::mean_over_time(ad::abs(speed), B);          // [B, C]
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "autodiff/autodiff.hpp"
+
+namespace nn {
+
+// Δᵏx: the k-th differences along time, [(T−k)·B, C]; Δx_t = x_{t+1} − x_t.
+template <typename T>
+ad::Var<T> time_differences(ad::Var<T> x, ad::Index batch, int order) {
+  if (batch <= 0 || order < 0 || x.rows() % batch != 0 || x.rows() / batch <= order)
+    throw std::invalid_argument(fmt::format("time_differences: {} rows of batch {} hold too few frames for order {}",
+                                            x.rows(), batch, order));
+  for (int k = 0; k < order; ++k) {
+    const ad::Index rows = x.rows() - batch;
+    x = ad::slice_rows(x, batch, rows) - ad::slice_rows(x, 0, rows);
+  }
+  return x;
+}
+
+// Each sequence's mean over its frames, [T·B, C] → [B, C]: a product with the constant [B, T·B]
+// matrix of 1/T where row r belongs to sequence r mod B, one op whatever T.
+template <typename T>
+ad::Var<T> mean_over_time(ad::Var<T> x, ad::Index batch) {
+  if (batch <= 0 || x.rows() % batch != 0 || x.rows() == 0)
+    throw std::invalid_argument(fmt::format("mean_over_time: {} rows are not whole frames of batch {}", x.rows(), batch));
+  const ad::Index rows = x.rows();
+  ad::Tensor<T> average = ad::Tensor<T>::Zero(batch, rows);
+  for (ad::Index r = 0; r < rows; ++r) average(r % batch, r) = T(double(batch) / double(rows));
+  return ad::matmul(x.tape().constant(average), x);
+}
+
+}  // namespace nn

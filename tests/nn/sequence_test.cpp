@@ -1,0 +1,46 @@
+// Operations along time on a time-major batch (nn/sequence.hpp), by hand: which rows are
+// differenced and averaged is the whole of what they do.
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "nn/sequence.hpp"
+
+namespace {
+
+// 3 frames of 2 sequences, 1 channel: sequence 0 is 1, 4, 9; sequence 1 is 2, 2, 5.
+ad::Tensor<double> clips() {
+  ad::Tensor<double> x(6, 1);
+  x << 1, 2, 4, 2, 9, 5;
+  return x;
+}
+
+TEST(Sequence, TimeDifferencesTakeEachSequencesOwnFrames) {
+  ad::Tape<double> tape;
+  const ad::Tensor<double> first = nn::time_differences(tape.constant(clips()), 2, 1).value();
+  ASSERT_EQ(first.rows(), 4);
+  EXPECT_EQ(first(0, 0), 3);  // 4 − 1
+  EXPECT_EQ(first(1, 0), 0);  // 2 − 2
+  EXPECT_EQ(first(2, 0), 5);  // 9 − 4
+  EXPECT_EQ(first(3, 0), 3);  // 5 − 2
+  const ad::Tensor<double> second = nn::time_differences(tape.constant(clips()), 2, 2).value();
+  ASSERT_EQ(second.rows(), 2);
+  EXPECT_EQ(second(0, 0), 2);
+  EXPECT_EQ(second(1, 0), 3);
+  EXPECT_EQ(nn::time_differences(tape.constant(clips()), 2, 0).value(), clips());
+  EXPECT_THROW(nn::time_differences(tape.constant(clips()), 2, 3), std::invalid_argument);  // 3 frames
+  EXPECT_THROW(nn::time_differences(tape.constant(clips()), 4, 1), std::invalid_argument);  // not whole frames
+}
+
+TEST(Sequence, MeanOverTimeAveragesEachSequence) {
+  ad::Tape<double> tape;
+  const ad::Tensor<double> mean = nn::mean_over_time(tape.constant(clips()), 2).value();
+  ASSERT_EQ(mean.rows(), 2);
+  EXPECT_DOUBLE_EQ(mean(0, 0), 14.0 / 3);
+  EXPECT_DOUBLE_EQ(mean(1, 0), 3.0);
+  EXPECT_THROW(nn::mean_over_time(tape.constant(clips()), 4), std::invalid_argument);
+  EXPECT_THROW(nn::mean_over_time(tape.constant(clips()), 0), std::invalid_argument);
+}
+
+}  // namespace
