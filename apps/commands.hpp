@@ -195,6 +195,7 @@ struct RecognizerArgs {
   wae::RecognizerConfig config;
   wae::RecognizerOptions options;
   std::string out = "out/recognizer";
+  bool score_test = false;  // the test subjects' confusions too: once, for the recognizer kept
   int threads = 0;
 };
 void add_recognizer_options(CLI::App& command, RecognizerArgs& args);

@@ -1,6 +1,7 @@
 // recognizer train: the action recognizer that judges samples (issue 29), trained on the training
-// subjects, chosen on the validation subjects, and scored on the test subjects' real clips, whose
-// accuracy is the ceiling a generator's samples are held to.
+// subjects, chosen on the validation subjects, and (--score-test, once for the recognizer kept)
+// scored on the test subjects' real clips, whose accuracy is the ceiling a generator's samples are
+// held to.
 
 #include <chrono>
 #include <cmath>
@@ -21,8 +22,8 @@
 namespace app {
 
 void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
-  CLI::App* train = cmd.add_subcommand("train", "train the recognizer, choose it on the validation subjects and "
-                                                "score it on the test subjects");
+  CLI::App* train = cmd.add_subcommand("train", "train the recognizer and choose it on the validation subjects "
+                                                "(with --score-test, score it on the test subjects too)");
   cmd.require_subcommand(1);
   add_data_options(*train, a.data);
   train->add_option("--out", a.out, "folder for recognizer.safetensors, recognizer.json and the confusion matrices")
@@ -44,6 +45,9 @@ void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
       ->check(at_least(1))->capture_default_str();
   train->add_option("--stride", a.options.stride, "held-out clips start every this many frames")
       ->check(at_least(1))->capture_default_str();
+  train->add_flag("--score-test", a.score_test,
+                  "score the test subjects' clips too (their accuracy is the ceiling for samples); off while "
+                  "choosing settings, which the validation subjects alone must do");
   train->add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")
       ->check(at_least(0))->capture_default_str();
 }
@@ -100,7 +104,7 @@ int run_recognizer(const RecognizerArgs& a) {
       {"validation", &data.validation}, {"test", &data.test}};
   for (const auto& [part, sequences] : parts) {
     const std::string& subjects = part == "validation" ? a.data.validation : a.data.test;
-    if (sequences->empty()) continue;
+    if (sequences->empty() || (part == "test" && !a.score_test)) continue;
     const wae::LabelledClips clips = wae::labelled_clips(*sequences, r.actions, int(config.frames), a.options.stride);
     const wae::Confusion c = wae::confusion(clips.labels, r.classify(clips.clips), r.actions);
     print_confusion(part, subjects, c);

@@ -688,7 +688,8 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   // An action the model was not trained on comes first, so that the recognizer's labels and the
   // scored actions' indices differ.
   const Result t = run("recognizer train --hidden 8 --features 4 --frames 10 --steps 40 --validate-every 20 --batch 8 "
-                       "--stride 10 --actions sittingdown,walking,greeting --synthetic-dir " + synthetic() + " --out " + rec);
+                       "--stride 10 --actions sittingdown,walking,greeting --score-test --synthetic-dir " + synthetic() +
+                       " --out " + rec);
   ASSERT_EQ(t.status, 0) << t.output;
   for (const char* file : {"recognizer.safetensors", "recognizer.json", "confusion_validation.png", "confusion_test.png"})
     EXPECT_TRUE(fs::exists(rec + "/" + file)) << file;
@@ -723,6 +724,9 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   // A recognizer of 12-frame clips cannot judge the model's 10-frame ones: said before any work.
   ASSERT_EQ(run("recognizer train --hidden 4 --features 2 --frames 12 --steps 2 --validate-every 2 --batch 4 "
                 "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + root_ + "/rec12").status, 0);
+  // Without --score-test, the test subjects are not read out: settings are chosen on validation.
+  EXPECT_FALSE(nlohmann::json::parse(io::read_file(root_ + "/rec12/recognizer.json")).contains("test"));
+  EXPECT_FALSE(fs::exists(root_ + "/rec12/confusion_test.png"));
   const Result bad = run("evaluate --recognizer " + root_ + "/rec12/recognizer.safetensors --checkpoint " + checkpoint() +
                          " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval-bad");
   EXPECT_NE(bad.status, 0);
