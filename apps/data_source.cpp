@@ -80,8 +80,7 @@ std::string data_root(const DataOptions& o) {
 
 wae::MotionData load_data(const DataOptions& o) {
   const std::string root = data_root(o);
-  DataOptions options = o;
-  return wae::load_motion_data(root, split_of(options), parse_actions(options.actions), options.mirror);
+  return wae::load_motion_data(root, split_of(o), parse_actions(o.actions), o.mirror);
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,

@@ -138,7 +138,9 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
                  nn::Communicator& ranks)
     : config_((check_options(config, options), config)),
       options_(options),
-      data_(data),
+      stats_(data.stats),
+      actions_(data.actions),
+      mirrored_(std::any_of(data.train.begin(), data.train.end(), [](const Sequence& s) { return s.mirrored; })),
       rng_(options.seed),
       model_(config, rng_),
       optimizer_(make_optimizer(model_, options)),
@@ -389,11 +391,10 @@ StepLosses Trainer::validate() {
 std::map<std::string, std::string> Trainer::metadata() const {
   return {{"format", "motion-wae checkpoint 1"},
           {"config", to_json(config_).dump()},
-          {"normalization", data_.stats.to_json()},
+          {"normalization", stats_.to_json()},
           {"train_options", options_json(options_).dump()},
-          {"actions", nlohmann::json(data_.actions).dump()},
-          {"mirrored", nlohmann::json(std::any_of(data_.train.begin(), data_.train.end(),
-                                                  [](const Sequence& s) { return s.mirrored; })).dump()}};
+          {"actions", nlohmann::json(actions_).dump()},
+          {"mirrored", nlohmann::json(mirrored_).dump()}};
 }
 
 void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {
@@ -465,7 +466,7 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   if (!differences.empty())
     throw std::runtime_error(fmt::format("{}: it was trained with {}; give the same options to continue it exactly",
                                          path, fmt::join(differences, ", ")));
-  if (field("normalization") != data_.stats.to_json() || field("actions") != nlohmann::json(data_.actions).dump())
+  if (field("normalization") != stats_.to_json() || field("actions") != nlohmann::json(actions_).dump())
     throw std::runtime_error(fmt::format(
         "{}: it was trained on other data (actions {}; its statistics differ from this run's): give the same "
         "data (its folder, subjects, actions and mirror images) to continue it",
@@ -494,8 +495,8 @@ void Trainer::check_ranks_agree() {
     for (const auto& [name, p] : critic_->parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
   std::ostringstream generator;
   generator << rng_;
-  const std::string text = fmt::format("{} {} {} {}", step_count(), generator.str(), data_.stats.to_json(),
-                                       nlohmann::json(data_.actions).dump());
+  const std::string text = fmt::format("{} {} {} {}", step_count(), generator.str(), stats_.to_json(),
+                                       nlohmann::json(actions_).dump());
   mix(text.data(), text.size());
   const std::vector<int> differing = ranks_.differing_from_root(hash);
   if (!differing.empty())

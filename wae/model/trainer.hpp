@@ -133,7 +133,6 @@ class Trainer {
   // (autodiff/tape_graph.hpp draws it).
   const ad::Tape<float>& tape() const { return tape_; }
   SequentialWAE<float>& model() { return model_; }
-  const MotionData& data() const { return data_; }
   const ModelConfig& config() const { return config_; }
   const TrainOptions& options() const { return options_; }
 
@@ -155,7 +154,10 @@ class Trainer {
 
   ModelConfig config_;
   TrainOptions options_;
-  MotionData data_;
+  // Of the data, what the checkpoints record (the sequences themselves are the samplers').
+  Normalization stats_;
+  std::vector<std::string> actions_;
+  bool mirrored_ = false;
   std::mt19937_64 rng_;
   SequentialWAE<float> model_;
   Optimizer optimizer_;
