@@ -150,11 +150,12 @@ class Distributed : public testing::Test {
   // A small model with every random draw of training on: dropout, speeds, input noise. Without
   // train's default position term: its forward kinematics in float rounds differently with the
   // ranks' order of sums, by 4e-5 of the gradient norm at step 25 of a resumed run (measured),
-  // above the 1e-5 these comparisons allow for the rest of the loss. Nor the speed-matching term:
-  // its |·| and norms moved a resumed run's MMD by 1e-5 at step 30 (measured); its parts over
-  // ranks are checked in double in sharded_loss_test.cpp.
+  // above the 1e-5 these comparisons allow for the rest of the loss. Nor the speed- and
+  // acceleration-matching terms: the speed term's |·| and norms moved a resumed run's MMD by 1e-5
+  // at step 30 (measured), and the acceleration term is the same on second differences; their parts
+  // over ranks are checked in double in sharded_loss_test.cpp.
   static std::string train(const std::string& out, long steps, const std::string& more = "") {
-    return " train --hidden 12 --latent 4 --frames 10 --batch 8 --position-weight 0 --speed-match 0 --dropout 0.1 --speed-min 0.8 --speed-max 1.2 "
+    return " train --hidden 12 --latent 4 --frames 10 --batch 8 --position-weight 0 --speed-match 0 --accel-match 0 --dropout 0.1 --speed-min 0.8 --speed-max 1.2 "
            "--input-noise 0.05 --threads 1 --log-every 5 --checkpoint-every 10 --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR
            " --steps " + std::to_string(steps) + " --out " + out + " " + more + " 2>&1";
   }
