@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <new>
 #include <random>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "autodiff/autodiff.hpp"
+#include "autodiff/gradcheck.hpp"
 #include "nn/gru.hpp"
 #include "nn/gru_decoder.hpp"
 #include "nn/gru_fused.hpp"
@@ -563,6 +565,40 @@ TEST(GruFused, BadShapesThrowNamingTheOpAndShapes) {
   expect_throw_naming([&] { nn::gru_cell(X, h0, w_ih, w_hh, b_ih, b_hh); }, {"gru_cell", "[6, 5]", "[3, 8]"});
   expect_throw_naming([&] { nn::gru_cell(ad::slice_rows(X, 0, 3), h0, w_ih, w_hh, b_hh, tape.constant(Tensor<double>::Zero(1, 3))); },
                       {"gru_cell", "bias_hh", "[1, 3]", "[1, 24]"});
+}
+
+// The fused ops on their threaded paths, against Jets. Their op cases (gru_fused_cases.cpp,
+// gru_decoder_cases.cpp) run at H 4, where recurrence_threads gives one thread; here H is 72 on two
+// threads, cut by units (B 20) and by rows (B 40), so the Jet check covers the code that each
+// thread runs on its part and the meetings between them.
+TEST(GruFusedThreads, ThreadedPathsAgreeWithJets) {
+  if (!two_parts_possible<double>()) GTEST_SKIP() << "one thread only (built without OpenMP)";
+  EigenThreads two(2);
+  ASSERT_EQ(nn::detail::recurrence_threads(kThreadTestUnits), 2);
+  const Index H = kThreadTestUnits, I = 5, D = 6, frames = 3;
+  ad::GradcheckOptions o;
+  o.rounds = 1;
+  o.jacobian_max_entries = 0;  // directions only: the full Jacobian is for the tiny cases
+  for (const Index B : kThreadTestBatches) {
+    std::mt19937_64 rng(9);
+    // Weights at 1/√H, as PyTorch initializes them, so that the gates stay off their flat tails.
+    const auto w = [&](Index r, Index c) { return Tensor<double>(normal<double>(r, c, rng) / std::sqrt(double(H))); };
+    const std::vector<Tensor<double>> sequence = {normal<double>(frames * B, I, rng), normal<double>(B, H, rng),
+                                                  w(3 * H, I), w(3 * H, H), w(1, 3 * H), w(1, 3 * H)};
+    const ad::GradcheckReport s = ad::gradcheck(
+        [B](auto&, const auto& p) { return nn::gru_sequence(p[0], p[1], p[2], p[3], p[4], p[5], B); }, sequence, o);
+    EXPECT_TRUE(s.ok()) << "gru_sequence, B " << B << ": " << s.summary();
+    EXPECT_EQ(s.ops.count("gru_sequence"), 1u);
+    const std::vector<Tensor<double>> decoder = {normal<double>(B, H, rng), w(3 * H, D), w(3 * H, H), w(1, 3 * H),
+                                                 w(1, 3 * H), w(D, H), w(1, D)};
+    const ad::GradcheckReport d = ad::gradcheck(
+        [frames](auto&, const auto& p) {
+          return nn::gru_decoder(p[0], p[1], p[2], p[3], p[4], p[5], p[6], frames, /*residual=*/true);
+        },
+        decoder, o);
+    EXPECT_TRUE(d.ok()) << "gru_decoder, B " << B << ": " << d.summary();
+    EXPECT_EQ(d.ops.count("gru_decoder"), 1u);
+  }
 }
 
 }  // namespace
