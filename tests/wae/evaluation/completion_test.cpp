@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 
+#include "tests/wae/evaluation/untrained_model.hpp"
 #include "wae/evaluation/completion.hpp"
 #include "wae/motion/skeleton.hpp"
 
@@ -97,18 +98,8 @@ TEST(Completion, HiddenJointsAndGapsAndTheirBaselines) {
 // noisy clips are the clean ones.
 TEST(Completion, TheProtocolKeepsTheSeenPartAndScoresTheHiddenOne) {
   const long T = 8;
-  std::vector<wae::Sequence> train(2);
-  for (int s = 0; s < 2; ++s) {
-    train[size_t(s)].subject = 1, train[size_t(s)].action = "walking", train[size_t(s)].index = s + 1;
-    train[size_t(s)].frames = wae::Frames::Zero(40, wae::kFrameDims);
-    for (int t = 0; t < 40; ++t)
-      for (int d = 6; d < 18; ++d) train[size_t(s)].frames(t, d) = 0.4 * std::sin(0.2 * t + d + s);
-  }
-  wae::TrainedModel m;
-  m.stats = wae::Normalization::fit(train);
-  m.config.dims = m.stats.dims(), m.config.hidden = 6, m.config.latent = 2, m.config.frames = T;
-  std::mt19937_64 rng(3);
-  m.model = std::make_unique<wae::SequentialWAE<float>>(m.config, rng);
+  const std::vector<wae::Sequence> train = wae_test::swinging_sequences(40);
+  const wae::TrainedModel m = wae_test::untrained_model(train, T);
   std::vector<wae::Frames> truth;
   for (int k = 0; k < 3; ++k) truth.push_back(m.stats.normalize(train[0].frames.middleRows(5 * k, T)));
   wae::CompletionOptions o;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 
+#include "tests/wae/evaluation/untrained_model.hpp"
 #include "wae/evaluation/prediction.hpp"
 
 namespace {
@@ -44,18 +45,8 @@ TEST(Prediction, TheWorstWindowIsTheLargestLastFrameError) {
 // noise, but α = 0 holds the last seen frame, which is zero-velocity to the bit.
 TEST(Prediction, ZeroMotionScaleIsZeroVelocity) {
   const long T = 8, K = 5, F = T - K;
-  std::vector<wae::Sequence> train(2);
-  for (int s = 0; s < 2; ++s) {
-    train[size_t(s)].subject = 1, train[size_t(s)].action = "walking", train[size_t(s)].index = s + 1;
-    train[size_t(s)].frames = wae::Frames::Zero(60, wae::kFrameDims);
-    for (int t = 0; t < 60; ++t)
-      for (int d = 6; d < 18; ++d) train[size_t(s)].frames(t, d) = 0.4 * std::sin(0.2 * t + d + s);
-  }
-  wae::TrainedModel m;
-  m.stats = wae::Normalization::fit(train);
-  m.config.dims = m.stats.dims(), m.config.hidden = 6, m.config.latent = 2, m.config.frames = T;
-  std::mt19937_64 rng(3);
-  m.model = std::make_unique<wae::SequentialWAE<float>>(m.config, rng);
+  const std::vector<wae::Sequence> train = wae_test::swinging_sequences(60);
+  const wae::TrainedModel m = wae_test::untrained_model(train, T);
   std::vector<wae::TestWindow> windows(3);
   for (int k = 0; k < 3; ++k) {
     windows[size_t(k)].observed = train[0].frames.middleRows(10 * k, 50).topRows(K + 2);
