@@ -26,12 +26,13 @@ struct TrainArgs {
   // train's defaults are the final recipe of docs/results.md (chosen on S6): every action in one
   // manifold with the mirror images (issue 11's ablation), the model's sizes and residual decoder
   // from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on reconstructions
-  // and prior samples (issue 28's rounds 3 and 4), and the speed- and acceleration-matching terms
-  // at 5 (rounds 6 and 7).
+  // and prior samples (issue 28's rounds 3 and 4), and the speed-matching term at 5 (round 6). (The
+  // acceleration-matching term is not in it: at the full budget it made S6's samples too smooth,
+  // round 7.)
   // Those three stay 0 in the library's ModelConfig for now: the position term needs the training
   // data's statistics and the critic its own optimizer, which only a Trainer holds. --actions
   // walking, --no-mirror, --no-residual, --position-weight 0, --adversarial-weight 0 and
-  // --speed-match 0 --accel-match 0 give the seed's recipe back.
+  // --speed-match 0 give the seed's recipe back.
   TrainArgs() {
     data.actions = "all";
     data.mirror = true;
@@ -39,7 +40,6 @@ struct TrainArgs {
     config.adversarial_weight = 0.1;
     config.adversarial_samples = true;
     config.speed_match_weight = 5;
-    config.accel_match_weight = 5;
   }
   DataOptions data;
   wae::ModelConfig config;

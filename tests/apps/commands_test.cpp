@@ -678,7 +678,7 @@ TEST_F(Commands, TrainDefaultsAreTheRecipeAndSwitchOff) {
   EXPECT_EQ(off.config.adversarial_weight, 0);
   EXPECT_EQ(on.config.speed_match_weight, 5);
   EXPECT_EQ(off.config.speed_match_weight, 5);  // not part of the seed's switches: --speed-match 0
-  EXPECT_EQ(on.config.accel_match_weight, 5);
+  EXPECT_EQ(on.config.accel_match_weight, 0);
   EXPECT_NE(on.stats.mean, off.stats.mean);  // the mirror images are in one's statistics only
 }
 
