@@ -16,6 +16,10 @@ std::string with_flags(const std::string& message) {
     from = m[0].second;
     std::string key = m[2].str(), flag = "--" + key;
     std::replace(flag.begin(), flag.end(), '_', '-');
+    // The matching terms' weights are named for their terms: --speed-match, --accel-match.
+    const std::string matching = "_match_weight";
+    if (key.size() > matching.size() && key.compare(key.size() - matching.size(), matching.size(), matching) == 0)
+      flag.resize(flag.size() - std::string("-weight").size());
     const bool has_value = m[3].matched;
     const std::string value = m[4].str();
     if (!has_value) out += flag;
