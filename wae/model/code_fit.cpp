@@ -47,10 +47,10 @@ SeenTargets seen_targets(const std::vector<Frames>& clips, const std::vector<Fra
 }  // namespace
 
 ad::Tensor<float> encoder_and_prior_starts(const TrainedModel& m, const std::vector<Frames>& given, long S,
-                                           std::mt19937_64& rng) {
+                                           std::mt19937_64& rng, const ad::Tensor<float>& labels) {
   if (S < 1) throw std::invalid_argument(fmt::format("encoder_and_prior_starts: {} starts a clip; at least 1", S));
   const long N = long(given.size()), Z = m.config.latent;
-  const ad::Tensor<float> encoded = m.encode(given);
+  const ad::Tensor<float> encoded = m.encode(given, labels);
   const ad::Tensor<float> drawn = prior_samples(N * (S - 1), Z, rng);
   ad::Tensor<float> starts(N * S, Z);
   for (long n = 0; n < N; ++n) {
@@ -61,7 +61,7 @@ ad::Tensor<float> encoder_and_prior_starts(const TrainedModel& m, const std::vec
 }
 
 CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const std::vector<Frames>& seen,
-                  const ad::Tensor<float>& starts, const CodeFitOptions& o) {
+                  const ad::Tensor<float>& starts, const CodeFitOptions& o, const ad::Tensor<float>& labels) {
   const long N = long(clips.size()), T = m.config.frames, D = m.config.dims, Z = m.config.latent;
   if (N == 0 || seen.size() != clips.size())
     throw std::invalid_argument(fmt::format("fit_codes: {} clips and {} masks", clips.size(), seen.size()));
@@ -73,6 +73,11 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
                                             o.iterations, o.lr, o.prior_weight));
   const long S = starts.rows() / N, B = N * S;
   const SeenTargets seen_t = seen_targets(clips, seen, S, T, D);
+  if (m.conditional() && (labels.rows() != N || labels.cols() != m.config.actions))
+    throw std::invalid_argument(fmt::format("fit_codes: the model is conditioned on the action; labels [{}, {}] given, "
+                                            "[{}, {}] needed", labels.rows(), labels.cols(), N, m.config.actions));
+  ad::Tensor<float> start_labels(B, m.config.actions);  // each clip's, for each of its starts
+  for (long b = 0; b < B && m.conditional(); ++b) start_labels.row(b) = labels.row(b / S);
 
   nn::Parameter<float> z(starts, {B, Z}, "z");
   nn::Adam<float>::Options adam_options;
@@ -84,7 +89,8 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
     tape.clear();
     m.model->place_on(tape, /*requires_grad=*/false);
     const ad::Var<float> zv = z.place_on(tape, step);
-    const ad::Var<float> Y = m.model->decode(zv, T);
+    const ad::Var<float> Y =
+        m.model->decode(m.model->decoder_input(zv, m.conditional() ? tape.constant(start_labels) : ad::Var<float>{}), T);
     const ad::Var<float> per_joint = seen_joint_errors(Y, tape.constant(seen_t.target), tape.constant(seen_t.weight));
     if (!step) return per_joint;
     ad::Var<float> loss = ad::sum(per_joint);

@@ -49,14 +49,15 @@ struct CodeFit {
 
 // The starts the commands use, [N·S, Z]: row n·S is the encoder's code of given[n] (the clip with
 // its unknown part filled by some guess), rows n·S + 1 … n·S + S − 1 are draws of the prior.
+// labels: the clips' actions for a conditional model ([N, A], TrainedModel::labels), here and below.
 ad::Tensor<float> encoder_and_prior_starts(const TrainedModel& m, const std::vector<Frames>& given, long starts,
-                                           std::mt19937_64& rng);
+                                           std::mt19937_64& rng, const ad::Tensor<float>& labels = {});
 
 // clips, seen: N clips [T, D] (normalized, forward time) and their 0/1 masks of the same shape,
 // whole joints at a time (a joint's three dims all seen or all not); starts [N·S, Z]. Throws,
 // naming the clip, frame and joint, on a mask that splits a joint, a clip with nothing seen, or
 // shapes that do not fit the model.
 CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const std::vector<Frames>& seen,
-                  const ad::Tensor<float>& starts, const CodeFitOptions& options);
+                  const ad::Tensor<float>& starts, const CodeFitOptions& options, const ad::Tensor<float>& labels = {});
 
 }  // namespace wae

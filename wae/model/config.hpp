@@ -34,6 +34,9 @@ struct ModelConfig {
   double adversarial_weight = 0;  // the weight of the critic's LSGAN term (critic.hpp); the anchor's: 0.001
   // The critic also judges the decodings of the batch's prior draws (the anchor's: reconstructions only)
   bool adversarial_samples = false;
+  // A > 0: conditioned on the clip's action, a one-hot of A (the checkpoint's action names, in
+  // order) into the encoder's every input frame and the decoders' h_0 (model.hpp). 0: unconditional.
+  long actions = 0;
 };
 
 inline nlohmann::json to_json(const ModelConfig& c) {
@@ -43,7 +46,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"speed_match_weight", c.speed_match_weight}, {"accel_match_weight", c.accel_match_weight},
           {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
-          {"adversarial_samples", c.adversarial_samples}};
+          {"adversarial_samples", c.adversarial_samples}, {"actions", c.actions}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -68,6 +71,10 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   for (auto [key, size] : {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"latent", &c.latent}, {"frames", &c.frames}}) {
     get(key, *size);
     check(key, *size >= 1 && *size <= (1L << 20), std::to_string(*size));
+  }
+  if (j.contains("actions")) {  // absent before the condition existed: 0
+    get("actions", c.actions);
+    check("actions", c.actions >= 0 && c.actions <= (1L << 20), std::to_string(c.actions));
   }
   get("residual", c.residual);
   get("mmd_weight", c.mmd_weight);

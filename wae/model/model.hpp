@@ -20,6 +20,9 @@
 //             is not), with its own h_0 layer, GRU cell and readout, decodes the same z; the loss
 //             adds its own terms above (all but the MMD). decode() is the first's: the commands'.
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
+//   condition: with config.actions = A > 0, c [B, A] the one-hot of each clip's action: the encoder
+//             reads [x_t, c] at every frame, and the decoders' h_0 = Linear_{Z+A→H}([z, c]), so that
+//             z need not hold the action and a draw of the prior decodes to the action asked for
 //
 //   std::mt19937_64 rng(1);
 //   wae::SequentialWAE<float> model(config, rng);
@@ -74,9 +77,9 @@ class SequentialWAE : public nn::Module<T> {
  public:
   SequentialWAE(const ModelConfig& c, std::mt19937_64& rng)
       : config(checked(c)),
-        encoder(c.dims, c.hidden, rng),
+        encoder(c.dims + c.actions, c.hidden, rng),
         to_latent(c.hidden, c.latent, rng),
-        from_latent(c.latent, c.hidden, rng),
+        from_latent(c.latent + c.actions, c.hidden, rng),
         decoder(c.dims, c.hidden, rng),
         readout(c.hidden, c.dims, rng) {
     if (c.dual_decoder) second.emplace(c, rng);
@@ -93,20 +96,33 @@ class SequentialWAE : public nn::Module<T> {
   // residual when the first's is not.
   struct SecondDecoder {
     SecondDecoder(const ModelConfig& c, std::mt19937_64& rng)
-        : from_latent(c.latent, c.hidden, rng), decoder(c.dims, c.hidden, rng), readout(c.hidden, c.dims, rng) {}
+        : from_latent(c.latent + c.actions, c.hidden, rng), decoder(c.dims, c.hidden, rng), readout(c.hidden, c.dims, rng) {}
     nn::Linear<T> from_latent;
     nn::GRUCell<T> decoder;
     nn::Linear<T> readout;
   };
   std::optional<SecondDecoder> second;
 
-  // X [T·B, D] → z [B, Z]
-  ad::Var<T> encode(ad::Var<T> X, ad::Index batch, ForwardMode mode = {}) const {
+  // X [T·B, D] (and, for a conditional model, the clips' actions c [B, A]) → z [B, Z]
+  ad::Var<T> encode(ad::Var<T> X, ad::Index batch, ForwardMode mode = {}, ad::Var<T> labels = {}) const {
     auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, config.hidden));
-    return to_latent.forward(encoder.forward(drop(X, mode), h0, batch, config.fused).last);
+    ad::Var<T> input = drop(X, mode);  // the condition is not dropped: it is given, not observed
+    if (config.actions > 0) {
+      check_labels(labels, batch, "encode");
+      input = ad::concat_cols(std::vector<ad::Var<T>>{input, ad::concat_rows(std::vector<ad::Var<T>>(
+                                                                 static_cast<size_t>(X.rows() / batch), labels))});
+    }
+    return to_latent.forward(encoder.forward(input, h0, batch, config.fused).last);
   }
 
-  // z [B, Z] → Y [T·B, D], the clip in reverse time order. A training pass with mode.teacher > 0
+  // What the decoders start from: z [B, Z], and for a conditional model [z, c] [B, Z + A].
+  ad::Var<T> decoder_input(ad::Var<T> z, ad::Var<T> labels = {}) const {
+    if (config.actions == 0) return z;
+    check_labels(labels, z.rows(), "decode");
+    return ad::concat_cols(std::vector<ad::Var<T>>{z, labels});
+  }
+
+  // decoder_input(z, c) [B, Z (+ A)] → Y [T·B, D], the clip in reverse time order. A training pass with mode.teacher > 0
   // needs `target` [T·B, D] (what the decoder is trained to output) and runs the composed loop: the
   // fused op has no teacher input.
   ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
@@ -135,6 +151,10 @@ class SequentialWAE : public nn::Module<T> {
   ad::Var<T> decode_with(const nn::Linear<T>& h0_layer, const nn::GRUCell<T>& cell, const nn::Linear<T>& out,
                          bool residual, ad::Var<T> z, ad::Index frames, const ForwardMode& mode, ad::Var<T> target) const {
     const ad::Index B = z.rows();
+    if (z.cols() != config.latent + config.actions)
+      throw std::invalid_argument(fmt::format("model: the decoder takes [B, {}] (latent {} + actions {}), given {}",
+                                              config.latent + config.actions, config.latent, config.actions,
+                                              ad::shape_str(z.value())));
     ad::Var<T> h = drop(h0_layer.forward(z), mode);
     const bool teacher = mode.training && mode.teacher > 0;
     if (teacher && (!mode.masks || !target.is_live()))
@@ -178,6 +198,13 @@ class SequentialWAE : public nn::Module<T> {
     return ad::dropout(x, s.rows_of(ad::dropout_mask<T>(rows, x.cols(), config.dropout, *mode.masks)), config.dropout);
   }
 
+  void check_labels(const ad::Var<T>& labels, ad::Index batch, const char* what) const {
+    if (!labels.is_live() || labels.rows() != batch || labels.cols() != config.actions)
+      throw std::invalid_argument(fmt::format("model: {} of a model conditioned on {} actions needs their one-hots [{}, {}], "
+                                              "given {}", what, config.actions, batch, config.actions,
+                                              labels.is_live() ? ad::shape_str(labels.value()) : "none"));
+  }
+
   // [B, 1] of 0 and 1, one draw a clip of the whole batch: 1 with probability mode.teacher.
   static ad::Var<T> teacher_mask(ad::Tape<T>& tape, ad::Index B, const ForwardMode& mode) {
     const ad::Index all = mode.shard.whole() ? B : mode.shard.total;
@@ -192,6 +219,7 @@ class SequentialWAE : public nn::Module<T> {
     if (c.hidden <= 0 || c.latent <= 0 || c.frames <= 0)
       throw std::invalid_argument(fmt::format("model: hidden = {}, latent = {}, frames = {} must be positive", c.hidden,
                                               c.latent, c.frames));
+    if (c.actions < 0) throw std::invalid_argument(fmt::format("model: actions = {} must be ≥ 0", c.actions));
     if (!(c.dropout >= 0 && c.dropout < 1))
       throw std::invalid_argument(fmt::format("model: dropout = {} must be in [0, 1)", c.dropout));
     return c;
@@ -281,11 +309,13 @@ struct Losses {
 
 // What some terms need besides the model: the joint-position term's constants when
 // config.position_weight > 0, the critic when config.adversarial_weight > 0 (its weights placed
-// on the tape, as constants: this loss trains the decoders, not it).
+// on the tape, as constants: this loss trains the decoders, not it), the clips' actions when
+// config.actions > 0.
 template <typename T>
 struct LossContext {
   const PositionLoss<T>* positions = nullptr;
   const Critic<T>* critic = nullptr;
+  ad::Var<T> labels;  // a conditional model's: the clips' actions [B, A] (this rank's clips, as X)
 };
 
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
@@ -332,7 +362,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (c.latent_consistency > 0) {
       // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,
       // so their codes come out in reverse order too: E(reverse(Y)) against reverse(z).
-      const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch);
+      const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch, {},
+                                            c.actions > 0 ? ad::reverse_rows(context.labels) : ad::Var<T>{});
       add(l.consistency, ad::mean(ad::abs(again - ad::reverse_rows(l.z))), c.latent_consistency);
     }
     if (c.adversarial_weight > 0)
@@ -341,15 +372,16 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     return sum;
   };
   Losses<T> l;
-  l.z = model.encode(X, batch, mode);
+  l.z = model.encode(X, batch, mode, context.labels);
   const ad::Index frames = X.rows() / batch;
-  l.decoded = model.decode(l.z, frames, mode, target);
+  const ad::Var<T> code = model.decoder_input(l.z, context.labels);
+  l.decoded = model.decode(code, frames, mode, target);
   l.mmd = mmd(shard.whole() ? l.z : all_codes(l.z, shard, gather), prior);
   l.total = decoder_terms(l.decoded, l) + ad::scale(l.mmd, c.mmd_weight);
   if (c.dual_decoder) {
     Losses<T> other;
     other.z = l.z;
-    l.second_decoded = model.decode_second(l.z, frames, mode, target);
+    l.second_decoded = model.decode_second(code, frames, mode, target);
     l.second = decoder_terms(l.second_decoded, other);
     l.second_reconstruction = other.reconstruction;
     l.total = l.total + l.second;
@@ -357,7 +389,7 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   if (c.adversarial_weight > 0 && c.adversarial_samples) {
     // This rank's clips' draws: the prior holds the whole batch's.
     const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
-    l.sampled = model.decode(draws, frames);
+    l.sampled = model.decode(model.decoder_input(draws, context.labels), frames);  // of the batch's actions
     l.adversarial_samples =
         part(adversarial_loss(*context.critic, l.sampled, batch, mode.training ? mode.masks : nullptr, shard));
     l.total = l.total + ad::scale(l.adversarial_samples, c.adversarial_weight);

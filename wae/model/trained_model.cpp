@@ -5,12 +5,14 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "autodiff/autodiff.hpp"
 #include "autodiff/random.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/safetensors.hpp"
+#include "wae/model/action_condition.hpp"
 
 namespace wae {
 
@@ -39,6 +41,9 @@ TrainedModel load_trained_model(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("{}: metadata 'normalization': {}", path, e.what()));
   }
+  if (m.conditional() && m.config.actions != long(m.actions.size()))
+    throw std::runtime_error(fmt::format("{}: the model is conditioned on {} actions but its metadata names {}", path,
+                                         m.config.actions, m.actions.size()));
   if (m.stats.dims() != m.config.dims)
     throw std::runtime_error(fmt::format("{}: the model has {} dims but its normalization keeps {}", path,
                                          m.config.dims, m.stats.dims()));
@@ -46,7 +51,7 @@ TrainedModel load_trained_model(const std::string& path) {
   // allocated, so that metadata cannot ask for gigabytes: these three tensors pin H, Z and D.
   const long H = m.config.hidden, Z = m.config.latent, D = m.config.dims;
   const std::vector<std::pair<std::string, std::vector<std::int64_t>>> pins = {
-      {"encoder.weight_ih_l0", {3 * H, D}}, {"encoder.weight_hh_l0", {3 * H, H}}, {"to_latent.weight", {Z, H}}};
+      {"encoder.weight_ih_l0", {3 * H, D + m.config.actions}}, {"encoder.weight_hh_l0", {3 * H, H}}, {"to_latent.weight", {Z, H}}};
   for (const auto& [name, shape] : pins) {
     const nn::TensorInfo* t = file.find(name);
     if (!t || t->shape != shape)
@@ -61,7 +66,32 @@ TrainedModel load_trained_model(const std::string& path) {
   return m;
 }
 
-ad::Tensor<float> TrainedModel::encode(const std::vector<Frames>& clips) const {
+ad::Tensor<float> TrainedModel::labels(const std::vector<std::string>& names) const {
+  if (!conditional()) return ad::Tensor<float>(ad::Index(names.size()), 0);
+  return one_hot_actions(names, actions);
+}
+
+namespace {
+
+// The labels as the model takes them: none for an unconditional model, [B, A] for another.
+ad::Var<float> condition(ad::Tape<float>& tape, const TrainedModel& m, const ad::Tensor<float>& labels, long B,
+                         const char* what) {
+  if (!m.conditional()) {
+    if (labels.cols() != 0)
+      throw std::invalid_argument(fmt::format("{}: labels of {} columns given to a model without a condition", what,
+                                              labels.cols()));
+    return {};
+  }
+  if (labels.rows() != B || labels.cols() != m.config.actions)
+    throw std::invalid_argument(fmt::format("{}: the model is conditioned on the action ({}); it needs labels [{}, {}], "
+                                            "given [{}, {}]", what, fmt::join(m.actions, ", "), B, m.config.actions,
+                                            labels.rows(), labels.cols()));
+  return tape.constant(labels);
+}
+
+}  // namespace
+
+ad::Tensor<float> TrainedModel::encode(const std::vector<Frames>& clips, const ad::Tensor<float>& labels) const {
   const long T = config.frames, D = config.dims, B = long(clips.size());
   ad::Tensor<float> X(T * B, D);
   for (long b = 0; b < B; ++b) {
@@ -73,17 +103,18 @@ ad::Tensor<float> TrainedModel::encode(const std::vector<Frames>& clips) const {
   ad::Tape<float> tape;
   ad::NoGrad<float> no_grad(tape);
   model->place_on(tape);
-  return model->encode(tape.constant(X), B).value();
+  return model->encode(tape.constant(X), B, {}, condition(tape, *this, labels, B, "encode")).value();
 }
 
-std::vector<Frames> TrainedModel::decode_normalized(const ad::Tensor<float>& z) const {
+std::vector<Frames> TrainedModel::decode_normalized(const ad::Tensor<float>& z, const ad::Tensor<float>& labels) const {
   const long T = config.frames, B = long(z.rows());
   if (z.cols() != config.latent)
     throw std::invalid_argument(fmt::format("decode: codes have {} dims, the model's latent has {}", z.cols(), config.latent));
   ad::Tape<float> tape;
   ad::NoGrad<float> no_grad(tape);
   model->place_on(tape);
-  const ad::Tensor<float> Y = model->decode(tape.constant(z), T).value();  // [T·B, D], reversed time
+  const ad::Var<float> code = model->decoder_input(tape.constant(z), condition(tape, *this, labels, B, "decode"));
+  const ad::Tensor<float> Y = model->decode(code, T).value();  // [T·B, D], reversed time
   std::vector<Frames> clips;
   for (long b = 0; b < B; ++b) {
     Frames clip(T, config.dims);
@@ -93,9 +124,9 @@ std::vector<Frames> TrainedModel::decode_normalized(const ad::Tensor<float>& z) 
   return clips;
 }
 
-std::vector<Frames> TrainedModel::decode(const ad::Tensor<float>& z) const {
+std::vector<Frames> TrainedModel::decode(const ad::Tensor<float>& z, const ad::Tensor<float>& labels) const {
   std::vector<Frames> motions;
-  for (const Frames& clip : decode_normalized(z)) motions.push_back(stats.unnormalize(clip));
+  for (const Frames& clip : decode_normalized(z, labels)) motions.push_back(stats.unnormalize(clip));
   return motions;
 }
 

@@ -8,6 +8,10 @@
 //   wae::TrainedModel m = wae::load_trained_model("run/final.safetensors");
 //   ad::Tensor<float> z = wae::prior_samples(16, m.config.latent, rng);   // [16, Z]
 //   std::vector<wae::Frames> motions = m.decode(z);                      // 16 × [T, 99]
+//
+// A conditional model (config.actions > 0) takes each clip's action with its clip or code: labels
+// [N, A], one-hot rows (or blends of them) from labels({"walking", …}); an unconditional one takes
+// none, or labels [N, 0], which labels() gives it, so that callers need not ask which it is.
 
 #include <memory>
 #include <random>
@@ -27,12 +31,17 @@ struct TrainedModel {
   std::unique_ptr<SequentialWAE<float>> model;
   bool mirrored = false;  // trained on mirror images too (absent from older checkpoints: false)
 
+  bool conditional() const { return config.actions > 0; }
+  // [N, A] one-hots of the named actions for a conditional model, [N, 0] for another; throws
+  // listing the model's actions when a name is not among them.
+  ad::Tensor<float> labels(const std::vector<std::string>& names) const;
+
   // Clips [T, D] normalized (forward time) → codes [N, Z]
-  ad::Tensor<float> encode(const std::vector<Frames>& clips) const;
+  ad::Tensor<float> encode(const std::vector<Frames>& clips, const ad::Tensor<float>& labels = {}) const;
   // Codes [N, Z] → N motions, each [T, 99] raw exp-map frames in forward time
-  std::vector<Frames> decode(const ad::Tensor<float>& z) const;
+  std::vector<Frames> decode(const ad::Tensor<float>& z, const ad::Tensor<float>& labels = {}) const;
   // Codes [N, Z] → N clips, each [T, D] normalized, forward time
-  std::vector<Frames> decode_normalized(const ad::Tensor<float>& z) const;
+  std::vector<Frames> decode_normalized(const ad::Tensor<float>& z, const ad::Tensor<float>& labels = {}) const;
 };
 
 // Reads a checkpoint written by Trainer::save (or a weights file with the same metadata); throws

@@ -14,6 +14,7 @@
 #include "nn/checkpoint.hpp"
 #include "nn/clip.hpp"
 #include "nn/schedule.hpp"
+#include "wae/model/action_condition.hpp"
 
 namespace wae {
 
@@ -152,6 +153,10 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
   shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
   if (sampler_.dims() != config.dims)
     throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
+  if (config.actions > 0 && config.actions != long(actions_.size()))
+    throw std::invalid_argument(fmt::format("ModelConfig::actions = {}: the model is conditioned on the data's actions, "
+                                            "of which there are {} ({})", config.actions, actions_.size(),
+                                            fmt::join(actions_, ", ")));
   long frames = 0;
   for (const Sequence& s : sampler_.sequences()) frames += static_cast<long>(s.frames.rows());
   epoch_steps_ = std::max(1L, frames / (options.batch * config.frames));
@@ -201,8 +206,13 @@ void Trainer::draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const {
   for (ad::Index k = 0; k < prior.size(); ++k) prior.data()[k] = float(ad::standard_normal(rng));
 }
 
+ad::Tensor<float> Trainer::labels_of(const ClipSampler& sampler, const std::vector<Clip>& clips) const {
+  if (config_.actions == 0) return ad::Tensor<float>(ad::Index(clips.size()), 0);
+  return one_hot_actions(actions_of(sampler, clips), actions_);
+}
+
 StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
-                        bool train) {
+                        const ad::Tensor<float>& labels, bool train) {
   using Clock = std::chrono::steady_clock;
   const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   auto phase_start = Clock::now();
@@ -225,8 +235,9 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   }
   if (critic_) critic_->place_on(tape_, /*requires_grad=*/false);  // this loss trains the decoders, not it
   const ad::Index clips = X.rows() / config_.frames;
+  const ad::Var<float> conditions = config_.actions > 0 ? tape_.constant(labels) : ad::Var<float>{};
   const Losses<float> l = wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode,
-                                   gather, {positions_.get(), critic_.get()});
+                                   gather, {positions_.get(), critic_.get(), conditions});
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
@@ -346,11 +357,13 @@ StepLosses Trainer::step() {
     for (ad::Index k = 0; k < X_.size(); ++k) X_.data()[k] += float(options_.input_noise * ad::standard_normal(rng_));
   }
   draw_prior(prior_, rng_);
-  if (shard_.whole()) return run(X_, target_, prior_, true);
+  const ad::Tensor<float> labels = labels_of(sampler_, clips);
+  if (shard_.whole()) return run(X_, target_, prior_, labels, true);
   // Every rank draws the whole batch, as one process would, and runs its clips of it.
   X_mine_ = shard_.rows_of(X_);
   target_mine_ = shard_.rows_of(target_);
-  return run(X_mine_, target_mine_, prior_, true);
+  labels_mine_ = shard_.rows_of(labels);
+  return run(X_mine_, target_mine_, prior_, labels_mine_, true);
 }
 
 StepLosses Trainer::validate() {
@@ -373,7 +386,7 @@ StepLosses Trainer::validate() {
     if (k % ranks_.size() != ranks_.rank()) continue;
     ad::Tensor<float> X(config_.frames * B, config_.dims), target(config_.frames * B, config_.dims);
     held_out_->fill(clips, X, target);
-    const StepLosses l = run(X, target, prior, false);
+    const StepLosses l = run(X, target, prior, labels_of(*held_out_, clips), false);
     sums[0] += double(B) * l.reconstruction;
     sums[1] += double(B) * l.mmd;
     sums[2] += double(B) * l.total;

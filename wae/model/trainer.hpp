@@ -140,8 +140,10 @@ class Trainer {
   using Optimizer = std::variant<nn::Adam<float>, nn::SGD<float>>;
   static Optimizer make_optimizer(SequentialWAE<float>& model, const TrainOptions& o);
   std::map<std::string, std::string> metadata() const;
+  // labels [B, A]: the clips' actions, for a conditional model (else [B, 0], unread)
   StepLosses run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
-                 bool train);
+                 const ad::Tensor<float>& labels, bool train);
+  ad::Tensor<float> labels_of(const ClipSampler& sampler, const std::vector<Clip>& clips) const;
   void draw_prior(ad::Tensor<float>& prior, std::mt19937_64& rng) const;
   // Sums the ranks' gradients and their parts of the losses, in one message.
   void sum_over_ranks(nn::NamedParameters<float>& params, float* losses, std::size_t count);
@@ -173,7 +175,7 @@ class Trainer {
   ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step
   nn::Communicator& ranks_;
   nn::BatchShard shard_;                  // this rank's clips of each batch
-  ad::Tensor<float> X_mine_, target_mine_, codes_;
+  ad::Tensor<float> X_mine_, target_mine_, labels_mine_, codes_;
   std::vector<float> flat_;               // the gradients and losses, summed over the ranks
 };
 

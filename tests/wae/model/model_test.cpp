@@ -78,6 +78,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.velocity_weight = 0.5;
   c.speed_match_weight = 0.25;
   c.accel_match_weight = 0.75;
+  c.actions = 15;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
@@ -86,6 +87,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
   EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
+  EXPECT_EQ(back.actions, 15);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -96,7 +98,8 @@ TEST(Model, ConfigRoundTripsThroughJson) {
                                                                         {"latent", 0, "'latent' = 0 is out of range"},
                                                                         {"dropout", 1.0, "'dropout' = 1.000000 is out of range"},
                                                                         {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"},
-                                                                        {"accel_match_weight", -2, "'accel_match_weight' = -2.000000 is out of range"}}) {
+                                                                        {"accel_match_weight", -2, "'accel_match_weight' = -2.000000 is out of range"},
+                                                                        {"actions", -1, "'actions' = -1 is out of range"}}) {
     nlohmann::json j = wae::to_json(c);
     j[key] = value;
     try {
@@ -156,29 +159,113 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithLatentConsistency) { check_whole_
 TEST(Model, WholeLossGradientAgreesWithJetsWithSpeedMatch) { check_whole_model(20, true, true, 0, 0, 0, 0, 3); }
 TEST(Model, WholeLossGradientAgreesWithJetsWithAccelMatch) { check_whole_model(20, true, true, 0, 0, 0, 0, 0, 3); }
 
+// A conditional model: the clips' one-hot actions [B, A] into the encoder's every frame and the
+// decoders' h_0, also in the consistency term's second encoding (whose clips run in reverse order,
+// and so must their labels) and the second decoder. The labels are an input like the others here,
+// so that their gradient is checked too (in training they are constants).
+void check_conditional_model(bool fused) {
+  std::mt19937_64 rng(5);
+  wae::ModelConfig config = tiny(12, true, fused);
+  config.actions = 4;
+  config.latent_consistency = 0.7;
+  config.dual_decoder = true;
+  const ad::Index B = 3;
+  wae::SequentialWAE<double> reference(config, rng);
+  M labels = M::Zero(B, 4);
+  labels(0, 2) = labels(1, 0) = labels(2, 3) = 1;
+  std::vector<M> inputs = {gaussian(12 * B, 6, rng), gaussian(12 * B, 6, rng), gaussian(B, 3, rng), labels};
+  for (auto& [name, p] : reference.parameters()) inputs.push_back(p->value);
+  auto f = [config, B](auto& tape, const auto& x) {
+    using S = typename std::decay_t<decltype(tape)>::Scalar;
+    std::mt19937_64 unused(0);
+    wae::SequentialWAE<S> model(config, unused);
+    size_t k = 4;
+    for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
+    wae::LossContext<S> context;
+    context.labels = x[3];
+    return wae::wae_loss(model, x[0], x[1], x[2], B, {}, {}, context).total;
+  };
+  ad::GradcheckOptions options;
+  options.rounds = 1;
+  options.jacobian_max_entries = 0;
+  const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
+  EXPECT_TRUE(r.ok()) << r.summary();
+  EXPECT_TRUE(r.ops.count("concat_cols"));
+}
+
+TEST(Model, WholeLossGradientAgreesWithJetsConditional) { check_conditional_model(false); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedConditional) { check_conditional_model(true); }
+
+// The condition reaches both ends: the same clip encodes to another code under another label, the
+// same code decodes to another clip; and a conditional model refuses to run without labels of its
+// shape, naming what it needs.
+TEST(Model, ConditionChangesCodesAndDecodingsAndIsRequired) {
+  std::mt19937_64 rng(6);
+  wae::ModelConfig c = tiny(5, true, true);
+  c.actions = 3;
+  wae::SequentialWAE<float> model(c, rng);
+  EXPECT_EQ(model.encoder.weight_ih.value.cols(), 6 + 3);
+  EXPECT_EQ(model.from_latent.weight.value.cols(), 3 + 3);
+  ad::Tape<float> tape;
+  model.place_on(tape);
+  const ad::Var<float> X = tape.constant(gaussian(5 * 2, 6, rng).cast<float>());
+  ad::Tensor<float> first = ad::Tensor<float>::Zero(2, 3), second = ad::Tensor<float>::Zero(2, 3);
+  first(0, 0) = first(1, 0) = 1;
+  second(0, 1) = second(1, 2) = 1;
+  const ad::Var<float> a = tape.constant(first), b = tape.constant(second);
+  const ad::Tensor<float> za = model.encode(X, 2, {}, a).value(), zb = model.encode(X, 2, {}, b).value();
+  EXPECT_GT((za - zb).cwiseAbs().maxCoeff(), 1e-4);
+  const ad::Var<float> z = tape.constant(za);
+  const ad::Tensor<float> ya = model.decode(model.decoder_input(z, a), 5).value();
+  const ad::Tensor<float> yb = model.decode(model.decoder_input(z, b), 5).value();
+  EXPECT_GT((ya - yb).cwiseAbs().maxCoeff(), 1e-4);
+  for (const auto& call : std::vector<std::function<void()>>{[&] { model.encode(X, 2); },
+                                                             [&] { model.decoder_input(z); },
+                                                             [&] { model.encode(X, 2, {}, tape.constant(ad::Tensor<float>::Zero(2, 2))); },
+                                                             [&] { model.decode(z, 5); }}) {
+    try {
+      call();
+      ADD_FAILURE() << "ran without its labels";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find("3 actions") != std::string::npos || what.find("latent 3 + actions 3") != std::string::npos)
+          << what;
+    }
+  }
+}
+
 // The consistency term is the mean |E(D(z)) − z| with the decoded clips put back in forward time
 // frame by frame here, so that the reversal of rows in wae_loss (which also reverses the clips'
 // order) is checked against the plain reading.
-TEST(Model, LatentConsistencyIsTheL1OfTheDecodedClipsCodes) {
+// With a condition, each clip is encoded again under its own label.
+void expect_consistency_is_l1_of_decoded_codes(long actions) {
   std::mt19937_64 rng(8);
   const ad::Index B = 3, T = 9;
   wae::ModelConfig c = tiny(T, true, true);
   c.latent_consistency = 0.25;
+  c.actions = actions;
   wae::SequentialWAE<double> model(c, rng);
   const M X = gaussian(T * B, 6, rng), prior = gaussian(B, 3, rng);
+  M one_hots = M::Zero(B, actions);
+  for (ad::Index b = 0; b < B && actions > 0; ++b) one_hots(b, b % actions) = 1;
   ad::Tape<double> tape;
   model.place_on(tape);
-  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B);
-  const M Y = model.decode(l.z, T).value();  // reversed time
+  const ad::Var<double> labels = actions > 0 ? tape.constant(one_hots) : ad::Var<double>{};
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
+                               wae::LossContext<double>{nullptr, nullptr, labels});
+  const M Y = model.decode(model.decoder_input(l.z, labels), T).value();  // reversed time
   M forward(T * B, 6);
   for (ad::Index t = 0; t < T; ++t) forward.middleRows(t * B, B) = Y.middleRows((T - 1 - t) * B, B);
-  const M again = model.encode(tape.constant(forward), B).value();
+  const M again = model.encode(tape.constant(forward), B, {}, labels).value();
   const double expected = (again - l.z.value()).cwiseAbs().mean();
   ASSERT_TRUE(l.consistency.is_live());
   EXPECT_NEAR(l.consistency.value()(0, 0), expected, 1e-12);
   EXPECT_NEAR(l.total.value()(0, 0),
               l.reconstruction.value()(0, 0) + c.mmd_weight * l.mmd.value()(0, 0) + 0.25 * expected, 1e-12);
 }
+
+TEST(Model, LatentConsistencyIsTheL1OfTheDecodedClipsCodes) { expect_consistency_is_l1_of_decoded_codes(0); }
+TEST(Model, LatentConsistencyEncodesEachClipUnderItsOwnLabel) { expect_consistency_is_l1_of_decoded_codes(3); }
 
 // Scheduled sampling: ε = 0 is the seed's decoder to the bit; ε = 1 feeds the target's previous frame
 // at every frame after the first, as a loop written here from the model's own modules shows.

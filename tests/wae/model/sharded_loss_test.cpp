@@ -33,7 +33,7 @@ constexpr ad::Index kFrames = 4, kDims = 6;
 // One rank's pass: the loss of `shard`'s clips of (X, target), with the batch's codes `codes`
 // standing for the gather; every rank's masks come from one generator seeded alike.
 Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, const M& prior, nn::BatchShard shard,
-            const M& codes, double teacher, wae::Critic<double>* critic = nullptr) {
+            const M& codes, double teacher, wae::Critic<double>* critic, const M& labels) {
   ad::Tape<double> tape;
   model.place_on(tape);
   if (critic) critic->place_on(tape, /*requires_grad=*/false);
@@ -47,7 +47,9 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
     return all;
   };
   const wae::Losses<double> l = wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)),
-                                              tape.constant(prior), clips, mode, gather, {nullptr, critic});
+                                              tape.constant(prior), clips, mode, gather,
+                                              {nullptr, critic, labels.cols() > 0 ? tape.constant(shard.rows_of(labels))
+                                                                                  : ad::Var<double>{}});
   tape.backward(l.total);
   model.zero_grad();
   model.take_grads();
@@ -59,23 +61,26 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   return r;
 }
 
-class ShardedLoss : public ::testing::TestWithParam<std::tuple<int, double, bool, bool>> {};
+class ShardedLoss : public ::testing::TestWithParam<std::tuple<int, double, bool, bool, bool>> {};
 
 TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
-  const auto [ranks, teacher, fused, with_critic] = GetParam();
+  const auto [ranks, teacher, fused, with_critic, conditional] = GetParam();
   const ad::Index B = 5;
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
   c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
   c.mmd_weight = 2;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
+  if (conditional) c.actions = 2, c.latent_consistency = 0.3;
   std::mt19937_64 rng(3);
   wae::SequentialWAE<double> model(c, rng);
   wae::Critic<double> critic_weights(kDims, rng);
   wae::Critic<double>* critic = with_critic ? &critic_weights : nullptr;
   const M X = gaussian(kFrames * B, kDims, rng), target = gaussian(kFrames * B, kDims, rng), prior = gaussian(B, 3, rng);
 
-  const Result whole = pass(model, X, target, prior, {}, M(), teacher, critic);
+  M labels = M::Zero(B, c.actions);  // each rank's clips carry their labels
+  for (ad::Index b = 0; b < B && conditional; ++b) labels(b, b % 3 == 0 ? 1 : 0) = 1;
+  const Result whole = pass(model, X, target, prior, {}, M(), teacher, critic, labels);
   // The codes every rank would gather: each rank's own, from a pass over its clips alone.
   M codes(B, 3);
   for (int r = 0; r < ranks; ++r) {
@@ -84,11 +89,14 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
     model.place_on(tape);
     std::mt19937_64 masks(7);
     codes.middleRows(s.begin, s.count) =
-        model.encode(tape.constant(s.rows_of(X)), s.count, ForwardMode::train(masks, teacher, s)).value();
+        model
+            .encode(tape.constant(s.rows_of(X)), s.count, ForwardMode::train(masks, teacher, s),
+                    conditional ? tape.constant(s.rows_of(labels)) : ad::Var<double>{})
+            .value();
   }
   Result sum;
   for (int r = 0; r < ranks; ++r) {
-    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher, critic);
+    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher, critic, labels);
     sum.reconstruction += part.reconstruction;
     sum.velocity += part.velocity;
     EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
@@ -106,12 +114,17 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
 }
 
 // 2 ranks of 3 and 2 clips, 3 of 2, 2 and 1, 5 of one; teacher forcing on the composed decoder;
-// both decoders and the critic on reconstructions and samples.
+// both decoders and the critic on reconstructions and samples; conditioned on the clips' actions.
 INSTANTIATE_TEST_SUITE_P(Ranks, ShardedLoss,
-                         ::testing::Values(std::make_tuple(2, 0.0, true, false), std::make_tuple(3, 0.0, true, false),
-                                           std::make_tuple(5, 0.0, false, false), std::make_tuple(2, 0.5, false, false),
-                                           std::make_tuple(3, 0.5, false, false), std::make_tuple(2, 0.0, true, true),
-                                           std::make_tuple(3, 0.5, false, true)));
+                         ::testing::Values(std::make_tuple(2, 0.0, true, false, false),
+                                           std::make_tuple(3, 0.0, true, false, false),
+                                           std::make_tuple(5, 0.0, false, false, false),
+                                           std::make_tuple(2, 0.5, false, false, false),
+                                           std::make_tuple(3, 0.5, false, false, false),
+                                           std::make_tuple(2, 0.0, true, true, false),
+                                           std::make_tuple(3, 0.5, false, true, false),
+                                           std::make_tuple(2, 0.0, true, true, true),
+                                           std::make_tuple(3, 0.5, false, false, true)));
 
 TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
   // Dropout on X: rank r's mask is the rows of its clips of the mask one process draws.
