@@ -51,6 +51,7 @@ struct TrainArgs {
   long log_every = 100;
   long patience = 0;  // stop after this many validations without a better one (0: never)
   int threads = 0;
+  bool conditional = false;  // config.actions = the number of --actions
 };
 void add_train_options(CLI::App& command, TrainArgs& args);
 int run_train(const TrainArgs& args);

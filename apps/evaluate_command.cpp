@@ -104,8 +104,8 @@ void print_actions(const wae::ActionEvaluation& e, const EvaluateArgs& a) {
   fmt::print("{:<40} {:>16} {:>18} {:>16} {:>16}\n", "set", "accuracy", "FID", "diversity", "multimodality");
   const std::pair<std::string, const wae::ActionScores*> rows[] = {
       {fmt::format("real held-out clips ({})", a.data.test), &e.real},
-      {"samples of each action (fitted codes)", &e.samples},
-      {"prior samples (no action asked)", &e.prior}};
+      {e.conditional ? "samples of each action (the condition)" : "samples of each action (fitted codes)", &e.samples},
+      {e.conditional ? "prior samples (other draws, same labels)" : "prior samples (no action asked)", &e.prior}};
   for (const auto& [name, s] : rows)
     fmt::print("{:<40} {:>16} {:>18} {:>16} {:>16}\n", name, both(s->accuracy, 3), both(s->fid, 2), both(s->diversity, 2),
                both(s->multimodality, 2));

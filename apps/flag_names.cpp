@@ -27,6 +27,7 @@ std::string with_flags(const std::string& message) {
     else if (key == "momentum") out += "momentum " + value + " (no option: the optimizer's)";
     else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples") out += value == "true" ? flag : "--no-" + flag.substr(2);
     else if (key == "fused") out += flag + (value == "true" ? " 1" : " 0");
+    else if (key == "actions") out += value == "0" ? "--no-conditional" : "--conditional (" + value + " actions)";
     else out += flag + " " + value;
   }
   out.append(from, message.cend());

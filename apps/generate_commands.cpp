@@ -11,6 +11,7 @@
 
 #include "apps/commands.hpp"
 #include "wae/model/action_codes.hpp"
+#include "wae/model/action_condition.hpp"
 #include "wae/motion/bvh.hpp"
 #include "wae/pictures/filmstrip.hpp"
 #include "wae/model/trained_model.hpp"
@@ -90,8 +91,14 @@ std::string clip_name(const wae::ClipSampler& s, const wae::Clip& c) {
 
 // "S1/walking_1:100" → that sequence's T frames from frame 100 (25 Hz), normalized with the model's
 // statistics; throws naming the option and what is wrong.
-wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const std::string& option,
-                       const std::string& spec) {
+// The clip and its action (a conditional model's label).
+struct NamedClip {
+  wae::Frames frames;
+  std::string action;
+};
+
+NamedClip named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const std::string& option,
+                     const std::string& spec) {
   int subject = 0, index = 0;
   long start = 0;
   std::string action;
@@ -124,7 +131,7 @@ wae::Frames named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const 
     if (start < 0 || start > s.frames.rows() - T)
       throw CLI::ValidationError(option, fmt::format("{}: {} frames from frame {} are outside {}'s {} frames at 25 Hz",
                                                      spec, T, start, wae::sequence_name(s), s.frames.rows()));
-    return s.frames.middleRows(start, T);
+    return {s.frames.middleRows(start, T), action};
   }
   throw CLI::ValidationError(option, fmt::format("{}: no file S{}/{}_{} in {}", spec, subject, action, index, data_root(a.data)));
 }
@@ -149,8 +156,18 @@ int run_sample(const GenerateArgs& a) {
   constexpr long kPart = 1024;
   constexpr std::size_t kMaxViewed = 100;
   ad::Tensor<float> codes;
-  if (a.action.empty()) {
+  // A conditional model's labels: the action asked for, else the model's actions in turn.
+  std::vector<std::string> actions;
+  for (long k = 0; k < a.count && m.conditional(); ++k)
+    actions.push_back(a.action.empty() ? m.actions[size_t(k) % m.actions.size()] : a.action);
+  if (a.action.empty() || m.conditional()) {
+    if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
+      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which is conditioned on: {}",
+                                                        a.action, a.checkpoint, fmt::join(m.actions, ", ")));
     codes = wae::prior_samples(a.count, m.config.latent, rng);
+    if (m.conditional())
+      fmt::print("prior draws decoded under the condition {}\n",
+                 a.action.empty() ? fmt::format("of each of the {} actions in turn", m.actions.size()) : a.action);
   } else {
     if (std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
       throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which was trained on: {}", a.action,
@@ -167,7 +184,11 @@ int run_sample(const GenerateArgs& a) {
   std::vector<wae::ViewerClip> clips;
   const std::size_t kept_rows = wae::filmstrip_max_rows(wae::FilmstripOptions{});
   for (long begin = 0; begin < a.count; begin += kPart) {
-    const std::vector<wae::Frames> motions = m.decode(codes.middleRows(begin, std::min(kPart, a.count - begin)));
+    const long part = std::min(kPart, a.count - begin);
+    const std::vector<std::string> part_actions =
+        m.conditional() ? std::vector<std::string>(actions.begin() + begin, actions.begin() + begin + part)
+                        : std::vector<std::string>(size_t(part));
+    const std::vector<wae::Frames> motions = m.decode(codes.middleRows(begin, part), m.labels(part_actions));
     for (size_t i = 0; i < motions.size(); ++i) {
       const long k = begin + long(i);
       const std::string name = fmt::format("sample_{:02}", k);
@@ -195,7 +216,8 @@ int run_reconstruct(const GenerateArgs& a) {
   const std::vector<wae::Clip> clips = pick_clips(a, test, a.count);
   std::vector<wae::Frames> originals;
   for (const wae::Clip& c : clips) originals.push_back(test.frames_of(c));
-  const std::vector<wae::Frames> recon = m.decode(m.encode(originals));
+  const ad::Tensor<float> labels = m.labels(wae::actions_of(test, clips));
+  const std::vector<wae::Frames> recon = m.decode(m.encode(originals, labels), labels);
   std::vector<wae::FilmstripRow> rows;
   wae::ViewerLayout layout{"originals and their reconstructions", {}};
   for (size_t k = 0; k < clips.size(); ++k) {
@@ -220,7 +242,14 @@ int run_interpolate(const GenerateArgs& a) {
   if (a.steps < 2) throw CLI::ValidationError("--steps", "at least 2 (the two ends)");
   fs::create_directories(a.out);
   const std::vector<wae::Frames> ends = {test.frames_of(clips[0]), test.frames_of(clips[1])};
-  const ad::Tensor<float> z = m.encode(ends);
+  const ad::Tensor<float> end_labels = m.labels(wae::actions_of(test, clips));
+  const ad::Tensor<float> z = m.encode(ends, end_labels);
+  // A conditional model's labels move from one end's action to the other's along the path.
+  ad::Tensor<float> labels(a.steps, end_labels.cols());
+  for (long k = 0; k < a.steps; ++k) {
+    const float alpha = float(k) / float(a.steps - 1);
+    labels.row(k) = (1 - alpha) * end_labels.row(0) + alpha * end_labels.row(1);
+  }
   std::vector<wae::FilmstripRow> rows;
   wae::ViewerLayout layout{fmt::format("from {} to {}", clip_name(test, clips[0]), clip_name(test, clips[1])), {}};
   for (const char* kind : {"linear", "spherical"}) {
@@ -229,7 +258,7 @@ int run_interpolate(const GenerateArgs& a) {
       const double alpha = double(k) / double(a.steps - 1);
       path.row(k) = std::string(kind) == "linear" ? wae::lerp(z.row(0), z.row(1), alpha) : wae::slerp(z.row(0), z.row(1), alpha);
     }
-    const std::vector<wae::Frames> motions = m.decode(path);
+    const std::vector<wae::Frames> motions = m.decode(path, labels);
     layout.rows.push_back({kind, {}});
     for (long k = 0; k < a.steps; ++k) {
       const std::string name = fmt::format("{}_{:02}", kind, k);
@@ -248,13 +277,18 @@ int run_interpolate(const GenerateArgs& a) {
 // from A (A one person's walking, B the same person's walking dog, C another person's walking).
 int run_analogy(const GenerateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const std::vector<wae::Frames> clips = {named_clip(a, m, "--a", a.analogy[0]), named_clip(a, m, "--b", a.analogy[1]),
-                                          named_clip(a, m, "--c", a.analogy[2])};
-  const ad::Tensor<float> z = m.encode(clips);
-  ad::Tensor<float> codes(4, m.config.latent);
+  const std::vector<NamedClip> named = {named_clip(a, m, "--a", a.analogy[0]), named_clip(a, m, "--b", a.analogy[1]),
+                                        named_clip(a, m, "--c", a.analogy[2])};
+  const std::vector<wae::Frames> clips = {named[0].frames, named[1].frames, named[2].frames};
+  const ad::Tensor<float> given = m.labels({named[0].action, named[1].action, named[2].action});
+  const ad::Tensor<float> z = m.encode(clips, given);
+  // The arithmetic of the codes, and of a conditional model's labels too: C's action + (B's − A's).
+  ad::Tensor<float> codes(4, m.config.latent), conditions(4, given.cols());
   codes.topRows(3) = z;
   codes.row(3) = z.row(2) + (z.row(1) - z.row(0));
-  const std::vector<wae::Frames> motions = m.decode(codes);
+  conditions.topRows(3) = given;
+  conditions.row(3) = given.row(2) + (given.row(1) - given.row(0));
+  const std::vector<wae::Frames> motions = m.decode(codes, conditions);
   fs::create_directories(a.out);
   const char* names[] = {"a", "b", "c", "c_plus_b_minus_a"};
   const char* labels[] = {"A", "B", "C", "C + (B - A)"};

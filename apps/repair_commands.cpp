@@ -12,6 +12,7 @@
 #include "apps/commands.hpp"
 #include "nn/io/atomic_file.hpp"
 #include "wae/evaluation/completion.hpp"
+#include "wae/model/action_condition.hpp"
 #include "wae/motion/bvh.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "wae/motion/synthetic.hpp"
@@ -23,14 +24,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The held-out clips (normalized [T, D]), at most `count`, evenly spread over the test frames.
-std::vector<wae::Frames> held_out_clips(const RepairArgs& a, const wae::TrainedModel& m) {
+// The held-out clips (normalized [T, D]), at most `count`, evenly spread over the test frames, and
+// their labels for the model (TrainedModel::labels).
+struct HeldOut {
+  std::vector<wae::Frames> clips;
+  ad::Tensor<float> labels;
+};
+
+HeldOut held_out_clips(const RepairArgs& a, const wae::TrainedModel& m) {
   const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions);
   print_data_notes(data);
   const wae::ClipSampler test(data.test, int(m.config.frames), 0);
-  std::vector<wae::Frames> clips;
-  for (const wae::Clip& c : wae::spread(test.grid(int(m.config.frames)), size_t(a.count))) clips.push_back(test.frames_of(c));
-  return clips;
+  const std::vector<wae::Clip> picked = wae::spread(test.grid(int(m.config.frames)), size_t(a.count));
+  HeldOut out;
+  for (const wae::Clip& c : picked) out.clips.push_back(test.frames_of(c));
+  out.labels = m.labels(wae::actions_of(test, picked));
+  return out;
 }
 
 // Writes the first `shown` clips' truth, baseline and fit as BVH and text, and one filmstrip.
@@ -110,8 +119,10 @@ int run_complete(const RepairArgs& a) {
     }
   }
 
-  const std::vector<wae::Frames> truth = held_out_clips(a, m);
-  const wae::CompletionScores s = wae::complete_clips(m, truth, hidden, {a.rounds, a.starts, a.fit, a.seed});
+  const HeldOut held_out = held_out_clips(a, m);
+  const std::vector<wae::Frames>& truth = held_out.clips;
+  const wae::CompletionScores s =
+      wae::complete_clips(m, truth, hidden, {a.rounds, a.starts, a.fit, a.seed}, held_out.labels);
   const char* baseline_name = hidden.gap() ? "linear_interpolation" : "mean_pose";
   const std::string what = hidden.gap() ? hidden.describe() : fmt::format("joints {} ({})", a.joints, hidden.describe());
   const std::string fill_name = fmt::format("autoencoder x{}", a.rounds);
@@ -154,7 +165,8 @@ int run_denoise(const RepairArgs& a) {
       throw CLI::ValidationError("--sigmas", fmt::format("{} is not a standard deviation", s));
   }
   if (sigmas.empty()) throw CLI::ValidationError("--sigmas", "give at least one");
-  const std::vector<wae::Frames> truth = held_out_clips(a, m);
+  const HeldOut held_out = held_out_clips(a, m);
+  const std::vector<wae::Frames>& truth = held_out.clips;
   std::mt19937_64 noise(a.seed + 0x9e3779b97f4a7c15ull);  // a stream apart from the prior starts' (seeded a.seed)
   nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"clips", truth.size()},
                       {"starts", a.starts}, {"iterations", a.fit.iterations}, {"per_sigma", nlohmann::json::array()}};
@@ -162,7 +174,8 @@ int run_denoise(const RepairArgs& a) {
              "onto the manifold; error against the clean clip (the training loss's units)\n", truth.size(), a.data.test);
   fmt::print("{:>8} {:>10} {:>10} {:>10}\n", "sigma", "noisy", "encoder", "fit");
   for (size_t i = 0; i < sigmas.size(); ++i) {
-    const wae::DenoisingScores s = wae::denoise_clips(m, truth, sigmas[i], noise, {0, a.starts, a.fit, a.seed});
+    const wae::DenoisingScores s =
+        wae::denoise_clips(m, truth, sigmas[i], noise, {0, a.starts, a.fit, a.seed}, held_out.labels);
     fmt::print("{:>8.3f} {:>10.4f} {:>10.4f} {:>10.4f}\n", sigmas[i], s.noisy, s.encoder, s.fit);
     j["per_sigma"].push_back({{"sigma", sigmas[i]}, {"noisy_error", s.noisy}, {"encoder_error", s.encoder}, {"fit_error", s.fit}});
     if (i + 1 == sigmas.size()) write_examples(a, m, truth, s.noisy_clips, s.decoded, "noisy", "denoised.png");

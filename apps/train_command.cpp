@@ -177,6 +177,10 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
       ->check(at_least(0))->capture_default_str();
   cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")
       ->check(at_least(0))->capture_default_str();
+  cmd.add_flag("--conditional,!--no-conditional", a.conditional,
+               "condition the model on each clip's action (a one-hot of --actions into the encoder's every frame and "
+               "the decoder's initial state); sample --action then asks for it")
+      ->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {
@@ -204,10 +208,26 @@ int run_train(const TrainArgs& a) {
                      "diverged.safetensors", "train_log.csv", "loss.png"}))
       fmt::print(stderr, "note: removed {}, left by a run that was stopped while writing\n", name);
   }
-  const wae::MotionData data = load_data(a.data);
+  wae::MotionData data = load_data(a.data);
   if (root) print_data_notes(data);
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
+  if (a.conditional) {
+    // The condition holds the actions the model can learn: those with training clips.
+    std::vector<std::string> trained;
+    for (const std::string& action : data.actions)
+      if (std::any_of(data.train.begin(), data.train.end(), [&](const wae::Sequence& s) { return s.action == action; }))
+        trained.push_back(action);
+    if (trained.size() < 2)
+      throw CLI::ValidationError("--conditional", fmt::format("a condition needs two actions or more with training "
+                                                              "clips; --actions '{}' has {}", a.data.actions,
+                                                              trained.empty() ? std::string("none") : fmt::format("{}", fmt::join(trained, ", "))));
+    if (root && trained.size() < data.actions.size())
+      fmt::print(stderr, "note: --conditional: conditioned on the {} actions with training clips: {}\n", trained.size(),
+                 fmt::join(trained, ", "));
+    data.actions = trained;
+    config.actions = long(trained.size());
+  }
   wae::Trainer trainer(config, a.options, data, ranks);
   if (!a.init.empty()) trainer.init_weights(a.init);
   if (!a.resume.empty()) {
@@ -227,9 +247,11 @@ int run_train(const TrainArgs& a) {
     for (const ExtraTerm& term : extra) header += "," + term.column;
     log.emplace(csv, header, a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
     curves.emplace(*log, extra);
-    fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}, {} parameters; {} steps an epoch{}\n",
+    fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}{}, {} parameters; {} steps an epoch{}\n",
                a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
-               config.hidden, config.latent, config.frames, trainer.model().parameter_count(), trainer.epoch_steps(),
+               config.hidden, config.latent, config.frames,
+               config.actions > 0 ? fmt::format(", conditioned on the action (of {})", config.actions) : std::string(),
+               trainer.model().parameter_count(), trainer.epoch_steps(),
                ranks.size() > 1 ? fmt::format("; {} processes, {} clips each", ranks.size(), clips_each(a.options.batch, ranks.size()))
                                 : std::string());
   }

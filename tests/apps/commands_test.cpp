@@ -269,6 +269,29 @@ TEST_F(Commands, SampleOfOneAction) {
   EXPECT_NE(bad.output.find("walking, greeting"), std::string::npos) << bad.output;
 }
 
+// A conditional model answers sample --action with its condition, and the commands that read clips
+// give each its own label; a condition of one action is refused.
+TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
+  const std::string out = root_ + "/conditional";
+  Result r = run(train_args(out, 2) + " --conditional");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("conditioned on the action (of 2)"), std::string::npos) << r.output;
+  r = run("sample --count 3 --action greeting --checkpoint " + out + "/final.safetensors --out " + out + "/greeting");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("prior draws decoded under the condition greeting"), std::string::npos) << r.output;
+  r = run("sample --action sitting --checkpoint " + out + "/final.safetensors --out " + out + "/sitting");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("which is conditioned on: walking, greeting"), std::string::npos) << r.output;
+  r = run("reconstruct --count 2 --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() + " --out " +
+          out + "/rec");
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::string one_action = train_args(root_ + "/one-action", 2) + " --conditional";
+  one_action.replace(one_action.find("walking,greeting"), std::string("walking,greeting").size(), "walking");
+  r = run(one_action);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--conditional: a condition needs two actions or more"), std::string::npos) << r.output;
+}
+
 TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
   const std::string out = root_ + "/sample";
   const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);

@@ -17,6 +17,8 @@ TEST(FlagNames, FieldsAndValuesBecomeFlags) {
   EXPECT_EQ(app::with_flags("ModelConfig::position_weight"), "--position-weight");
   EXPECT_EQ(app::with_flags("ModelConfig::speed_match_weight = 5 (this run: ModelConfig::accel_match_weight = 1)"),
             "--speed-match 5 (this run: --accel-match 1)");
+  EXPECT_EQ(app::with_flags("ModelConfig::actions = 15 (this run: ModelConfig::actions = 0)"),
+            "--conditional (15 actions) (this run: --no-conditional)");
   EXPECT_EQ(app::with_flags("no field here: 3 = 3"), "no field here: 3 = 3");
 }
 

@@ -82,6 +82,7 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
                                             o.repetitions, o.per_action));
   const ActionCodes codes = fit_action_codes(m, data.train, o.stride);
   ActionEvaluation e;
+  e.conditional = m.conditional();
   std::vector<std::vector<Frames>> held_out;  // [action] the held-out grid clips, the recognizer's units
   for (const std::string& action : recognizer.actions) {
     if (std::find(codes.actions.begin(), codes.actions.end(), action) == codes.actions.end()) continue;
@@ -124,14 +125,22 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
     for (int a = 0; a < A; ++a) {
       std::uniform_int_distribution<std::size_t> pick(0, held_out[a].size() - 1);
       for (long k = 0; k < o.per_action; ++k) real_clips.push_back(held_out[a][pick(rng)]);
-      for (Frames& c : m.decode_normalized(codes.sample(e.actions[a], o.per_action, rng)))
+      // A conditional model's answer: prior draws under the action's label; another's: draws of
+      // the Gaussian fitted to the action's training codes.
+      const ad::Tensor<float> z = m.conditional() ? prior_samples(o.per_action, m.config.latent, rng)
+                                                  : codes.sample(e.actions[a], o.per_action, rng);
+      for (Frames& c : m.decode_normalized(z, m.labels(std::vector<std::string>(size_t(o.per_action), e.actions[a]))))
         sample_clips.push_back(recognizer.stats.normalize(m.stats.unnormalize(c)));
     }
     measure(real, recognizer, real_clips, asked, label_of, training_features, o, rng);
     measure(samples, recognizer, sample_clips, asked, label_of, training_features, o, rng);
-    const std::vector<Frames> prior_clips =
-        for_recognizer(m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng)), m.stats,
-                       recognizer.stats);
+    // The prior's draws, a conditional model's under the actions asked for (then these are the
+    // samples again, of other draws).
+    std::vector<std::string> asked_actions;
+    for (int a = 0; a < A; ++a) asked_actions.insert(asked_actions.end(), size_t(o.per_action), e.actions[a]);
+    const std::vector<Frames> prior_clips = for_recognizer(
+        m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng), m.labels(asked_actions)), m.stats,
+        recognizer.stats);
     measure(prior, recognizer, prior_clips, {}, label_of, training_features, o, rng);
   }
   e.real = summary(real), e.samples = summary(samples), e.prior = summary(prior);
@@ -150,7 +159,8 @@ nlohmann::json to_json(const ActionEvaluation& e) {
   };
   nlohmann::json recall = nlohmann::json::object();
   for (std::size_t a = 0; a < e.real_recall.size(); ++a) recall[e.actions[a]] = number(e.real_recall[a]);
-  return {{"actions", e.actions}, {"training_clips", e.training_clips}, {"real_held_out", scores(e.real)},
+  return {{"actions", e.actions}, {"training_clips", e.training_clips},
+          {"samples_from", e.conditional ? "prior draws under the action's label" : "a Gaussian fitted to the action's codes"}, {"real_held_out", scores(e.real)},
           {"real_held_out_recall", recall},
           {"samples", scores(e.samples)}, {"prior", scores(e.prior)}};
 }

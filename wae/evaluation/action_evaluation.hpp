@@ -13,8 +13,9 @@
 // the ceiling, and the FID of a new person, the reference), the model's samples of each action, and
 // the prior's samples (asked for no action: FID and diversity only).
 //
-// The samples of an action come from fit_action_codes (a Gaussian fitted to that action's training
-// codes): how a model trained without the condition answers a request for an action.
+// The samples of an action come, from a conditional model, from prior draws under the action's
+// label; from another, from fit_action_codes (a Gaussian fitted to that action's training codes):
+// how a model trained without the condition answers a request for an action, the baseline.
 
 #include <cstdint>
 #include <string>
@@ -47,6 +48,7 @@ struct ActionEvaluation {
   std::vector<std::string> actions;  // scored: the recognizer's, the model's, with held-out and training clips
   long training_clips = 0;           // real training clips whose features FID compares with
   std::vector<double> real_recall;   // the recognizer's recall of each action on every held-out clip
+  bool conditional = false;          // the samples come from the condition, not from fitted codes
   ActionScores real, samples, prior;
 };
 

@@ -106,16 +106,16 @@ Frames baseline_fill(const Hidden& h, const Frames& x) {
 }
 
 CompletionScores complete_clips(const TrainedModel& m, const std::vector<Frames>& truth, const Hidden& h,
-                                const CompletionOptions& o) {
+                                const CompletionOptions& o, const ad::Tensor<float>& labels) {
   const Frames seen_mask = Frames::Ones(h.missing.rows(), h.missing.cols()) - h.missing;
   CompletionScores s;
   const std::vector<Frames> seen(truth.size(), seen_mask);
   for (const Frames& x : truth) s.baseline_clips.push_back(baseline_fill(h, x));
-  const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.baseline_clips));
-  const std::vector<Frames> filled = autoencoder_fill(m, s.baseline_clips, seen, int(o.rounds));
+  const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.baseline_clips, labels), labels);
+  const std::vector<Frames> filled = autoencoder_fill(m, s.baseline_clips, seen, int(o.rounds), labels);
   std::mt19937_64 rng(o.seed);
-  const CodeFit fit = fit_codes(m, filled, seen, encoder_and_prior_starts(m, filled, o.starts, rng), o.fit);
-  const std::vector<Frames> decoded = m.decode_normalized(fit.z);
+  const CodeFit fit = fit_codes(m, filled, seen, encoder_and_prior_starts(m, filled, o.starts, rng, labels), o.fit, labels);
+  const std::vector<Frames> decoded = m.decode_normalized(fit.z, labels);
   const double N = double(truth.size());
   for (size_t k = 0; k < truth.size(); ++k) {
     s.repaired.push_back(truth[k].cwiseProduct(seen_mask) + decoded[k].cwiseProduct(h.missing));
@@ -131,7 +131,7 @@ CompletionScores complete_clips(const TrainedModel& m, const std::vector<Frames>
 }
 
 DenoisingScores denoise_clips(const TrainedModel& m, const std::vector<Frames>& truth, double sigma,
-                              std::mt19937_64& noise, const CompletionOptions& o) {
+                              std::mt19937_64& noise, const CompletionOptions& o, const ad::Tensor<float>& labels) {
   if (!(sigma >= 0) || !std::isfinite(sigma))
     throw std::invalid_argument(fmt::format("denoise: sigma = {} is not a standard deviation", sigma));
   DenoisingScores s;
@@ -143,10 +143,11 @@ DenoisingScores denoise_clips(const TrainedModel& m, const std::vector<Frames>& 
   if (truth.empty()) return s;
   const Frames all = Frames::Ones(truth[0].rows(), truth[0].cols());
   const std::vector<Frames> seen(truth.size(), all);
-  const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.noisy_clips));
+  const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.noisy_clips, labels), labels);
   std::mt19937_64 starts(o.seed);
-  const CodeFit fit = fit_codes(m, s.noisy_clips, seen, encoder_and_prior_starts(m, s.noisy_clips, o.starts, starts), o.fit);
-  s.decoded = m.decode_normalized(fit.z);
+  const CodeFit fit =
+      fit_codes(m, s.noisy_clips, seen, encoder_and_prior_starts(m, s.noisy_clips, o.starts, starts, labels), o.fit, labels);
+  s.decoded = m.decode_normalized(fit.z, labels);
   const double N = double(truth.size());
   for (size_t k = 0; k < truth.size(); ++k) {
     s.noisy += masked_joint_error(s.noisy_clips[k], truth[k], all) / N;

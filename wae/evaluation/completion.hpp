@@ -63,9 +63,10 @@ struct CompletionScores {
   std::vector<Frames> baseline_clips;  // the baseline's guesses
   std::vector<Frames> repaired;        // the clips' seen part with the fit's decoding in the hidden part
 };
-// truth: the held-out clips, normalized [T, D] each, T and D the model's.
+// truth: the held-out clips, normalized [T, D] each, T and D the model's; labels: a conditional
+// model's, their actions [N, A] (TrainedModel::labels), here and below.
 CompletionScores complete_clips(const TrainedModel& m, const std::vector<Frames>& truth, const Hidden& hidden,
-                                const CompletionOptions& options);
+                                const CompletionOptions& options, const ad::Tensor<float>& labels = {});
 
 struct DenoisingScores {
   double noisy = 0, encoder = 0, fit = 0;
@@ -74,6 +75,7 @@ struct DenoisingScores {
 // The clips under Gaussian noise of std sigma (normalized units, drawn from `noise`), projected onto
 // the manifold; every error against the clean clip.
 DenoisingScores denoise_clips(const TrainedModel& m, const std::vector<Frames>& truth, double sigma,
-                              std::mt19937_64& noise, const CompletionOptions& options);
+                              std::mt19937_64& noise, const CompletionOptions& options,
+                              const ad::Tensor<float>& labels = {});
 
 }  // namespace wae

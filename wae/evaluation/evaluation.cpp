@@ -14,6 +14,7 @@
 #include "wae/evaluation/motion_metrics.hpp"
 #include "wae/evaluation/nearest_clip.hpp"
 #include "wae/evaluation/power_spectrum.hpp"
+#include "wae/model/action_condition.hpp"
 #include "wae/model/code_density.hpp"
 #include "wae/model/mmd.hpp"
 #include "wae/motion/skeleton.hpp"
@@ -142,8 +143,17 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   const ClipSampler seen(data.train, T, 0);
 
   // Reconstruction, beside the baselines, per action, and the Euler error.
-  const ad::Tensor<float> z = m.encode(real);
-  const std::vector<Frames> recon = m.decode_normalized(z);
+  // A conditional model's labels: each held-out clip's action; its samples take those in turn, so
+  // that they hold the actions as the held-out clips do.
+  const std::vector<std::string> real_actions = actions_of(test, clips);
+  const ad::Tensor<float> real_labels = m.labels(real_actions);
+  const auto labels_in_turn = [&](long n) {
+    std::vector<std::string> names;
+    for (long k = 0; k < n; ++k) names.push_back(real_actions[size_t(k) % real_actions.size()]);
+    return m.labels(names);
+  };
+  const ad::Tensor<float> z = m.encode(real, real_labels);
+  const std::vector<Frames> recon = m.decode_normalized(z, real_labels);
   const auto nearest_begin = std::chrono::steady_clock::now();
   const std::vector<NearestClip> nearest = nearest_clips(real, data.train, o.nearest_stride);
   e.nearest_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - nearest_begin).count();
@@ -190,12 +200,15 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   // Samples against the held-out clips, and two halves of the training clips against each other
   // (by take: every subject's <action>_1 against its <action>_2, so the halves share people but no
   // frame, whichever files are missing), each side thinned to the same n so that the two compare.
-  const std::vector<Frames> samples = m.decode_normalized(prior_samples(o.samples, m.config.latent, rng));
+  const std::vector<Frames> samples =
+      m.decode_normalized(prior_samples(o.samples, m.config.latent, rng), labels_in_turn(o.samples));
   e.real_diversity = diversity(real);
   const ClipSampler train(people, T, 0);
   std::vector<Frames> training_clips, halves[2];
+  std::vector<std::string> training_actions;
   for (const Clip& c : train.grid(T)) {
     training_clips.push_back(train.frames_of(c));
+    training_actions.push_back(train.sequences()[size_t(c.sequence)].action);
     halves[train.sequences()[size_t(c.sequence)].index % 2].push_back(training_clips.back());
   }
   // Samples of a Gaussian fitted to the training clips' codes: where the codes are, rather than
@@ -205,8 +218,9 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   const std::vector<Frames> fit_clips = spread(training_clips, o.max_fitted_clips);
   e.fitted_clips = fit_clips.size();
   if (long(fit_clips.size()) > m.config.latent) {
-    const CodeDensity density = fit_code_density(m.encode(fit_clips));
-    fitted = m.decode_normalized(density.sample(o.samples, rng));
+    const CodeDensity density =
+        fit_code_density(m.encode(fit_clips, m.labels(spread(training_actions, o.max_fitted_clips))));
+    fitted = m.decode_normalized(density.sample(o.samples, rng), labels_in_turn(o.samples));
     e.fitted_code_mmd = code_mmd(z, density.sample(long(clips.size()), rng));
   }
   // PCA's own samples: a Gaussian over its codes, the linear model's counterpart of the prior.

@@ -44,6 +44,7 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
   // Every window of every case in one fit: its seen frames (the rest masked out), and as the
   // encoder's start the seen frames with the last one held.
   std::vector<Frames> clips, seen, padded;
+  std::vector<std::string> actions;  // a conditional model's labels: each window's action
   for (const PredictionCase& c : cases)
     for (const TestWindow& w : c.windows) {
       if (w.observed.rows() < K || w.future.rows() < F)
@@ -56,13 +57,15 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
       mask.topRows(K).setOnes();
       clips.push_back(clip);
       seen.push_back(mask);
+      actions.push_back(w.action);
       clip.bottomRows(F) = observed.bottomRows(1).replicate(F, 1);
       padded.push_back(clip);
     }
   if (clips.empty()) throw std::invalid_argument("prediction: no case has a window");
   std::mt19937_64 rng(o.seed);
-  const CodeFit fit = fit_codes(m, clips, seen, encoder_and_prior_starts(m, padded, o.starts, rng), o.fit);
-  const std::vector<Frames> decoded = m.decode_normalized(fit.z);
+  const ad::Tensor<float> labels = m.labels(actions);
+  const CodeFit fit = fit_codes(m, clips, seen, encoder_and_prior_starts(m, padded, o.starts, rng, labels), o.fit, labels);
+  const std::vector<Frames> decoded = m.decode_normalized(fit.z, labels);
 
   PredictionResult r;
   r.observed = K, r.predicted = F;

@@ -30,7 +30,7 @@ ActionCodes fit_action_codes(const TrainedModel& m, const std::vector<Sequence>&
       continue;
     }
     out.actions.push_back(action);
-    out.densities.push_back(fit_code_density(m.encode(clips)));
+    out.densities.push_back(fit_code_density(m.encode(clips, m.labels(std::vector<std::string>(clips.size(), action)))));
     out.clips.push_back(long(clips.size()));
   }
   if (out.actions.empty())

@@ -18,8 +18,8 @@ namespace wae {
 // given, seen: N clips [T, D] (normalized, forward time) and masks of the same shape (1 where seen,
 // 0 where the clip is to be filled). Returns the N filled clips after `rounds` ≥ 0 rounds (0: the
 // guesses as given); the seen entries are the given ones exactly. Throws std::invalid_argument on
-// shapes that do not fit the model or each other.
+// shapes that do not fit the model or each other. labels: a conditional model's, [N, A].
 std::vector<Frames> autoencoder_fill(const TrainedModel& m, std::vector<Frames> given, const std::vector<Frames>& seen,
-                                     int rounds);
+                                     int rounds, const ad::Tensor<float>& labels = {});
 
 }  // namespace wae
