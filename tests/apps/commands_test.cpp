@@ -285,6 +285,15 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   r = run("reconstruct --count 2 --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() + " --out " +
           out + "/rec");
   EXPECT_EQ(r.status, 0) << r.output;
+  // Judged by a recognizer, its samples of an action are the condition's, not fitted codes'.
+  ASSERT_EQ(run("recognizer train --hidden 4 --features 2 --frames 10 --steps 2 --validate-every 2 --batch 4 "
+                "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + out + "/recognizer").status, 0);
+  r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --recognizer " + out +
+          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() +
+          " --out " + out + "/eval");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("samples of each action (the condition)"), std::string::npos) << r.output;
+  EXPECT_EQ(last_line_json(r.output).at("recognized").at("samples_from"), "prior draws under the action's label");
   std::string one_action = train_args(root_ + "/one-action", 2) + " --conditional";
   one_action.replace(one_action.find("walking,greeting"), std::string("walking,greeting").size(), "walking");
   r = run(one_action);
@@ -730,6 +739,7 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   EXPECT_NE(r.output.find("multimodality"), std::string::npos) << r.output;
   const nlohmann::json j = last_line_json(r.output).at("recognized");
   EXPECT_EQ(j.at("actions"), nlohmann::json({"walking", "greeting"}));
+  EXPECT_EQ(j.at("samples_from"), "a Gaussian fitted to the action's codes");
   // Over every held-out clip (the recognizer's own test clips: stride 10 = T), its recall of each
   // action as recognizer train measured it.
   for (const char* action : {"walking", "greeting"})
