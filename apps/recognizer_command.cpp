@@ -41,6 +41,14 @@ void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
   train->add_option("--dropout", a.options.dropout, "dropout on the clip and on the features, in training, in [0, 1)")
       ->check(CLI::Range(0.0, 0.99))->capture_default_str();
   train->add_option("--seed", a.options.seed, "seed of the weights and the clips drawn")->capture_default_str();
+  train->add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")
+      ->check(more_than(0))->capture_default_str();
+  train->add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")
+      ->check(more_than(0))->capture_default_str();
+  train->add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay (AdamW)")
+      ->check(at_least(0))->capture_default_str();
+  train->add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
+      ->capture_default_str();
   train->add_option("--validate-every", a.options.validate_every, "steps between validations")
       ->check(at_least(1))->capture_default_str();
   train->add_option("--stride", a.options.stride, "held-out clips start every this many frames")

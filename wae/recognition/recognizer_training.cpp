@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "autodiff/random.hpp"
 #include "nn/adam.hpp"
 #include "nn/clip.hpp"
 #include "wae/recognition/confusion.hpp"
@@ -52,6 +53,11 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
                                             options.batch, options.steps, options.validate_every));
   if (!(options.dropout >= 0 && options.dropout < 1))
     throw std::invalid_argument(fmt::format("recognizer: dropout = {} must be in [0, 1)", options.dropout));
+  if (!(options.speed_min > 0 && options.speed_min <= options.speed_max && std::isfinite(options.speed_max)))
+    throw std::invalid_argument(fmt::format("recognizer: speeds [{}, {}] must be positive and in order",
+                                            options.speed_min, options.speed_max));
+  if (!(options.weight_decay >= 0 && std::isfinite(options.weight_decay)))
+    throw std::invalid_argument(fmt::format("recognizer: weight decay = {} must be ≥ 0", options.weight_decay));
   std::mt19937_64 rng(options.seed);
   TrainedRecognizer r = make_recognizer(config, data.actions, data.stats, rng);
   const ClipSampler sampler(data.train, int(config.frames));
@@ -62,6 +68,8 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
   nn::NamedParameters<float> params = r.model->parameters();
   nn::Adam<float>::Options adam_options;
   adam_options.lr = options.lr;
+  adam_options.weight_decay = options.weight_decay;
+  adam_options.decoupled = true;  // with weight_decay 0 the same bits as Adam
   nn::Adam<float> adam(params, adam_options);
   std::vector<ad::Tensor<float>> best;
   double best_accuracy = -1;
@@ -70,13 +78,17 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
   ad::Tensor<float> X(T * B, config.dims), unused(T * B, config.dims);
   std::vector<Clip> clips(B);
   std::vector<ad::Index> labels(B);
+  std::vector<double> speeds;
   ad::Tape<float> tape;
   for (long step = 1; step <= options.steps; ++step) {
     for (long b = 0; b < B; ++b) {
       clips[b] = sampler.draw(rng);
       labels[b] = sequence_labels[clips[b].sequence];
     }
-    sampler.fill(clips, X, unused);
+    speeds.clear();
+    if (options.speed_min != 1 || options.speed_max != 1)
+      for (long b = 0; b < B; ++b) speeds.push_back(ad::uniform_real(rng, options.speed_min, options.speed_max));
+    sampler.fill(clips, X, unused, speeds);
     r.hide(X);
     tape.clear();
     r.model->place_on(tape);

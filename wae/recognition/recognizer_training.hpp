@@ -22,6 +22,11 @@ struct RecognizerOptions {
   std::uint64_t seed = 1;
   long validate_every = 250;  // and at the last step
   int stride = 10;            // held-out clips start at every stride-th frame
+  // Each training clip plays at a speed drawn uniformly from [speed_min, speed_max] (ClipSampler's
+  // frames_at_speed): people do an action at their own pace, and a new person's is not the training
+  // people's. 1 and 1: as recorded.
+  double speed_min = 1, speed_max = 1;
+  double weight_decay = 0;    // AdamW's decoupled decay
 };
 
 // Clips with their labels: labels[n] is the index in the recognizer's actions of clips[n]'s action.

@@ -163,6 +163,42 @@ TEST_F(RecognizerFile, LearnsTwoActionsApartAndRoundTrips) {
   }
 }
 
+// Clips played at other speeds, and AdamW's decay: another run (its losses differ from step 1) that
+// still tells the two actions apart; speeds out of order and a negative decay are refused, named.
+TEST(Recognizer, SpeedsAndDecayChangeTheRunAndAreChecked) {
+  const wae::MotionData data = two_actions();
+  const wae::RecognizerConfig config = two_actions_config();
+  wae::RecognizerOptions options;
+  options.steps = 150, options.batch = 16, options.lr = 3e-3, options.validate_every = 50;
+  const auto first_losses = [&](const wae::RecognizerOptions& o) {
+    std::vector<double> losses;
+    const wae::TrainedRecognizer r =
+        wae::train_recognizer(data, config, o, [&](const wae::RecognizerStep& s) { losses.push_back(s.loss); });
+    const wae::LabelledClips clips = wae::labelled_clips(data.validation, r.actions, 20, 10);
+    EXPECT_GE(wae::confusion(clips.labels, r.classify(clips.clips), r.actions).accuracy(), 0.9);
+    return losses;
+  };
+  const std::vector<double> plain = first_losses(options);
+  wae::RecognizerOptions sped = options;
+  sped.speed_min = 0.7, sped.speed_max = 1.3;
+  EXPECT_NE(first_losses(sped).front(), plain.front());
+  wae::RecognizerOptions decayed = options;
+  decayed.weight_decay = 0.5;
+  const std::vector<double> decayed_losses = first_losses(decayed);
+  EXPECT_EQ(decayed_losses.front(), plain.front());  // the decay acts from the first step's update on
+  EXPECT_NE(decayed_losses.back(), plain.back());
+  for (const auto& [bad, what] : std::vector<std::pair<wae::RecognizerOptions, std::string>>{
+           {[&] { auto o = options; o.speed_min = 1.2, o.speed_max = 0.8; return o; }(), "speeds [1.2, 0.8]"},
+           {[&] { auto o = options; o.weight_decay = -1; return o; }(), "weight decay = -1"}}) {
+    try {
+      wae::train_recognizer(data, config, bad, {});
+      ADD_FAILURE() << what << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+}
+
 // With the validation clips labelled the other way round, the better the recognizer learns the
 // training clips the worse it validates: what it returns must be its first, best state, not its last.
 TEST(Recognizer, KeepsTheWeightsOfTheBestValidation) {
