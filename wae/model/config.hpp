@@ -9,6 +9,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -38,6 +39,18 @@ struct ModelConfig {
   // order) into the encoder's every input frame and the decoders' h_0 (model.hpp). 0: unconditional.
   long actions = 0;
 };
+
+// The loss terms' weights by field name: each finite and ≥ 0 in a configuration of this program
+// (checked where one is read, config_from_json, and where one is used, the trainer).
+inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfig& c) {
+  return {{"mmd_weight", c.mmd_weight},
+          {"velocity_weight", c.velocity_weight},
+          {"speed_match_weight", c.speed_match_weight},
+          {"accel_match_weight", c.accel_match_weight},
+          {"position_weight", c.position_weight},
+          {"latent_consistency", c.latent_consistency},
+          {"adversarial_weight", c.adversarial_weight}};
+}
 
 inline nlohmann::json to_json(const ModelConfig& c) {
   return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
@@ -88,17 +101,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
   if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
   if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);  // likewise
-  check("mmd_weight", std::isfinite(c.mmd_weight) && c.mmd_weight >= 0, std::to_string(c.mmd_weight));
-  check("velocity_weight", std::isfinite(c.velocity_weight) && c.velocity_weight >= 0, std::to_string(c.velocity_weight));
-  check("speed_match_weight", std::isfinite(c.speed_match_weight) && c.speed_match_weight >= 0,
-        std::to_string(c.speed_match_weight));
-  check("accel_match_weight", std::isfinite(c.accel_match_weight) && c.accel_match_weight >= 0,
-        std::to_string(c.accel_match_weight));
-  check("position_weight", std::isfinite(c.position_weight) && c.position_weight >= 0, std::to_string(c.position_weight));
-  check("latent_consistency", std::isfinite(c.latent_consistency) && c.latent_consistency >= 0,
-        std::to_string(c.latent_consistency));
-  check("adversarial_weight", std::isfinite(c.adversarial_weight) && c.adversarial_weight >= 0,
-        std::to_string(c.adversarial_weight));
+  for (const auto& [key, weight] : loss_weights(c)) check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }

@@ -40,19 +40,9 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("TrainOptions::clip = {}: must be ≥ 0 (0 disables clipping)", o.clip));
   if (o.optimizer != "adam" && o.optimizer != "sgd")
     throw std::invalid_argument(fmt::format("TrainOptions::optimizer = {}: expected adam or sgd", o.optimizer));
-  if (!(c.mmd_weight >= 0)) throw std::invalid_argument(fmt::format("ModelConfig::mmd_weight = {}: must be ≥ 0", c.mmd_weight));
-  if (!(c.velocity_weight >= 0) || !std::isfinite(c.velocity_weight))
-    throw std::invalid_argument(fmt::format("ModelConfig::velocity_weight = {}: must be finite and ≥ 0", c.velocity_weight));
-  if (!(c.speed_match_weight >= 0) || !std::isfinite(c.speed_match_weight))
-    throw std::invalid_argument(fmt::format("ModelConfig::speed_match_weight = {}: must be finite and ≥ 0", c.speed_match_weight));
-  if (!(c.accel_match_weight >= 0) || !std::isfinite(c.accel_match_weight))
-    throw std::invalid_argument(fmt::format("ModelConfig::accel_match_weight = {}: must be finite and ≥ 0", c.accel_match_weight));
-  if (!(c.position_weight >= 0) || !std::isfinite(c.position_weight))
-    throw std::invalid_argument(fmt::format("ModelConfig::position_weight = {}: must be finite and ≥ 0", c.position_weight));
-  if (!(c.latent_consistency >= 0) || !std::isfinite(c.latent_consistency))
-    throw std::invalid_argument(fmt::format("ModelConfig::latent_consistency = {}: must be finite and ≥ 0", c.latent_consistency));
-  if (!(c.adversarial_weight >= 0) || !std::isfinite(c.adversarial_weight))
-    throw std::invalid_argument(fmt::format("ModelConfig::adversarial_weight = {}: must be finite and ≥ 0", c.adversarial_weight));
+  for (const auto& [key, weight] : loss_weights(c))
+    if (!(weight >= 0) || !std::isfinite(weight))
+      throw std::invalid_argument(fmt::format("ModelConfig::{} = {}: must be finite and ≥ 0", key, weight));
   if (c.adversarial_weight > 0 && c.frames < Critic<float>::kMinFrames)
     throw std::invalid_argument(fmt::format("ModelConfig::frames = {}: the critic needs clips of {} frames or more",
                                             c.frames, Critic<float>::kMinFrames));

@@ -216,6 +216,12 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   o = options();
   o.warmup = -3;
   EXPECT_NE(message(config(), o).find("TrainOptions::warmup = -3"), std::string::npos);
+  wae::ModelConfig c = config();
+  c.accel_match_weight = -1;
+  EXPECT_NE(message(c, options()).find("ModelConfig::accel_match_weight = -1: must be finite and ≥ 0"), std::string::npos);
+  c = config();
+  c.mmd_weight = INFINITY;
+  EXPECT_NE(message(c, options()).find("ModelConfig::mmd_weight = inf: must be finite"), std::string::npos);
 }
 
 // A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
