@@ -181,6 +181,11 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
                "condition the model on each clip's action (a one-hot of --actions into the encoder's every frame and "
                "the decoder's initial state); sample --action then asks for it")
       ->capture_default_str();
+  cmd.add_option("--conditional-mmd", a.config.conditional_mmd,
+                 "with --conditional: the MMD compares [z, S·c] with [prior draw, S·c] (c the action's one-hot), so "
+                 "that each action's codes fill the prior alone and the decoder must read the action from c "
+                 "(0: the codes alone)")
+      ->check(at_least(0))->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {

@@ -38,6 +38,9 @@ struct ModelConfig {
   // A > 0: conditioned on the clip's action, a one-hot of A (the checkpoint's action names, in
   // order) into the encoder's every input frame and the decoders' h_0 (model.hpp). 0: unconditional.
   long actions = 0;
+  // s > 0 (with actions > 0): the MMD compares the pairs [z, s·c] with [z̃, s·c] (model.hpp), so that
+  // each action's codes must fill the prior on their own and z holds no action. 0: the codes alone.
+  double conditional_mmd = 0;
 };
 
 // The loss terms' weights by field name: each finite and ≥ 0 in a configuration of this program
@@ -49,7 +52,8 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"accel_match_weight", c.accel_match_weight},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
-          {"adversarial_weight", c.adversarial_weight}};
+          {"adversarial_weight", c.adversarial_weight},
+          {"conditional_mmd", c.conditional_mmd}};
 }
 
 inline nlohmann::json to_json(const ModelConfig& c) {
@@ -59,7 +63,8 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"speed_match_weight", c.speed_match_weight}, {"accel_match_weight", c.accel_match_weight},
           {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
-          {"adversarial_samples", c.adversarial_samples}, {"actions", c.actions}};
+          {"adversarial_samples", c.adversarial_samples}, {"actions", c.actions},
+          {"conditional_mmd", c.conditional_mmd}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -101,6 +106,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
   if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
   if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);  // likewise
+  if (j.contains("conditional_mmd")) get("conditional_mmd", c.conditional_mmd);  // likewise
   for (const auto& [key, weight] : loss_weights(c)) check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;

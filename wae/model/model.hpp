@@ -22,7 +22,10 @@
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //   condition: with config.actions = A > 0, c [B, A] the one-hot of each clip's action: the encoder
 //             reads [x_t, c] at every frame, and the decoders' h_0 = Linear_{Z+A→H}([z, c]), so that
-//             z need not hold the action and a draw of the prior decodes to the action asked for
+//             z need not hold the action and a draw of the prior decodes to the action asked for;
+//             with config.conditional_mmd = s > 0 the MMD is of [z, s·c] against [z̃, s·c], which is
+//             0 only when every action's codes are distributed as the prior: z then cannot hold the
+//             action, and the decoder must take it from c
 //
 //   std::mt19937_64 rng(1);
 //   wae::SequentialWAE<float> model(config, rng);
@@ -316,6 +319,9 @@ struct LossContext {
   const PositionLoss<T>* positions = nullptr;
   const Critic<T>* critic = nullptr;
   ad::Var<T> labels;  // a conditional model's: the clips' actions [B, A] (this rank's clips, as X)
+  // With config.conditional_mmd in a data-parallel run: the whole batch's labels [total, A], in
+  // rank order (the MMD is of the whole batch's codes). Unset: `labels`.
+  ad::Var<T> batch_labels;
 };
 
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
@@ -376,7 +382,19 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   const ad::Index frames = X.rows() / batch;
   const ad::Var<T> code = model.decoder_input(l.z, context.labels);
   l.decoded = model.decode(code, frames, mode, target);
-  l.mmd = mmd(shard.whole() ? l.z : all_codes(l.z, shard, gather), prior);
+  const ad::Var<T> codes = shard.whole() ? l.z : all_codes(l.z, shard, gather);
+  if (c.conditional_mmd > 0) {
+    if (c.actions == 0) throw std::invalid_argument("wae_loss: config.conditional_mmd > 0 needs a conditional model");
+    const ad::Var<T> labels = context.batch_labels.is_live() ? context.batch_labels : context.labels;
+    if (!labels.is_live() || labels.rows() != codes.rows())
+      throw std::invalid_argument(fmt::format("wae_loss: config.conditional_mmd needs the labels of all {} codes",
+                                              codes.rows()));
+    const ad::Var<T> scaled = ad::scale(labels, c.conditional_mmd);
+    l.mmd = mmd(ad::concat_cols(std::vector<ad::Var<T>>{codes, scaled}),
+                ad::concat_cols(std::vector<ad::Var<T>>{prior, scaled}));
+  } else {
+    l.mmd = mmd(codes, prior);
+  }
   l.total = decoder_terms(l.decoded, l) + ad::scale(l.mmd, c.mmd_weight);
   if (c.dual_decoder) {
     Losses<T> other;

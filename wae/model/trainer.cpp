@@ -48,6 +48,10 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
                                             c.frames, Critic<float>::kMinFrames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument("ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
+  if (c.conditional_mmd > 0 && c.actions == 0)
+    throw std::invalid_argument(fmt::format("ModelConfig::conditional_mmd = {}: needs a model conditioned on the action, "
+                                            "and ModelConfig::actions = 0",
+                                            c.conditional_mmd));
   if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("TrainOptions::weight_decay = {}: must be finite and ≥ 0", o.weight_decay));
@@ -225,9 +229,12 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   }
   if (critic_) critic_->place_on(tape_, /*requires_grad=*/false);  // this loss trains the decoders, not it
   const ad::Index clips = X.rows() / config_.frames;
-  const ad::Var<float> conditions = config_.actions > 0 ? tape_.constant(labels) : ad::Var<float>{};
+  LossContext<float> context{positions_.get(), critic_.get(), {}, {}};
+  if (config_.actions > 0) context.labels = tape_.constant(labels);
+  // The conditional MMD's labels of every rank's codes: the step's whole batch's.
+  if (config_.conditional_mmd > 0 && !shard.whole()) context.batch_labels = tape_.constant(labels_);
   const Losses<float> l = wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode,
-                                   gather, {positions_.get(), critic_.get(), conditions});
+                                   gather, context);
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
@@ -347,12 +354,12 @@ StepLosses Trainer::step() {
     for (ad::Index k = 0; k < X_.size(); ++k) X_.data()[k] += float(options_.input_noise * ad::standard_normal(rng_));
   }
   draw_prior(prior_, rng_);
-  const ad::Tensor<float> labels = labels_of(sampler_, clips);
-  if (shard_.whole()) return run(X_, target_, prior_, labels, true);
+  labels_ = labels_of(sampler_, clips);
+  if (shard_.whole()) return run(X_, target_, prior_, labels_, true);
   // Every rank draws the whole batch, as one process would, and runs its clips of it.
   X_mine_ = shard_.rows_of(X_);
   target_mine_ = shard_.rows_of(target_);
-  labels_mine_ = shard_.rows_of(labels);
+  labels_mine_ = shard_.rows_of(labels_);
   return run(X_mine_, target_mine_, prior_, labels_mine_, true);
 }
 

@@ -172,7 +172,7 @@ class Trainer {
   ad::Tape<float> critic_tape_;
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
-  ad::Tensor<float> X_, target_, prior_;  // the batch buffers, reused every step
+  ad::Tensor<float> X_, target_, prior_, labels_;  // the batch buffers, reused every step
   nn::Communicator& ranks_;
   nn::BatchShard shard_;                  // this rank's clips of each batch
   ad::Tensor<float> X_mine_, target_mine_, labels_mine_, codes_;

@@ -124,7 +124,7 @@ TEST(Critic, WholeLossWithBothDecodersAndTheCriticAgreesWithJets) {
     for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
     for (auto& [name, p] : critic.parameters()) p->place_as(x[k++]);
     std::mt19937_64 masks(17);
-    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks), {}, {nullptr, &critic, {}}).total;
+    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks), {}, {nullptr, &critic, {}, {}}).total;
   };
   ad::GradcheckOptions options;
   options.rounds = 1;
@@ -146,10 +146,10 @@ TEST(Critic, TheSamplesTermJudgesThePriorDrawsDecodings) {
   model.place_on(tape);
   critic.place_on(tape);
   const auto plain = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
-                                   {nullptr, &critic, {}});
+                                   {nullptr, &critic, {}, {}});
   config.adversarial_samples = true;
   model.config = config;
-  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {}, {nullptr, &critic, {}});
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {}, {nullptr, &critic, {}, {}});
   const ad::Var<double> decoded = model.decode(tape.constant(prior), T);
   ASSERT_TRUE(l.sampled.is_live());
   EXPECT_EQ(l.sampled.value(), decoded.value());

@@ -79,6 +79,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.speed_match_weight = 0.25;
   c.accel_match_weight = 0.75;
   c.actions = 15;
+  c.conditional_mmd = 8;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
@@ -88,6 +89,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
   EXPECT_EQ(back.actions, 15);
+  EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -163,10 +165,11 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithAccelMatch) { check_whole_model(2
 // decoders' h_0, also in the consistency term's second encoding (whose clips run in reverse order,
 // and so must their labels) and the second decoder. The labels are an input like the others here,
 // so that their gradient is checked too (in training they are constants).
-void check_conditional_model(bool fused) {
+void check_conditional_model(bool fused, double conditional_mmd = 0) {
   std::mt19937_64 rng(5);
   wae::ModelConfig config = tiny(12, true, fused);
   config.actions = 4;
+  config.conditional_mmd = conditional_mmd;
   config.latent_consistency = 0.7;
   config.dual_decoder = true;
   const ad::Index B = 3;
@@ -195,6 +198,45 @@ void check_conditional_model(bool fused) {
 
 TEST(Model, WholeLossGradientAgreesWithJetsConditional) { check_conditional_model(false); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedConditional) { check_conditional_model(true); }
+TEST(Model, WholeLossGradientAgreesWithJetsConditionalMmd) { check_conditional_model(true, 2.5); }
+
+// The conditional MMD is the MMD of [z, s·c] against [z̃, s·c]. Codes that fill the prior as a whole
+// but hold the action (one action's codes shifted one way, the other's the other way) pass the
+// plain MMD far better than the conditional one; codes drawn alike for both actions pass both.
+TEST(Model, ConditionalMmdTellsCodesThatHoldTheAction) {
+  const ad::Index B = 40, Z = 3;
+  std::mt19937_64 rng(9);
+  M labels = M::Zero(B, 2);
+  for (ad::Index b = 0; b < B; ++b) labels(b, b % 2) = 1;
+  const M prior = gaussian(B, Z, rng), alike = gaussian(B, Z, rng);
+  M apart = alike;
+  for (ad::Index b = 0; b < B; ++b) apart(b, 0) = (b % 2 ? 1.0 : -1.0) * std::abs(alike(b, 0));  // the sign is the action
+  ad::Tape<double> tape;
+  const auto plain = [&](const M& z) { return wae::mmd(tape.constant(z), tape.constant(prior)).value()(0, 0); };
+  const auto conditional = [&](const M& z, double s) {
+    M zc(B, Z + 2), pc(B, Z + 2);
+    zc << z, s * labels;
+    pc << prior, s * labels;
+    return wae::mmd(tape.constant(zc), tape.constant(pc)).value()(0, 0);
+  };
+  EXPECT_LT(conditional(alike, 4), 0.5 * conditional(apart, 4));
+  EXPECT_GT(conditional(apart, 4) - conditional(alike, 4), 2 * (plain(apart) - plain(alike)));
+  // wae_loss's MMD is that of the codes beside their scaled labels.
+  wae::ModelConfig c = tiny(6, true, true);
+  c.actions = 2, c.conditional_mmd = 4;
+  wae::SequentialWAE<double> model(c, rng);
+  model.place_on(tape);
+  const M X = gaussian(6 * B, 6, rng);
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
+                               wae::LossContext<double>{nullptr, nullptr, tape.constant(labels), {}});
+  EXPECT_NEAR(l.mmd.value()(0, 0), conditional(l.z.value(), 4), 1e-12);
+  // Without labels, or for a model without the condition, it is refused.
+  c.actions = 0;
+  wae::SequentialWAE<double> plain_model(c, rng);
+  plain_model.place_on(tape);
+  EXPECT_THROW(wae::wae_loss(plain_model, tape.constant(X), tape.constant(X), tape.constant(prior), B),
+               std::invalid_argument);
+}
 
 // The condition reaches both ends: the same clip encodes to another code under another label, the
 // same code decodes to another clip; and a conditional model refuses to run without labels of its
@@ -252,7 +294,7 @@ void expect_consistency_is_l1_of_decoded_codes(long actions) {
   model.place_on(tape);
   const ad::Var<double> labels = actions > 0 ? tape.constant(one_hots) : ad::Var<double>{};
   const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
-                               wae::LossContext<double>{nullptr, nullptr, labels});
+                               wae::LossContext<double>{nullptr, nullptr, labels, {}});
   const M Y = model.decode(model.decoder_input(l.z, labels), T).value();  // reversed time
   M forward(T * B, 6);
   for (ad::Index t = 0; t < T; ++t) forward.middleRows(t * B, B) = Y.middleRows((T - 1 - t) * B, B);

@@ -48,8 +48,9 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   };
   const wae::Losses<double> l = wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)),
                                               tape.constant(prior), clips, mode, gather,
-                                              {nullptr, critic, labels.cols() > 0 ? tape.constant(shard.rows_of(labels))
-                                                                                  : ad::Var<double>{}});
+                                              {nullptr, critic,
+                                               labels.cols() > 0 ? tape.constant(shard.rows_of(labels)) : ad::Var<double>{},
+                                               labels.cols() > 0 ? tape.constant(labels) : ad::Var<double>{}});
   tape.backward(l.total);
   model.zero_grad();
   model.take_grads();
@@ -71,7 +72,7 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
   c.mmd_weight = 2;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
-  if (conditional) c.actions = 2, c.latent_consistency = 0.3;
+  if (conditional) c.actions = 2, c.latent_consistency = 0.3, c.conditional_mmd = 3;
   std::mt19937_64 rng(3);
   wae::SequentialWAE<double> model(c, rng);
   wae::Critic<double> critic_weights(kDims, rng);
