@@ -8,6 +8,8 @@
 // Shapes: B batch, T frames, D outputs (= the inputs), H hidden units.
 //   h0 [B, H];  W_ih [3H, D], W_hh [3H, H], b_ih, b_hh [1, 3H] (torch.nn.GRUCell);
 //   W_out [D, H], b_out [1, D] (torch.nn.Linear)  →  Y [T·B, D], time-major: rows t·B … are y_{t+1}.
+//   b_ih may also be [B, 3H], a bias of each clip's own: an input the same at every frame, such as a
+//   condition c read at every step, enters the input gates as the constant c W_cᵀ + b_ih.
 //
 //   auto Y = nn::gru_decoder(h0, w_ih, w_hh, b_ih, b_hh, w_out, b_out, /*frames=*/50, /*residual=*/false);
 //
@@ -19,7 +21,7 @@
 //   dx_t = da_t W_ih (+ e_t if residual);  c_{t−1} = dh'_t ⊙ z_t + dg_t W_hh;  dh_0 += c_0
 // and over all frames at once, with E, dA, dG the rows of every frame:
 //   dW_out += Eᵀ [h_1 … h_T];  dW_hh += dGᵀ [h_0 … h_{T−1}];  dW_ih += dAᵀ [y_0 … y_{T−1}];
-//   db_out += Σ E;  db_hh += Σ dG;  db_ih += Σ dA
+//   db_out += Σ E;  db_hh += Σ dG;  db_ih += Σ dA  (a per-clip b_ih [B, 3H]: Σ over frames, row by row)
 
 #include <array>
 
@@ -142,7 +144,11 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   if (Tensor<T>* d = t.grad_of(in.b_hh)) add_column_sums<T>(dG, *d);
   if (Tensor<T>* d = t.grad_of(in.w_ih); d && frames > 1)
     d->noalias() += dA.bottomRows(TB - B).transpose() * Y.topRows(TB - B);
-  if (Tensor<T>* d = t.grad_of(in.b_ih)) add_column_sums<T>(dA, *d);
+  if (Tensor<T>* d = t.grad_of(in.b_ih)) {
+    if (d->rows() == 1) add_column_sums<T>(dA, *d);
+    else
+      for (Index f = 0; f < frames; ++f) *d += dA.middleRows(f * B, B);
+  }
 }
 
 }  // namespace detail
@@ -156,7 +162,7 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
                        ad::Var<T> w_out, ad::Var<T> b_out, Index frames, bool residual) {
   const Index B = h0.rows(), H = h0.cols(), D = w_out.rows();
   if (frames <= 0) throw std::invalid_argument(fmt::format("gru_decoder: frames = {} must be positive", frames));
-  detail::check_gru_weights("gru_decoder", B, D, h0, w_ih, w_hh, b_ih, b_hh);
+  detail::check_gru_weights("gru_decoder", B, D, h0, w_ih, w_hh, b_ih, b_hh, /*bias_ih_per_row=*/true);
   if (w_out.cols() != H || b_out.rows() != 1 || b_out.cols() != D)
     throw std::invalid_argument(fmt::format(
         "gru_decoder: weight_out has shape {} and bias_out {}, expected [D, H] = {} and [1, D] = {}",
@@ -220,7 +226,7 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
           auto y_o = Y.block(row, o.begin, n, o.count);
           const auto h_prev = (f > 0 ? std::as_const(S) : h0v).middleRows((f > 0 ? state_row(f - 1) : 0) + r.begin, n);
           // a = y_{t−1} W_ihᵀ + b_ih (just b_ih for y_0 = 0);  g = h_{t−1} W_hhᵀ + b_hh;  then the gates
-          detail::set_gate_bias<T>(a, b_ih.value(), u);
+          detail::set_gate_bias<T>(a, b_ih.value(), u, r);
           detail::set_gate_bias<T>(g, b_hh.value(), u);
           if (f > 0)
             detail::add_gate_products<T>(Wih, wi, detail::PackedRows<T>::pack(wi.blocking, Y.middleRows(row - B, n)), n, a);

@@ -54,7 +54,8 @@ GruInputs gru_inputs(const ad::Node<T>& n) {
 // h [B, H], W_ih [3H, I], W_hh [3H, H], b_ih and b_hh [1, 3H], or a throw naming the op.
 template <typename T>
 void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, const ad::Var<T>& w_ih,
-                       const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh) {
+                       const ad::Var<T>& w_hh, const ad::Var<T>& b_ih, const ad::Var<T>& b_hh,
+                       bool bias_ih_per_row = false) {
   const Index H = h.cols();
   auto expect = [&](const char* name, const ad::Var<T>& v, Index rows, Index cols, const char* symbolic) {
     if (v.rows() != rows || v.cols() != cols)
@@ -68,7 +69,8 @@ void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, co
   expect("h", h, B, H, "[B, H]");
   expect("weight_ih", w_ih, 3 * H, I, "[3H, I]");
   expect("weight_hh", w_hh, 3 * H, H, "[3H, H]");
-  expect("bias_ih", b_ih, 1, 3 * H, "[1, 3H]");
+  if (bias_ih_per_row && b_ih.rows() == B && B > 1) expect("bias_ih", b_ih, B, 3 * H, "[1, 3H] or [B, 3H]");
+  else expect("bias_ih", b_ih, 1, 3 * H, bias_ih_per_row ? "[1, 3H] or [B, 3H]" : "[1, 3H]");
   expect("bias_hh", b_hh, 1, 3 * H, "[1, 3H]");
 }
 
@@ -129,6 +131,16 @@ void set_gate_bias(Rows<T> g, const Tensor<T>& bias, Range u) {
   const Index H = g.cols() / 3;
   for (Index c = 0; c < 3; ++c)
     g.middleCols(c * H + u.begin, u.count).rowwise() = bias.row(0).segment(c * H + u.begin, u.count);
+}
+
+// The same with a bias [1, 3H] shared by the rows or [B, 3H] of each row's own, g holding the rows
+// `rows` of the batch.
+template <typename T>
+void set_gate_bias(Rows<T> g, const Tensor<T>& bias, Range u, Range rows) {
+  if (bias.rows() == 1) return set_gate_bias<T>(g, bias, u);
+  const Index H = g.cols() / 3;
+  for (Index c = 0; c < 3; ++c)
+    g.middleCols(c * H + u.begin, u.count) = bias.block(rows.begin, c * H + u.begin, rows.count, u.count);
 }
 
 // out [1, C] += Σ_rows M [R, C], a bias's gradient over all frames: each thread adds up the rows

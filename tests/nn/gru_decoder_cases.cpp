@@ -19,6 +19,13 @@ std::vector<Tensor<double>> decoder_inputs() {
           weight(1, 3 * H), weight(D, H),     weight(1, D)};
 }
 
+// bias_ih [B, 3H]: a constant input of each clip's own (a condition read at every step)
+std::vector<Tensor<double>> per_clip_bias_inputs() {
+  std::vector<Tensor<double>> p = decoder_inputs();
+  p[3] = weight(B, 3 * H);
+  return p;
+}
+
 template <typename V>
 auto decoder(const V& p, ad::Index frames, bool residual) {
   return nn::gru_decoder(p[0], p[1], p[2], p[3], p[4], p[5], p[6], frames, residual);
@@ -29,6 +36,8 @@ const bool kCases = register_cases({
     op_case("gru_decoder", "T = 3", decoder_inputs(), [](auto&, const auto& p) { return decoder(p, 3, false); }),
     op_case("gru_decoder", "T = 4, residual", decoder_inputs(),
             [](auto&, const auto& p) { return decoder(p, 4, true); }),
+    op_case("gru_decoder", "T = 3, residual, bias_ih of each clip [B, 3H]", per_clip_bias_inputs(),
+            [](auto&, const auto& p) { return decoder(p, 3, true); }),
     op_case("gru_decoder", "T = 3, h0 from the decoder's own output", decoder_inputs(),
             [](auto&, const auto& p) {
               auto first = decoder(p, 1, false);  // [B, D] fed through W_out's transpose back to [B, H]

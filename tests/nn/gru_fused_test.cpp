@@ -589,15 +589,18 @@ TEST(GruFusedThreads, ThreadedPathsAgreeWithJets) {
         [B](auto&, const auto& p) { return nn::gru_sequence(p[0], p[1], p[2], p[3], p[4], p[5], B); }, sequence, o);
     EXPECT_TRUE(s.ok()) << "gru_sequence, B " << B << ": " << s.summary();
     EXPECT_EQ(s.ops.count("gru_sequence"), 1u);
-    const std::vector<Tensor<double>> decoder = {normal<double>(B, H, rng), w(3 * H, D), w(3 * H, H), w(1, 3 * H),
-                                                 w(1, 3 * H), w(D, H), w(1, D)};
-    const ad::GradcheckReport d = ad::gradcheck(
-        [frames](auto&, const auto& p) {
-          return nn::gru_decoder(p[0], p[1], p[2], p[3], p[4], p[5], p[6], frames, /*residual=*/true);
-        },
-        decoder, o);
-    EXPECT_TRUE(d.ok()) << "gru_decoder, B " << B << ": " << d.summary();
-    EXPECT_EQ(d.ops.count("gru_decoder"), 1u);
+    // bias_ih shared [1, 3H], then each clip's own [B, 3H]: each thread reads its rows of it
+    for (const Index bias_rows : {Index(1), B}) {
+      const std::vector<Tensor<double>> decoder = {normal<double>(B, H, rng), w(3 * H, D), w(3 * H, H),
+                                                   w(bias_rows, 3 * H), w(1, 3 * H), w(D, H), w(1, D)};
+      const ad::GradcheckReport d = ad::gradcheck(
+          [frames](auto&, const auto& p) {
+            return nn::gru_decoder(p[0], p[1], p[2], p[3], p[4], p[5], p[6], frames, /*residual=*/true);
+          },
+          decoder, o);
+      EXPECT_TRUE(d.ok()) << "gru_decoder, B " << B << ", bias_ih rows " << bias_rows << ": " << d.summary();
+      EXPECT_EQ(d.ops.count("gru_decoder"), 1u);
+    }
   }
 }
 
