@@ -84,18 +84,25 @@ wae::MotionData load_data(const DataOptions& o) {
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
-                                     const std::vector<std::string>& trained_actions, bool with_training,
+                                     const std::vector<std::string>& trained_actions, DataParts parts,
                                      bool mirror) {
   const std::string root = data_root(o);
   wae::MotionData d;
   d.split = split_of(o);
   d.actions = o.actions.empty() ? trained_actions : parse_actions(o.actions);
   d.stats = stats;
-  const std::vector<wae::Sequence> test = wae::load_h36m(root, d.split.test, d.actions, &d.missing);
+  std::vector<wae::Sequence> test;
+  try {
+    test = wae::load_h36m(root, d.split.test, d.actions, &d.missing);
+  } catch (const std::runtime_error&) {
+    // The loader throws when it finds nothing at all, after noting what is missing; the training
+    // part alone may do without held-out files (a bad file is still an error).
+    if (parts != DataParts::training || d.missing.empty()) throw;
+  }
   d.test = wae::preprocess(test, stats);
-  if (d.test.empty())
+  if (d.test.empty() && parts != DataParts::training)
     throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
-  if (with_training) {
+  if (parts != DataParts::test) {
     std::vector<wae::Sequence> train = wae::load_h36m(root, d.split.train, d.actions, &d.missing);
     const std::size_t loaded = train.size();
     for (std::string& c : wae::drop_copies(train, test)) d.dropped.push_back("training: " + c);

@@ -37,13 +37,18 @@ std::string data_root(const DataOptions& options);
 // Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
 wae::MotionData load_data(const DataOptions& options);
 
-// Only the test subjects (and, with `with_training`, the training subjects too), normalized with a
-// trained model's statistics (not refitted). Empty options.actions means `trained_actions`, the
-// actions the model was trained on (the default of the commands that read a checkpoint). With
-// `mirror`, the training part also holds each sequence's mirror image, as the model saw it.
+// Which subjects a command reads: the test subjects; both; or the training subjects alone, for
+// which the test subjects' files are read only to leave out the training copies of them (and may
+// be missing: S5 has no waiting to hold out, yet its training clips can be sampled from).
+enum class DataParts { test, test_and_training, training };
+
+// Those parts, normalized with a trained model's statistics (not refitted). Empty options.actions
+// means `trained_actions`, the actions the model was trained on (the default of the commands that
+// read a checkpoint). With `mirror`, the training part also holds each sequence's mirror image, as
+// the model saw it.
 wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats,
-                                     const std::vector<std::string>& trained_actions, bool with_training = false,
-                                     bool mirror = false);
+                                     const std::vector<std::string>& trained_actions,
+                                     DataParts parts = DataParts::test, bool mirror = false);
 
 // On stderr, one "note:" line for each subject × action without files and each sequence left out as
 // a copy of a held-out one, so that a user sees what a run did not read.

@@ -139,7 +139,7 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
 
 int run_evaluate(const EvaluateArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
-  const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions, /*with_training=*/true, m.mirrored);
+  const wae::MotionData data = load_data_with_stats(a.data, m.stats, m.actions, DataParts::test_and_training, m.mirrored);
   print_data_notes(data);
   const std::string actions = a.data.actions.empty() ? fmt::format("{}", fmt::join(data.actions, ",")) : a.data.actions;
   wae::EvaluationOptions o;

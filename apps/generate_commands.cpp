@@ -157,9 +157,10 @@ int run_sample(const GenerateArgs& a) {
   constexpr std::size_t kMaxViewed = 100;
   ad::Tensor<float> codes;
   // A conditional model's labels: the action asked for, else the model's actions in turn.
-  std::vector<std::string> actions;
-  for (long k = 0; k < a.count && m.conditional(); ++k)
-    actions.push_back(a.action.empty() ? m.actions[size_t(k) % m.actions.size()] : a.action);
+  const std::vector<std::string> actions =
+      !m.conditional()    ? std::vector<std::string>{}
+      : a.action.empty() ? wae::in_turn(m.actions, a.count)
+                          : std::vector<std::string>(size_t(a.count), a.action);
   if (a.action.empty() || m.conditional()) {
     if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
       throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which is conditioned on: {}",
@@ -174,7 +175,7 @@ int run_sample(const GenerateArgs& a) {
                                                         a.checkpoint, fmt::join(m.actions, ", ")));
     DataOptions only = a.data;
     only.actions = a.action;
-    const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, /*with_training=*/true, m.mirrored);
+    const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, DataParts::training, m.mirrored);
     const wae::ActionCodes fitted = wae::fit_action_codes(m, data.train, kActionCodeStride);
     codes = fitted.sample(a.action, a.count, rng);
     fmt::print("{}: a Gaussian fitted to the codes of {} training clips of {}\n", a.action, fitted.clips.front(),

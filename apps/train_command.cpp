@@ -182,10 +182,14 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
                "the decoder's initial state); sample --action then asks for it")
       ->capture_default_str();
   cmd.add_option("--conditional-mmd", a.config.conditional_mmd,
-                 "with --conditional: the MMD compares [z, S·c] with [prior draw, S·c] (c the action's one-hot), so "
-                 "that each action's codes fill the prior alone and the decoder must read the action from c "
-                 "(0: the codes alone)")
+                 "with --conditional: the weight of the MMD within each action (pairs of one action only), so that "
+                 "each action's codes fill the prior alone and the decoder must read the action from c "
+                 "(0: the MMD of all the codes alone)")
       ->check(at_least(0))->capture_default_str();
+  cmd.add_flag("--condition-every-step,!--no-condition-every-step", a.config.condition_every_step,
+               "with --conditional: the decoder reads the action's one-hot at every frame, beside its last output, "
+               "not only in its initial state")
+      ->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {
@@ -295,7 +299,9 @@ int run_train(const TrainArgs& a) {
       return 3;
     }
     const long s = trainer.step_count();
-    if (root) progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}", l.reconstruction, l.mmd));
+    if (root)
+      progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}{}", l.reconstruction, l.mmd,
+                                     config.conditional_mmd > 0 ? fmt::format("  within actions {:.4f}", l.action_mmd) : ""));
     if (s % a.log_every == 0 || s == a.steps) {
       const wae::StepLosses v = trainer.validate();
       if (root) {

@@ -267,6 +267,16 @@ TEST_F(Commands, SampleOfOneAction) {
                          " --out " + root_ + "/sitting");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("walking, greeting"), std::string::npos) << bad.output;
+  // The codes are fitted on the training subjects: a test subject without the action (as S5 has no
+  // waiting) does not stop it.
+  const std::string partial = root_ + "/no-test-greeting";
+  fs::create_directories(partial + "/S5");
+  fs::copy(synthetic() + "/S1", partial + "/S1", fs::copy_options::recursive);
+  for (const char* file : {"/S5/walking_1.txt", "/S5/walking_2.txt"}) fs::copy(synthetic() + file, partial + file);
+  const Result no_test = run("sample --count 2 --action greeting --checkpoint " + checkpoint() + " --data " + partial +
+                             " --subjects S1 --out " + out + "-partial");
+  ASSERT_EQ(no_test.status, 0) << no_test.output;
+  EXPECT_NE(no_test.output.find("greeting: a Gaussian fitted to the codes of"), std::string::npos) << no_test.output;
 }
 
 // A conditional model answers sample --action with its condition, and the commands that read clips

@@ -147,11 +147,7 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   // that they hold the actions as the held-out clips do.
   const std::vector<std::string> real_actions = actions_of(test, clips);
   const ad::Tensor<float> real_labels = m.labels(real_actions);
-  const auto labels_in_turn = [&](long n) {
-    std::vector<std::string> names;
-    for (long k = 0; k < n; ++k) names.push_back(real_actions[size_t(k) % real_actions.size()]);
-    return m.labels(names);
-  };
+  const auto labels_in_turn = [&](long n) { return m.labels(in_turn(real_actions, n)); };
   const ad::Tensor<float> z = m.encode(real, real_labels);
   const std::vector<Frames> recon = m.decode_normalized(z, real_labels);
   const auto nearest_begin = std::chrono::steady_clock::now();

@@ -19,6 +19,12 @@ ad::Tensor<float> one_hot_actions(const std::vector<std::string>& names, const s
   return out;
 }
 
+std::vector<std::string> in_turn(const std::vector<std::string>& names, long n) {
+  std::vector<std::string> out;
+  for (long k = 0; k < n && !names.empty(); ++k) out.push_back(names[size_t(k) % names.size()]);
+  return out;
+}
+
 std::vector<std::string> actions_of(const ClipSampler& sampler, const std::vector<Clip>& clips) {
   std::vector<std::string> out;
   out.reserve(clips.size());

@@ -38,8 +38,12 @@ struct ModelConfig {
   // A > 0: conditioned on the clip's action, a one-hot of A (the checkpoint's action names, in
   // order) into the encoder's every input frame and the decoders' h_0 (model.hpp). 0: unconditional.
   long actions = 0;
-  // s > 0 (with actions > 0): the MMD compares the pairs [z, s·c] with [z̃, s·c] (model.hpp), so that
-  // each action's codes must fill the prior on their own and z holds no action. 0: the codes alone.
+  // With actions > 0: the decoders' GRU cells read c beside y_{t−1} at every frame, not only in h_0,
+  // so that the condition cannot fade over the frames (model.hpp).
+  bool condition_every_step = false;
+  // w > 0 (with actions > 0): the weight of the MMD within each action (mmd.hpp mmd_within_actions),
+  // beside mmd_weight's of all the codes, so that each action's codes must fill the prior on their
+  // own and z holds no action. 0: the MMD of all the codes alone.
   double conditional_mmd = 0;
 };
 
@@ -53,7 +57,7 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
-          {"conditional_mmd", c.conditional_mmd}};
+          {"conditional_mmd", c.conditional_mmd}, {"condition_every_step", c.condition_every_step}};
 }
 
 inline nlohmann::json to_json(const ModelConfig& c) {
@@ -64,7 +68,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
           {"adversarial_samples", c.adversarial_samples}, {"actions", c.actions},
-          {"conditional_mmd", c.conditional_mmd}};
+          {"conditional_mmd", c.conditional_mmd}, {"condition_every_step", c.condition_every_step}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -107,6 +111,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
   if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);  // likewise
   if (j.contains("conditional_mmd")) get("conditional_mmd", c.conditional_mmd);  // likewise
+  if (j.contains("condition_every_step")) get("condition_every_step", c.condition_every_step);  // likewise
   for (const auto& [key, weight] : loss_weights(c)) check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;

@@ -39,20 +39,59 @@ ad::Var<T> imq_kernel(ad::Var<T> d2, ad::Index latent) {
   return k;
 }
 
+namespace detail {
+
+// The three sums of an MMD estimate, each pair (i, j) weighted by the constant w [n, n]:
+//   w_self · Σ w_ij (k(z_i, z_j) + k(p_i, p_j))  −  w_cross · Σ w_ij k(z_i, p_j)
+template <typename T>
+ad::Var<T> weighted_mmd(ad::Var<T> z, ad::Var<T> p, const ad::Tensor<T>& self_pairs, const ad::Tensor<T>& cross_pairs,
+                        double w_self, double w_cross) {
+  ad::Tape<T>& tape = z.tape();
+  const ad::Index Z = z.cols();
+  auto self = tape.constant(self_pairs), cross = tape.constant(cross_pairs);
+  auto k_zz = ad::sum(ad::mul(imq_kernel(pairwise_sq_distances(z, z), Z), self));
+  auto k_pp = ad::sum(ad::mul(imq_kernel(pairwise_sq_distances(p, p), Z), self));
+  auto k_zp = ad::sum(ad::mul(imq_kernel(pairwise_sq_distances(z, p), Z), cross));
+  return ad::scale(k_zz, w_self) + ad::scale(k_pp, w_self) - ad::scale(k_zp, w_cross);
+}
+
+template <typename T>
+void check_mmd_shapes(const char* op, const ad::Var<T>& z, const ad::Var<T>& p) {
+  if (p.rows() != z.rows() || p.cols() != z.cols() || z.rows() < 2)
+    throw std::invalid_argument(fmt::format("{}: codes {} and prior samples {} must both be [n >= 2, Z]", op,
+                                            ad::shape_str(z.value()), ad::shape_str(p.value())));
+}
+
+}  // namespace detail
+
 template <typename T>
 ad::Var<T> mmd(ad::Var<T> z, ad::Var<T> p) {
-  const ad::Index n = z.rows(), Z = z.cols();
-  if (p.rows() != n || p.cols() != Z || n < 2)
-    throw std::invalid_argument(fmt::format("mmd: codes {} and prior samples {} must both be [n >= 2, Z]",
-                                            ad::shape_str(z.value()), ad::shape_str(p.value())));
-  ad::Tape<T>& tape = z.tape();
+  detail::check_mmd_shapes("mmd", z, p);
+  const ad::Index n = z.rows();
   const ad::Tensor<T> off_diagonal = ad::Tensor<T>::Ones(n, n) - ad::Tensor<T>::Identity(n, n);
-  auto mask = tape.constant(off_diagonal);
-  const double within = 1.0 / double(n * (n - 1)), across = 2.0 / double(n * n);
-  auto k_zz = ad::sum(ad::mul(imq_kernel(pairwise_sq_distances(z, z), Z), mask));
-  auto k_pp = ad::sum(ad::mul(imq_kernel(pairwise_sq_distances(p, p), Z), mask));
-  auto k_zp = ad::sum(imq_kernel(pairwise_sq_distances(z, p), Z));
-  return ad::scale(k_zz, within) + ad::scale(k_pp, within) - ad::scale(k_zp, across);
+  return detail::weighted_mmd<T>(z, p, off_diagonal, ad::Tensor<T>::Ones(n, n), 1.0 / double(n * (n - 1)),
+                              2.0 / double(n * n));
+}
+
+// The MMD within each action: of the pairs (z_i, c_i) against (p_i, c_i), c [n, A] one-hot labels
+// and p_i a prior draw for clip i, under the kernel k(z, z')·[c = c']. Only pairs of one action
+// count, so it is 0 (in expectation) only when every action's codes are distributed as the prior:
+// codes that fill the prior together while each action keeps to its own region pass mmd() but not
+// this. The mean over the N pairs i ≠ j of one action, which are independent (i and p_i are not):
+//   1/N Σ_{i≠j} [c_i = c_j] (k(z_i, z_j) + k(p_i, p_j) − 2 k(z_i, p_j))
+// an unbiased estimate of the actions' MMDs averaged with weights n_a(n_a − 1)/N, in the units of
+// mmd(), so that one weight means about as much for either (0 when no two clips share an action).
+template <typename T>
+ad::Var<T> mmd_within_actions(ad::Var<T> z, ad::Var<T> p, const ad::Tensor<T>& labels) {
+  detail::check_mmd_shapes("mmd_within_actions", z, p);
+  const ad::Index n = z.rows();
+  if (labels.rows() != n)
+    throw std::invalid_argument(fmt::format("mmd_within_actions: labels {} for {} codes", ad::shape_str(labels), n));
+  ad::Tensor<T> same = labels * labels.transpose();
+  same.diagonal().setZero();
+  const double pairs = double((same.array() > T(0.5)).count());
+  const double w = pairs > 0 ? 1.0 / pairs : 0.0;
+  return detail::weighted_mmd<T>(z, p, same, same, w, 2 * w);
 }
 
 }  // namespace wae

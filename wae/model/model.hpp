@@ -23,9 +23,10 @@
 //   condition: with config.actions = A > 0, c [B, A] the one-hot of each clip's action: the encoder
 //             reads [x_t, c] at every frame, and the decoders' h_0 = Linear_{Z+A→H}([z, c]), so that
 //             z need not hold the action and a draw of the prior decodes to the action asked for;
-//             with config.conditional_mmd = s > 0 the MMD is of [z, s·c] against [z̃, s·c], which is
-//             0 only when every action's codes are distributed as the prior: z then cannot hold the
-//             action, and the decoder must take it from c
+//             with config.condition_every_step the decoders' cells read [y_{t−1}, c] at every frame too;
+//             with config.conditional_mmd = w > 0 the loss adds w · the MMD within each action
+//             (mmd.hpp mmd_within_actions), 0 only when every action's codes are distributed as the
+//             prior: z then cannot hold the action, and the decoder must take it from c
 //
 //   std::mt19937_64 rng(1);
 //   wae::SequentialWAE<float> model(config, rng);
@@ -83,7 +84,7 @@ class SequentialWAE : public nn::Module<T> {
         encoder(c.dims + c.actions, c.hidden, rng),
         to_latent(c.hidden, c.latent, rng),
         from_latent(c.latent + c.actions, c.hidden, rng),
-        decoder(c.dims, c.hidden, rng),
+        decoder(decoder_inputs(c), c.hidden, rng),
         readout(c.hidden, c.dims, rng) {
     if (c.dual_decoder) second.emplace(c, rng);
   }
@@ -92,14 +93,16 @@ class SequentialWAE : public nn::Module<T> {
   nn::GRU<T> encoder;         // "encoder.weight_ih_l0", …
   nn::Linear<T> to_latent;    // h_T → z
   nn::Linear<T> from_latent;  // z → the decoder's h_0
-  nn::GRUCell<T> decoder;     // "decoder.weight_ih", …
+  nn::GRUCell<T> decoder;     // "decoder.weight_ih", …: its input [y_{t−1}] or [y_{t−1}, c]
   nn::Linear<T> readout;      // h_t → y_t
 
   // The second decoder of config.dual_decoder: "second.from_latent.weight", …; its form is
   // residual when the first's is not.
   struct SecondDecoder {
     SecondDecoder(const ModelConfig& c, std::mt19937_64& rng)
-        : from_latent(c.latent + c.actions, c.hidden, rng), decoder(c.dims, c.hidden, rng), readout(c.hidden, c.dims, rng) {}
+        : from_latent(c.latent + c.actions, c.hidden, rng),
+          decoder(decoder_inputs(c), c.hidden, rng),
+          readout(c.hidden, c.dims, rng) {}
     nn::Linear<T> from_latent;
     nn::GRUCell<T> decoder;
     nn::Linear<T> readout;
@@ -162,11 +165,17 @@ class SequentialWAE : public nn::Module<T> {
     const bool teacher = mode.training && mode.teacher > 0;
     if (teacher && (!mode.masks || !target.is_live()))
       throw std::invalid_argument("model: scheduled sampling needs the masks' generator and the target");
+    const bool every_step = config.actions > 0 && config.condition_every_step;
+    const ad::Var<T> c = every_step ? ad::slice_cols(z, config.latent, config.actions) : ad::Var<T>{};
     if (config.fused && !teacher) {  // one tape node for the whole loop below (nn/gru_decoder.hpp): the same numbers
       const ad::Tape<T>& tape = z.tape();
-      return nn::gru_decoder(h, cell.weight_ih.var(tape), cell.weight_hh.var(tape), cell.bias_ih.var(tape),
-                             cell.bias_hh.var(tape), out.weight.var(tape), out.bias.var(tape), frames,
-                             residual);
+      ad::Var<T> w_ih = cell.weight_ih.var(tape), b_ih = cell.bias_ih.var(tape);
+      if (every_step) {  // [y, c] W_ihᵀ + b_ih = y W_yᵀ + (c W_cᵀ + b_ih): c's part is each clip's own bias
+        b_ih = ad::matmul_nt(c, ad::slice_cols(w_ih, config.dims, config.actions)) + b_ih;
+        w_ih = ad::slice_cols(w_ih, 0, config.dims);
+      }
+      return nn::gru_decoder(h, w_ih, cell.weight_hh.var(tape), b_ih, cell.bias_hh.var(tape), out.weight.var(tape),
+                             out.bias.var(tape), frames, residual);
     }
     ad::Var<T> y = z.tape().constant(ad::Tensor<T>::Zero(B, config.dims));
     std::vector<ad::Var<T>> ys;
@@ -174,7 +183,7 @@ class SequentialWAE : public nn::Module<T> {
     for (ad::Index t = 0; t < frames; ++t) {
       // input = y + m ⊙ (target_{t−1} − y), m ∈ {0, 1} a clip: the target's frame where m = 1
       if (teacher && t > 0) y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
-      h = cell.forward(y, h);
+      h = cell.forward(every_step ? ad::concat_cols(std::vector<ad::Var<T>>{y, c}) : y, h);
       y = residual ? out.forward(h) + y : out.forward(h);
       ys.push_back(y);
     }
@@ -192,6 +201,10 @@ class SequentialWAE : public nn::Module<T> {
   // same masks, and the masks are drawn in a fixed order (X's, then h_0's, then scheduled sampling's).
   // x is time-major (the clips, [T·B, D]) or one row a clip (h_0, [B, H]): either way its rows are
   // whole frames of the shard's clips.
+  static ad::Index decoder_inputs(const ModelConfig& c) {
+    return c.dims + (c.condition_every_step ? c.actions : 0);
+  }
+
   ad::Var<T> drop(ad::Var<T> x, const ForwardMode& mode) const {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");
@@ -299,6 +312,7 @@ ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCode
 template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
+  ad::Var<T> action_mmd;  // the MMD within each action [1, 1], with config.conditional_mmd
   // The terms below are the first decoder's, each recorded only when its weight is > 0 (position:
   // when a PositionLoss is given; adversarial: when a critic is).
   ad::Var<T> velocity, speed_match, accel_match, position, consistency, adversarial;  // [1, 1]
@@ -383,19 +397,17 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
   const ad::Var<T> code = model.decoder_input(l.z, context.labels);
   l.decoded = model.decode(code, frames, mode, target);
   const ad::Var<T> codes = shard.whole() ? l.z : all_codes(l.z, shard, gather);
+  l.mmd = mmd(codes, prior);
+  l.total = decoder_terms(l.decoded, l) + ad::scale(l.mmd, c.mmd_weight);
   if (c.conditional_mmd > 0) {
     if (c.actions == 0) throw std::invalid_argument("wae_loss: config.conditional_mmd > 0 needs a conditional model");
     const ad::Var<T> labels = context.batch_labels.is_live() ? context.batch_labels : context.labels;
     if (!labels.is_live() || labels.rows() != codes.rows())
       throw std::invalid_argument(fmt::format("wae_loss: config.conditional_mmd needs the labels of all {} codes",
                                               codes.rows()));
-    const ad::Var<T> scaled = ad::scale(labels, c.conditional_mmd);
-    l.mmd = mmd(ad::concat_cols(std::vector<ad::Var<T>>{codes, scaled}),
-                ad::concat_cols(std::vector<ad::Var<T>>{prior, scaled}));
-  } else {
-    l.mmd = mmd(codes, prior);
+    l.action_mmd = mmd_within_actions(codes, prior, labels.value());
+    l.total = l.total + ad::scale(l.action_mmd, c.conditional_mmd);
   }
-  l.total = decoder_terms(l.decoded, l) + ad::scale(l.mmd, c.mmd_weight);
   if (c.dual_decoder) {
     Losses<T> other;
     other.z = l.z;

@@ -48,6 +48,9 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
                                             c.frames, Critic<float>::kMinFrames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument("ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
+  if (c.condition_every_step && c.actions == 0)
+    throw std::invalid_argument("ModelConfig::condition_every_step = true: needs a model conditioned on the action, "
+                                "and ModelConfig::actions = 0");
   if (c.conditional_mmd > 0 && c.actions == 0)
     throw std::invalid_argument(fmt::format("ModelConfig::conditional_mmd = {}: needs a model conditioned on the action, "
                                             "and ModelConfig::actions = 0",
@@ -246,6 +249,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
+  out.action_mmd = value_of(l.action_mmd);
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
@@ -255,7 +259,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
                 config_.speed_match_weight * out.speed_match + config_.accel_match_weight * out.accel_match +
                 config_.position_weight * out.position + config_.latent_consistency * out.consistency +
-                config_.adversarial_weight * (out.adversarial + out.adversarial_samples) + double(parts[6]);
+                config_.adversarial_weight * (out.adversarial + out.adversarial_samples) + double(parts[6]) +
+                config_.conditional_mmd * out.action_mmd;
     out.exchange_seconds = ranks_.take_seconds();
   };
   if (!train) {

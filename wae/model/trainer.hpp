@@ -68,6 +68,7 @@ struct TrainOptions {
 
 struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
+  double action_mmd = 0;   // the MMD within each action, unweighted (0 when config.conditional_mmd is 0)
   double speed_match = 0;  // the speed-matching term, unweighted (0 when config.speed_match_weight is 0)
   double accel_match = 0;  // the acceleration-matching term, unweighted (0 when config.accel_match_weight is 0)
   double position = 0;     // the joint-position term, unweighted (0 when config.position_weight is 0)

@@ -81,6 +81,13 @@ TEST(ActionCondition, OneHotsFollowTheModelsOrderAndNameAnUnknownAction) {
   }
 }
 
+TEST(ActionCondition, InTurnCyclesThroughTheNames) {
+  EXPECT_EQ(wae::in_turn({"a", "b", "c"}, 7), (std::vector<std::string>{"a", "b", "c", "a", "b", "c", "a"}));
+  EXPECT_EQ(wae::in_turn({"a", "b"}, 1), std::vector<std::string>{"a"});
+  EXPECT_TRUE(wae::in_turn({"a"}, 0).empty());
+  EXPECT_TRUE(wae::in_turn({}, 3).empty());
+}
+
 TEST_F(Conditional, ClipsAreLabelledWithTheirSequencesAction) {
   const wae::ClipSampler sampler(data_->train, 10, 0);
   const std::vector<wae::Clip> clips = sampler.grid(10);

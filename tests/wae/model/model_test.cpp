@@ -80,6 +80,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.accel_match_weight = 0.75;
   c.actions = 15;
   c.conditional_mmd = 8;
+  c.condition_every_step = true;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
@@ -90,6 +91,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
+  EXPECT_TRUE(back.condition_every_step);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -165,11 +167,14 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithAccelMatch) { check_whole_model(2
 // decoders' h_0, also in the consistency term's second encoding (whose clips run in reverse order,
 // and so must their labels) and the second decoder. The labels are an input like the others here,
 // so that their gradient is checked too (in training they are constants).
-void check_conditional_model(bool fused, double conditional_mmd = 0) {
+// With `every_step`, the decoders' cells also read c at every frame (on the fused path, as each
+// clip's own input bias).
+void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_step = false) {
   std::mt19937_64 rng(5);
   wae::ModelConfig config = tiny(12, true, fused);
   config.actions = 4;
   config.conditional_mmd = conditional_mmd;
+  config.condition_every_step = every_step;
   config.latent_consistency = 0.7;
   config.dual_decoder = true;
   const ad::Index B = 3;
@@ -199,37 +204,64 @@ void check_conditional_model(bool fused, double conditional_mmd = 0) {
 TEST(Model, WholeLossGradientAgreesWithJetsConditional) { check_conditional_model(false); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedConditional) { check_conditional_model(true); }
 TEST(Model, WholeLossGradientAgreesWithJetsConditionalMmd) { check_conditional_model(true, 2.5); }
+TEST(Model, WholeLossGradientAgreesWithJetsConditionEveryStep) { check_conditional_model(false, 0, true); }
+TEST(Model, WholeLossGradientAgreesWithJetsFusedConditionEveryStep) { check_conditional_model(true, 2.5, true); }
 
-// The conditional MMD is the MMD of [z, s·c] against [z̃, s·c]. Codes that fill the prior as a whole
-// but hold the action (one action's codes shifted one way, the other's the other way) pass the
-// plain MMD far better than the conditional one; codes drawn alike for both actions pass both.
-TEST(Model, ConditionalMmdTellsCodesThatHoldTheAction) {
-  const ad::Index B = 40, Z = 3;
+// The MMD within each action, against the sum written out on four codes of two actions; codes that
+// fill the prior as a whole but hold the action (one action's codes shifted one way, the other's
+// the other way) pass the plain MMD far better than this one; codes drawn alike for both actions
+// pass both; wae_loss adds it with its weight.
+TEST(Model, ConditionalMmdIsTheMmdWithinEachAction) {
   std::mt19937_64 rng(9);
+  {
+    const ad::Index n = 4, Z = 2;
+    const M z = gaussian(n, Z, rng), p = gaussian(n, Z, rng);
+    M labels = M::Zero(n, 3);
+    labels(0, 0) = labels(1, 1) = labels(2, 0) = labels(3, 1) = 1;  // pairs (0, 2) and (1, 3)
+    const auto k = [&](const M& a, ad::Index i, const M& b, ad::Index j) {
+      double sum = 0;
+      for (double scale : wae::mmd_scales()) sum += 2 * Z * scale / (2 * Z * scale + (a.row(i) - b.row(j)).squaredNorm());
+      return sum;
+    };
+    double expected = 0;  // the ordered pairs (0, 2), (2, 0), (1, 3), (3, 1)
+    for (const auto& [i, j] : std::vector<std::pair<ad::Index, ad::Index>>{{0, 2}, {2, 0}, {1, 3}, {3, 1}})
+      expected += (k(z, i, z, j) + k(p, i, p, j) - 2 * k(z, i, p, j)) / 4;
+    ad::Tape<double> tape;
+    EXPECT_NEAR(wae::mmd_within_actions(tape.constant(z), tape.constant(p), labels).value()(0, 0), expected, 1e-12);
+    EXPECT_EQ(wae::mmd_within_actions(tape.constant(z), tape.constant(p), M(M::Identity(n, n))).value()(0, 0), 0)
+        << "no two clips of one action";
+  }
+  const ad::Index B = 40, Z = 3;
   M labels = M::Zero(B, 2);
   for (ad::Index b = 0; b < B; ++b) labels(b, b % 2) = 1;
   const M prior = gaussian(B, Z, rng), alike = gaussian(B, Z, rng);
   M apart = alike;
-  for (ad::Index b = 0; b < B; ++b) apart(b, 0) = (b % 2 ? 1.0 : -1.0) * std::abs(alike(b, 0));  // the sign is the action
+  for (ad::Index b = 0; b < B; ++b) apart(b, 0) = (b % 2 ? 1.0 : -1.0) * (1 + std::abs(alike(b, 0)));  // the sign is the action
   ad::Tape<double> tape;
   const auto plain = [&](const M& z) { return wae::mmd(tape.constant(z), tape.constant(prior)).value()(0, 0); };
-  const auto conditional = [&](const M& z, double s) {
-    M zc(B, Z + 2), pc(B, Z + 2);
-    zc << z, s * labels;
-    pc << prior, s * labels;
-    return wae::mmd(tape.constant(zc), tape.constant(pc)).value()(0, 0);
+  const auto within = [&](const M& z) {
+    return wae::mmd_within_actions(tape.constant(z), tape.constant(prior), labels).value()(0, 0);
   };
-  EXPECT_LT(conditional(alike, 4), 0.5 * conditional(apart, 4));
-  EXPECT_GT(conditional(apart, 4) - conditional(alike, 4), 2 * (plain(apart) - plain(alike)));
-  // wae_loss's MMD is that of the codes beside their scaled labels.
+  EXPECT_LT(within(alike), 0.25 * within(apart));
+  EXPECT_GT(within(apart) - within(alike), 2 * (plain(apart) - plain(alike)));
+  // wae_loss records it and adds it with its weight.
   wae::ModelConfig c = tiny(6, true, true);
-  c.actions = 2, c.conditional_mmd = 4;
-  wae::SequentialWAE<double> model(c, rng);
-  model.place_on(tape);
+  c.actions = 2;
   const M X = gaussian(6 * B, 6, rng);
-  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
-                               wae::LossContext<double>{nullptr, nullptr, tape.constant(labels), {}});
-  EXPECT_NEAR(l.mmd.value()(0, 0), conditional(l.z.value(), 4), 1e-12);
+  double totals[2];
+  for (double weight : {0.0, 4.0}) {
+    c.conditional_mmd = weight;
+    std::mt19937_64 init(3);
+    wae::SequentialWAE<double> model(c, init);
+    model.place_on(tape);
+    const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
+                                 wae::LossContext<double>{nullptr, nullptr, tape.constant(labels), {}});
+    totals[weight > 0] = l.total.value()(0, 0);
+    if (weight > 0) {
+      EXPECT_NEAR(l.action_mmd.value()(0, 0), within(l.z.value()), 1e-12);
+      EXPECT_NEAR(totals[1] - totals[0], weight * within(l.z.value()), 1e-10);
+    }
+  }
   // Without labels, or for a model without the condition, it is refused.
   c.actions = 0;
   wae::SequentialWAE<double> plain_model(c, rng);
@@ -248,6 +280,10 @@ TEST(Model, ConditionChangesCodesAndDecodingsAndIsRequired) {
   wae::SequentialWAE<float> model(c, rng);
   EXPECT_EQ(model.encoder.weight_ih.value.cols(), 6 + 3);
   EXPECT_EQ(model.from_latent.weight.value.cols(), 3 + 3);
+  EXPECT_EQ(model.decoder.weight_ih.value.cols(), 6);  // y_{t−1} alone
+  c.condition_every_step = true;
+  EXPECT_EQ(wae::SequentialWAE<float>(c, rng).decoder.weight_ih.value.cols(), 6 + 3);  // [y_{t−1}, c]
+  c.condition_every_step = false;
   ad::Tape<float> tape;
   model.place_on(tape);
   const ad::Var<float> X = tape.constant(gaussian(5 * 2, 6, rng).cast<float>());
@@ -499,7 +535,8 @@ namespace {
 
 // The fused GRU ops give the composed reference's loss and gradients to float rounding; with
 // `threads` 2 and a batch of 20 the fused ops run their batch in two parts.
-void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0, long hidden = 5) {
+// With `actions` > 0 a conditional model whose decoder reads c at every frame.
+void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 0, long hidden = 5, long actions = 0) {
   std::mt19937_64 rng(5);
   const ad::Index T = 20;
   EigenThreads guard(threads);
@@ -514,11 +551,16 @@ void expect_fused_equals_composed(bool residual, ad::Index B = 4, int threads = 
     std::mt19937_64 init(7);
     wae::ModelConfig c = tiny(T, residual, fused);
     c.hidden = hidden;
+    c.actions = actions, c.condition_every_step = actions > 0;
     wae::SequentialWAE<float> model(c, init);
     ad::Tape<float> tape;
     model.place_on(tape);
+    ad::Tensor<float> one_hots = ad::Tensor<float>::Zero(B, actions);
+    for (ad::Index b = 0; b < B && actions > 0; ++b) one_hots(b, b % actions) = 1;
+    wae::LossContext<float> context;
+    if (actions > 0) context.labels = tape.constant(one_hots);
     auto l = wae::wae_loss(model, tape.constant(X.cast<float>()), tape.constant(target.cast<float>()),
-                           tape.constant(prior.cast<float>()), B);
+                           tape.constant(prior.cast<float>()), B, {}, {}, context);
     tape.backward(l.total);
     model.zero_grad();
     model.take_grads();
@@ -569,5 +611,7 @@ TEST(Model, FusedEqualsComposedResidual) { expect_fused_equals_composed(true); }
 // Two threads over H = 32 units: B = 20 is cut by units (10 rows a thread are too few), B = 40 by rows.
 TEST(Model, FusedEqualsComposedTwoThreadsByUnits) { expect_fused_equals_composed(true, 20, 2, 32); }
 TEST(Model, FusedEqualsComposedTwoThreadsByRows) { expect_fused_equals_composed(true, 40, 2, 32); }
+TEST(Model, FusedEqualsComposedConditionEveryStep) { expect_fused_equals_composed(true, 4, 0, 5, 3); }
+TEST(Model, FusedEqualsComposedConditionEveryStepTwoThreadsByRows) { expect_fused_equals_composed(true, 40, 2, 32, 3); }
 
 }  // namespace
