@@ -53,6 +53,7 @@ std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   std::vector<ExtraTerm> terms;
   if (c.speed_match_weight > 0) terms.push_back({"train_speed_match", &wae::StepLosses::speed_match});
   if (c.accel_match_weight > 0) terms.push_back({"train_accel_match", &wae::StepLosses::accel_match});
+  if (c.conditional_mmd > 0) terms.push_back({"train_mmd_within_actions", &wae::StepLosses::action_mmd});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
     terms.push_back({"train_adversarial", &wae::StepLosses::adversarial});
@@ -184,16 +185,19 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--conditional-mmd", a.config.conditional_mmd,
                  "with --conditional: the weight of the MMD within each action (pairs of one action only), so that "
                  "each action's codes fill the prior alone and the decoder must read the action from c "
-                 "(0: the MMD of all the codes alone)")
+                 "(0: the MMD of all the codes alone; without --conditional: 0)")
       ->check(at_least(0))->capture_default_str();
   cmd.add_flag("--condition-every-step,!--no-condition-every-step", a.config.condition_every_step,
                "with --conditional: the decoder reads the action's one-hot at every frame, beside its last output, "
-               "not only in its initial state")
+               "not only in its initial state (without --conditional: off)")
       ->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {
     if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0) a.config.adversarial_samples = false;
+    // The condition's two parts of the recipe go with it; asked for without it, the trainer refuses them.
+    if (!a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = false;
+    if (!a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = 0;
   });
 }
 
