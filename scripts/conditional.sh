@@ -27,9 +27,7 @@ done
 for model in conditional unconditional; do
   run=$([[ $model == conditional ]] && echo "$cond" || echo "$uncond")
   for action in ${ACTIONS:-waiting walking walkingdog}; do
-    # --test-subjects S6: the fitted Gaussian reads only training clips, and S5 has no waiting files,
-    # which sample would otherwise look for.
-    OMP_NUM_THREADS=1 "$bin" sample --data "$data" --action "$action" --count 16 --view --test-subjects S6 \
+    OMP_NUM_THREADS=1 "$bin" sample --data "$data" --action "$action" --count 16 --view \
       --checkpoint "$run/best.safetensors" \
       --out "$out/samples_${model}_$action" > "$out/samples_${model}_$action.txt" 2>&1
   done
