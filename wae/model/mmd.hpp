@@ -87,9 +87,13 @@ ad::Var<T> mmd_within_actions(ad::Var<T> z, ad::Var<T> p, const ad::Tensor<T>& l
   const ad::Index n = z.rows();
   if (labels.rows() != n)
     throw std::invalid_argument(fmt::format("mmd_within_actions: labels {} for {} codes", ad::shape_str(labels), n));
-  ad::Tensor<T> same = labels * labels.transpose();
-  same.diagonal().setZero();
-  const double pairs = double((same.array() > T(0.5)).count());
+  // [c_i = c_j] for i ≠ j: an indicator, 0 or 1, and a constant whatever the scalar type (the
+  // product c_i·c_j would carry a Jet's derivatives of the labels, which the tape does not).
+  ad::Tensor<T> same = ad::Tensor<T>::Zero(n, n);
+  double pairs = 0;
+  for (ad::Index i = 0; i < n; ++i)
+    for (ad::Index j = 0; j < n; ++j)
+      if (i != j && labels.row(i).cwiseProduct(labels.row(j)).sum() > T(0.5)) same(i, j) = T(1), ++pairs;
   const double w = pairs > 0 ? 1.0 / pairs : 0.0;
   return detail::weighted_mmd<T>(z, p, same, same, w, 2 * w);
 }

@@ -190,6 +190,11 @@ class SequentialWAE : public nn::Module<T> {
     return ad::concat_rows(ys);
   }
 
+  // The decoders' cell input: y_{t−1}, and c beside it with config.condition_every_step.
+  static ad::Index decoder_inputs(const ModelConfig& c) {
+    return c.dims + (c.condition_every_step ? c.actions : 0);
+  }
+
   // Where dropout goes: where each recurrence takes its input as one tensor. On the clip X, every
   // joint angle of every frame, before the encoder: it must then infer the motion from partial
   // poses (a denoising autoencoder's task) rather than key on exact values of the training people.
@@ -201,10 +206,6 @@ class SequentialWAE : public nn::Module<T> {
   // same masks, and the masks are drawn in a fixed order (X's, then h_0's, then scheduled sampling's).
   // x is time-major (the clips, [T·B, D]) or one row a clip (h_0, [B, H]): either way its rows are
   // whole frames of the shard's clips.
-  static ad::Index decoder_inputs(const ModelConfig& c) {
-    return c.dims + (c.condition_every_step ? c.actions : 0);
-  }
-
   ad::Var<T> drop(ad::Var<T> x, const ForwardMode& mode) const {
     if (!mode.training || config.dropout == 0) return x;
     if (!mode.masks) throw std::invalid_argument("model: a training pass with dropout needs the masks' generator");

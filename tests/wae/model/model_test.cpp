@@ -180,7 +180,7 @@ void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
   M labels = M::Zero(B, 4);
-  labels(0, 2) = labels(1, 0) = labels(2, 3) = 1;
+  labels(0, 2) = labels(1, 2) = labels(2, 3) = 1;  // clips 0 and 1 share an action: a pair of the MMD within actions
   std::vector<M> inputs = {gaussian(12 * B, 6, rng), gaussian(12 * B, 6, rng), gaussian(B, 3, rng), labels};
   for (auto& [name, p] : reference.parameters()) inputs.push_back(p->value);
   auto f = [config, B](auto& tape, const auto& x) {
@@ -199,6 +199,15 @@ void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_
   const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
   EXPECT_TRUE(r.ok()) << r.summary();
   EXPECT_TRUE(r.ops.count("concat_cols"));
+  if (conditional_mmd > 0) {  // the check covers the MMD within actions only if a pair counts in it
+    ad::Tape<double> tape;
+    reference.place_on(tape);
+    wae::LossContext<double> context;
+    context.labels = tape.constant(labels);
+    const auto l = wae::wae_loss(reference, tape.constant(inputs[0]), tape.constant(inputs[1]),
+                                 tape.constant(inputs[2]), B, {}, {}, context);
+    EXPECT_GT(std::abs(l.action_mmd.value()(0, 0)), 1e-6);
+  }
 }
 
 TEST(Model, WholeLossGradientAgreesWithJetsConditional) { check_conditional_model(false); }
