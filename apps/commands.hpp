@@ -28,8 +28,8 @@ struct TrainArgs {
   // from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on reconstructions
   // and prior samples (issue 28's rounds 3 and 4), and the speed-matching term at 5 (round 6). (The
   // acceleration-matching term is not in it: at the full budget it made S6's samples too smooth,
-  // round 7.) With --conditional, the decoder reads the action at every step and the MMD within
-  // each action weighs 1 (issue 29's ablation); without it, both are off.
+  // round 7.) With --conditional on the command line, the decoder reads the action at every step
+  // and the MMD within each action weighs 1 (issue 29's ablation; add_train_options sets them).
   // Those three stay 0 in the library's ModelConfig for now: the position term needs the training
   // data's statistics and the critic its own optimizer, which only a Trainer holds. --actions
   // walking, --no-mirror, --no-residual, --position-weight 0, --adversarial-weight 0 and
@@ -41,8 +41,6 @@ struct TrainArgs {
     config.adversarial_weight = 0.1;
     config.adversarial_samples = true;
     config.speed_match_weight = 5;
-    config.condition_every_step = true;
-    config.conditional_mmd = 1;
   }
   DataOptions data;
   wae::ModelConfig config;

@@ -185,19 +185,19 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.add_option("--conditional-mmd", a.config.conditional_mmd,
                  "with --conditional: the weight of the MMD within each action (pairs of one action only), so that "
                  "each action's codes fill the prior alone and the decoder must read the action from c "
-                 "(0: the MMD of all the codes alone; without --conditional: 0)")
+                 "(0: the MMD of all the codes alone; with --conditional the default is 1)")
       ->check(at_least(0))->capture_default_str();
   cmd.add_flag("--condition-every-step,!--no-condition-every-step", a.config.condition_every_step,
                "with --conditional: the decoder reads the action's one-hot at every frame, beside its last output, "
-               "not only in its initial state (without --conditional: off)")
+               "not only in its initial state (on by default with --conditional)")
       ->capture_default_str();
   cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {
     if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0) a.config.adversarial_samples = false;
-    // The condition's two parts of the recipe go with it; asked for without it, the trainer refuses them.
-    if (!a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = false;
-    if (!a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = 0;
+    // The condition's two parts of the recipe come with it; asked for without it, the trainer refuses them.
+    if (a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = true;
+    if (a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = 1;
   });
 }
 
