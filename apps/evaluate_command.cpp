@@ -134,6 +134,9 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
       ->check(CLI::ExistingFile);
   cmd.add_option("--repetitions", a.repetitions, "repetitions of the recognizer's measures")
       ->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd.add_option("--temperature", a.temperature,
+                 "the spread of every draw of codes (prior samples, fitted codes, each action's samples), as sample's")
+      ->check(more_than(0))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
 
@@ -144,6 +147,7 @@ int run_evaluate(const EvaluateArgs& a) {
   const std::string actions = a.data.actions.empty() ? fmt::format("{}", fmt::join(data.actions, ",")) : a.data.actions;
   wae::EvaluationOptions o;
   o.seed = a.seed, o.samples = a.samples, o.nearest_stride = a.nearest_stride, o.max_clips = a.max_clips;
+  o.temperature = a.temperature;
   // The recognizer is read first, so that a wrong file stops the command before the long part.
   std::optional<wae::TrainedRecognizer> recognizer;
   if (!a.recognizer.empty()) recognizer = wae::load_recognizer(a.recognizer);
@@ -151,7 +155,7 @@ int run_evaluate(const EvaluateArgs& a) {
   std::optional<wae::ActionEvaluation> by_action;
   if (recognizer) {
     wae::ActionEvaluationOptions ao;
-    ao.seed = a.seed, ao.repetitions = a.repetitions;
+    ao.seed = a.seed, ao.repetitions = a.repetitions, ao.temperature = a.temperature;
     by_action = wae::evaluate_actions(m, *recognizer, data, ao);
   }
 
@@ -161,7 +165,8 @@ int run_evaluate(const EvaluateArgs& a) {
             {"test_subjects", a.data.test},
             {"actions", actions},
             {"nearest_stride", a.nearest_stride},
-            {"samples", a.samples}});
+            {"samples", a.samples},
+            {"temperature", a.temperature}});
   if (by_action) {
     j["recognized"] = wae::to_json(*by_action);
     j["recognized"]["recognizer"] = a.recognizer;

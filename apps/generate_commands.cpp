@@ -165,7 +165,7 @@ int run_sample(const GenerateArgs& a) {
     if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
       throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which is conditioned on: {}",
                                                         a.action, a.checkpoint, fmt::join(m.actions, ", ")));
-    codes = wae::prior_samples(a.count, m.config.latent, rng);
+    codes = wae::prior_samples(a.count, m.config.latent, rng, a.temperature);
     if (m.conditional())
       fmt::print("prior draws decoded under the condition {}\n",
                  a.action.empty() ? fmt::format("of each of the {} actions in turn", m.actions.size()) : a.action);
@@ -177,7 +177,7 @@ int run_sample(const GenerateArgs& a) {
     only.actions = a.action;
     const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, DataParts::training, m.mirrored);
     const wae::ActionCodes fitted = wae::fit_action_codes(m, data.train, kActionCodeStride);
-    codes = fitted.sample(a.action, a.count, rng);
+    codes = fitted.sample(a.action, a.count, rng, a.temperature);
     fmt::print("{}: a Gaussian fitted to the codes of {} training clips of {}\n", a.action, fitted.clips.front(),
                a.data.subjects);
   }

@@ -57,6 +57,10 @@ int main(int argc, char** argv) {
   sample_cmd->add_option("--action", sample.action,
                          "samples of one action: draws of a Gaussian fitted to the codes of its training clips (read "
                          "from --data)");
+  sample_cmd->add_option("--temperature", sample.temperature,
+                         "the spread of the draws: N(0, t² I) (and the fitted Gaussian's about its mean, t² Σ); below 1, "
+                         "fewer unusual samples for less variety")
+      ->check(app::more_than(0))->capture_default_str();
   app::add_data_options(*sample_cmd, sample.data);
 
   reconstruct.count = 4;

@@ -303,7 +303,22 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
           " --out " + out + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("samples of each action (the condition)"), std::string::npos) << r.output;
-  EXPECT_EQ(last_line_json(r.output).at("recognized").at("samples_from"), "prior draws under the action's label");
+  const nlohmann::json warm = last_line_json(r.output).at("recognized");
+  EXPECT_EQ(warm.at("samples_from"), "prior draws under the action's label");
+  // --temperature draws nearer the middle: the same draws at 0.001 vary about 1000 times less
+  // within an action (multimodality); across actions (diversity) the labels still part them.
+  r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --temperature 0.001 --recognizer " + out +
+          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() +
+          " --out " + out + "/eval-cool");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json cool = last_line_json(r.output).at("recognized");
+  EXPECT_EQ(cool.at("temperature"), 0.001);
+  const auto mean = [](const nlohmann::json& j, const char* measure) { return j.at("samples").at(measure).at("mean").get<double>(); };
+  EXPECT_LT(mean(cool, "multimodality"), 0.01 * mean(warm, "multimodality"));
+  EXPECT_LT(mean(cool, "diversity"), mean(warm, "diversity"));
+  r = run("sample --temperature 0 --checkpoint " + out + "/final.safetensors --out " + out + "/cold");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--temperature: must be more than 0, not 0"), std::string::npos) << r.output;
   std::string one_action = train_args(root_ + "/one-action", 2) + " --conditional";
   one_action.replace(one_action.find("walking,greeting"), std::string("walking,greeting").size(), "walking");
   r = run(one_action);

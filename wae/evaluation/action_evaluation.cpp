@@ -83,6 +83,7 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
   const ActionCodes codes = fit_action_codes(m, data.train, o.stride);
   ActionEvaluation e;
   e.conditional = m.conditional();
+  e.temperature = o.temperature;
   std::vector<std::vector<Frames>> held_out;  // [action] the held-out grid clips, the recognizer's units
   for (const std::string& action : recognizer.actions) {
     if (std::find(codes.actions.begin(), codes.actions.end(), action) == codes.actions.end()) continue;
@@ -127,8 +128,8 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
       for (long k = 0; k < o.per_action; ++k) real_clips.push_back(held_out[a][pick(rng)]);
       // A conditional model's answer: prior draws under the action's label; another's: draws of
       // the Gaussian fitted to the action's training codes.
-      const ad::Tensor<float> z = m.conditional() ? prior_samples(o.per_action, m.config.latent, rng)
-                                                  : codes.sample(e.actions[a], o.per_action, rng);
+      const ad::Tensor<float> z = m.conditional() ? prior_samples(o.per_action, m.config.latent, rng, o.temperature)
+                                                  : codes.sample(e.actions[a], o.per_action, rng, o.temperature);
       for (Frames& c : m.decode_normalized(z, m.labels(std::vector<std::string>(size_t(o.per_action), e.actions[a]))))
         sample_clips.push_back(recognizer.stats.normalize(m.stats.unnormalize(c)));
     }
@@ -139,7 +140,7 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
     std::vector<std::string> asked_actions;
     for (int a = 0; a < A; ++a) asked_actions.insert(asked_actions.end(), size_t(o.per_action), e.actions[a]);
     const std::vector<Frames> prior_clips = for_recognizer(
-        m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng), m.labels(asked_actions)), m.stats,
+        m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng, o.temperature), m.labels(asked_actions)), m.stats,
         recognizer.stats);
     measure(prior, recognizer, prior_clips, {}, label_of, training_features, o, rng);
   }
@@ -159,7 +160,7 @@ nlohmann::json to_json(const ActionEvaluation& e) {
   };
   nlohmann::json recall = nlohmann::json::object();
   for (std::size_t a = 0; a < e.real_recall.size(); ++a) recall[e.actions[a]] = number(e.real_recall[a]);
-  return {{"actions", e.actions}, {"training_clips", e.training_clips},
+  return {{"actions", e.actions}, {"training_clips", e.training_clips}, {"temperature", e.temperature},
           {"samples_from", e.conditional ? "prior draws under the action's label" : "a Gaussian fitted to the action's codes"}, {"real_held_out", scores(e.real)},
           {"real_held_out_recall", recall},
           {"samples", scores(e.samples)}, {"prior", scores(e.prior)}};

@@ -37,6 +37,7 @@ struct ActionEvaluationOptions {
   long diversity_pairs = 200;    // ACTOR's S_d
   long multimodality_pairs = 20; // ACTOR's S_l
   int stride = 25;               // training clips (codes fitted, real features) start every this many frames
+  double temperature = 1;        // of every draw of codes, the prior's and the fitted Gaussians' (prior_samples)
 };
 
 struct ActionScores {
@@ -49,6 +50,7 @@ struct ActionEvaluation {
   long training_clips = 0;           // real training clips whose features FID compares with
   std::vector<double> real_recall;   // the recognizer's recall of each action on every held-out clip
   bool conditional = false;          // the samples come from the condition, not from fitted codes
+  double temperature = 1;            // the draws' (ActionEvaluationOptions::temperature)
   ActionScores real, samples, prior;
 };
 

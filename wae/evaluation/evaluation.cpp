@@ -197,7 +197,7 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   // (by take: every subject's <action>_1 against its <action>_2, so the halves share people but no
   // frame, whichever files are missing), each side thinned to the same n so that the two compare.
   const std::vector<Frames> samples =
-      m.decode_normalized(prior_samples(o.samples, m.config.latent, rng), labels_in_turn(o.samples));
+      m.decode_normalized(prior_samples(o.samples, m.config.latent, rng, o.temperature), labels_in_turn(o.samples));
   e.real_diversity = diversity(real);
   const ClipSampler train(people, T, 0);
   std::vector<Frames> training_clips, halves[2];
@@ -216,7 +216,7 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   if (long(fit_clips.size()) > m.config.latent) {
     const CodeDensity density =
         fit_code_density(m.encode(fit_clips, m.labels(spread(training_actions, o.max_fitted_clips))));
-    fitted = m.decode_normalized(density.sample(o.samples, rng), labels_in_turn(o.samples));
+    fitted = m.decode_normalized(density.sample(o.samples, rng, o.temperature), labels_in_turn(o.samples));
     e.fitted_code_mmd = code_mmd(z, density.sample(long(clips.size()), rng));
   }
   // PCA's own samples: a Gaussian over its codes, the linear model's counterpart of the prior.

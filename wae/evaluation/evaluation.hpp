@@ -29,6 +29,7 @@ namespace wae {
 struct EvaluationOptions {
   std::uint64_t seed = 1;   // prior samples, C2ST folds
   long samples = 256;       // prior samples for diversity, the C2ST and the Fréchet distance
+  double temperature = 1;   // of those samples and of the fitted codes' (prior_samples: N(0, t² I))
   int nearest_stride = 1;   // the nearest-clip search's grid (1: every start)
   size_t max_clips = 0;     // held-out clips scored, evenly spread (0: every clip on the T-frame grid)
   int pca_stride = 10;      // PCA is fitted on the training clips starting every pca_stride frames …

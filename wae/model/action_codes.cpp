@@ -7,12 +7,12 @@
 
 namespace wae {
 
-ad::Tensor<float> ActionCodes::sample(const std::string& action, long n, std::mt19937_64& rng) const {
+ad::Tensor<float> ActionCodes::sample(const std::string& action, long n, std::mt19937_64& rng, double temperature) const {
   const auto it = std::find(actions.begin(), actions.end(), action);
   if (it == actions.end())
     throw std::invalid_argument(fmt::format("no codes of action '{}'; the model's training clips give: {}", action,
                                             fmt::join(actions, ", ")));
-  return densities[std::size_t(it - actions.begin())].sample(n, rng);
+  return densities[std::size_t(it - actions.begin())].sample(n, rng, temperature);
 }
 
 ActionCodes fit_action_codes(const TrainedModel& m, const std::vector<Sequence>& training, int stride) {

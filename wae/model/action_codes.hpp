@@ -22,8 +22,9 @@ struct ActionCodes {
   std::vector<CodeDensity> densities;
   std::vector<long> clips;  // how many clips each density was fitted on
 
-  // [n, Z]; throws listing the fitted actions when `action` is not among them.
-  ad::Tensor<float> sample(const std::string& action, long n, std::mt19937_64& rng) const;
+  // [n, Z] (at a temperature, as CodeDensity::sample); throws listing the fitted actions when
+  // `action` is not among them.
+  ad::Tensor<float> sample(const std::string& action, long n, std::mt19937_64& rng, double temperature = 1) const;
 };
 
 // Encodes the clips of T frames starting every `stride` frames of each of the model's actions in

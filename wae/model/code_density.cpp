@@ -9,8 +9,8 @@
 
 namespace wae {
 
-ad::Tensor<float> CodeDensity::sample(long n, std::mt19937_64& rng) const {
-  const Eigen::MatrixXd eps = prior_samples(n, mean.cols(), rng).cast<double>();
+ad::Tensor<float> CodeDensity::sample(long n, std::mt19937_64& rng, double temperature) const {
+  const Eigen::MatrixXd eps = prior_samples(n, mean.cols(), rng, temperature).cast<double>();
   // Rows: z = μ + ε Lᵀ has covariance L Lᵀ = Σ.
   return ((eps * lower.transpose()).rowwise() + mean).cast<float>();
 }

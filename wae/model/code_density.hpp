@@ -20,8 +20,8 @@ struct CodeDensity {
   Eigen::RowVectorXd mean;  // [1, Z]
   Eigen::MatrixXd lower;    // [Z, Z]: the covariance's Cholesky factor L (Σ = L Lᵀ)
 
-  // [n, Z] draws μ + L ε, ε ~ N(0, I) drawn as wae::prior_samples draws it
-  ad::Tensor<float> sample(long n, std::mt19937_64& rng) const;
+  // [n, Z] draws μ + L ε, ε ~ N(0, t² I) drawn as wae::prior_samples draws it (t: its temperature)
+  ad::Tensor<float> sample(long n, std::mt19937_64& rng, double temperature = 1) const;
 };
 
 // The mean and covariance (divided by N − 1) of codes [N, Z], N > Z. A ridge of 1e-6 of the

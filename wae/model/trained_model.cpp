@@ -130,9 +130,11 @@ std::vector<Frames> TrainedModel::decode(const ad::Tensor<float>& z, const ad::T
   return motions;
 }
 
-ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng) {
+ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng, double temperature) {
+  if (!(std::isfinite(temperature) && temperature > 0))
+    throw std::invalid_argument(fmt::format("prior_samples: temperature {} is not a positive number", temperature));
   ad::Tensor<float> z(n, latent);
-  for (ad::Index k = 0; k < z.size(); ++k) z.data()[k] = float(ad::standard_normal(rng));
+  for (ad::Index k = 0; k < z.size(); ++k) z.data()[k] = float(temperature * ad::standard_normal(rng));
   return z;
 }
 

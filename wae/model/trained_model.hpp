@@ -48,8 +48,10 @@ struct TrainedModel {
 // naming the file and the field when the metadata is missing or malformed.
 TrainedModel load_trained_model(const std::string& path);
 
-// [n, Z] draws of N(0, I)
-ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng);
+// [n, Z] draws of N(0, t² I): the prior at t = 1. A temperature t < 1 keeps the draws nearer the
+// middle of the manifold, where more codes were trained (Kingma & Dhariwal's "temperature"): fewer
+// unusual samples for less variety. The same rng gives the same draws scaled by t.
+ad::Tensor<float> prior_samples(long n, long latent, std::mt19937_64& rng, double temperature = 1);
 
 // z_a + α(z_b − z_a), and the great-circle path between them (norms interpolated linearly)
 Eigen::RowVectorXf lerp(const Eigen::RowVectorXf& a, const Eigen::RowVectorXf& b, double alpha);

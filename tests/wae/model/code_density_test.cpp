@@ -1,5 +1,6 @@
 // The Gaussian fitted to codes: it recovers a known mean and covariance from draws of them, its own
-// draws have the moments it was fitted to, and too few or non-finite codes are refused.
+// draws have the moments it was fitted to, a temperature scales draws about their mean, and too few
+// or non-finite codes are refused.
 
 #include <gtest/gtest.h>
 
@@ -46,6 +47,19 @@ TEST(CodeDensity, DrawsHaveTheFittedMoments) {
   const Eigen::MatrixXd z = truth.sample(kN, rng).cast<double>();
   EXPECT_LT((z.colwise().mean() - truth.mean).cwiseAbs().maxCoeff(), 5 * 1.6 / std::sqrt(double(kN)));
   EXPECT_LT((covariance(z) - truth.lower * truth.lower.transpose()).cwiseAbs().maxCoeff(), 0.15);
+}
+
+// At temperature t, the same rng's draws lie t times as far from the mean: the prior's from 0, the
+// fitted density's from μ (covariance t² Σ); a temperature that is not a positive number is refused.
+TEST(CodeDensity, ATemperatureScalesTheDrawsAboutTheirMean) {
+  std::mt19937_64 a(7), b(7);
+  const ad::Tensor<float> z = wae::prior_samples(50, 3, a), cooler = wae::prior_samples(50, 3, b, 0.25);
+  EXPECT_LT((cooler - 0.25f * z).cwiseAbs().maxCoeff(), 1e-6f);
+  const wae::CodeDensity d = known();
+  std::mt19937_64 c(8), e(8);
+  const Eigen::MatrixXd full = d.sample(50, c).cast<double>(), half = d.sample(50, e, 0.5).cast<double>();
+  EXPECT_LT(((half.rowwise() - d.mean) - 0.5 * (full.rowwise() - d.mean)).cwiseAbs().maxCoeff(), 1e-5);
+  for (double bad : {0.0, -1.0, std::nan(""), double(INFINITY)}) EXPECT_THROW(wae::prior_samples(2, 3, a, bad), std::invalid_argument);
 }
 
 TEST(CodeDensity, AConstantDimStillFits) {
