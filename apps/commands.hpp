@@ -23,30 +23,16 @@ void set_threads(int threads);
 void add_model_options(CLI::App& command, wae::ModelConfig& config);
 
 struct TrainArgs {
-  // train's defaults are the final recipe of docs/results.md (chosen on S6): every action in one
-  // manifold with the mirror images (issue 11's ablation), the model's sizes and residual decoder
-  // from wae::ModelConfig, the joint-position term at 5 and the critic at 0.1 on reconstructions
-  // and prior samples (issue 28's rounds 3 and 4), and the speed-matching term at 5 (round 6). (The
-  // acceleration-matching term is not in it: at the full budget it made S6's samples too smooth,
-  // round 7.) With --conditional on the command line, the decoder reads the action at every step
-  // and the MMD within each action weighs 1 (issue 29's ablation; add_train_options sets them).
-  // Those three stay 0 in the library's ModelConfig for now: the position term needs the training
-  // data's statistics and the critic its own optimizer, which only a Trainer holds. --actions
-  // walking, --no-mirror, --no-residual, --position-weight 0, --adversarial-weight 0 and
-  // --speed-match 0 give the seed's recipe back.
-  TrainArgs() {
-    data.actions = "all";
-    data.mirror = true;
-    config.position_weight = 5;
-    config.adversarial_weight = 0.1;
-    config.adversarial_samples = true;
-    config.speed_match_weight = 5;
-  }
+  // train's defaults are the library's final recipe (wae/model/recipe.hpp, docs/results.md);
+  // --actions walking, --no-mirror, --no-residual, --position-weight 0, --adversarial-weight 0 and
+  // --speed-match 0 give the seed's recipe back. With --conditional, add_train_options takes the
+  // recipe's condition_every_step and conditional_mmd unless they are given.
+  TrainArgs();
   DataOptions data;
   wae::ModelConfig config;
   wae::TrainOptions options;
   std::string out = "out/train";
-  long steps = 30000;  // the final model's: under an hour on one thread, the other core busy (docs/results.md)
+  long steps = 0;  // the recipe's
   std::string init, resume;
   long checkpoint_every = 1000;
   long log_every = 100;
@@ -186,6 +172,7 @@ struct DemoArgs {
   long steps = 1500;
   long hidden = 256;
   std::uint64_t seed = 1;
+  std::string synthetic;  // where the synthetic motions are written (empty: out/synthetic-data)
 };
 void add_demo_options(CLI::App& command, DemoArgs& args);
 int run_demo(const DemoArgs& args);

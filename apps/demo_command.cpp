@@ -15,6 +15,8 @@ void add_demo_options(CLI::App& cmd, DemoArgs& a) {
   cmd.add_option("--steps", a.steps, "training steps")->check(at_least(1))->capture_default_str();
   cmd.add_option("--hidden", a.hidden, "GRU units")->check(at_least(1))->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
+  cmd.add_option("--synthetic-dir", a.synthetic, "where the synthetic motions are written, or read if there (default: "
+                 "OUT/synthetic-data)");
 }
 
 int run_demo(const DemoArgs& a) {
@@ -29,7 +31,7 @@ int run_demo(const DemoArgs& a) {
   train.config.hidden = a.hidden;
   train.options.seed = a.seed;
   train.data.actions = "walking,greeting,sittingdown";
-  train.data.synthetic = dir("synthetic-data");
+  train.data.synthetic = a.synthetic.empty() ? dir("synthetic-data") : a.synthetic;
   if (int rc = run_train(train)) return rc;
   const std::string checkpoint = dir("train") + "/final.safetensors";
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "apps/commands.hpp"
 #include "apps/flag_names.hpp"
@@ -22,6 +23,7 @@
 #include "nn/checkpoint.hpp"
 #include "nn/distributed/communicator.hpp"
 #include "nn/io/folder_lock.hpp"
+#include "wae/model/recipe.hpp"
 #include "wae/model/run_folder.hpp"
 #include "wae/model/trainer.hpp"
 #include "wae/pictures/line_plot.hpp"
@@ -145,6 +147,14 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
 }
 
+TrainArgs::TrainArgs() {
+  const wae::Recipe recipe = wae::recipe();
+  data.actions = recipe.actions == wae::h36m_actions() ? "all" : fmt::format("{}", fmt::join(recipe.actions, ","));
+  data.mirror = recipe.mirror;
+  config = recipe.config;
+  steps = recipe.steps;
+}
+
 void add_train_options(CLI::App& cmd, TrainArgs& a) {
   add_data_options(cmd, a.data);
   add_model_options(cmd, a.config);
@@ -196,8 +206,9 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   cmd.parse_complete_callback([&a, &cmd] {
     if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0) a.config.adversarial_samples = false;
     // The condition's two parts of the recipe come with it; asked for without it, the trainer refuses them.
-    if (a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = true;
-    if (a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = 1;
+    const wae::Recipe recipe = wae::recipe();
+    if (a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = recipe.condition_every_step;
+    if (a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = recipe.conditional_mmd;
   });
 }
 

@@ -23,6 +23,7 @@
 #include "nn/checkpoint.hpp"
 #include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
+#include "wae/model/recipe.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/evaluation/euler_error.hpp"
 #include "wae/motion/synthetic_folder.hpp"
@@ -324,6 +325,22 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   r = run(one_action);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--conditional: a condition needs two actions or more"), std::string::npos) << r.output;
+}
+
+// demo builds its options without the parser: it must still train the library's recipe (a demo
+// stopped once on a default the parser alone corrected) and get through every stage.
+TEST_F(Commands, DemoTrainsTheRecipeAndRunsEveryStage) {
+  const std::string out = root_ + "/demo";
+  const Result r = run("demo --steps 4 --hidden 8 --synthetic-dir " + synthetic() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"train/final.safetensors", "sample/view.html", "reconstruct/view.html", "interpolate/view.html",
+                        "evaluate/evaluation.json"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  const wae::TrainedModel m = wae::load_trained_model(out + "/train/final.safetensors");
+  wae::ModelConfig expected = wae::recipe().config;
+  expected.hidden = 8;
+  EXPECT_EQ(wae::to_json(m.config), wae::to_json(expected));
+  EXPECT_EQ(m.mirrored, wae::recipe().mirror);
 }
 
 TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
