@@ -12,8 +12,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Core>
 #include <fmt/format.h>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
@@ -47,8 +47,7 @@ double peak_rss_mb() {
 // pass does two products per forward product (one for the input's gradient, one for the weight's),
 // so a step is three times the forward count.
 double step_flop(const wae::ModelConfig& c, long batch) {
-  const double B = double(batch), T = double(c.frames), D = double(c.dims), H = double(c.hidden),
-               Z = double(c.latent);
+  const double B = double(batch), T = double(c.frames), D = double(c.dims), H = double(c.hidden), Z = double(c.latent);
   const double gru = 2.0 * 3.0 * H * (D + H);
   const double forward = B * T * (2.0 * gru + 2.0 * H * D) + B * 2.0 * (2.0 * H * Z);
   return 3.0 * forward;
@@ -79,11 +78,18 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
   add_model_options(cmd, a.config);
   cmd.add_option("--batch", a.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
   cmd.add_option("--steps", a.steps, "timed training steps")->check(CLI::Range(1L, 1L << 20))->capture_default_str();
-  cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")->check(at_least(0))->capture_default_str();
-  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")->check(at_least(0))->capture_default_str();
-  cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")->check(CLI::Range(64L, 8192L))->capture_default_str();
+  cmd.add_option("--warmup", a.warmup, "untimed steps first (buffers grow to size)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: the default)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--gemm-size", a.gemm_size, "n of the n × n × n product that sets the ceiling")
+      ->check(CLI::Range(64L, 8192L))
+      ->capture_default_str();
   cmd.add_option("--kernel", a.kernel,
-                 "the float products' kernel: eigen (Eigen's gebp) or tile (ours, AVX-512; default: MWAE_KERNEL's, else tile where the build has AVX-512)")
+                 "the float products' kernel: eigen (Eigen's gebp) or tile (ours, AVX-512; default: MWAE_KERNEL's, "
+                 "else tile where the build has AVX-512)")
       ->check(CLI::IsMember({"eigen", "tile"}));
   cmd.add_option("--out", a.out, "output folder (bench.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
@@ -92,7 +98,8 @@ void add_bench_options(CLI::App& cmd, BenchArgs& a) {
                "time the model's inference instead: decoding 1,000 prior samples (sample), encoding and decoding 256 "
                "clips (reconstruct, evaluate), and iterations of predict's code fit (120 windows × 4 starts)");
   cmd.add_option("--fit-iterations", a.fit_iterations, "with --inference: timed iterations of the code fit")
-      ->check(CLI::Range(1L, 10000L))->capture_default_str();
+      ->check(CLI::Range(1L, 10000L))
+      ->capture_default_str();
 }
 
 namespace {
@@ -135,18 +142,22 @@ int run_inference_bench(const BenchArgs& a, const wae::MotionData& data, const w
   fit.iterations = int(a.fit_iterations);
   const double fit_s = median_seconds(1, [&] { wae::fit_codes(m, windows, seen, starts, fit); });
   const double per_iteration_ms = 1e3 * fit_s / double(a.fit_iterations);
-  fmt::print("{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n",
-             "decode 1000 codes, ms", 1e3 * decode_s, "encode and decode 256 clips, ms", 1e3 * reconstruct_s,
+  fmt::print("{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n{:<36}{:>12.1f}\n", "decode 1000 codes, ms",
+             1e3 * decode_s, "encode and decode 256 clips, ms", 1e3 * reconstruct_s,
              "code fit, ms an iteration (480 codes)", per_iteration_ms, "code fit, predict's 200 iterations, s",
              per_iteration_ms * 200 / 1e3);
-  const nlohmann::json j = {{"framework", "motion-wae"},  {"mode", "inference"},
-                            {"hidden", config.hidden},    {"latent", config.latent},
-                            {"frames", T},                {"dims", D},
+  const nlohmann::json j = {{"framework", "motion-wae"},
+                            {"mode", "inference"},
+                            {"hidden", config.hidden},
+                            {"latent", config.latent},
+                            {"frames", T},
+                            {"dims", D},
                             {"threads", Eigen::nbThreads()},
                             {"decode_1000_ms", 1e3 * decode_s},
                             {"reconstruct_256_ms", 1e3 * reconstruct_s},
                             {"fit_iteration_ms", per_iteration_ms},
-                            {"fit_codes", 480},           {"fit_iterations", a.fit_iterations}};
+                            {"fit_codes", 480},
+                            {"fit_iterations", a.fit_iterations}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "bench_inference.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
@@ -170,7 +181,8 @@ int run_bench(const BenchArgs& a) {
   wae::ModelConfig config = a.config;
   config.dims = data.stats.dims();
   if (a.inference) {
-    if (nn::launched_as_one_of_many()) throw std::runtime_error("bench --inference runs as one process, not under mpirun");
+    if (nn::launched_as_one_of_many())
+      throw std::runtime_error("bench --inference runs as one process, not under mpirun");
     return run_inference_bench(a, data, config);
   }
   wae::TrainOptions options;
@@ -181,10 +193,11 @@ int run_bench(const BenchArgs& a) {
   wae::Trainer trainer(config, options, data, ranks);
 
   if (ranks.is_root())
-    fmt::print("bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} process(es) × {} thread(s), {}, "
-               "kernel {}\n",
-               config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
-               ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU", kernel);
+    fmt::print(
+        "bench: training step of H {} Z {} T {} D {}, batch {}, {} parameters, {} process(es) × {} thread(s), {}, "
+        "kernel {}\n",
+        config.hidden, config.latent, config.frames, config.dims, a.batch, trainer.model().parameter_count(),
+        ranks.size(), Eigen::nbThreads(), config.fused ? "fused GRU" : "composed GRU", kernel);
   for (long s = 0; s < a.warmup; ++s) trainer.step();
   std::vector<double> ms, exchange_ms, forward_ms, backward_ms, update_ms;
   for (long s = 0; s < a.steps; ++s) {
@@ -209,47 +222,49 @@ int run_bench(const BenchArgs& a) {
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n",
              "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
              "peak resident MiB", rss, "GFLOP a step", flop / 1e9, "GFLOP/s", rate);
-  fmt::print("{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>11.0f}%\n",
-             fmt::format("FMA peak, {} thread(s)", peak.threads), peak.gflops,
-             fmt::format("FMA peak, 1 thread ({})", core.isa), core.gflops, "step, of the peak",
-             100.0 * rate / peak.gflops, fmt::format("GEMM {}³ GFLOP/s", a.gemm_size), ceiling,
-             "GEMM, of the peak", 100.0 * ceiling / peak.gflops, "step, of the GEMM", 100.0 * rate / ceiling);
+  fmt::print(
+      "{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>12.1f}\n{:<28}{:>11.0f}%\n{:<28}{:>11.0f}%\n",
+      fmt::format("FMA peak, {} thread(s)", peak.threads), peak.gflops,
+      fmt::format("FMA peak, 1 thread ({})", core.isa), core.gflops, "step, of the peak", 100.0 * rate / peak.gflops,
+      fmt::format("GEMM {}³ GFLOP/s", a.gemm_size), ceiling, "GEMM, of the peak", 100.0 * ceiling / peak.gflops,
+      "step, of the GEMM", 100.0 * rate / ceiling);
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n", "ms exchanging (median)",
              median(exchange_ms), "ms forward (median)", median(forward_ms), "ms backward (median)",
              median(backward_ms), "ms update (median)", median(update_ms));
 
-  const nlohmann::json j = {{"framework", "motion-wae"},
-                            {"hidden", config.hidden},
-                            {"latent", config.latent},
-                            {"frames", config.frames},
-                            {"dims", config.dims},
-                            {"batch", a.batch},
-                            {"parameters", trainer.model().parameter_count()},
-                            {"fused", config.fused},
-                            {"kernel", kernel},
-                            {"threads", Eigen::nbThreads()},
-                            {"processes", ranks.size()},
-                            {"exchange_ms_per_step_median", median(exchange_ms)},
-                            // the step's phases (wae::StepLosses): the rest of a step is drawing the batch
-                            {"phase_ms_median",
-                             {{"forward", median(forward_ms)}, {"backward", median(backward_ms)}, {"update", median(update_ms)}}},
-                            {"steps", a.steps},
-                            {"ms_per_step_median", step_ms},
-                            {"ms_per_step_min", *std::min_element(ms.begin(), ms.end())},
-                            {"ms_per_step", ms},
-                            {"peak_rss_mb", rss},
-                            {"gflop_per_step", flop / 1e9},
-                            {"gflops", rate},
-                            {"gemm_size", a.gemm_size},
-                            {"gemm_ceiling_gflops", ceiling},
-                            {"ceiling_fraction", rate / ceiling},
-                            // the machine's FMA peak on the products' threads and on one, and the
-                            // fractions of it the step and Eigen's square product reach
-                            {"peak_gflops", peak.gflops},
-                            {"peak_gflops_one_thread", core.gflops},
-                            {"peak_isa", core.isa},
-                            {"peak_fraction", rate / peak.gflops},
-                            {"gemm_peak_fraction", ceiling / peak.gflops}};
+  const nlohmann::json j = {
+      {"framework", "motion-wae"},
+      {"hidden", config.hidden},
+      {"latent", config.latent},
+      {"frames", config.frames},
+      {"dims", config.dims},
+      {"batch", a.batch},
+      {"parameters", trainer.model().parameter_count()},
+      {"fused", config.fused},
+      {"kernel", kernel},
+      {"threads", Eigen::nbThreads()},
+      {"processes", ranks.size()},
+      {"exchange_ms_per_step_median", median(exchange_ms)},
+      // the step's phases (wae::StepLosses): the rest of a step is drawing the batch
+      {"phase_ms_median",
+       {{"forward", median(forward_ms)}, {"backward", median(backward_ms)}, {"update", median(update_ms)}}},
+      {"steps", a.steps},
+      {"ms_per_step_median", step_ms},
+      {"ms_per_step_min", *std::min_element(ms.begin(), ms.end())},
+      {"ms_per_step", ms},
+      {"peak_rss_mb", rss},
+      {"gflop_per_step", flop / 1e9},
+      {"gflops", rate},
+      {"gemm_size", a.gemm_size},
+      {"gemm_ceiling_gflops", ceiling},
+      {"ceiling_fraction", rate / ceiling},
+      // the machine's FMA peak on the products' threads and on one, and the
+      // fractions of it the step and Eigen's square product reach
+      {"peak_gflops", peak.gflops},
+      {"peak_gflops_one_thread", core.gflops},
+      {"peak_isa", core.isa},
+      {"peak_fraction", rate / peak.gflops},
+      {"gemm_peak_fraction", ceiling / peak.gflops}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "bench.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");

@@ -46,18 +46,18 @@ int run_train(const TrainArgs& args);
 // sample, reconstruct, interpolate: a trained model and where its pictures and files go.
 struct GenerateArgs {
   GenerateArgs() { data.actions = ""; }  // the checkpoint's actions
-  DataOptions data;  // reconstruct and interpolate draw their clips from the test subjects
+  DataOptions data;                      // reconstruct and interpolate draw their clips from the test subjects
   std::string checkpoint;
   std::string out;
   std::uint64_t seed = 1;
-  long count = 16;      // sample: motions; reconstruct: clips
-  long steps = 7;       // interpolate: codes along the way, ends included
-  long every = 5;       // filmstrip: one figure each `every` frames
-  std::string clips;    // reconstruct/interpolate: "SEQUENCE:START,..." clips of the test part (default random)
+  long count = 16;    // sample: motions; reconstruct: clips
+  long steps = 7;     // interpolate: codes along the way, ends included
+  long every = 5;     // filmstrip: one figure each `every` frames
+  std::string clips;  // reconstruct/interpolate: "SEQUENCE:START,..." clips of the test part (default random)
   // analogy: A, B and C as SUBJECT/ACTION_TAKE:START (25 Hz frames)
   std::string analogy[3] = {"S1/walking_1:0", "S1/walkingdog_1:0", "S5/walking_1:0"};
-  bool view = false;    // write view.html, the browser viewer of the clips
-  std::string action;   // sample: draws of a Gaussian fitted to this action's training codes (wae/model/action_codes)
+  bool view = false;   // write view.html, the browser viewer of the clips
+  std::string action;  // sample: draws of a Gaussian fitted to this action's training codes (wae/model/action_codes)
   double temperature = 1;  // sample: the draws' spread (wae::prior_samples)
 };
 void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
@@ -76,13 +76,13 @@ struct EvaluateArgs {
   std::string checkpoint;
   std::string out = "out/evaluate";
   std::uint64_t seed = 1;
-  long samples = 256;  // prior samples for diversity, the C2ST and the Fréchet distance
+  long samples = 256;      // prior samples for diversity, the C2ST and the Fréchet distance
   int nearest_stride = 1;  // the nearest-clip search's grid (1: every start)
   size_t max_clips = 0;    // held-out clips scored (0: all)
   std::string recognizer;  // an action recognizer: also ACTOR's measures of each action's samples
   int repetitions = 20;    // of those measures (ACTOR's)
   double temperature = 1;  // of every draw of codes, as sample --temperature
-  bool json = false;   // print one JSON object as the last line of standard output
+  bool json = false;       // print one JSON object as the last line of standard output
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
 int run_evaluate(const EvaluateArgs& args);
@@ -97,7 +97,7 @@ struct PredictArgs {
   std::string checkpoint;
   std::string out = "out/predict";
   wae::PredictionOptions prediction;  // K, the starts, the fit and α (wae/evaluation/prediction.hpp)
-  long every = 5;      // filmstrip: one figure each `every` frames
+  long every = 5;                     // filmstrip: one figure each `every` frames
   bool json = false;
   bool view = false;
 };
@@ -111,14 +111,14 @@ struct RepairArgs {
   std::string checkpoint;
   std::string out;
   std::uint64_t seed = 1;
-  long count = 64;      // held-out clips
-  long starts = 4;      // the encoder's code and 3 prior draws a clip
+  long count = 64;  // held-out clips
+  long starts = 4;  // the encoder's code and 3 prior draws a clip
   wae::CodeFitOptions fit;
-  long every = 5;       // filmstrip: one figure each `every` frames
+  long every = 5;  // filmstrip: one figure each `every` frames
   bool json = false;
-  std::string joints;   // complete: missing joints ("legs", "arms" or names)
-  std::string gap;      // complete: missing frames "START,LENGTH"
-  long rounds = 0;      // complete: rounds of the autoencoder's fill before the fit
+  std::string joints;                    // complete: missing joints ("legs", "arms" or names)
+  std::string gap;                       // complete: missing frames "START,LENGTH"
+  long rounds = 0;                       // complete: rounds of the autoencoder's fill before the fit
   std::string sigmas = "0.1,0.3,0.5,1";  // denoise: the noise's standard deviations
   bool view = false;
 };
@@ -149,7 +149,7 @@ void add_tape_options(CLI::App& command, TapeArgs& args);
 int run_tape(const TapeArgs& args);
 
 struct BenchArgs {
-  DataOptions data;      // the clips stepped on (synthetic by default: the timing does not depend on them)
+  DataOptions data;  // the clips stepped on (synthetic by default: the timing does not depend on them)
   wae::ModelConfig config;
   long batch = 32;
   long steps = 20;

@@ -18,10 +18,12 @@ void add_data_options(CLI::App& cmd, DataOptions& o) {
   cmd.add_option("--validation-subjects", o.validation, "validation subjects (empty: none)")->capture_default_str();
   cmd.add_option("--test-subjects", o.test, "held-out subjects")->capture_default_str();
   cmd.add_option("--actions", o.actions,
-                 o.actions.empty() ? "actions, comma-separated, or all (the fifteen of Human3.6M); default: the checkpoint's"
-                                   : "actions, comma-separated, or all (the fifteen of Human3.6M)")
+                 o.actions.empty()
+                     ? "actions, comma-separated, or all (the fifteen of Human3.6M); default: the checkpoint's"
+                     : "actions, comma-separated, or all (the fifteen of Human3.6M)")
       ->capture_default_str();
-  cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")->capture_default_str();
+  cmd.add_option("--synthetic-dir", o.synthetic, "where the synthetic default is written (without --data)")
+      ->capture_default_str();
 }
 
 std::vector<std::string> parse_list(const std::string& list) {
@@ -84,8 +86,7 @@ wae::MotionData load_data(const DataOptions& o) {
 }
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
-                                     const std::vector<std::string>& trained_actions, DataParts parts,
-                                     bool mirror) {
+                                     const std::vector<std::string>& trained_actions, DataParts parts, bool mirror) {
   const std::string root = data_root(o);
   wae::MotionData d;
   d.split = split_of(o);
@@ -107,8 +108,10 @@ wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalizat
     const std::size_t loaded = train.size();
     for (std::string& c : wae::drop_copies(train, test)) d.dropped.push_back("training: " + c);
     if (loaded > 0 && train.empty())
-      throw std::runtime_error(fmt::format("{}: every training sequence of {} is a copy of a test one (--subjects {}, "
-                                           "--test-subjects {})", root, o.subjects, o.subjects, o.test));
+      throw std::runtime_error(
+          fmt::format("{}: every training sequence of {} is a copy of a test one (--subjects {}, "
+                      "--test-subjects {})",
+                      root, o.subjects, o.subjects, o.test));
     if (mirror) {
       const std::vector<wae::Sequence> images = wae::mirrored(train);
       train.insert(train.end(), images.begin(), images.end());
@@ -126,10 +129,13 @@ void print_data_notes(const wae::MotionData& data) {
   for (const std::string& m : data.missing) {
     const std::size_t slash = m.find('/');
     const std::string subject = m.substr(0, slash), action = slash == std::string::npos ? "" : m.substr(slash + 1);
-    if (by_subject.empty() || by_subject.back().first != subject) by_subject.push_back({subject, action});
-    else by_subject.back().second += ", " + action;
+    if (by_subject.empty() || by_subject.back().first != subject)
+      by_subject.push_back({subject, action});
+    else
+      by_subject.back().second += ", " + action;
   }
-  for (const auto& [subject, actions] : by_subject) fmt::print(stderr, "note: {} has no files for {}\n", subject, actions);
+  for (const auto& [subject, actions] : by_subject)
+    fmt::print(stderr, "note: {} has no files for {}\n", subject, actions);
   for (const std::string& d : data.dropped) fmt::print(stderr, "note: left out, a copy of a held-out file: {}\n", d);
 }
 

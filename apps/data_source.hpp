@@ -12,13 +12,13 @@
 namespace app {
 
 struct DataOptions {
-  std::string data;                           // a folder laid out S<n>/<action>_<k>.txt; empty: synthetic
+  std::string data;  // a folder laid out S<n>/<action>_<k>.txt; empty: synthetic
   // The library's split (wae::default_split: Martinez et al.'s with S6 held out for validation).
-  std::string subjects = wae::subject_list(wae::default_split().train);          // training subjects
+  std::string subjects = wae::subject_list(wae::default_split().train);         // training subjects
   std::string validation = wae::subject_list(wae::default_split().validation);  // best.safetensors, --patience
   std::string test = wae::subject_list(wae::default_split().test);              // held-out subjects
-  bool mirror = false;                        // train also on every sequence's mirror image
-  std::string actions = "walking";           // or "all"
+  bool mirror = false;                           // train also on every sequence's mirror image
+  std::string actions = "walking";               // or "all"
   std::string synthetic = "out/synthetic-data";  // where the synthetic default is written
 };
 
@@ -47,8 +47,8 @@ enum class DataParts { test, test_and_training, training };
 // read a checkpoint). With `mirror`, the training part also holds each sequence's mirror image, as
 // the model saw it.
 wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats,
-                                     const std::vector<std::string>& trained_actions,
-                                     DataParts parts = DataParts::test, bool mirror = false);
+                                     const std::vector<std::string>& trained_actions, DataParts parts = DataParts::test,
+                                     bool mirror = false);
 
 // On stderr, one "note:" line for each subject × action without files and each sequence left out as
 // a copy of a held-out one, so that a user sees what a run did not read.

@@ -15,7 +15,8 @@ void add_demo_options(CLI::App& cmd, DemoArgs& a) {
   cmd.add_option("--steps", a.steps, "training steps")->check(at_least(1))->capture_default_str();
   cmd.add_option("--hidden", a.hidden, "GRU units")->check(at_least(1))->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
-  cmd.add_option("--synthetic-dir", a.synthetic, "where the synthetic motions are written, or read if there (default: "
+  cmd.add_option("--synthetic-dir", a.synthetic,
+                 "where the synthetic motions are written, or read if there (default: "
                  "OUT/synthetic-data)");
 }
 
@@ -59,9 +60,11 @@ int run_demo(const DemoArgs& a) {
   e.out = dir("evaluate");
   e.seed = a.seed;
   if (int rc = run_evaluate(e)) return rc;
-  fmt::print("\nall files are under {}/: train/ (checkpoints, train_log.csv, loss.png), sample/, reconstruct/,\n"
-             "interpolate/ (BVH, 99-value text, filmstrip PNG and view.html each), evaluate/ (evaluation.json)\n"
-             "watch the samples move: open {} in a browser\n", a.out, file_url(dir("sample") + "/view.html"));
+  fmt::print(
+      "\nall files are under {}/: train/ (checkpoints, train_log.csv, loss.png), sample/, reconstruct/,\n"
+      "interpolate/ (BVH, 99-value text, filmstrip PNG and view.html each), evaluate/ (evaluation.json)\n"
+      "watch the samples move: open {} in a browser\n",
+      a.out, file_url(dir("sample") + "/view.html"));
   return 0;
 }
 

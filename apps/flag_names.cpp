@@ -22,13 +22,20 @@ std::string with_flags(const std::string& message) {
       flag.resize(flag.size() - std::string("-weight").size());
     const bool has_value = m[3].matched;
     const std::string value = m[4].str();
-    if (!has_value) out += flag;
-    else if (key == "dims") out += "the data's " + value + " dims";
-    else if (key == "momentum") out += "momentum " + value + " (no option: the optimizer's)";
-    else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples") out += value == "true" ? flag : "--no-" + flag.substr(2);
-    else if (key == "fused") out += flag + (value == "true" ? " 1" : " 0");
-    else if (key == "actions") out += value == "0" ? "--no-conditional" : "--conditional (" + value + " actions)";
-    else out += flag + " " + value;
+    if (!has_value)
+      out += flag;
+    else if (key == "dims")
+      out += "the data's " + value + " dims";
+    else if (key == "momentum")
+      out += "momentum " + value + " (no option: the optimizer's)";
+    else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples")
+      out += value == "true" ? flag : "--no-" + flag.substr(2);
+    else if (key == "fused")
+      out += flag + (value == "true" ? " 1" : " 0");
+    else if (key == "actions")
+      out += value == "0" ? "--no-conditional" : "--conditional (" + value + " actions)";
+    else
+      out += flag + " " + value;
   }
   out.append(from, message.cend());
   return out;

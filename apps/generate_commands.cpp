@@ -12,11 +12,11 @@
 #include "apps/commands.hpp"
 #include "wae/model/action_codes.hpp"
 #include "wae/model/action_condition.hpp"
-#include "wae/motion/bvh.hpp"
-#include "wae/pictures/filmstrip.hpp"
 #include "wae/model/trained_model.hpp"
+#include "wae/motion/bvh.hpp"
 #include "wae/motion/skeleton.hpp"
 #include "wae/motion/synthetic.hpp"
+#include "wae/pictures/filmstrip.hpp"
 
 namespace app {
 
@@ -51,7 +51,8 @@ void write_strip(const GenerateArgs& a, const std::string& file, const std::vect
     fmt::print("filmstrip   {}\n", path);
     return;
   }
-  wae::write_filmstrip(path, std::vector<wae::FilmstripRow>(rows.begin(), rows.begin() + long(std::min(fit, rows.size()))), o);
+  wae::write_filmstrip(
+      path, std::vector<wae::FilmstripRow>(rows.begin(), rows.begin() + long(std::min(fit, rows.size()))), o);
   fmt::print("filmstrip   {} (the first {} of {} rows: a picture holds at most {})\n", path, fit, total, fit);
 }
 
@@ -71,8 +72,8 @@ std::vector<wae::Clip> pick_clips(const GenerateArgs& a, const wae::ClipSampler&
       }
       if (c.sequence < 0 || c.sequence >= int(test.sequences().size()) || c.start < 0 ||
           c.start + test.frames() > test.sequences()[size_t(c.sequence)].frames.rows())
-        throw CLI::ValidationError("--clips", fmt::format("clip '{}' is outside the {} test sequences", item,
-                                                          test.sequences().size()));
+        throw CLI::ValidationError(
+            "--clips", fmt::format("clip '{}' is outside the {} test sequences", item, test.sequences().size()));
       clips.push_back(c);
     }
     return clips;
@@ -117,7 +118,8 @@ NamedClip named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const st
     start = std::stol(from, &used);
     if (used != from.size()) throw std::invalid_argument(spec);
   } catch (const std::exception&) {
-    throw CLI::ValidationError(option, fmt::format("'{}' is not SUBJECT/ACTION_TAKE:START, e.g. S1/walking_1:100", spec));
+    throw CLI::ValidationError(option,
+                               fmt::format("'{}' is not SUBJECT/ACTION_TAKE:START, e.g. S1/walking_1:100", spec));
   }
   std::vector<wae::Sequence> sequences;
   try {
@@ -133,7 +135,8 @@ NamedClip named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const st
                                                      spec, T, start, wae::sequence_name(s), s.frames.rows()));
     return {s.frames.middleRows(start, T), action};
   }
-  throw CLI::ValidationError(option, fmt::format("{}: no file S{}/{}_{} in {}", spec, subject, action, index, data_root(a.data)));
+  throw CLI::ValidationError(
+      option, fmt::format("{}: no file S{}/{}_{} in {}", spec, subject, action, index, data_root(a.data)));
 }
 
 }  // namespace
@@ -141,7 +144,9 @@ NamedClip named_clip(const GenerateArgs& a, const wae::TrainedModel& m, const st
 void add_generate_options(CLI::App& cmd, GenerateArgs& a, const std::string& default_out) {
   a.out = default_out;
   add_view_flag(cmd, a.view);
-  cmd.add_option("--checkpoint", a.checkpoint, "a trained model (train's final.safetensors)")->required()->check(CLI::ExistingFile);
+  cmd.add_option("--checkpoint", a.checkpoint, "a trained model (train's final.safetensors)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
@@ -157,22 +162,21 @@ int run_sample(const GenerateArgs& a) {
   constexpr std::size_t kMaxViewed = 100;
   ad::Tensor<float> codes;
   // A conditional model's labels: the action asked for, else the model's actions in turn.
-  const std::vector<std::string> actions =
-      !m.conditional()    ? std::vector<std::string>{}
-      : a.action.empty() ? wae::in_turn(m.actions, a.count)
-                          : std::vector<std::string>(size_t(a.count), a.action);
+  const std::vector<std::string> actions = !m.conditional()   ? std::vector<std::string>{}
+                                           : a.action.empty() ? wae::in_turn(m.actions, a.count)
+                                                              : std::vector<std::string>(size_t(a.count), a.action);
   if (a.action.empty() || m.conditional()) {
     if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
       throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which is conditioned on: {}",
-                                                        a.action, a.checkpoint, fmt::join(m.actions, ", ")));
+                                                         a.action, a.checkpoint, fmt::join(m.actions, ", ")));
     codes = wae::prior_samples(a.count, m.config.latent, rng, a.temperature);
     if (m.conditional())
       fmt::print("prior draws decoded under the condition {}\n",
                  a.action.empty() ? fmt::format("of each of the {} actions in turn", m.actions.size()) : a.action);
   } else {
     if (std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
-      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which was trained on: {}", a.action,
-                                                        a.checkpoint, fmt::join(m.actions, ", ")));
+      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which was trained on: {}",
+                                                         a.action, a.checkpoint, fmt::join(m.actions, ", ")));
     DataOptions only = a.data;
     only.actions = a.action;
     const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, DataParts::training, m.mirrored);
@@ -225,7 +229,8 @@ int run_reconstruct(const GenerateArgs& a) {
     const std::string name = clip_name(test, clips[k]);
     rows.push_back(write_motion(a.out, name + "_original", m.stats.unnormalize(originals[k])));
     rows.push_back(write_motion(a.out, name + "_reconstruction", recon[k]));
-    layout.rows.push_back({name, {{name + "_original.bvh", "original"}, {name + "_reconstruction.bvh", "reconstruction"}}});
+    layout.rows.push_back(
+        {name, {{name + "_original.bvh", "original"}, {name + "_reconstruction.bvh", "reconstruction"}}});
   }
   write_strip(a, "reconstructions.png", rows);
   fmt::print("{} clips of {}: originals and reconstructions in {}\n", clips.size(),
@@ -257,7 +262,8 @@ int run_interpolate(const GenerateArgs& a) {
     ad::Tensor<float> path(a.steps, m.config.latent);
     for (long k = 0; k < a.steps; ++k) {
       const double alpha = double(k) / double(a.steps - 1);
-      path.row(k) = std::string(kind) == "linear" ? wae::lerp(z.row(0), z.row(1), alpha) : wae::slerp(z.row(0), z.row(1), alpha);
+      path.row(k) =
+          std::string(kind) == "linear" ? wae::lerp(z.row(0), z.row(1), alpha) : wae::slerp(z.row(0), z.row(1), alpha);
     }
     const std::vector<wae::Frames> motions = m.decode(path, labels);
     layout.rows.push_back({kind, {}});
@@ -294,7 +300,8 @@ int run_analogy(const GenerateArgs& a) {
   const char* names[] = {"a", "b", "c", "c_plus_b_minus_a"};
   const char* labels[] = {"A", "B", "C", "C + (B - A)"};
   std::vector<wae::FilmstripRow> rows;
-  wae::ViewerLayout layout{fmt::format("A {}, B {}, C {}", a.analogy[0], a.analogy[1], a.analogy[2]), {{"originals", {}}, {"decoded", {}}}};
+  wae::ViewerLayout layout{fmt::format("A {}, B {}, C {}", a.analogy[0], a.analogy[1], a.analogy[2]),
+                           {{"originals", {}}, {"decoded", {}}}};
   for (int k = 0; k < 3; ++k) {
     const std::string name = fmt::format("{}_original", names[k]);
     rows.push_back(write_motion(a.out, name, m.stats.unnormalize(clips[size_t(k)])));

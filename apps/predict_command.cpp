@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 // The Martinez windows of every test subject × action that has both sub-sequences; the others are
 // named in `skipped`.
 std::vector<wae::PredictionCase> test_cases(const PredictArgs& a, const std::vector<std::string>& actions, int future,
-                             std::vector<std::string>& skipped) {
+                                            std::vector<std::string>& skipped) {
   const std::string root = data_root(a.data);
   const std::vector<int> subjects = parse_subjects("--test-subjects", a.data.test);
   std::vector<wae::PredictionCase> cases;
@@ -79,11 +79,15 @@ void add_predict_options(CLI::App& cmd, PredictArgs& a) {
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.prediction.seed, "random seed (the prior's starts)")->capture_default_str();
   cmd.add_option("--observed", a.prediction.observed, "frames seen of the model's T (the rest, T - K, are predicted)")
-      ->check(at_least(1))->capture_default_str();
-  add_code_fit_options(cmd, a.prediction.fit, a.prediction.starts, "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
+      ->check(at_least(1))
+      ->capture_default_str();
+  add_code_fit_options(
+      cmd, a.prediction.fit, a.prediction.starts,
+      "codes fitted a window: the encoder's (of the seen frames, the last one repeated), then prior draws");
   cmd.add_option("--motion-scale", a.prediction.motion_scale,
                  "anchored reading: the last observed frame plus this times the decoder's motion from it")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
   add_view_flag(cmd, a.view);
@@ -94,7 +98,8 @@ int run_predict(const PredictArgs& a) {
   const wae::PredictionOptions& o = a.prediction;
   const long T = m.config.frames, K = o.observed, F = T - K;
   if (K >= T)
-    throw CLI::ValidationError("--observed", fmt::format("{} leaves nothing to predict: the model's clips are {} frames", K, T));
+    throw CLI::ValidationError("--observed",
+                               fmt::format("{} leaves nothing to predict: the model's clips are {} frames", K, T));
   if (K > 50) throw CLI::ValidationError("--observed", fmt::format("{}: Martinez's windows observe 50 frames", K));
   const std::vector<std::string> actions = a.data.actions.empty() ? m.actions : parse_actions(a.data.actions);
   std::vector<std::string> skipped;
@@ -107,15 +112,23 @@ int run_predict(const PredictArgs& a) {
   const std::vector<int> frames = horizons(int(F));
   std::vector<int> ms;
   for (int f : frames) ms.push_back((f + 1) * 40);
-  nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"observed", K}, {"predicted", F},
-                      {"starts", o.starts}, {"iterations", o.fit.iterations}, {"lr", o.fit.lr},
-                      {"prior_weight", o.fit.prior_weight}, {"motion_scale", o.motion_scale}, {"horizons_ms", ms},
+  nlohmann::json j = {{"checkpoint", a.checkpoint},
+                      {"test_subjects", a.data.test},
+                      {"observed", K},
+                      {"predicted", F},
+                      {"starts", o.starts},
+                      {"iterations", o.fit.iterations},
+                      {"lr", o.fit.lr},
+                      {"prior_weight", o.fit.prior_weight},
+                      {"motion_scale", o.motion_scale},
+                      {"horizons_ms", ms},
                       {"per_action", nlohmann::json::object()}};
   const char* methods[] = {"zero_velocity", "model", "anchored"};
-  fmt::print("Euler-angle error of Martinez et al.'s test windows of {} ({} observed frames of each, the last {} used;\n"
-             "{} predicted): zero-velocity holds the last observed frame; model decodes the fitted code; anchored\n"
-             "shifts that decoding to start at the last observed frame{}\n",
-             a.data.test, 50, K, F, o.motion_scale == 1 ? "" : fmt::format(", its motion scaled by {}", o.motion_scale));
+  fmt::print(
+      "Euler-angle error of Martinez et al.'s test windows of {} ({} observed frames of each, the last {} used;\n"
+      "{} predicted): zero-velocity holds the last observed frame; model decodes the fitted code; anchored\n"
+      "shifts that decoding to start at the last observed frame{}\n",
+      a.data.test, 50, K, F, o.motion_scale == 1 ? "" : fmt::format(", its motion scaled by {}", o.motion_scale));
   fmt::print("{:<18} {:<14}", "action", "method");
   for (int t : ms) fmt::print(" {:>7}", fmt::format("{} ms", t));
   fmt::print("   worst window at {} ms (zero-velocity there)\n", F * 40);
@@ -123,15 +136,16 @@ int run_predict(const PredictArgs& a) {
     nlohmann::json& cj = j["per_action"][c.name];
     double fit_error = 0;
     for (double e : c.seen_error) fit_error += e / double(c.seen_error.size());
-    cj = {{"windows", c.model.size()}, {"seen_frame_error", fit_error},
+    cj = {{"windows", c.model.size()},
+          {"seen_frame_error", fit_error},
           {"encoder_start_won", std::count(c.start.begin(), c.start.end(), 0)}};
     for (int k = 0; k < 3; ++k) {
       const Eigen::VectorXd& e = c.error.of(methods[k]);
       const wae::WorstWindow w = c.worst(methods[k]);
       cj[methods[k]] = at(e, frames);
       cj[std::string(methods[k]) + "_every_frame"] = std::vector<double>(e.data(), e.data() + F);
-      cj[std::string(methods[k]) + "_worst_window"] = {{"window", w.index}, {"error", w.error},
-                                                       {"zero_velocity", w.zero_velocity}};
+      cj[std::string(methods[k]) + "_worst_window"] = {
+          {"window", w.index}, {"error", w.error}, {"zero_velocity", w.zero_velocity}};
       fmt::print("{:<18} {:<14}", k == 0 ? c.name : "", methods[k]);
       for (double v : at(e, frames)) fmt::print(" {:>7.3f}", v);
       fmt::print("   #{} {:.3f} ({:.3f})\n", w.index, w.error, w.zero_velocity);
@@ -148,8 +162,9 @@ int run_predict(const PredictArgs& a) {
   long windows = 0;
   for (const wae::PredictedCase& c : r.cases) windows += long(c.model.size());
   j["seen_frame_error"] = r.seen_error;
-  fmt::print("the fit: {} windows x {} starts, {} Adam steps (lr {}), seen-frame error {:.4f} (the training loss's units)\n",
-             windows, o.starts, o.fit.iterations, o.fit.lr, r.seen_error);
+  fmt::print(
+      "the fit: {} windows x {} starts, {} Adam steps (lr {}), seen-frame error {:.4f} (the training loss's units)\n",
+      windows, o.starts, o.fit.iterations, o.fit.lr, r.seen_error);
 
   // The first window of each case, seen then predicted, beside the truth: text, BVH and one filmstrip.
   fs::create_directories(a.out);
@@ -163,7 +178,8 @@ int run_predict(const PredictArgs& a) {
     const wae::TestWindow& w = c.windows.front();
     const wae::Frames seen_raw = w.observed.bottomRows(K);
     for (const auto& [kind, future] : {std::pair<const char*, const wae::Frames*>{"truth", &w.future},
-                                       {"anchored", &p.anchored.front()}, {"model", &p.model.front()}}) {
+                                       {"anchored", &p.anchored.front()},
+                                       {"model", &p.model.front()}}) {
       wae::Frames motion(T, wae::kFrameDims);
       motion << seen_raw, *future;
       const std::string name = fmt::format("{}_{}", base, kind);
@@ -180,8 +196,10 @@ int run_predict(const PredictArgs& a) {
   wae::write_filmstrip(strip, rows, strip_options);
   const std::string path = (fs::path(a.out) / "prediction.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
-  fmt::print("filmstrip   {} (the predicted frames on grey)\nresults     {}; each action's first window as "
-             "<action>_{{truth,anchored,model}}.bvh, .txt\n", strip, path);
+  fmt::print(
+      "filmstrip   {} (the predicted frames on grey)\nresults     {}; each action's first window as "
+      "<action>_{{truth,anchored,model}}.bvh, .txt\n",
+      strip, path);
   write_views(a.out, layout, a.view);
   if (a.json) fmt::print("{}\n", j.dump());
   return 0;

@@ -22,42 +22,52 @@
 namespace app {
 
 void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
-  CLI::App* train = cmd.add_subcommand("train", "train the recognizer and choose it on the validation subjects "
-                                                "(with --score-test, score it on the test subjects too)");
+  CLI::App* train = cmd.add_subcommand("train",
+                                       "train the recognizer and choose it on the validation subjects "
+                                       "(with --score-test, score it on the test subjects too)");
   cmd.require_subcommand(1);
   add_data_options(*train, a.data);
   train->add_option("--out", a.out, "folder for recognizer.safetensors, recognizer.json and the confusion matrices")
       ->capture_default_str();
   train->add_option("--hidden", a.config.hidden, "GRU units")->check(at_least(1))->capture_default_str();
   train->add_option("--features", a.config.features, "units of the feature layer (what FID is measured on)")
-      ->check(at_least(1))->capture_default_str();
+      ->check(at_least(1))
+      ->capture_default_str();
   train->add_option("--frames", a.config.frames, "frames a clip (25 Hz)")->check(at_least(1))->capture_default_str();
-  train->add_flag("--root,!--no-root", a.config.root,
-                  "show it the root's position and orientation (--no-root: the body's motion alone)")
+  train
+      ->add_flag("--root,!--no-root", a.config.root,
+                 "show it the root's position and orientation (--no-root: the body's motion alone)")
       ->capture_default_str();
   train->add_option("--steps", a.options.steps, "training steps")->check(at_least(1))->capture_default_str();
   train->add_option("--batch", a.options.batch, "clips a step")->check(at_least(1))->capture_default_str();
   train->add_option("--lr", a.options.lr, "Adam's learning rate")->check(at_least(1e-12))->capture_default_str();
   train->add_option("--dropout", a.options.dropout, "dropout on the clip and on the features, in training, in [0, 1)")
-      ->check(CLI::Range(0.0, 0.99))->capture_default_str();
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   train->add_option("--seed", a.options.seed, "seed of the weights and the clips drawn")->capture_default_str();
   train->add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")
-      ->check(more_than(0))->capture_default_str();
+      ->check(more_than(0))
+      ->capture_default_str();
   train->add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")
-      ->check(more_than(0))->capture_default_str();
+      ->check(more_than(0))
+      ->capture_default_str();
   train->add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay (AdamW)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   train->add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
       ->capture_default_str();
   train->add_option("--validate-every", a.options.validate_every, "steps between validations")
-      ->check(at_least(1))->capture_default_str();
+      ->check(at_least(1))
+      ->capture_default_str();
   train->add_option("--stride", a.options.stride, "held-out clips start every this many frames")
-      ->check(at_least(1))->capture_default_str();
+      ->check(at_least(1))
+      ->capture_default_str();
   train->add_flag("--score-test", a.score_test,
                   "score the test subjects' clips too (their accuracy is the ceiling for samples); off while "
                   "choosing settings, which the validation subjects alone must do");
   train->add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
 }
 
 namespace {
@@ -77,7 +87,8 @@ nlohmann::json confusion_json(const wae::Confusion& c) {
 void print_confusion(const std::string& part, const std::string& subjects, const wae::Confusion& c) {
   fmt::print("{} ({}): {} clips, accuracy {:.3f}\n", part, subjects, c.total(), c.accuracy());
   for (int k = 0; k < int(c.actions.size()); ++k)
-    if (c.counts.row(k).sum() > 0) fmt::print("  {:<16} {:.3f} of {}\n", c.actions[k], c.recall(k), c.counts.row(k).sum());
+    if (c.counts.row(k).sum() > 0)
+      fmt::print("  {:<16} {:.3f} of {}\n", c.actions[k], c.recall(k), c.counts.row(k).sum());
   for (const auto& [i, j] : c.worst(5))
     fmt::print("  confused: {} labelled {} ({} clips)\n", c.actions[i], c.actions[j], c.counts(i, j));
 }
@@ -106,8 +117,8 @@ int run_recognizer(const RecognizerArgs& a) {
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  nlohmann::json report = {{"actions", r.actions}, {"config", wae::to_json(config)}, {"steps", a.options.steps},
-                           {"seconds", seconds}};
+  nlohmann::json report = {
+      {"actions", r.actions}, {"config", wae::to_json(config)}, {"steps", a.options.steps}, {"seconds", seconds}};
   const std::vector<std::pair<std::string, const std::vector<wae::Sequence>*>> parts = {
       {"validation", &data.validation}, {"test", &data.test}};
   for (const auto& [part, sequences] : parts) {

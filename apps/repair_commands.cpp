@@ -52,7 +52,8 @@ void write_examples(const RepairArgs& a, const wae::TrainedModel& m, const std::
   for (size_t k = 0; k < std::min<size_t>(truth.size(), 4); ++k) {
     layout.rows.push_back({fmt::format("clip {}", k), {}});
     for (const auto& [kind, clip] : {std::pair<const char*, const wae::Frames*>{"truth", &truth[k]},
-                                     {baseline_name, &baseline[k]}, {"fit", &repaired[k]}}) {
+                                     {baseline_name, &baseline[k]},
+                                     {"fit", &repaired[k]}}) {
       const wae::Frames motion = m.stats.unnormalize(*clip);
       const std::string name = fmt::format("clip{:02}_{}", k, kind);
       wae::write_bvh((fs::path(a.out) / (name + ".bvh")).string(), motion);
@@ -81,7 +82,9 @@ void add_repair_options(CLI::App& cmd, RepairArgs& a) {
   add_data_options(cmd, a.data);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed (the prior's starts, the noise)")->capture_default_str();
-  cmd.add_option("--count", a.count, "held-out clips, evenly spread over the test frames")->check(CLI::Range(1L, 4096L))->capture_default_str();
+  cmd.add_option("--count", a.count, "held-out clips, evenly spread over the test frames")
+      ->check(CLI::Range(1L, 4096L))
+      ->capture_default_str();
   add_code_fit_options(cmd, a.fit, a.starts, "codes fitted a clip: the encoder's, then prior draws");
   cmd.add_option("--every", a.every, "filmstrip: one figure every N frames")->check(at_least(1))->capture_default_str();
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
@@ -92,7 +95,8 @@ int run_complete(const RepairArgs& a) {
   const wae::TrainedModel m = wae::load_trained_model(a.checkpoint);
   const long T = m.config.frames, D = m.config.dims;
   if (a.joints.empty() == a.gap.empty())
-    throw CLI::ValidationError("--joints/--gap", "give one of them: --joints legs (or arms, or joint names) or --gap START,LENGTH");
+    throw CLI::ValidationError("--joints/--gap",
+                               "give one of them: --joints legs (or arms, or joint names) or --gap START,LENGTH");
   wae::Hidden hidden;
   if (!a.joints.empty()) {
     try {
@@ -124,10 +128,12 @@ int run_complete(const RepairArgs& a) {
   const wae::CompletionScores s =
       wae::complete_clips(m, truth, hidden, {a.rounds, a.starts, a.fit, a.seed}, held_out.labels);
   const char* baseline_name = hidden.gap() ? "linear_interpolation" : "mean_pose";
-  const std::string what = hidden.gap() ? hidden.describe() : fmt::format("joints {} ({})", a.joints, hidden.describe());
+  const std::string what =
+      hidden.gap() ? hidden.describe() : fmt::format("joints {} ({})", a.joints, hidden.describe());
   const std::string fill_name = fmt::format("autoencoder x{}", a.rounds);
-  fmt::print("completing {} held-out clips of {} with {} missing; error on the missing part (the training loss's units)\n",
-             truth.size(), a.data.test, what);
+  fmt::print(
+      "completing {} held-out clips of {} with {} missing; error on the missing part (the training loss's units)\n",
+      truth.size(), a.data.test, what);
   const auto row = [](const std::string& method, double error) { fmt::print("{:<22} {:>8.4f}\n", method, error); };
   fmt::print("{:<22} {:>8}\n", "method", "error");
   row(baseline_name, s.baseline);
@@ -135,16 +141,27 @@ int run_complete(const RepairArgs& a) {
   if (a.rounds > 0) row(fill_name, s.autoencoder);
   row("fit", s.fit);
   if (hidden.gap()) row("anchored", s.anchored);
-  fmt::print("encoder: the decoding of the encoder's code of the clip as given{}; fit: {} starts a clip, {} Adam steps "
-             "(lr {}, prior weight {})\n",
-             a.rounds > 0 ? fmt::format("; {}: {} rounds of it, the seen part kept, then the fit from there", fill_name, a.rounds) : "",
-             a.starts, a.fit.iterations, a.fit.lr, a.fit.prior_weight);
+  fmt::print(
+      "encoder: the decoding of the encoder's code of the clip as given{}; fit: {} starts a clip, {} Adam steps "
+      "(lr {}, prior weight {})\n",
+      a.rounds > 0
+          ? fmt::format("; {}: {} rounds of it, the seen part kept, then the fit from there", fill_name, a.rounds)
+          : "",
+      a.starts, a.fit.iterations, a.fit.lr, a.fit.prior_weight);
   if (hidden.gap())
     fmt::print("anchored: the interpolation plus what the fit's decoding adds to its own interpolation over the gap\n");
-  nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"clips", truth.size()},
-                      {"missing", what}, {"baseline", baseline_name}, {"baseline_error", s.baseline},
-                      {"encoder_error", s.encoder}, {"autoencoder_error", s.autoencoder}, {"rounds", a.rounds},
-                      {"fit_error", s.fit}, {"starts", a.starts}, {"iterations", a.fit.iterations},
+  nlohmann::json j = {{"checkpoint", a.checkpoint},
+                      {"test_subjects", a.data.test},
+                      {"clips", truth.size()},
+                      {"missing", what},
+                      {"baseline", baseline_name},
+                      {"baseline_error", s.baseline},
+                      {"encoder_error", s.encoder},
+                      {"autoencoder_error", s.autoencoder},
+                      {"rounds", a.rounds},
+                      {"fit_error", s.fit},
+                      {"starts", a.starts},
+                      {"iterations", a.fit.iterations},
                       {"prior_weight", a.fit.prior_weight}};
   if (hidden.gap()) j["anchored_error"] = s.anchored;
   write_examples(a, m, truth, s.baseline_clips, s.repaired, baseline_name, "completions.png");
@@ -168,16 +185,20 @@ int run_denoise(const RepairArgs& a) {
   const HeldOut held_out = held_out_clips(a, m);
   const std::vector<wae::Frames>& truth = held_out.clips;
   std::mt19937_64 noise(a.seed + 0x9e3779b97f4a7c15ull);  // a stream apart from the prior starts' (seeded a.seed)
-  nlohmann::json j = {{"checkpoint", a.checkpoint}, {"test_subjects", a.data.test}, {"clips", truth.size()},
-                      {"starts", a.starts}, {"iterations", a.fit.iterations}, {"per_sigma", nlohmann::json::array()}};
-  fmt::print("denoising {} held-out clips of {}: Gaussian noise of std sigma (normalized units) added, then projected\n"
-             "onto the manifold; error against the clean clip (the training loss's units)\n", truth.size(), a.data.test);
+  nlohmann::json j = {{"checkpoint", a.checkpoint},     {"test_subjects", a.data.test},
+                      {"clips", truth.size()},          {"starts", a.starts},
+                      {"iterations", a.fit.iterations}, {"per_sigma", nlohmann::json::array()}};
+  fmt::print(
+      "denoising {} held-out clips of {}: Gaussian noise of std sigma (normalized units) added, then projected\n"
+      "onto the manifold; error against the clean clip (the training loss's units)\n",
+      truth.size(), a.data.test);
   fmt::print("{:>8} {:>10} {:>10} {:>10}\n", "sigma", "noisy", "encoder", "fit");
   for (size_t i = 0; i < sigmas.size(); ++i) {
     const wae::DenoisingScores s =
         wae::denoise_clips(m, truth, sigmas[i], noise, {0, a.starts, a.fit, a.seed}, held_out.labels);
     fmt::print("{:>8.3f} {:>10.4f} {:>10.4f} {:>10.4f}\n", sigmas[i], s.noisy, s.encoder, s.fit);
-    j["per_sigma"].push_back({{"sigma", sigmas[i]}, {"noisy_error", s.noisy}, {"encoder_error", s.encoder}, {"fit_error", s.fit}});
+    j["per_sigma"].push_back(
+        {{"sigma", sigmas[i]}, {"noisy_error", s.noisy}, {"encoder_error", s.encoder}, {"fit_error", s.fit}});
     if (i + 1 == sigmas.size()) write_examples(a, m, truth, s.noisy_clips, s.decoded, "noisy", "denoised.png");
   }
   finish(a, j, "denoising.json");

@@ -42,7 +42,9 @@ void add_tape_options(CLI::App& cmd, TapeArgs& a) {
   add_data_options(cmd, a.data);
   cmd.add_option("--out", a.out, "output folder (step.dot, step.json, summary.json)")->capture_default_str();
   cmd.add_option("--seed", a.seed, "random seed")->capture_default_str();
-  cmd.add_option("--hidden", a.full_hidden, "H of the full-size model summed up")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--hidden", a.full_hidden, "H of the full-size model summed up")
+      ->check(at_least(1))
+      ->capture_default_str();
 }
 
 int run_tape(const TapeArgs& a) {
@@ -76,25 +78,31 @@ int run_tape(const TapeArgs& a) {
   }
   fmt::print("\none training step of H {} Z {} T {} D {}, batch {}, by op:\n", full.hidden, full.latent, full.frames,
              full.dims, kFullBatch);
-  fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "", "fused nodes", "fused memory", "composed nodes", "composed memory");
+  fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "", "fused nodes", "fused memory", "composed nodes",
+             "composed memory");
   const auto find = [&](bool fused, const std::string& op) -> const ad::OpSummary* {
     for (const ad::OpSummary& o : summary[fused].ops)
       if (o.op == op) return &o;
     return nullptr;
   };
   const auto cells = [](const ad::OpSummary* o) {
-    return o ? fmt::format("{:>14} {:>14}", o->nodes, ad::format_bytes(o->bytes.total())) : fmt::format("{:>14} {:>14}", "", "");
+    return o ? fmt::format("{:>14} {:>14}", o->nodes, ad::format_bytes(o->bytes.total()))
+             : fmt::format("{:>14} {:>14}", "", "");
   };
   std::vector<std::string> order;  // the composed step's ops, most memory first, then the fused ops alone
   for (const ad::OpSummary& o : summary[false].ops) order.push_back(o.op);
   for (const ad::OpSummary& o : summary[true].ops)
     if (!find(false, o.op)) order.push_back(o.op);
   for (const std::string& op : order) fmt::print("{:<16} {} {}\n", op, cells(find(true, op)), cells(find(false, op)));
-  fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "all", summary[true].nodes, ad::format_bytes(summary[true].bytes.total()),
-             summary[false].nodes, ad::format_bytes(summary[false].bytes.total()));
+  fmt::print("{:<16} {:>14} {:>14} {:>14} {:>14}\n", "all", summary[true].nodes,
+             ad::format_bytes(summary[true].bytes.total()), summary[false].nodes,
+             ad::format_bytes(summary[false].bytes.total()));
 
-  nlohmann::json j = {{"fused", ad::summary_json(summary[true])}, {"composed", ad::summary_json(summary[false])},
-                      {"hidden", full.hidden}, {"frames", full.frames}, {"batch", kFullBatch}};
+  nlohmann::json j = {{"fused", ad::summary_json(summary[true])},
+                      {"composed", ad::summary_json(summary[false])},
+                      {"hidden", full.hidden},
+                      {"frames", full.frames},
+                      {"batch", kFullBatch}};
   const std::string path = (fs::path(a.out) / "summary.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
   fmt::print("summary     {}\n", path);

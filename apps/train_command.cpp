@@ -73,7 +73,8 @@ class LossCurves {
     const std::vector<double> steps = log.kept_column("step");
     for (const char* name : {"train_reconstruction", "val_reconstruction", "train_mmd", "val_mmd"})
       series_.push_back(wae::Series{name, steps, log.kept_column(name)});
-    for (const ExtraTerm& term : extra_) series_.push_back(wae::Series{term.column, steps, log.kept_column(term.column)});
+    for (const ExtraTerm& term : extra_)
+      series_.push_back(wae::Series{term.column, steps, log.kept_column(term.column)});
   }
   // Without validation its values are NaN: gaps in the validation curves. Each value is drawn as
   // the log writes it (6 significant digits), so that a resumed run, which reads the earlier rows
@@ -109,26 +110,34 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--hidden", c.hidden, "GRU units H")->check(at_least(1))->capture_default_str();
   cmd.add_option("--latent", c.latent, "latent dims Z")->check(at_least(1))->capture_default_str();
   cmd.add_option("--frames", c.frames, "frames T a clip (25 Hz)")->check(at_least(1))->capture_default_str();
-  cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")->check(at_least(0))->capture_default_str();
+  cmd.add_option("--mmd-weight", c.mmd_weight, "λ, the weight of the MMD penalty")
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--velocity-weight", c.velocity_weight,
                  "β, the weight of the velocity term (the reconstruction distance of frame-to-frame differences)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--speed-match", c.speed_match_weight,
                  "the weight of the speed-matching term (each clip's mean speed of each joint against its target's, "
                  "whatever the phase)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--accel-match", c.accel_match_weight,
                  "the weight of the acceleration-matching term (the same of each joint's mean acceleration: "
                  "a wiggle no longer pays for speed)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "
                  "each coordinate over its training std; Jang & Lee's: 5)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--latent-consistency", c.latent_consistency,
                  "the weight of |E(D(z)) - z|_1, the decoded clip encoded again (Jang & Lee's: 0.001)")
-      ->check(at_least(0))->capture_default_str();
-  cmd.add_flag("--residual,!--no-residual", c.residual, "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_flag("--residual,!--no-residual", c.residual,
+               "decoder outputs y_t = Linear(h_t) + y_{t-1} (--no-residual: y_t = Linear(h_t))")
       ->capture_default_str();
   cmd.add_flag("--dual-decoder,!--no-dual-decoder", c.dual_decoder,
                "train a second decoder of the other form (residual or not) from the same code, with the same terms; "
@@ -137,14 +146,17 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--adversarial-weight", c.adversarial_weight,
                  "the weight of a critic's LSGAN term (a 1-D convolution over time trained alternately with its own "
                  "Adam; Jang & Lee's: 0.001)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_flag("--adversarial-samples,!--no-adversarial-samples", c.adversarial_samples,
                "the critic also judges the decodings of prior draws, which the decoder learns to pass as real "
                "(Jang & Lee's: reconstructions only)")
       ->capture_default_str();
   cmd.add_option("--fused", c.fused, "fused GRU ops (1) or the composed reference (0)")->capture_default_str();
-  cmd.add_option("--dropout", c.dropout, "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd.add_option("--dropout", c.dropout,
+                 "dropout p in training, on the encoder's input and the decoder's h_0, in [0, 1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 }
 
 TrainArgs::TrainArgs() {
@@ -160,34 +172,59 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
   add_model_options(cmd, a.config);
   cmd.add_option("--out", a.out, "output folder")->capture_default_str();
   cmd.add_option("--seed", a.options.seed, "random seed")->capture_default_str();
-  cmd.add_option("--steps", a.steps, "training steps in all (a resumed run continues to this count; 0 saves the initial weights)")
-      ->check(at_least(0))->capture_default_str();
+  cmd.add_option("--steps", a.steps,
+                 "training steps in all (a resumed run continues to this count; 0 saves the initial weights)")
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--batch", a.options.batch, "clips a batch")->check(CLI::Range(2L, 1L << 20))->capture_default_str();
   cmd.add_option("--lr", a.options.lr, "learning rate")->check(more_than(0))->capture_default_str();
-  cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch (or per --lr-decay-every steps)")->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+  cmd.add_option("--lr-decay", a.options.lr_decay, "learning-rate factor per epoch (or per --lr-decay-every steps)")
+      ->check(CLI::Range(1e-9, 1.0))
+      ->capture_default_str();
   cmd.add_option("--lr-decay-every", a.options.lr_decay_every, "steps between learning-rate decays (0: once an epoch)")
-      ->check(at_least(0))->capture_default_str();
-  cmd.add_option("--warmup", a.options.warmup, "steps of linear learning-rate warmup (0: none)")->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--warmup", a.options.warmup, "steps of linear learning-rate warmup (0: none)")
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay λ (AdamW; L2 with sgd)")
-      ->check(at_least(0))->capture_default_str();
-  cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")->check(at_least(0))->capture_default_str();
-  cmd.add_option("--optimizer", a.options.optimizer, "adam or sgd")->check(CLI::IsMember({"adam", "sgd"}))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--clip", a.options.clip, "gradient-norm bound (0 disables clipping)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--optimizer", a.options.optimizer, "adam or sgd")
+      ->check(CLI::IsMember({"adam", "sgd"}))
+      ->capture_default_str();
   cmd.add_option("--init", a.init, "start from the weights of this checkpoint")->check(CLI::ExistingFile);
   cmd.add_option("--resume", a.resume, "continue the run saved in this checkpoint exactly")->check(CLI::ExistingFile);
-  cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")->check(at_least(1))->capture_default_str();
-  cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")->check(at_least(1))->capture_default_str();
+  cmd.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints")
+      ->check(at_least(1))
+      ->capture_default_str();
+  cmd.add_option("--log-every", a.log_every, "steps between log lines (and validations)")
+      ->check(at_least(1))
+      ->capture_default_str();
   cmd.add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
       ->capture_default_str();
-  cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")->check(more_than(0))->capture_default_str();
-  cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")->check(more_than(0))->capture_default_str();
+  cmd.add_option("--speed-min", a.options.speed_min, "slowest speed a training clip plays at")
+      ->check(more_than(0))
+      ->capture_default_str();
+  cmd.add_option("--speed-max", a.options.speed_max, "fastest speed a training clip plays at")
+      ->check(more_than(0))
+      ->capture_default_str();
   cmd.add_option("--scheduled-sampling", a.options.scheduled_sampling,
                  "scheduled sampling: the decoder's input is the true previous frame with a chance falling from 1 to 0 "
                  "over this many steps, then its own output (0: always its own)")
-      ->check(at_least(0))->capture_default_str();
-  cmd.add_option("--input-noise", a.options.input_noise, "std of Gaussian noise on the encoder's input (normalized units)")
-      ->check(at_least(0))->capture_default_str();
-  cmd.add_option("--patience", a.patience, "stop after this many validations without a better reconstruction (0: never)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--input-noise", a.options.input_noise,
+                 "std of Gaussian noise on the encoder's input (normalized units)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--patience", a.patience,
+                 "stop after this many validations without a better reconstruction (0: never)")
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_flag("--conditional,!--no-conditional", a.conditional,
                "condition the model on each clip's action (a one-hot of --actions into the encoder's every frame and "
                "the decoder's initial state); sample --action then asks for it")
@@ -196,18 +233,23 @@ void add_train_options(CLI::App& cmd, TrainArgs& a) {
                  "with --conditional: the weight of the MMD within each action (pairs of one action only), so that "
                  "each action's codes fill the prior alone and the decoder must read the action from c "
                  "(0: the MMD of all the codes alone; with --conditional the default is 1)")
-      ->check(at_least(0))->capture_default_str();
+      ->check(at_least(0))
+      ->capture_default_str();
   cmd.add_flag("--condition-every-step,!--no-condition-every-step", a.config.condition_every_step,
                "with --conditional: the decoder reads the action's one-hot at every frame, beside its last output, "
                "not only in its initial state (on by default with --conditional)")
       ->capture_default_str();
-  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")->check(at_least(0))->capture_default_str();
+  cmd.add_option("--threads", a.threads, "threads for the matrix products (0: all cores)")
+      ->check(at_least(0))
+      ->capture_default_str();
   // The critic judges samples by default; --adversarial-weight 0 alone turns the whole critic off.
   cmd.parse_complete_callback([&a, &cmd] {
-    if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0) a.config.adversarial_samples = false;
+    if (a.config.adversarial_weight == 0 && cmd.count("--adversarial-samples") == 0)
+      a.config.adversarial_samples = false;
     // The condition's two parts of the recipe come with it; asked for without it, the trainer refuses them.
     const wae::Recipe recipe = wae::recipe();
-    if (a.conditional && cmd.count("--condition-every-step") == 0) a.config.condition_every_step = recipe.condition_every_step;
+    if (a.conditional && cmd.count("--condition-every-step") == 0)
+      a.config.condition_every_step = recipe.condition_every_step;
     if (a.conditional && cmd.count("--conditional-mmd") == 0) a.config.conditional_mmd = recipe.conditional_mmd;
   });
 }
@@ -219,12 +261,14 @@ int run_train(const TrainArgs& a) {
   nn::Communicator& ranks = nn::Communicator::world();
   const bool root = ranks.is_root();
   set_threads(a.threads);
-  if (!a.init.empty() && !a.resume.empty()) throw CLI::ValidationError("--init and --resume", "give one of them, not both");
+  if (!a.init.empty() && !a.resume.empty())
+    throw CLI::ValidationError("--init and --resume", "give one of them, not both");
   std::optional<io::FolderLock> lock;
   if (root) {
     std::error_code cannot;
     std::filesystem::create_directories(a.out, cannot);
-    if (cannot) throw std::runtime_error(fmt::format("--out {}: cannot create the folder: {}", a.out, cannot.message()));
+    if (cannot)
+      throw std::runtime_error(fmt::format("--out {}: cannot create the folder: {}", a.out, cannot.message()));
     // Before anything else: a second run into this folder, or a folder we cannot write, stops here.
     lock.emplace(a.out, "motion-wae train");
     for (const std::string& name : io::remove_abandoned_temporary_files(
@@ -243,9 +287,12 @@ int run_train(const TrainArgs& a) {
       if (std::any_of(data.train.begin(), data.train.end(), [&](const wae::Sequence& s) { return s.action == action; }))
         trained.push_back(action);
     if (trained.size() < 2)
-      throw CLI::ValidationError("--conditional", fmt::format("a condition needs two actions or more with training "
-                                                              "clips; --actions '{}' has {}", a.data.actions,
-                                                              trained.empty() ? std::string("none") : fmt::format("{}", fmt::join(trained, ", "))));
+      throw CLI::ValidationError(
+          "--conditional",
+          fmt::format("a condition needs two actions or more with training "
+                      "clips; --actions '{}' has {}",
+                      a.data.actions,
+                      trained.empty() ? std::string("none") : fmt::format("{}", fmt::join(trained, ", "))));
     if (root && trained.size() < data.actions.size())
       fmt::print(stderr, "note: --conditional: conditioned on the {} actions with training clips: {}\n", trained.size(),
                  fmt::join(trained, ", "));
@@ -256,7 +303,8 @@ int run_train(const TrainArgs& a) {
   if (!a.init.empty()) trainer.init_weights(a.init);
   if (!a.resume.empty()) {
     for (const std::string& c : trainer.resume(a.resume))
-      if (root) fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", with_flags(c));
+      if (root)
+        fmt::print(stderr, "note: {}: the run continues with the new schedule, not as it would have\n", with_flags(c));
   }
   trainer.check_ranks_agree();  // each rank read the data and the checkpoint on its own
 
@@ -271,13 +319,15 @@ int run_train(const TrainArgs& a) {
     for (const ExtraTerm& term : extra) header += "," + term.column;
     log.emplace(csv, header, a.resume.empty() ? std::nullopt : std::optional<long>(trainer.step_count()));
     curves.emplace(*log, extra);
-    fmt::print("training on {} ({} training sequences, {} dims); model H {} Z {} T {}{}, {} parameters; {} steps an epoch{}\n",
-               a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims,
-               config.hidden, config.latent, config.frames,
-               config.actions > 0 ? fmt::format(", conditioned on the action (of {})", config.actions) : std::string(),
-               trainer.model().parameter_count(), trainer.epoch_steps(),
-               ranks.size() > 1 ? fmt::format("; {} processes, {} clips each", ranks.size(), clips_each(a.options.batch, ranks.size()))
-                                : std::string());
+    fmt::print(
+        "training on {} ({} training sequences, {} dims); model H {} Z {} T {}{}, {} parameters; {} steps an epoch{}\n",
+        a.data.data.empty() ? "the synthetic default" : a.data.data, data.train.size(), config.dims, config.hidden,
+        config.latent, config.frames,
+        config.actions > 0 ? fmt::format(", conditioned on the action (of {})", config.actions) : std::string(),
+        trainer.model().parameter_count(), trainer.epoch_steps(),
+        ranks.size() > 1
+            ? fmt::format("; {} processes, {} clips each", ranks.size(), clips_each(a.options.batch, ranks.size()))
+            : std::string());
   }
   g_interrupted = 0;
   std::signal(SIGINT, on_stop_signal);
@@ -288,14 +338,15 @@ int run_train(const TrainArgs& a) {
   };
   // The best validation so far, and its step: from best.safetensors when resuming. Rank 0 reads it
   // and tells the others: --patience stops every rank at the same step.
-  const wae::BestValidation resumed =
-      root && !a.resume.empty() ? folder.resumed_best(trainer.step_count()) : wae::BestValidation{INFINITY, trainer.step_count()};
+  const wae::BestValidation resumed = root && !a.resume.empty() ? folder.resumed_best(trainer.step_count())
+                                                                : wae::BestValidation{INFINITY, trainer.step_count()};
   double best_and_step[2] = {resumed.value, double(resumed.step)};
   ranks.broadcast(best_and_step, 2);
   wae::Patience patience({best_and_step[0], long(best_and_step[1])}, a.patience, a.log_every);
   if (root && !trainer.has_validation())
-    fmt::print(stderr, "note: no validation clips (--validation-subjects '{}': {} clips of {} frames; validation needs 2, "
-                       "the MMD of one code is undefined): no best.safetensors, no --patience\n",
+    fmt::print(stderr,
+               "note: no validation clips (--validation-subjects '{}': {} clips of {} frames; validation needs 2, "
+               "the MMD of one code is undefined): no best.safetensors, no --patience\n",
                a.data.validation, trainer.validation_clip_count(), config.frames);
   Progress progress(trainer.step_count(), a.steps, a.log_every);
   auto save_last = [&] {
@@ -315,8 +366,9 @@ int run_train(const TrainArgs& a) {
     }
     const long s = trainer.step_count();
     if (root)
-      progress.update(s, fmt::format("rec {:.4f}  mmd {:.4f}{}", l.reconstruction, l.mmd,
-                                     config.conditional_mmd > 0 ? fmt::format("  within actions {:.4f}", l.action_mmd) : ""));
+      progress.update(
+          s, fmt::format("rec {:.4f}  mmd {:.4f}{}", l.reconstruction, l.mmd,
+                         config.conditional_mmd > 0 ? fmt::format("  within actions {:.4f}", l.action_mmd) : ""));
     if (s % a.log_every == 0 || s == a.steps) {
       const wae::StepLosses v = trainer.validate();
       if (root) {
@@ -333,8 +385,9 @@ int run_train(const TrainArgs& a) {
       if (trainer.has_validation() && patience.exhausted(s)) {
         if (root) {
           progress.interrupt();
-          fmt::print("no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
-                     a.patience, patience.best().value, patience.best().step, s);
+          fmt::print(
+              "no better validation reconstruction in {} validations (best {:.4f} at step {}): stopping at step {}\n",
+              a.patience, patience.best().value, patience.best().step, s);
         }
         break;
       }

@@ -25,8 +25,8 @@ namespace {
 std::vector<double> row_values(const std::string& path, const io::Line& row, const std::vector<std::string>& columns) {
   const std::vector<std::string_view> cells = io::split_fields(row.text, ',');
   if (cells.size() != columns.size())
-    throw std::runtime_error(fmt::format("{}:{}: {} cells, but the header has {} columns", path, row.number,
-                                         cells.size(), columns.size()));
+    throw std::runtime_error(
+        fmt::format("{}:{}: {} cells, but the header has {} columns", path, row.number, cells.size(), columns.size()));
   std::vector<double> values(cells.size(), std::numeric_limits<double>::quiet_NaN());
   for (std::size_t c = 0; c < cells.size(); ++c)
     if (!cells[c].empty() && io::to_number(cells[c], values[c]) != io::NumberStatus::ok)
@@ -54,8 +54,8 @@ std::string kept_rows(const std::string& path, const std::string& header, long s
     // (the range test first: a double beyond long's range does not convert to one)
     if (io::to_number(field, row_step) != io::NumberStatus::ok || !(row_step >= 0 && row_step < 1e18) ||
         row_step != double(long(row_step)))
-      throw std::runtime_error(fmt::format("{}:{}: the step '{}' is not a step number (a whole number from 0)", path,
-                                           row.number, field));
+      throw std::runtime_error(
+          fmt::format("{}:{}: the step '{}' is not a step number (a whole number from 0)", path, row.number, field));
     if (row_step > double(step)) continue;
     // A log is appended step by step and a resume drops what follows its step, so a step that does
     // not follow the one before was written by something else (found by fuzzing: it was kept).

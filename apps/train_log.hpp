@@ -45,7 +45,7 @@ class TrainLog {
 
  private:
   std::string path_;
-  std::vector<std::string> columns_;      // the header's names
+  std::vector<std::string> columns_;       // the header's names
   std::vector<std::vector<double>> kept_;  // kept_[r][c]: kept row r, column c
   int fd_ = -1;
 };

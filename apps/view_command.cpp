@@ -22,8 +22,10 @@ void write_views(const std::string& folder, const wae::ViewerLayout& layout, boo
 std::string file_url(const std::string& path) {
   std::string url = "file://";
   for (unsigned char c : fs::absolute(path).lexically_normal().string()) {
-    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.' || c == '~') url += char(c);
-    else url += fmt::format("%{:02X}", c);  // a space, '#', '%', '?' or a byte of UTF-8
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.' || c == '~')
+      url += char(c);
+    else
+      url += fmt::format("%{:02X}", c);  // a space, '#', '%', '?' or a byte of UTF-8
   }
   return url;
 }
@@ -38,12 +40,14 @@ void add_view_flag(CLI::App& cmd, bool& view) {
 
 void add_view_options(CLI::App& cmd, ViewArgs& a) {
   cmd.add_option("folder", a.folder, "a folder of BVH files (laid out by its view.json when it has one)")
-      ->required()->check(CLI::ExistingDirectory);
+      ->required()
+      ->check(CLI::ExistingDirectory);
 }
 
 int run_view(const ViewArgs& a) {
   const fs::path layout = fs::path(a.folder) / "view.json";
-  print_viewer(wae::write_viewer(a.folder, fs::exists(layout) ? wae::read_layout(layout.string()) : wae::folder_layout(a.folder)));
+  print_viewer(wae::write_viewer(
+      a.folder, fs::exists(layout) ? wae::read_layout(layout.string()) : wae::folder_layout(a.folder)));
   return 0;
 }
 

@@ -19,8 +19,6 @@
 // double to check, and in ceres::Jet to obtain exact directional derivatives (gradcheck.hpp).
 // See docs/autodiff.md for how the tape works and how to add an op.
 
-#include "autodiff/tape.hpp"
-#include "autodiff/tensor.hpp"
 #include "autodiff/ops/arithmetic.hpp"
 #include "autodiff/ops/cross_entropy.hpp"
 #include "autodiff/ops/dropout.hpp"
@@ -29,3 +27,5 @@
 #include "autodiff/ops/rotation.hpp"
 #include "autodiff/ops/shape.hpp"
 #include "autodiff/ops/unary.hpp"
+#include "autodiff/tape.hpp"
+#include "autodiff/tensor.hpp"

@@ -23,34 +23,34 @@
 
 #include <ceres/jet.h>
 
-#include "autodiff/tape.hpp"
 #include "autodiff/random.hpp"
+#include "autodiff/tape.hpp"
 
 namespace ad {
 
 struct GradcheckOptions {
   unsigned seed = 1;
-  int rounds = 2;                       // directions per input: 4 per round
-  Index jacobian_max_entries = 4096;    // build the full Jacobian when outputs × input entries ≤ this
-  double fd_step = 1e-6;                // relative to max(1, ‖x_i‖∞)
-  double tolerance = 1e-10;             // Jets against the tape, and the full Jacobian
-  double fd_tolerance = 1e-5;           // finite differences against the tape
+  int rounds = 2;                     // directions per input: 4 per round
+  Index jacobian_max_entries = 4096;  // build the full Jacobian when outputs × input entries ≤ this
+  double fd_step = 1e-6;              // relative to max(1, ‖x_i‖∞)
+  double tolerance = 1e-10;           // Jets against the tape, and the full Jacobian
+  double fd_tolerance = 1e-5;         // finite differences against the tape
 };
 
 // The worst disagreement seen for one input; the "expected" side is forward mode.
 struct InputCheck {
-  double jet_error = 0;         // max over directions of |⟨v,Ju⟩ − ⟨Jᵀv,u⟩| / max(|⟨v,Ju⟩|, |⟨Jᵀv,u⟩|)
+  double jet_error = 0;  // max over directions of |⟨v,Ju⟩ − ⟨Jᵀv,u⟩| / max(|⟨v,Ju⟩|, |⟨Jᵀv,u⟩|)
   double jet_expected = 0, jet_actual = 0;
-  double jacobian_error = -1;   // max entry difference / max |J| (−1: too large to build)
-  double fd_error = 0;          // as jet_error, with finite differences in place of Jets (and a floor
-                                // at the quotient's rounding noise)
+  double jacobian_error = -1;  // max entry difference / max |J| (−1: too large to build)
+  double fd_error = 0;         // as jet_error, with finite differences in place of Jets (and a floor
+                               // at the quotient's rounding noise)
   double fd_expected = 0, fd_actual = 0;
 };
 
 struct GradcheckReport {
   std::vector<InputCheck> inputs;
-  double value_error = 0;          // forward values in double against the Jets' real parts
-  std::set<std::string> ops;       // the ops recorded on the tape
+  double value_error = 0;     // forward values in double against the Jets' real parts
+  std::set<std::string> ops;  // the ops recorded on the tape
   GradcheckOptions options;
 
   double worst_jet() const { return worst(&InputCheck::jet_error); }
@@ -151,7 +151,8 @@ GradcheckReport gradcheck(const F& f, const std::vector<Tensor<double>>& xs, con
       Tape<Jet> jtape;
       const Var<Jet> yj = detail::run(f, jtape, detail::seed_jets(xs, i, dirs), false);
       for (Index e = 0; e < M; ++e)
-        report.value_error = std::max(report.value_error, std::abs(yj.value().data()[e].a - y.value().data()[e]) / y_scale);
+        report.value_error =
+            std::max(report.value_error, std::abs(yj.value().data()[e].a - y.value().data()[e]) / y_scale);
       for (int k = 0; k < K; ++k) {
         double forward = 0;
         for (Index e = 0; e < M; ++e) forward += v.data()[e] * yj.value().data()[e].v[k];

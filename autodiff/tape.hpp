@@ -66,10 +66,10 @@ class Var {
     return *tape_;
   }
   std::logic_error stale(const char* use) const {
-    return std::logic_error(fmt::format(
-        "{}: the Var of node {} is from an earlier generation of the tape ({}, now {}): the tape was "
-        "cleared since it was made",
-        use, id_, generation_, tape_->generation()));
+    return std::logic_error(
+        fmt::format("{}: the Var of node {} is from an earlier generation of the tape ({}, now {}): the tape was "
+                    "cleared since it was made",
+                    use, id_, generation_, tape_->generation()));
   }
 
   Tape<T>* tape_ = nullptr;
@@ -85,14 +85,14 @@ struct Node {
 
   const char* op = "leaf";
   const char* parts = nullptr;  // a fused op's composed parts, for the pictures (tape_graph.hpp)
-  Index id = -1;  // its place on the tape
+  Index id = -1;                // its place on the tape
   Tensor<T> value;
   Tensor<T> grad;
   bool requires_grad = false;
   std::vector<Index> inputs;
   Backward backward = nullptr;
-  double c = 0;               // the op's real constant, if any (scale factor, exponent)
-  Index i = 0, j = 0;         // the op's integer constants, if any (slice start, group size)
+  double c = 0;        // the op's real constant, if any (scale factor, exponent)
+  Index i = 0, j = 0;  // the op's integer constants, if any (slice start, group size)
   // What a fused op keeps for its backward beyond its value (`saved`), and working memory
   // (`scratch`): packed weights, gradients over all frames. Both are kept across clear() so that
   // a step allocates nothing. scratch is mutable because backward, which receives the node
@@ -144,8 +144,8 @@ class Tape {
   Var<T> finish(Node<T>& n) {
     const Index id = n.id;
     if (anomaly_ && !n.value.allFinite())
-      throw std::runtime_error(fmt::format("anomaly: op '{}' (node {}) produced a non-finite value, shape {}",
-                                           n.op, id, shape_str(n.value)));
+      throw std::runtime_error(fmt::format("anomaly: op '{}' (node {}) produced a non-finite value, shape {}", n.op, id,
+                                           shape_str(n.value)));
     return Var<T>(this, id, generation_);
   }
 
@@ -153,9 +153,9 @@ class Tape {
   void backward(Var<T> loss) {
     check_owned(loss, "backward");
     if (loss.rows() != 1 || loss.cols() != 1)
-      throw std::invalid_argument(fmt::format(
-          "backward: the output has shape {}, not [1, 1]; pass an upstream gradient of that shape",
-          shape_str(loss.value())));
+      throw std::invalid_argument(
+          fmt::format("backward: the output has shape {}, not [1, 1]; pass an upstream gradient of that shape",
+                      shape_str(loss.value())));
     backward(loss, Tensor<T>::Ones(1, 1));
   }
 
@@ -172,7 +172,8 @@ class Tape {
       n.grad.setZero();
     }
     Node<T>& out = nodes_[y.id()];
-    if (!out.requires_grad) throw std::invalid_argument("backward: the output does not depend on any leaf that requires a gradient");
+    if (!out.requires_grad)
+      throw std::invalid_argument("backward: the output does not depend on any leaf that requires a gradient");
     out.grad = dy;
     for (Index k = y.id(); k >= 0; --k) {
       const Node<T>& n = nodes_[k];
@@ -221,10 +222,14 @@ class Tape {
   void accumulate_reduced(Index id, const Eigen::MatrixBase<Expr>& g) {
     Tensor<T>* d = grad_of(id);
     if (!d) return;
-    if (d->rows() == g.rows() && d->cols() == g.cols()) d->noalias() += g;
-    else if (d->rows() == 1 && d->cols() == g.cols()) d->noalias() += g.colwise().sum();
-    else if (d->cols() == 1 && d->rows() == g.rows()) d->noalias() += g.rowwise().sum();
-    else if (d->rows() == 1 && d->cols() == 1) (*d)(0, 0) += g.sum();
+    if (d->rows() == g.rows() && d->cols() == g.cols())
+      d->noalias() += g;
+    else if (d->rows() == 1 && d->cols() == g.cols())
+      d->noalias() += g.colwise().sum();
+    else if (d->cols() == 1 && d->rows() == g.rows())
+      d->noalias() += g.rowwise().sum();
+    else if (d->rows() == 1 && d->cols() == 1)
+      (*d)(0, 0) += g.sum();
     else  // an op's backward produced a gradient that is no broadcast of its input: a bug in that op
       throw std::logic_error(fmt::format(
           "accumulate_reduced: node {} ('{}') has shape {}, the gradient added into it {}: neither the same, "
@@ -267,9 +272,9 @@ class Tape {
   void check_input_grads(const Node<T>& n, Index k) const {
     for (Index in : n.inputs)
       if (nodes_[in].requires_grad && !nodes_[in].grad.allFinite())
-        throw std::runtime_error(fmt::format(
-            "anomaly: the backward of op '{}' (node {}) produced a non-finite gradient for node {} ('{}')", n.op,
-            k, in, nodes_[in].op));
+        throw std::runtime_error(
+            fmt::format("anomaly: the backward of op '{}' (node {}) produced a non-finite gradient for node {} ('{}')",
+                        n.op, k, in, nodes_[in].op));
   }
 
   std::deque<Node<T>> nodes_;

@@ -79,8 +79,10 @@ inline std::string dot_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') out += "\\n";
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
   }
   return out;
 }
@@ -104,10 +106,11 @@ std::string tape_dot(const Tape<T>& tape, const NodeNames& names = {}) {
     label += fmt::format("\nvalue {}", format_bytes(b.value));
     if (b.grad) label += fmt::format(", grad {}", format_bytes(b.grad));
     if (b.saved) label += fmt::format(", saved {}", format_bytes(b.saved));
-    if (turn[static_cast<std::size_t>(id)]) label += fmt::format("\nbackward turn {}", turn[static_cast<std::size_t>(id)]);
-    const char* style = leaf ? (n.requires_grad ? "shape=box, style=filled, fillcolor=\"#dbe8f5\"" : "shape=box")
-                             : n.parts ? "shape=doubleoctagon, style=filled, fillcolor=\"#f7e3d6\""
-                                       : "shape=ellipse";
+    if (turn[static_cast<std::size_t>(id)])
+      label += fmt::format("\nbackward turn {}", turn[static_cast<std::size_t>(id)]);
+    const char* style = leaf      ? (n.requires_grad ? "shape=box, style=filled, fillcolor=\"#dbe8f5\"" : "shape=box")
+                        : n.parts ? "shape=doubleoctagon, style=filled, fillcolor=\"#f7e3d6\""
+                                  : "shape=ellipse";
     dot += fmt::format("  n{} [label=\"{}\", {}];\n", id, detail::dot_escape(label), style);
     for (Index in : n.inputs) dot += fmt::format("  n{} -> n{};\n", in, id);
   }
@@ -174,7 +177,10 @@ TapeSummary tape_summary(const Tape<T>& tape) {
 inline nlohmann::json summary_json(const TapeSummary& s) {
   nlohmann::json ops = nlohmann::json::object();
   for (const OpSummary& o : s.ops)
-    ops[o.op] = {{"nodes", o.nodes}, {"value_bytes", o.bytes.value}, {"grad_bytes", o.bytes.grad}, {"saved_bytes", o.bytes.saved}};
+    ops[o.op] = {{"nodes", o.nodes},
+                 {"value_bytes", o.bytes.value},
+                 {"grad_bytes", o.bytes.grad},
+                 {"saved_bytes", o.bytes.saved}};
   return {{"nodes", s.nodes}, {"bytes", s.bytes.total()}, {"ops", ops}};
 }
 

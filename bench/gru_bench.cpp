@@ -36,8 +36,11 @@ Tensor<float> normal(Index rows, Index cols, std::mt19937_64& rng) {
 // One layer's data: X [T·B, I], h0 [B, H], the upstream gradient V [T·B, H].
 struct Layer {
   explicit Layer(Index hidden)
-      : rng(1), gru(kInput, hidden, rng), X(normal(kFrames * kBatch, kInput, rng)),
-        h0(Tensor<float>::Zero(kBatch, hidden)), V(normal(kFrames * kBatch, hidden, rng)) {}
+      : rng(1),
+        gru(kInput, hidden, rng),
+        X(normal(kFrames * kBatch, kInput, rng)),
+        h0(Tensor<float>::Zero(kBatch, hidden)),
+        V(normal(kFrames * kBatch, hidden, rng)) {}
   std::mt19937_64 rng;
   nn::GRU<float> gru;
   Tensor<float> X, h0, V;

@@ -31,7 +31,8 @@ double peak_gflops(Index threads) {
 void count_flops(benchmark::State& state, Index N, Index K, Index R, Index threads = 1) {
   const double gflop = 2.0 * double(N) * K * R * 1e-9;
   state.counters["GFLOP/s"] = benchmark::Counter(gflop, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["of peak"] = benchmark::Counter(gflop / peak_gflops(threads), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["of peak"] =
+      benchmark::Counter(gflop / peak_gflops(threads), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // As the fused ops run it (nn/thread_parts.hpp): the weight's rows cut into one part per thread,
@@ -113,10 +114,33 @@ void PackWeight(benchmark::State& state) {
   }
 }
 
-BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::eigen)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
-BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::tile)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
-BENCHMARK(BatchSplitFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({32, 256, 768})->Args({1024, 1024, 1024})->UseRealTime();
-BENCHMARK(EigenFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 3072, 1024})->Args({1024, 1024, 1024})->UseRealTime();
+BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::eigen)
+    ->Args({8, 1024, 3072})
+    ->Args({32, 1024, 3072})
+    ->Args({32, 3072, 1024})
+    ->Args({32, 256, 768})
+    ->Args({1024, 1024, 1024})
+    ->UseRealTime();
+BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::tile)
+    ->Args({8, 1024, 3072})
+    ->Args({32, 1024, 3072})
+    ->Args({32, 3072, 1024})
+    ->Args({32, 256, 768})
+    ->Args({1024, 1024, 1024})
+    ->UseRealTime();
+BENCHMARK(BatchSplitFrame)
+    ->Args({8, 1024, 3072})
+    ->Args({32, 1024, 3072})
+    ->Args({32, 3072, 1024})
+    ->Args({32, 256, 768})
+    ->Args({1024, 1024, 1024})
+    ->UseRealTime();
+BENCHMARK(EigenFrame)
+    ->Args({8, 1024, 3072})
+    ->Args({32, 1024, 3072})
+    ->Args({32, 3072, 1024})
+    ->Args({1024, 1024, 1024})
+    ->UseRealTime();
 BENCHMARK(PackWeight)->Args({32, 1024, 3072})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

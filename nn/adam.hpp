@@ -61,8 +61,8 @@ class Adam {
     const double bias1 = 1 - std::pow(o_.beta1, double(t_));
     const double bias2 = 1 - std::pow(o_.beta2, double(t_));
     const T beta1(o_.beta1), beta2(o_.beta2), lr(o_.lr), eps(o_.eps);
-    const T decay(o_.decoupled ? 0 : o_.weight_decay);                // L2, into the gradient
-    const T shrink(o_.decoupled ? 1 - o_.lr * o_.weight_decay : 1);   // decoupled: in double, then rounded, as torch
+    const T decay(o_.decoupled ? 0 : o_.weight_decay);               // L2, into the gradient
+    const T shrink(o_.decoupled ? 1 - o_.lr * o_.weight_decay : 1);  // decoupled: in double, then rounded, as torch
     const T one_minus_beta1(1 - o_.beta1), one_minus_beta2(1 - o_.beta2);  // in double, then rounded, as torch
     const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2));
     // Each line below is an Eigen expression over a chunk of a tensor; g, m_hat and sqrt_v_hat
@@ -127,7 +127,6 @@ class Adam {
     for (const auto& [name, t] : std::as_const(*this).state()) out.emplace_back(name, const_cast<Tensor<T>*>(t));
     return out;
   }
-
 
  private:
   static void check_options(const Options& o) {

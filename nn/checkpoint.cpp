@@ -35,7 +35,8 @@ void check_checkpoint_tensors(const SafetensorsFile& file,
   for (const auto& [name, shape] : expected) {
     wanted.insert(name);
     const TensorInfo* t = file.find(name);
-    if (!t) problems.push_back(fmt::format("tensor '{}' {} is missing", name, shape_text(shape)));
+    if (!t)
+      problems.push_back(fmt::format("tensor '{}' {} is missing", name, shape_text(shape)));
     else if (t->shape != shape)
       problems.push_back(fmt::format("tensor '{}' has shape {} in the file, the model expects {}", name,
                                      shape_text(t->shape), shape_text(shape)));
@@ -64,8 +65,10 @@ void check_parameter_shape(const std::string& name, const std::vector<std::int64
   std::int64_t product = has_zero ? 0 : 1;
   for (std::int64_t d : shape)
     if (fits && !has_zero) {
-      if (product > size / d) fits = false;
-      else product *= d;
+      if (product > size / d)
+        fits = false;
+      else
+        product *= d;
     }
   if (!fits || product != size)
     throw std::invalid_argument(
@@ -101,8 +104,7 @@ long checkpoint_step(const SafetensorsFile& file) {
   long step = -1;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), step);
   if (error != std::errc() || end != text.data() + text.size() || step < 0)
-    throw std::runtime_error(
-        fmt::format("{}: metadata 'step' is '{}', not a non-negative integer", file.path(), text));
+    throw std::runtime_error(fmt::format("{}: metadata 'step' is '{}', not a non-negative integer", file.path(), text));
   return step;
 }
 

@@ -49,7 +49,7 @@ inline float sum(const Vec& v) {
   return s;
 }
 
-constexpr int kChains = 16;  // independent accumulators: more than pipes × latency on any core we know
+constexpr int kChains = 16;            // independent accumulators: more than pipes × latency on any core we know
 constexpr std::int64_t kRound = 4096;  // FMAs of each chain between two looks at the clock
 
 // `rounds` rounds of kChains independent chains, acc ← acc·a + b with a just below 1, so the values

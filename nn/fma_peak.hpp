@@ -12,10 +12,10 @@
 namespace nn {
 
 struct FmaPeak {
-  double gflops;       // float operations a second (an FMA counts as 2), summed over the threads
+  double gflops;  // float operations a second (an FMA counts as 2), summed over the threads
   int threads;
-  int vector_floats;   // floats a vector instruction of the build holds
-  std::string isa;     // "avx512f", "avx2+fma" or "generic"
+  int vector_floats;  // floats a vector instruction of the build holds
+  std::string isa;    // "avx512f", "avx2+fma" or "generic"
 };
 
 // Every thread runs the loop at once for about `seconds`; the best of `repeats` runs is reported.

@@ -64,7 +64,8 @@ template <typename T>
 void init_gru(const char* layer, const std::string& suffix, Index input, Index hidden, std::mt19937_64& rng,
               Parameter<T>& weight_ih, Parameter<T>& weight_hh, Parameter<T>& bias_ih, Parameter<T>& bias_hh) {
   if (input <= 0 || hidden <= 0)
-    throw std::invalid_argument(fmt::format("{}: sizes input = {}, hidden = {} must be positive", layer, input, hidden));
+    throw std::invalid_argument(
+        fmt::format("{}: sizes input = {}, hidden = {} must be positive", layer, input, hidden));
   const double k = 1.0 / std::sqrt(double(hidden));
   weight_ih = Parameter<T>(uniform<T>(3 * hidden, input, k, rng), {3 * hidden, input}, "weight_ih" + suffix);
   weight_hh = Parameter<T>(uniform<T>(3 * hidden, hidden, k, rng), {3 * hidden, hidden}, "weight_hh" + suffix);
@@ -107,7 +108,6 @@ class GRUCell : public Module<T> {
     out.emplace_back(prefix + "bias_ih", &bias_ih);
     out.emplace_back(prefix + "bias_hh", &bias_hh);
   }
-
 };
 
 template <typename T>
@@ -136,8 +136,8 @@ class GRU : public Module<T> {
     const ad::Var<T> b_ih = bias_ih.var(tape), b_hh = bias_hh.var(tape);
     const Index I = input_size(), H = hidden_size();
     if (batch <= 0 || X.rows() == 0 || X.rows() % batch != 0 || X.cols() != I)
-      throw std::invalid_argument(fmt::format("GRU({} → {}): input X has shape {}, expected [T·{}, {}] with T ≥ 1", I, H,
-                                              ad::shape_str(X.value()), batch, I));
+      throw std::invalid_argument(fmt::format("GRU({} → {}): input X has shape {}, expected [T·{}, {}] with T ≥ 1", I,
+                                              H, ad::shape_str(X.value()), batch, I));
     if (h0.rows() != batch || h0.cols() != H)
       throw std::invalid_argument(fmt::format("GRU({} → {}): initial state h0 has shape {}, expected {}", I, H,
                                               ad::shape_str(h0.value()), ad::shape_str(batch, H)));
@@ -167,7 +167,6 @@ class GRU : public Module<T> {
     out.emplace_back(prefix + "bias_ih_l0", &bias_ih);
     out.emplace_back(prefix + "bias_hh_l0", &bias_hh);
   }
-
 };
 
 }  // namespace nn

@@ -36,9 +36,19 @@ namespace detail {
 // that every slot keeps one size from step to step.
 enum DecoderSaved : size_t { kDecRzn, kDecG, kDecStates, kDecSavedCount };  // [T·B, 3H], [T·B, 3H], [T·B, H]
 enum DecoderScratch : size_t {
-  kDecPackedWih, kDecPackedWhh, kDecPackedWout,       // forward's packed weights
-  kDecPackedWihT, kDecPackedWhhT, kDecPackedWoutT,    // backward's packed weights
-  kDecE, kDecDa, kDecDg, kDecDh, kDecCarry, kDecDx, kDecScratchCount  // backward's gradients
+  kDecPackedWih,
+  kDecPackedWhh,
+  kDecPackedWout,  // forward's packed weights
+  kDecPackedWihT,
+  kDecPackedWhhT,
+  kDecPackedWoutT,  // backward's packed weights
+  kDecE,
+  kDecDa,
+  kDecDg,
+  kDecDh,
+  kDecCarry,
+  kDecDx,
+  kDecScratchCount  // backward's gradients
 };
 
 struct DecoderInputs {
@@ -67,7 +77,7 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   Tensor<T>& WhhT = node.scratch[kDecPackedWhhT];
   Tensor<T>& WihT = node.scratch[kDecPackedWihT];
   const T *const w_out = t.value(in.w_out).data(), *const w_hh = t.value(in.w_hh).data(),
-                *const w_ih = t.value(in.w_ih).data();
+                 *const w_ih = t.value(in.w_ih).data();
   // A thread's parts: its units' rows of W_outᵀ [H, D] and W_hhᵀ [H, 3H], its outputs' of W_ihᵀ [D, 3H]
   // (all of them when the threads share the batch)
   const auto parts = [&](const Team& team) {
@@ -75,12 +85,12 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
     return std::array{weight_part<T>(team, by_units, H, D, B), weight_part<T>(team, by_units, H, 3 * H, B),
                       weight_part<T>(team, by_units, D, 3 * H, B)};
   };
-  Tensor<T>& E = node.scratch[kDecE];       // [T·B, D]
-  Tensor<T>& dA = node.scratch[kDecDa];     // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
-  Tensor<T>& dG = node.scratch[kDecDg];     // [T·B, 3H], the hidden side
-  Tensor<T>& dh = node.scratch[kDecDh];     // [B, H]
+  Tensor<T>& E = node.scratch[kDecE];          // [T·B, D]
+  Tensor<T>& dA = node.scratch[kDecDa];        // [T·B, 3H], the input side: [dg_r, dg_z, da_n]
+  Tensor<T>& dG = node.scratch[kDecDg];        // [T·B, 3H], the hidden side
+  Tensor<T>& dh = node.scratch[kDecDh];        // [B, H]
   Tensor<T>& carry = node.scratch[kDecCarry];  // [B, H]
-  Tensor<T>& dx = node.scratch[kDecDx];     // [B, D]
+  Tensor<T>& dx = node.scratch[kDecDx];        // [B, D]
   ad::resize_streamed(E, TB, D);
   ad::resize_streamed(dA, TB, 3 * H);
   ad::resize_streamed(dG, TB, 3 * H);
@@ -121,17 +131,22 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
           dh_u = carry_u;
           add_packed_product<T>(WoutT.data() + wo.offset, wo.blocking, 0, PackedRows<T>::pack(wo.blocking, e), n, dh_u);
           gru_gates_backward<T>(dh_p, rzn.middleRows(row, n), G.middleRows(row, n),
-                                f > 0 ? S.middleRows(row - B, n) : h0.middleRows(r.begin, n), dg, da.rightCols(H), H, u);
+                                f > 0 ? S.middleRows(row - B, n) : h0.middleRows(r.begin, n), dg, da.rightCols(H), H,
+                                u);
           for (Index c = 0; c < 2; ++c)
             da.middleCols(c * H + u.begin, u.count) = dg.middleCols(c * H + u.begin, u.count);
           if (share.by_units) sync();  // da and dg are whole
-          if (f > 0) {  // frame 0's input is the constant y_0 = 0
-            if (residual) dx_o = e.middleCols(o.begin, o.count);
-            else dx_o.setZero();
-            add_packed_product<T>(WihT.data() + wi.offset, wi.blocking, 0, PackedRows<T>::pack(wi.blocking, da), n, dx_o);
+          if (f > 0) {                 // frame 0's input is the constant y_0 = 0
+            if (residual)
+              dx_o = e.middleCols(o.begin, o.count);
+            else
+              dx_o.setZero();
+            add_packed_product<T>(WihT.data() + wi.offset, wi.blocking, 0, PackedRows<T>::pack(wi.blocking, da), n,
+                                  dx_o);
           }
           carry_u = dh_u.cwiseProduct(rzn.block(row, H + u.begin, n, u.count));
-          add_packed_product<T>(WhhT.data() + wh.offset, wh.blocking, 0, PackedRows<T>::pack(wh.blocking, dg), n, carry_u);
+          add_packed_product<T>(WhhT.data() + wh.offset, wh.blocking, 0, PackedRows<T>::pack(wh.blocking, dg), n,
+                                carry_u);
         }
       });
   if (Tensor<T>* d = t.grad_of(in.h0)) *d += carry;
@@ -145,7 +160,8 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   if (Tensor<T>* d = t.grad_of(in.w_ih); d && frames > 1)
     d->noalias() += dA.bottomRows(TB - B).transpose() * Y.topRows(TB - B);
   if (Tensor<T>* d = t.grad_of(in.b_ih)) {
-    if (d->rows() == 1) add_column_sums<T>(dA, *d);
+    if (d->rows() == 1)
+      add_column_sums<T>(dA, *d);
     else
       for (Index f = 0; f < frames; ++f) *d += dA.middleRows(f * B, B);
   }
@@ -195,7 +211,8 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   // (all of them when the threads share the batch)
   const auto parts = [&](const detail::Team& team) {
     const bool by_units = detail::frame_share<T>(team, B, H).by_units;
-    return std::array{detail::weight_part<T>(team, by_units, H, D, B, 3), detail::weight_part<T>(team, by_units, H, H, B, 3),
+    return std::array{detail::weight_part<T>(team, by_units, H, D, B, 3),
+                      detail::weight_part<T>(team, by_units, H, H, B, 3),
                       detail::weight_part<T>(team, by_units, D, H, B)};
   };
   const Tensor<T>& h0v = h0.value();
@@ -229,14 +246,15 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
           detail::set_gate_bias<T>(a, b_ih.value(), u, r);
           detail::set_gate_bias<T>(g, b_hh.value(), u);
           if (f > 0)
-            detail::add_gate_products<T>(Wih, wi, detail::PackedRows<T>::pack(wi.blocking, Y.middleRows(row - B, n)), n, a);
+            detail::add_gate_products<T>(Wih, wi, detail::PackedRows<T>::pack(wi.blocking, Y.middleRows(row - B, n)), n,
+                                         a);
           detail::add_gate_products<T>(Whh, wh, detail::PackedRows<T>::pack(wh.blocking, h_prev), n, g);
           detail::gru_gates<T>(a, g, h_prev, h, H, u);
           if (share.by_units) sync();  // h_t is whole
           // y_t = h_t W_outᵀ + b_out (+ y_{t−1})
           y_o.rowwise() = b_out.value().row(0).segment(o.begin, o.count);
-          detail::add_packed_product<T>(Wout.data() + wo.offset, wo.blocking, 0, detail::PackedRows<T>::pack(wo.blocking, h),
-                                        n, y_o);
+          detail::add_packed_product<T>(Wout.data() + wo.offset, wo.blocking, 0,
+                                        detail::PackedRows<T>::pack(wo.blocking, h), n, y_o);
           if (residual && f > 0) y_o += Y.block(row - B, o.begin, n, o.count);
           if (share.by_units) sync();  // y_t is whole
         }

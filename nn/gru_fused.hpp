@@ -60,8 +60,8 @@ void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, co
   auto expect = [&](const char* name, const ad::Var<T>& v, Index rows, Index cols, const char* symbolic) {
     if (v.rows() != rows || v.cols() != cols)
       throw std::invalid_argument(fmt::format("{}: {} has shape {}, expected {} = {} (B = {}, I = {}, H = {})", op,
-                                              name, ad::shape_str(v.value()), symbolic, ad::shape_str(rows, cols),
-                                              B, I, H));
+                                              name, ad::shape_str(v.value()), symbolic, ad::shape_str(rows, cols), B, I,
+                                              H));
   };
   if (H == 0 || I == 0)
     throw std::invalid_argument(fmt::format("{}: h has shape {} and the input {} features: I and H must be positive",
@@ -69,8 +69,10 @@ void check_gru_weights(const char* op, Index B, Index I, const ad::Var<T>& h, co
   expect("h", h, B, H, "[B, H]");
   expect("weight_ih", w_ih, 3 * H, I, "[3H, I]");
   expect("weight_hh", w_hh, 3 * H, H, "[3H, H]");
-  if (bias_ih_per_row && b_ih.rows() == B && B > 1) expect("bias_ih", b_ih, B, 3 * H, "[1, 3H] or [B, 3H]");
-  else expect("bias_ih", b_ih, 1, 3 * H, bias_ih_per_row ? "[1, 3H] or [B, 3H]" : "[1, 3H]");
+  if (bias_ih_per_row && b_ih.rows() == B && B > 1)
+    expect("bias_ih", b_ih, B, 3 * H, "[1, 3H] or [B, 3H]");
+  else
+    expect("bias_ih", b_ih, 1, 3 * H, bias_ih_per_row ? "[1, 3H] or [B, 3H]" : "[1, 3H]");
   expect("bias_hh", b_hh, 1, 3 * H, "[1, 3H]");
 }
 
@@ -259,8 +261,8 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
           gru_gates_backward<T>(dh_p, rzn.middleRows(row, r.count), G.middleRows(row, r.count),
                                 f > 0 ? states.middleRows(row - B, r.count) : h0.middleRows(r.begin, r.count), dg_f,
                                 da_n.middleRows(row, r.count), H, u);
-          if (f == 0 && !dh0) break;       // the last carry would only feed h0's gradient
-          if (share.by_units) sync();      // dg_f is whole
+          if (f == 0 && !dh0) break;   // the last carry would only feed h0's gradient
+          if (share.by_units) sync();  // dg_f is whole
           // carry = dh' ⊙ z + dg W_hh, the share's columns
           carry_u = dh_u.cwiseProduct(rzn.block(row, H + u.begin, r.count, u.count));
           add_packed_product<T>(W_hhT_packed.data() + w.offset, w.blocking, 0, PackedRows<T>::pack(w.blocking, dg_f),
@@ -282,8 +284,7 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
 // One GRU step (torch.nn.GRUCell): x [B, I], h [B, H] → h' [B, H]. Used by the self-feeding decoder.
 // Saves r | z | n and g = h W_hhᵀ + b_hh for its backward.
 template <typename T>
-ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih,
-                    ad::Var<T> b_hh) {
+ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih, ad::Var<T> b_hh) {
   const Index B = h.rows(), H = h.cols();
   if (x.rows() != B)
     throw std::invalid_argument(fmt::format("gru_cell: x has shape {} and h has shape {}: their batches differ",
@@ -313,18 +314,17 @@ ad::Var<T> gru_cell(ad::Var<T> x, ad::Var<T> h, ad::Var<T> w_ih, ad::Var<T> w_hh
 // when no gradient will be asked of it, one frame of g (r | z | n holds every frame's input product
 // anyway, computed in one product before the recurrence).
 template <typename T>
-ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih,
-                        ad::Var<T> b_hh, Index batch) {
+ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<T> b_ih, ad::Var<T> b_hh,
+                        Index batch) {
   const Index B = batch, H = h0.cols(), TB = X.rows();
   if (B <= 0 || TB == 0 || TB % B != 0)
-    throw std::invalid_argument(fmt::format(
-        "gru_sequence: X has shape {}, which is not [T·B, I] for T ≥ 1 frames of batch B = {}",
-        ad::shape_str(X.value()), B));
+    throw std::invalid_argument(
+        fmt::format("gru_sequence: X has shape {}, which is not [T·B, I] for T ≥ 1 frames of batch B = {}",
+                    ad::shape_str(X.value()), B));
   detail::check_gru_shapes("gru_sequence", B, X, h0, w_ih, w_hh, b_ih, b_hh);
   const Index frames = TB / B;
   ad::Tape<T>& tape = X.tape();
-  ad::Node<T>& y =
-      tape.record("gru_sequence", {X, h0, w_ih, w_hh, b_ih, b_hh}, &detail::gru_sequence_backward<T>);
+  ad::Node<T>& y = tape.record("gru_sequence", {X, h0, w_ih, w_hh, b_ih, b_hh}, &detail::gru_sequence_backward<T>);
   y.parts = "X·W_ihᵀ + b_ih for every frame, then a gru_cell a frame";
   y.i = B;
   y.saved.resize(detail::kGruSavedCount);
@@ -348,7 +348,8 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   detail::in_parallel(
       detail::recurrence_threads(H),
       [&](const detail::Team& team) {
-        const detail::WeightPart w = detail::weight_part<T>(team, detail::frame_share<T>(team, B, H).by_units, H, H, B, 3);
+        const detail::WeightPart w =
+            detail::weight_part<T>(team, detail::frame_share<T>(team, B, H).by_units, H, H, B, 3);
         detail::reserve_weight_part<T>(w, team, B, W_hh_packed);
       },
       [&](const detail::Team& team, const detail::Barrier& sync) {

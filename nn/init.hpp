@@ -16,8 +16,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "autodiff/tensor.hpp"
 #include "autodiff/random.hpp"
+#include "autodiff/tensor.hpp"
 
 namespace nn {
 

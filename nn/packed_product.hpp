@@ -127,7 +127,8 @@ struct PanelBlocking {
 template <typename T>
 PanelBlocking panel_blocking(Index R, Index K, Index N, Index groups = 1) {
   if (R == 0) return {0, K, 1, std::max<Index>(K, 1), groups};
-  if (std::is_same_v<T, float> && product_kernel() == Kernel::tile) return {R, K, R, std::max<Index>(K, 1), groups, true};
+  if (std::is_same_v<T, float> && product_kernel() == Kernel::tile)
+    return {R, K, R, std::max<Index>(K, 1), groups, true};
   Index kc = K, mc = R, nc = N;
   ei::computeProductBlockingSizes<T, T, Index>(kc, mc, nc, 1);
   return {R, K, mc, kc, groups};
@@ -144,7 +145,9 @@ void pack_rows(const T* A, Index R, Index r0, const PanelBlocking& b, T* out, In
       const Index ld = Order == Eigen::RowMajor ? b.K : b.groups * R, per_group = tile::panels(b.R);
       for (Index g = 0; g < b.groups; ++g) {
         const Index row0 = g * R + r0;
-        const auto a = [&](Index r, Index k) { return Order == Eigen::RowMajor ? A[(row0 + r) * ld + k] : A[k * ld + row0 + r]; };
+        const auto a = [&](Index r, Index k) {
+          return Order == Eigen::RowMajor ? A[(row0 + r) * ld + k] : A[k * ld + row0 + r];
+        };
         const Index mine = ((first - g * per_group) % step + step) % step;  // this thread's first panel of group g
         tile::pack_lhs(a, b.R, b.K, out + b.offset<T>(g, 0, 0), mine, step);
       }
@@ -198,8 +201,10 @@ WeightPart weight_part(const Team& team, bool by_units, Index R, Index K, Index 
 template <typename T, int Order>
 void pack_weight_part(const T* A, Index R, const WeightPart& part, const Team& team, Tensor<T>& packed) {
   eigen_assert(packed.size() == part.total && "pack_weight_part: the buffer is not sized for the team's parts");
-  if (part.shared) pack_rows<T, Order>(A, R, 0, part.blocking, packed.data(), team.thread, team.size);
-  else pack_rows<T, Order>(A, R, part.rows.begin, part.blocking, packed.data() + part.offset);
+  if (part.shared)
+    pack_rows<T, Order>(A, R, 0, part.blocking, packed.data(), team.thread, team.size);
+  else
+    pack_rows<T, Order>(A, R, part.rows.begin, part.blocking, packed.data() + part.offset);
 }
 
 // The whole of A [groups·R, K] as one part, on this thread: what a product outside a team uses.
@@ -247,7 +252,8 @@ class PackedRows {
     }
     const XMapper xt(x.data(), x.outerStride());
     ei::gemm_pack_rhs<T, Index, XMapper, Traits::nr, Eigen::ColMajor> pack_x;
-    for (Index k = 0; k < b.k_blocks(); ++k) pack_x(data + offset(b, n, k), xt.getSubMapper(k * b.kc, 0), b.depth(k), n);
+    for (Index k = 0; k < b.k_blocks(); ++k)
+      pack_x(data + offset(b, n, k), xt.getSubMapper(k * b.kc, 0), b.depth(k), n);
     return data;
   }
   // x's k-th panel of K starts here
@@ -278,7 +284,8 @@ void add_packed_product(const T* packed, const PanelBlocking& b, Index g, const 
   using CMapper = ei::blas_data_mapper<T, Index, Eigen::ColMajor, Eigen::Unaligned, 1>;  // Cᵀ [R, n]
   eigen_assert(g < b.groups && C.cols() == b.R && C.rows() == n && "add_packed_product: C is not the part's shape");
   if constexpr (std::is_same_v<T, float>) {
-    if (b.tile) return tile::add_product(packed + b.offset<T>(g, 0, 0), b.R, b.K, x_packed, n, C.data(), C.outerStride());
+    if (b.tile)
+      return tile::add_product(packed + b.offset<T>(g, 0, 0), b.R, b.K, x_packed, n, C.data(), C.outerStride());
   }
   const CMapper ct(C.data(), C.outerStride());
   ei::gebp_kernel<T, T, Index, CMapper, Traits::mr, Traits::nr> kernel;

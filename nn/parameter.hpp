@@ -79,10 +79,10 @@ struct Parameter {
     if (leaf_.id() < 0)
       return std::logic_error(
           fmt::format("{}: parameter '{}' is not on a tape; call place_on(tape) before forward()", use, name));
-    return std::logic_error(fmt::format(
-        "{}: parameter '{}' was placed on the tape before its last clear(); call place_on(tape) after each "
-        "clear()",
-        use, name));
+    return std::logic_error(
+        fmt::format("{}: parameter '{}' was placed on the tape before its last clear(); call place_on(tape) after each "
+                    "clear()",
+                    use, name));
   }
 
   ad::Var<T> leaf_;  // its leaf on the tape it is placed on
@@ -137,7 +137,8 @@ class Module {
   // parameters belong to this module, which is not const here, so writing through them is allowed.
   NamedParameters<T> parameters() {
     NamedParameters<T> out;
-    for (const auto& [name, p] : std::as_const(*this).parameters()) out.emplace_back(name, const_cast<Parameter<T>*>(p));
+    for (const auto& [name, p] : std::as_const(*this).parameters())
+      out.emplace_back(name, const_cast<Parameter<T>*>(p));
     return out;
   }
   Index parameter_count() const {

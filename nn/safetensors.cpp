@@ -32,7 +32,7 @@ constexpr std::size_t kLengthBytes = 8;
 
 // The format's other dtypes: named apart from unknown ones so that the error says what is wrong.
 const std::set<std::string>& unsupported_dtypes() {
-  static const std::set<std::string> names = {"BOOL", "U8",  "I8",  "F8_E5M2", "F8_E4M3", "I16", "U16",
+  static const std::set<std::string> names = {"BOOL", "U8",   "I8",  "F8_E5M2", "F8_E4M3", "I16", "U16",
                                               "F16",  "BF16", "I32", "U32",     "I64",     "U64"};
   return names;
 }
@@ -113,8 +113,10 @@ json parse_header(const std::string& path, const unsigned char* begin, const uns
   std::vector<std::set<std::string>> open_objects;
   std::string duplicate;
   auto note_keys = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
-    else if (event == json::parse_event_t::object_end) open_objects.pop_back();
+    if (event == json::parse_event_t::object_start)
+      open_objects.emplace_back();
+    else if (event == json::parse_event_t::object_end)
+      open_objects.pop_back();
     else if (event == json::parse_event_t::key && !open_objects.back().insert(parsed.get<std::string>()).second &&
              duplicate.empty())
       duplicate = parsed.get<std::string>();
@@ -131,15 +133,13 @@ json parse_header(const std::string& path, const unsigned char* begin, const uns
   return header;
 }
 
-std::uint64_t unsigned_field(const std::string& path, const std::string& name, const json& value,
-                             const char* field) {
+std::uint64_t unsigned_field(const std::string& path, const std::string& name, const json& value, const char* field) {
   if (!value.is_number_unsigned())
     tensor_error(path, name, fmt::format("{} must hold non-negative integers, found {}", field, value.dump()));
   return value.get<std::uint64_t>();
 }
 
-TensorInfo parse_entry(const std::string& path, const std::string& name, const json& entry,
-                       std::size_t data_size) {
+TensorInfo parse_entry(const std::string& path, const std::string& name, const json& entry, std::size_t data_size) {
   if (name.empty()) file_error(path, "the header has a tensor with an empty name");
   if (!entry.is_object()) tensor_error(path, name, fmt::format("the entry is not an object: {}", entry.dump()));
   for (const auto& [key, value] : entry.items())
@@ -153,8 +153,10 @@ TensorInfo parse_entry(const std::string& path, const std::string& name, const j
   const json& dtype = entry["dtype"];
   if (!dtype.is_string()) tensor_error(path, name, fmt::format("dtype must be a string, found {}", dtype.dump()));
   const std::string dtype_text = dtype.get<std::string>();
-  if (dtype_text == "F32") info.dtype = DType::F32;
-  else if (dtype_text == "F64") info.dtype = DType::F64;
+  if (dtype_text == "F32")
+    info.dtype = DType::F32;
+  else if (dtype_text == "F64")
+    info.dtype = DType::F64;
   else if (unsupported_dtypes().count(dtype_text))
     tensor_error(path, name, fmt::format("dtype {} is not supported (only F32 and F64 are)", dtype_text));
   else
@@ -176,8 +178,8 @@ TensorInfo parse_entry(const std::string& path, const std::string& name, const j
   const std::uint64_t end = unsigned_field(path, name, offsets[1], "data_offsets");
   if (end < begin) tensor_error(path, name, fmt::format("data_offsets [{}, {}] end before they begin", begin, end));
   if (end > data_size)
-    tensor_error(path, name, fmt::format("data_offsets [{}, {}] run past the end of the data ({} bytes)", begin, end,
-                                         data_size));
+    tensor_error(path, name,
+                 fmt::format("data_offsets [{}, {}] run past the end of the data ({} bytes)", begin, end, data_size));
   info.begin = static_cast<std::size_t>(begin);
   info.end = static_cast<std::size_t>(end);
 
@@ -186,8 +188,9 @@ TensorInfo parse_entry(const std::string& path, const std::string& name, const j
   if (!element_count(info.shape, count) || count > std::numeric_limits<std::uint64_t>::max() / size)
     tensor_error(path, name, fmt::format("shape {} is too large", shape_text(info.shape)));
   if (end - begin != count * size)
-    tensor_error(path, name, fmt::format("data_offsets [{}, {}] hold {} bytes, but shape {} of {} needs {}", begin,
-                                         end, end - begin, shape_text(info.shape), dtype_text, count * size));
+    tensor_error(path, name,
+                 fmt::format("data_offsets [{}, {}] hold {} bytes, but shape {} of {} needs {}", begin, end,
+                             end - begin, shape_text(info.shape), dtype_text, count * size));
   return info;
 }
 
@@ -212,11 +215,13 @@ void check_tiling(const std::string& path, std::vector<TensorInfo>& tensors, std
   for (std::size_t k = 0; k < tensors.size(); ++k) {
     const TensorInfo& t = tensors[k];
     if (t.begin < covered)
-      tensor_error(path, t.name, fmt::format("data_offsets [{}, {}] overlap those of '{}', which end at {}", t.begin,
-                                             t.end, tensors[k - 1].name, covered));
+      tensor_error(path, t.name,
+                   fmt::format("data_offsets [{}, {}] overlap those of '{}', which end at {}", t.begin, t.end,
+                               tensors[k - 1].name, covered));
     if (t.begin > covered)
-      tensor_error(path, t.name, fmt::format("data_offsets [{}, {}] leave the bytes [{}, {}) of the data unused",
-                                             t.begin, t.end, covered, t.begin));
+      tensor_error(path, t.name,
+                   fmt::format("data_offsets [{}, {}] leave the bytes [{}, {}) of the data unused", t.begin, t.end,
+                               covered, t.begin));
     covered = t.end;
   }
   if (covered != data_size)
@@ -234,8 +239,8 @@ void check_view(const TensorView& t, std::set<std::string>& names, std::uint64_t
     throw std::invalid_argument(fmt::format("write_safetensors: the tensor name '{}' appears twice", t.name));
   for (std::int64_t d : t.shape)
     if (d < 0)
-      throw std::invalid_argument(
-          fmt::format("write_safetensors: tensor '{}' has a negative dimension in shape {}", t.name, shape_text(t.shape)));
+      throw std::invalid_argument(fmt::format("write_safetensors: tensor '{}' has a negative dimension in shape {}",
+                                              t.name, shape_text(t.shape)));
   std::uint64_t count = 0;
   const std::uint64_t size = dtype_size(t.dtype);
   if (!element_count(t.shape, count) || count > std::numeric_limits<std::uint64_t>::max() / size)
@@ -254,8 +259,10 @@ void write_values(io::AtomicFile& out, const TensorView& t, std::size_t count) {
   for (std::size_t first = 0; first < count; first += kChunk) {
     const std::size_t n = std::min(kChunk, count - first);
     for (std::size_t k = 0; k < n; ++k) {
-      if (t.dtype == DType::F32) store_f32(t.f32[first + k], &chunk[k * size]);
-      else store_f64(t.f64[first + k], &chunk[k * size]);
+      if (t.dtype == DType::F32)
+        store_f32(t.f32[first + k], &chunk[k * size]);
+      else
+        store_f64(t.f64[first + k], &chunk[k * size]);
     }
     out.write(chunk.data(), n * size);
   }
@@ -339,30 +346,30 @@ std::vector<double> SafetensorsFile::values(const std::string& name) const {
 void SafetensorsFile::copy_values(const std::string& name, double* out, std::size_t count) const {
   const TensorInfo& t = at(name);
   if (count != t.count())
-    throw std::invalid_argument(fmt::format("{}: tensor '{}' holds {} values, not the {} asked for", path_, name,
-                                            t.count(), count));
+    throw std::invalid_argument(
+        fmt::format("{}: tensor '{}' holds {} values, not the {} asked for", path_, name, t.count(), count));
   for_each_chunk(t, [&](std::size_t first, const double* v, std::size_t n) { std::copy(v, v + n, out + first); });
 }
 
 void SafetensorsFile::copy_values(const std::string& name, float* out, std::size_t count) const {
   const TensorInfo& t = at(name);
   if (count != t.count())
-    throw std::invalid_argument(fmt::format("{}: tensor '{}' holds {} values, not the {} asked for", path_, name,
-                                            t.count(), count));
+    throw std::invalid_argument(
+        fmt::format("{}: tensor '{}' holds {} values, not the {} asked for", path_, name, t.count(), count));
   for_each_chunk(t, [&](std::size_t first, const double* v, std::size_t n) {
     for (std::size_t k = 0; k < n; ++k) {
       // Rounding a finite double beyond float's range is undefined behaviour, not infinity.
       if (std::isfinite(v[k]) && std::abs(v[k]) > double(std::numeric_limits<float>::max()))
-        throw std::runtime_error(fmt::format("{}: tensor '{}': value {} at index {} does not fit in float", path_,
-                                             name, v[k], first + k));
+        throw std::runtime_error(
+            fmt::format("{}: tensor '{}': value {} at index {} does not fit in float", path_, name, v[k], first + k));
       out[first + k] = static_cast<float>(v[k]);  // exact for F32 values
     }
   });
 }
 
 bool SafetensorsFile::finite_as(const std::string& name, DType precision) const {
-  const double limit = precision == DType::F32 ? double(std::numeric_limits<float>::max())
-                                               : std::numeric_limits<double>::max();
+  const double limit =
+      precision == DType::F32 ? double(std::numeric_limits<float>::max()) : std::numeric_limits<double>::max();
   bool finite = true;
   for_each_chunk(at(name), [&](std::size_t, const double* v, std::size_t n) {
     for (std::size_t k = 0; k < n; ++k) finite = finite && std::abs(v[k]) <= limit;  // false for NaN
@@ -390,8 +397,10 @@ SafetensorsFile read_safetensors(const std::string& path) {
   file.read_bytes(kLengthBytes, header_bytes.size(), header_bytes.data());
   const json header = parse_header(path, header_bytes.data(), header_bytes.data() + header_bytes.size());
   for (const auto& [name, entry] : header.items()) {
-    if (name == kMetadataKey) file.metadata_ = parse_metadata(path, entry);
-    else file.tensors_.push_back(parse_entry(path, name, entry, data_size));
+    if (name == kMetadataKey)
+      file.metadata_ = parse_metadata(path, entry);
+    else
+      file.tensors_.push_back(parse_entry(path, name, entry, data_size));
   }
   check_tiling(path, file.tensors_, data_size);
   for (std::size_t k = 0; k < file.tensors_.size(); ++k) file.index_.emplace(file.tensors_[k].name, k);

@@ -99,7 +99,7 @@ class SafetensorsFile {
   void read_bytes(std::size_t offset, std::size_t size, unsigned char* out) const;
 
   std::string path_;
-  int fd_ = -1;                // the open file
+  int fd_ = -1;                 // the open file
   std::size_t data_start_ = 0;  // 8 + N
   std::vector<TensorInfo> tensors_;
   std::map<std::string, std::size_t> index_;  // name → position in tensors_

@@ -58,7 +58,7 @@ class StepDecay {
 
   double lr(long step) const {
     if (step < 0) throw std::invalid_argument(fmt::format("StepDecay: step {} is negative", step));
-    double lr = lr0_ * std::pow(gamma_, double(step / every_));  // ⌊s / k⌋: integer division
+    double lr = lr0_ * std::pow(gamma_, double(step / every_));    // ⌊s / k⌋: integer division
     if (step < warmup_) lr *= double(step + 1) / double(warmup_);  // w(s) = 1 from s = W − 1 on
     return lr;
   }

@@ -18,8 +18,8 @@ namespace nn {
 template <typename T>
 ad::Var<T> time_differences(ad::Var<T> x, ad::Index batch, int order) {
   if (batch <= 0 || order < 0 || x.rows() % batch != 0 || x.rows() / batch <= order)
-    throw std::invalid_argument(fmt::format("time_differences: {} rows of batch {} hold too few frames for order {}",
-                                            x.rows(), batch, order));
+    throw std::invalid_argument(
+        fmt::format("time_differences: {} rows of batch {} hold too few frames for order {}", x.rows(), batch, order));
   for (int k = 0; k < order; ++k) {
     const ad::Index rows = x.rows() - batch;
     x = ad::slice_rows(x, batch, rows) - ad::slice_rows(x, 0, rows);
@@ -32,7 +32,8 @@ ad::Var<T> time_differences(ad::Var<T> x, ad::Index batch, int order) {
 template <typename T>
 ad::Var<T> mean_over_time(ad::Var<T> x, ad::Index batch) {
   if (batch <= 0 || x.rows() % batch != 0 || x.rows() == 0)
-    throw std::invalid_argument(fmt::format("mean_over_time: {} rows are not whole frames of batch {}", x.rows(), batch));
+    throw std::invalid_argument(
+        fmt::format("mean_over_time: {} rows are not whole frames of batch {}", x.rows(), batch));
   const ad::Index rows = x.rows();
   ad::Tensor<T> average = ad::Tensor<T>::Zero(batch, rows);
   for (ad::Index r = 0; r < rows; ++r) average(r % batch, r) = T(double(batch) / double(rows));

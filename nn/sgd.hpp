@@ -85,7 +85,6 @@ class SGD {
     return out;
   }
 
-
  private:
   static void check_options(const Options& o) {
     auto require = [](bool ok, const char* option, double value) {

@@ -58,7 +58,9 @@ inline Parts split_for_threads(Index n, Index align, Index min_part) {
 inline constexpr Index kMinPartUnits = 16;
 
 // How many threads a recurrence of H hidden units takes: Eigen's, as long as each has its units.
-inline Index recurrence_threads(Index H) { return std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), H / kMinPartUnits)); }
+inline Index recurrence_threads(Index H) {
+  return std::max<Index>(1, std::min<Index>(Eigen::nbThreads(), H / kMinPartUnits));
+}
 
 // From this many batch rows a thread, a recurrence's threads take rows, not units.
 inline constexpr Index kMinPartRows = 16;

@@ -86,7 +86,8 @@ inline void tile(const float* a, const float* x, Index K, float* C, Index ldc, I
     // The weight's stream comes from L2 (a panel of 48 · 1024 floats is 192 KiB): ask for it a
     // few steps of k ahead, one line per vector.
 #pragma GCC unroll 3
-    for (int v = 0; v < V; ++v) _mm_prefetch(reinterpret_cast<const char*>(a + (k + 8) * V * kVector + v * kVector), _MM_HINT_T0);
+    for (int v = 0; v < V; ++v)
+      _mm_prefetch(reinterpret_cast<const char*>(a + (k + 8) * V * kVector + v * kVector), _MM_HINT_T0);
     __m512 w[V];
 #pragma GCC unroll 3
     for (int v = 0; v < V; ++v) w[v] = _mm512_loadu_ps(a + k * V * kVector + v * kVector);
@@ -121,9 +122,12 @@ inline void add_product(const float* a, Index R, Index K, const float* x, Index 
       const Index cols = std::min(kCols, n - j0);
       float* c = C + j0 * ldc + r0;
       const float* xp = x + j0 * K;
-      if (rows > 2 * kVector) tile<3>(panel, xp, K, c, ldc, rows, cols);
-      else if (rows > kVector) tile<2>(panel, xp, K, c, ldc, rows, cols);
-      else tile<1>(panel, xp, K, c, ldc, rows, cols);
+      if (rows > 2 * kVector)
+        tile<3>(panel, xp, K, c, ldc, rows, cols);
+      else if (rows > kVector)
+        tile<2>(panel, xp, K, c, ldc, rows, cols);
+      else
+        tile<1>(panel, xp, K, c, ldc, rows, cols);
     }
   }
 }

@@ -19,6 +19,13 @@ if [[ -z ${H36M_DIR:-} && -d ../shared/data/h36m ]]; then export H36M_DIR=$PWD/.
 # are skipped.
 scripts/install-packages.sh chromium graphviz ||
   echo "test.sh: Debian's chromium and graphviz could not be installed; the tests that need them will be skipped" >&2
+# The sources as .clang-format lays them out (scripts/format.sh formats them), checked first: it
+# takes seconds.
+if scripts/install-packages.sh clang-format; then
+  scripts/format.sh --check
+else
+  echo "test.sh: Debian's clang-format could not be installed; the layout is not checked" >&2
+fi
 scripts/setup.sh build/release -DMWAE_WERROR=ON -DMWAE_HEADER_CHECK=ON
 # Label long: the 50 kill trials (minutes), run on their own: ctest -L long (docs/reliability.md).
 (cd build/release && ctest --output-on-failure -j "$(nproc)" -LE long)

@@ -18,8 +18,8 @@ std::pair<Index, Index> broadcast_shape(const char* op, const Var<T>& a, const V
   auto dim = [&](Index x, Index y) {
     if (x == y || y == 1) return x;
     if (x == 1) return y;
-    throw std::invalid_argument(fmt::format("{}: shapes {} and {} do not broadcast", op,
-                                            shape_str(a.value()), shape_str(b.value())));
+    throw std::invalid_argument(
+        fmt::format("{}: shapes {} and {} do not broadcast", op, shape_str(a.value()), shape_str(b.value())));
   };
   const Index rows = dim(a.rows(), b.rows());
   const Index cols = dim(a.cols(), b.cols());
@@ -96,9 +96,8 @@ Var<T> neg(Var<T> x) {
 // y = c·x for a constant c;  dx += c·dy
 template <typename T>
 Var<T> scale(Var<T> x, double c) {
-  Node<T>& y = x.tape().record("scale", {x}, [](Tape<T>& t, const Node<T>& n) {
-    t.accumulate(n.a(), n.grad * T(n.c));
-  });
+  Node<T>& y =
+      x.tape().record("scale", {x}, [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad * T(n.c)); });
   y.c = c;
   y.value = x.value() * T(c);
   return x.tape().finish(y);
@@ -113,10 +112,25 @@ Var<T> add_scalar(Var<T> x, double c) {
   return x.tape().finish(y);
 }
 
-template <typename T> Var<T> operator+(Var<T> a, Var<T> b) { return add(a, b); }
-template <typename T> Var<T> operator-(Var<T> a, Var<T> b) { return sub(a, b); }
-template <typename T> Var<T> operator-(Var<T> x) { return neg(x); }
-template <typename T> Var<T> operator*(double c, Var<T> x) { return scale(x, c); }
-template <typename T> Var<T> operator+(Var<T> x, double c) { return add_scalar(x, c); }
+template <typename T>
+Var<T> operator+(Var<T> a, Var<T> b) {
+  return add(a, b);
+}
+template <typename T>
+Var<T> operator-(Var<T> a, Var<T> b) {
+  return sub(a, b);
+}
+template <typename T>
+Var<T> operator-(Var<T> x) {
+  return neg(x);
+}
+template <typename T>
+Var<T> operator*(double c, Var<T> x) {
+  return scale(x, c);
+}
+template <typename T>
+Var<T> operator+(Var<T> x, double c) {
+  return add_scalar(x, c);
+}
 
 }  // namespace ad

@@ -25,8 +25,8 @@ Var<T> softmax_cross_entropy(Var<T> x, const std::vector<Index>& labels) {
         fmt::format("softmax_cross_entropy: {} labels for logits {} (one a row)", labels.size(), shape_str(x.value())));
   for (Index b = 0; b < B; ++b)
     if (labels[std::size_t(b)] < 0 || labels[std::size_t(b)] >= C)
-      throw std::invalid_argument(
-          fmt::format("softmax_cross_entropy: label {} of row {} is not a class of 0 … {}", labels[std::size_t(b)], b, C - 1));
+      throw std::invalid_argument(fmt::format("softmax_cross_entropy: label {} of row {} is not a class of 0 … {}",
+                                              labels[std::size_t(b)], b, C - 1));
   Node<T>& y = x.tape().record("softmax_cross_entropy", {x}, [](Tape<T>& t, const Node<T>& n) {
     t.accumulate(n.a(), n.grad.col(0).asDiagonal() * n.saved[0]);
   });

@@ -26,8 +26,7 @@ namespace ad {
 // the same mask with any standard library.
 template <typename T>
 Tensor<T> dropout_mask(Index rows, Index cols, double p, std::mt19937_64& rng) {
-  if (!(p >= 0 && p < 1))
-    throw std::invalid_argument(fmt::format("dropout: p = {} must be in [0, 1)", p));
+  if (!(p >= 0 && p < 1)) throw std::invalid_argument(fmt::format("dropout: p = {} must be in [0, 1)", p));
   Tensor<T> mask(rows, cols);
   for (Index k = 0; k < mask.size(); ++k) {
     const double u = double(rng() >> 11) * 0x1.0p-53;
@@ -41,8 +40,8 @@ template <typename T>
 Var<T> dropout(Var<T> x, const Tensor<T>& mask, double p) {
   if (!(p >= 0 && p < 1)) throw std::invalid_argument(fmt::format("dropout: p = {} must be in [0, 1)", p));
   if (mask.rows() != x.rows() || mask.cols() != x.cols())
-    throw std::invalid_argument(fmt::format("dropout: input {} and mask {} differ in shape", shape_str(x.value()),
-                                            shape_str(mask)));
+    throw std::invalid_argument(
+        fmt::format("dropout: input {} and mask {} differ in shape", shape_str(x.value()), shape_str(mask)));
   Node<T>& y = x.tape().record("dropout", {x}, [](Tape<T>& t, const Node<T>& n) {
     t.accumulate(n.a(), n.grad.cwiseProduct(n.saved[0]) * T(n.c));
   });

@@ -13,8 +13,8 @@ namespace ad {
 template <typename T>
 Var<T> matmul(Var<T> a, Var<T> b) {
   if (a.cols() != b.rows())
-    throw std::invalid_argument(fmt::format("matmul: shapes {} and {} do not multiply", shape_str(a.value()),
-                                            shape_str(b.value())));
+    throw std::invalid_argument(
+        fmt::format("matmul: shapes {} and {} do not multiply", shape_str(a.value()), shape_str(b.value())));
   Node<T>& y = a.tape().record("matmul", {a, b}, [](Tape<T>& t, const Node<T>& n) {
     t.accumulate(n.a(), n.grad * t.value(n.b()).transpose());
     t.accumulate(n.b(), t.value(n.a()).transpose() * n.grad);
@@ -27,8 +27,8 @@ Var<T> matmul(Var<T> a, Var<T> b) {
 template <typename T>
 Var<T> matmul_nt(Var<T> a, Var<T> b) {
   if (a.cols() != b.cols())
-    throw std::invalid_argument(fmt::format("matmul_nt: shapes {} and {} do not multiply as a·bᵀ",
-                                            shape_str(a.value()), shape_str(b.value())));
+    throw std::invalid_argument(
+        fmt::format("matmul_nt: shapes {} and {} do not multiply as a·bᵀ", shape_str(a.value()), shape_str(b.value())));
   Node<T>& y = a.tape().record("matmul_nt", {a, b}, [](Tape<T>& t, const Node<T>& n) {
     t.accumulate(n.a(), n.grad * t.value(n.b()));
     t.accumulate(n.b(), n.grad.transpose() * t.value(n.a()));
@@ -40,9 +40,8 @@ Var<T> matmul_nt(Var<T> a, Var<T> b) {
 // y = xᵀ  [C, R];  dx += dyᵀ
 template <typename T>
 Var<T> transpose(Var<T> x) {
-  Node<T>& y = x.tape().record("transpose", {x}, [](Tape<T>& t, const Node<T>& n) {
-    t.accumulate(n.a(), n.grad.transpose());
-  });
+  Node<T>& y =
+      x.tape().record("transpose", {x}, [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.transpose()); });
   y.value = x.value().transpose();
   return x.tape().finish(y);
 }

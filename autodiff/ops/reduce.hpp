@@ -5,8 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "autodiff/tape.hpp"
 #include "autodiff/ops/arithmetic.hpp"
+#include "autodiff/tape.hpp"
 
 namespace ad {
 
@@ -43,17 +43,25 @@ Var<T> sum_over_cols(Var<T> x) {
 }
 
 // Means, composed: a sum scaled by one over the count.
-template <typename T> Var<T> mean(Var<T> x) { return scale(sum(x), 1.0 / double(x.value().size())); }
-template <typename T> Var<T> mean_over_rows(Var<T> x) { return scale(sum_over_rows(x), 1.0 / double(x.rows())); }
-template <typename T> Var<T> mean_over_cols(Var<T> x) { return scale(sum_over_cols(x), 1.0 / double(x.cols())); }
+template <typename T>
+Var<T> mean(Var<T> x) {
+  return scale(sum(x), 1.0 / double(x.value().size()));
+}
+template <typename T>
+Var<T> mean_over_rows(Var<T> x) {
+  return scale(sum_over_rows(x), 1.0 / double(x.rows()));
+}
+template <typename T>
+Var<T> mean_over_cols(Var<T> x) {
+  return scale(sum_over_cols(x), 1.0 / double(x.cols()));
+}
 
 // The Euclidean norm of each group of g consecutive columns (one joint's 3 angles):
 // y_rk = ‖x_r,[kg, kg+g)‖;  dx_r,kg+j += dy_rk · x_r,kg+j / y_rk  (0 where y_rk = 0)
 template <typename T>
 Var<T> groupwise_norm(Var<T> x, Index g) {
   if (g <= 0 || x.cols() % g != 0)
-    throw std::invalid_argument(fmt::format("groupwise_norm: {} columns do not split into groups of {}",
-                                            x.cols(), g));
+    throw std::invalid_argument(fmt::format("groupwise_norm: {} columns do not split into groups of {}", x.cols(), g));
   Node<T>& y = x.tape().record("groupwise_norm", {x}, [](Tape<T>& t, const Node<T>& n) {
     Tensor<T>* dx = t.grad_of(n.a());
     if (!dx) return;

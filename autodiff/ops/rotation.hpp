@@ -68,8 +68,8 @@ Eigen::Map<Tensor<T>> row_as_matrix(Tensor<T>& x, Index r, Index rows, Index col
 template <typename T>
 Var<T> expmap_to_rotation(Var<T> x) {
   if (x.cols() % 3 != 0)
-    throw std::invalid_argument(fmt::format("expmap_to_rotation: shape {} is not rows of 3-vectors",
-                                            shape_str(x.value())));
+    throw std::invalid_argument(
+        fmt::format("expmap_to_rotation: shape {} is not rows of 3-vectors", shape_str(x.value())));
   using M3 = Eigen::Matrix<T, 3, 3, Eigen::RowMajor>;
   using V3 = Eigen::Matrix<T, 3, 1>;
   Node<T>& y = x.tape().record("expmap_to_rotation", {x}, [](Tape<T>& t, const Node<T>& n) {
@@ -109,8 +109,10 @@ Var<T> expmap_to_rotation(Var<T> x) {
 template <typename T>
 Var<T> rowwise_matmul(Var<T> a, Var<T> b, Index m, Index k, Index n) {
   if (m <= 0 || k <= 0 || n <= 0 || a.cols() != m * k || b.cols() != k * n || a.rows() != b.rows())
-    throw std::invalid_argument(fmt::format("rowwise_matmul: shapes {} and {} are not N rows of {}×{} and {}×{} "
-                                            "matrices", shape_str(a.value()), shape_str(b.value()), m, k, k, n));
+    throw std::invalid_argument(
+        fmt::format("rowwise_matmul: shapes {} and {} are not N rows of {}×{} and {}×{} "
+                    "matrices",
+                    shape_str(a.value()), shape_str(b.value()), m, k, k, n));
   Node<T>& y = a.tape().record("rowwise_matmul", {a, b}, [](Tape<T>& t, const Node<T>& node) {
     const Tensor<T>& a = t.value(node.a());
     const Tensor<T>& b = t.value(node.b());

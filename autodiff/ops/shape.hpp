@@ -45,8 +45,8 @@ Var<T> concat_cols(const std::vector<Var<T>>& xs) {
   Index cols = 0;
   for (const Var<T>& x : xs) {
     if (x.rows() != xs[0].rows())
-      throw std::invalid_argument(fmt::format("concat_cols: shapes {} and {} differ in rows",
-                                              shape_str(xs[0].value()), shape_str(x.value())));
+      throw std::invalid_argument(
+          fmt::format("concat_cols: shapes {} and {} differ in rows", shape_str(xs[0].value()), shape_str(x.value())));
     cols += x.cols();
   }
   Node<T>& y = xs[0].tape().record("concat_cols", xs, [](Tape<T>& t, const Node<T>& n) {
@@ -70,8 +70,8 @@ Var<T> concat_cols(const std::vector<Var<T>>& xs) {
 template <typename T>
 Var<T> slice_rows(Var<T> x, Index begin, Index count) {
   if (begin < 0 || count < 0 || begin + count > x.rows())
-    throw std::invalid_argument(fmt::format("slice_rows: rows [{}, {}) out of range for shape {}", begin,
-                                            begin + count, shape_str(x.value())));
+    throw std::invalid_argument(
+        fmt::format("slice_rows: rows [{}, {}) out of range for shape {}", begin, begin + count, shape_str(x.value())));
   Node<T>& y = x.tape().record("slice_rows", {x}, [](Tape<T>& t, const Node<T>& n) {
     if (Tensor<T>* dx = t.grad_of(n.a())) dx->middleRows(n.i, n.value.rows()) += n.grad;
   });
@@ -97,9 +97,8 @@ Var<T> slice_cols(Var<T> x, Index begin, Index count) {
 // y_r = x_(R−1−r) (time reversed when rows are frames);  dx += dy reversed the same way
 template <typename T>
 Var<T> reverse_rows(Var<T> x) {
-  Node<T>& y = x.tape().record("reverse_rows", {x}, [](Tape<T>& t, const Node<T>& n) {
-    t.accumulate(n.a(), n.grad.colwise().reverse());
-  });
+  Node<T>& y = x.tape().record("reverse_rows", {x},
+                               [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.colwise().reverse()); });
   y.value = x.value().colwise().reverse();
   return x.tape().finish(y);
 }

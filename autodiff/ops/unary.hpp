@@ -21,7 +21,8 @@ Var<T> unary(const char* op, Var<T> x, typename Node<T>::Backward backward, F f,
 // y = σ(x) = 1 / (1 + e^−x);  dx += dy ⊙ y ⊙ (1 − y)
 template <typename T>
 Var<T> sigmoid(Var<T> x) {
-  return unary("sigmoid", x,
+  return unary(
+      "sigmoid", x,
       [](Tape<T>& t, const Node<T>& n) {
         t.accumulate(n.a(), n.grad.cwiseProduct(n.value.cwiseProduct((T(1) - n.value.array()).matrix())));
       },
@@ -34,17 +35,22 @@ Var<T> sigmoid(Var<T> x) {
 // y = tanh(x);  dx += dy ⊙ (1 − y²)
 template <typename T>
 Var<T> tanh(Var<T> x) {
-  return unary("tanh", x,
+  return unary(
+      "tanh", x,
       [](Tape<T>& t, const Node<T>& n) {
         t.accumulate(n.a(), n.grad.cwiseProduct((T(1) - n.value.array().square()).matrix()));
       },
-      [](const T& v) { using std::tanh; return tanh(v); });
+      [](const T& v) {
+        using std::tanh;
+        return tanh(v);
+      });
 }
 
 // y = max(x, 0);  dx += dy ⊙ [x > 0]
 template <typename T>
 Var<T> relu(Var<T> x) {
-  return unary("relu", x,
+  return unary(
+      "relu", x,
       [](Tape<T>& t, const Node<T>& n) {
         const Tensor<T>& x = t.value(n.a());
         t.accumulate(n.a(), n.grad.binaryExpr(x, [](const T& g, const T& v) { return v > T(0) ? g : T(0); }));
@@ -55,7 +61,8 @@ Var<T> relu(Var<T> x) {
 // y = |x|;  dx += dy ⊙ sign(x)   (the L1 distance's building block; 0 at the kink)
 template <typename T>
 Var<T> abs(Var<T> x) {
-  return unary("abs", x,
+  return unary(
+      "abs", x,
       [](Tape<T>& t, const Node<T>& n) {
         const Tensor<T>& x = t.value(n.a());
         t.accumulate(n.a(), n.grad.binaryExpr(x, [](const T& g, const T& v) {
@@ -68,31 +75,42 @@ Var<T> abs(Var<T> x) {
 // y = e^x;  dx += dy ⊙ y
 template <typename T>
 Var<T> exp(Var<T> x) {
-  return unary("exp", x,
-      [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.cwiseProduct(n.value)); },
-      [](const T& v) { using std::exp; return exp(v); });
+  return unary(
+      "exp", x, [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.cwiseProduct(n.value)); },
+      [](const T& v) {
+        using std::exp;
+        return exp(v);
+      });
 }
 
 // y = ln x;  dx += dy / x
 template <typename T>
 Var<T> log(Var<T> x) {
-  return unary("log", x,
-      [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.cwiseQuotient(t.value(n.a()))); },
-      [](const T& v) { using std::log; return log(v); });
+  return unary(
+      "log", x, [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), n.grad.cwiseQuotient(t.value(n.a()))); },
+      [](const T& v) {
+        using std::log;
+        return log(v);
+      });
 }
 
 // y = √x;  dx += dy / (2y)
 template <typename T>
 Var<T> sqrt(Var<T> x) {
-  return unary("sqrt", x,
+  return unary(
+      "sqrt", x,
       [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), (n.grad.array() / (T(2) * n.value.array())).matrix()); },
-      [](const T& v) { using std::sqrt; return sqrt(v); });
+      [](const T& v) {
+        using std::sqrt;
+        return sqrt(v);
+      });
 }
 
 // y = x²;  dx += 2 dy ⊙ x
 template <typename T>
 Var<T> square(Var<T> x) {
-  return unary("square", x,
+  return unary(
+      "square", x,
       [](Tape<T>& t, const Node<T>& n) { t.accumulate(n.a(), T(2) * n.grad.cwiseProduct(t.value(n.a()))); },
       [](const T& v) { return v * v; });
 }
@@ -108,7 +126,10 @@ Var<T> pow(Var<T> x, double p) {
     }));
   });
   y.c = p;
-  y.value = x.value().unaryExpr([p](const T& v) { using std::pow; return T(pow(v, p)); });
+  y.value = x.value().unaryExpr([p](const T& v) {
+    using std::pow;
+    return T(pow(v, p));
+  });
   return x.tape().finish(y);
 }
 

@@ -24,8 +24,8 @@ struct BatchShard {
     if (ranks < 1 || rank < 0 || rank >= ranks)
       throw std::invalid_argument(fmt::format("BatchShard: rank {} of {} ranks", rank, ranks));
     if (total < ranks)
-      throw std::invalid_argument(
-          fmt::format("a batch of {} clips cannot be split over {} processes: each needs a clip or more", total, ranks));
+      throw std::invalid_argument(fmt::format(
+          "a batch of {} clips cannot be split over {} processes: each needs a clip or more", total, ranks));
     const ad::Index base = total / ranks, extra = total % ranks, r = rank;
     return {r * base + std::min(r, extra), base + (r < extra ? 1 : 0), total};
   }

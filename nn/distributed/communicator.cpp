@@ -49,7 +49,8 @@ void check(int code, const char* what) {
 }
 
 int as_int(std::size_t count) {
-  if (count > std::size_t(1) << 30) throw std::invalid_argument(fmt::format("MPI: {} values exceed one message", count));
+  if (count > std::size_t(1) << 30)
+    throw std::invalid_argument(fmt::format("MPI: {} values exceed one message", count));
   return int(count);
 }
 #endif

@@ -29,7 +29,8 @@ bool kill_requested(const std::string& path) {
   const std::string text = spec;
   const auto colon = text.rfind(':');
   const std::string name = text.substr(0, colon);
-  if (colon == std::string::npos || path.size() < name.size() || path.compare(path.size() - name.size(), name.size(), name) != 0)
+  if (colon == std::string::npos || path.size() < name.size() ||
+      path.compare(path.size() - name.size(), name.size(), name) != 0)
     return false;
   static long seen = 0;
   return ++seen == std::atol(text.c_str() + colon + 1);
@@ -54,8 +55,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   std::string name = path_ + ".XXXXXX" + suffix;
   fd_ = ::mkostemps(name.data(), static_cast<int>(suffix.size()), O_CLOEXEC);
   if (fd_ < 0)
-    throw std::runtime_error(fmt::format("{}: cannot create the temporary file {}: {}", path_, name,
-                                         system_reason()));
+    throw std::runtime_error(fmt::format("{}: cannot create the temporary file {}: {}", path_, name, system_reason()));
   tmp_path_ = std::move(name);
   // mkostemps makes the file private (0600); the finished file is readable as an open() would make it.
   if (::fchmod(fd_, 0644) != 0) fail(fmt::format("cannot set the mode of {}: {}", tmp_path_, system_reason()));
@@ -70,8 +70,10 @@ void AtomicFile::write(const void* data, std::size_t size) {
   if (done_) throw std::logic_error(fmt::format("{}: write after commit or after a failed write", path_));
   const char* bytes = static_cast<const char*>(data);
   if (buffer_.size() + size > kBufferSize) flush_buffer();
-  if (size >= kBufferSize) write_fully(bytes, size);
-  else buffer_.insert(buffer_.end(), bytes, bytes + size);
+  if (size >= kBufferSize)
+    write_fully(bytes, size);
+  else
+    buffer_.insert(buffer_.end(), bytes, bytes + size);
 }
 
 void AtomicFile::commit() {

@@ -19,7 +19,8 @@ FolderLock::FolderLock(const std::string& folder, const std::string& holder) {
   const std::string path = (std::filesystem::path(folder) / ".lock").string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    throw std::runtime_error(fmt::format("{}: cannot write into this folder ({}: {})", folder, path, std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("{}: cannot write into this folder ({}: {})", folder, path, std::strerror(errno)));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     ::close(fd_);
@@ -29,12 +30,12 @@ FolderLock::FolderLock(const std::string& folder, const std::string& holder) {
     std::string other;
     try {
       other = read_file(path);
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     while (!other.empty() && (other.back() == '\n' || other.back() == ' ')) other.pop_back();
-    throw std::runtime_error(fmt::format("{}: another process writes into this folder ({}); give another folder, or "
-                                         "wait until it ends",
-                                         folder, other.empty() ? "its lock is " + path : other));
+    throw std::runtime_error(
+        fmt::format("{}: another process writes into this folder ({}); give another folder, or "
+                    "wait until it ends",
+                    folder, other.empty() ? "its lock is " + path : other));
   }
   // Ours now: say who holds it, for a second writer's message (failing to costs only that message).
   const std::string text = fmt::format("{}, pid {}\n", holder, ::getpid());
@@ -45,7 +46,8 @@ FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
-std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder, const std::vector<std::string>& names) {
+std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder,
+                                                          const std::vector<std::string>& names) {
   namespace fs = std::filesystem;
   std::vector<std::string> removed;
   for (const fs::directory_entry& e : fs::directory_iterator(folder)) {

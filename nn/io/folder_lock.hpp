@@ -33,6 +33,7 @@ class FolderLock {
 // (<name>.XXXXXX.tmp), as a process killed while writing does; returns their names. Only the
 // folder's lock holder may call it (another writer's temporary file is still being written), and
 // only for the files it writes: other programs' files in the folder are left alone.
-std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder, const std::vector<std::string>& names);
+std::vector<std::string> remove_abandoned_temporary_files(const std::string& folder,
+                                                          const std::vector<std::string>& names);
 
 }  // namespace io

@@ -27,7 +27,8 @@ struct Inflater {
 };
 
 bool starts_a_member(std::string_view bytes) {
-  return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;
+  return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f &&
+         static_cast<unsigned char>(bytes[1]) == 0x8b;
 }
 
 }  // namespace
@@ -69,9 +70,9 @@ std::string gunzip(std::string_view compressed, const std::string& source) {
     // Every input byte taken and room left for output, yet the member has not ended: the data stops
     // before its end.
     if (used == compressed.size() && z.avail_out != 0)
-      throw std::runtime_error(fmt::format(
-          "{}: the gzip data is cut short (the file ends after {} compressed bytes, {} bytes of text)", source,
-          compressed.size(), out.size()));
+      throw std::runtime_error(
+          fmt::format("{}: the gzip data is cut short (the file ends after {} compressed bytes, {} bytes of text)",
+                      source, compressed.size(), out.size()));
   }
 }
 

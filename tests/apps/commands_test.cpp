@@ -23,14 +23,14 @@
 #include "nn/checkpoint.hpp"
 #include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
-#include "wae/model/recipe.hpp"
-#include "wae/model/trained_model.hpp"
-#include "wae/evaluation/euler_error.hpp"
-#include "wae/motion/synthetic_folder.hpp"
-#include "wae/viewer/viewer_layout.hpp"
 #include "tests/apps/csv_log.hpp"
 #include "tests/apps/shell.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
+#include "wae/evaluation/euler_error.hpp"
+#include "wae/model/recipe.hpp"
+#include "wae/model/trained_model.hpp"
+#include "wae/motion/synthetic_folder.hpp"
+#include "wae/viewer/viewer_layout.hpp"
 
 namespace {
 
@@ -90,7 +90,8 @@ class Commands : public testing::Test {
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string train_args(const std::string& out, int steps, int checkpoint_every = 3) {
     return "train --hidden 12 --latent 4 --frames 10 --batch 4 --steps " + std::to_string(steps) +
-           " --log-every 2 --checkpoint-every " + std::to_string(checkpoint_every) + " --actions walking,greeting --synthetic-dir " + synthetic() + " --out " + out;
+           " --log-every 2 --checkpoint-every " + std::to_string(checkpoint_every) +
+           " --actions walking,greeting --synthetic-dir " + synthetic() + " --out " + out;
   }
   static std::string data() { return " --actions walking --synthetic-dir " + synthetic(); }
   static std::string checkpoint() { return root_ + "/train/final.safetensors"; }
@@ -137,7 +138,8 @@ TEST_F(Commands, BestCheckpointAndPatience) {
   // Without validation subjects there is nothing to select on, and the program says so.
   const Result none = run(train_args(root_ + "/noval", 2) + " --validation-subjects ''");
   ASSERT_EQ(none.status, 0) << none.output;
-  EXPECT_NE(none.output.find("no validation clips (--validation-subjects '': 0 clips"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("no validation clips (--validation-subjects '': 0 clips"), std::string::npos)
+      << none.output;
   EXPECT_FALSE(fs::exists(root_ + "/noval/best.safetensors"));
   // One validation clip is too few for the MMD: the program says so at the start, the training
   // finishes, and its log holds empty cells (never "nan", which its own reader refuses).
@@ -150,10 +152,13 @@ TEST_F(Commands, BestCheckpointAndPatience) {
     std::string line;
     for (int k = 0; k < 22 && std::getline(lines, line); ++k) out << line << "\n";  // 11 frames at 25 Hz
   }
-  const Result single = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 2 --log-every 1 --actions walking "
-                            "--subjects S1 --data " + one + " --out " + one + "/out");
+  const Result single =
+      run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 2 --log-every 1 --actions walking "
+          "--subjects S1 --data " +
+          one + " --out " + one + "/out");
   ASSERT_EQ(single.status, 0) << single.output;
-  EXPECT_NE(single.output.find("(--validation-subjects 'S6': 1 clips of 10 frames; validation needs 2"), std::string::npos)
+  EXPECT_NE(single.output.find("(--validation-subjects 'S6': 1 clips of 10 frames; validation needs 2"),
+            std::string::npos)
       << single.output;
   EXPECT_EQ(read_text(one + "/out/train_log.csv").find("nan"), std::string::npos);
   const CsvLog single_log = read_csv_log(one + "/out/train_log.csv");
@@ -184,7 +189,9 @@ TEST_F(Commands, ResumeRefusesOtherOptionsOrData) {
   EXPECT_NE(r.output.find("note: --lr 0.001 (this run: --lr 0.01)"), std::string::npos) << r.output;
   r = run(train_args(root_ + "/other-seed", 8) + " --seed 9 --speed-max 1.5 --resume " + last);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--seed 1 (this run: --seed 9), --speed-max 1.0 (this run: --speed-max 1.5)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--seed 1 (this run: --seed 9), --speed-max 1.0 (this run: --speed-max 1.5)"),
+            std::string::npos)
+      << r.output;
   r = run(train_args(root_ + "/other-data", 8) + " --no-mirror --resume " + last);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("trained on other data"), std::string::npos) << r.output;
@@ -263,7 +270,8 @@ TEST_F(Commands, SampleOfOneAction) {
                        synthetic() + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("greeting: a Gaussian fitted to the codes of"), std::string::npos) << r.output;
-  for (const char* file : {"sample_00.bvh", "sample_02.txt", "samples.png"}) EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+  for (const char* file : {"sample_00.bvh", "sample_02.txt", "samples.png"})
+    EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
   const Result bad = run("sample --action sitting --checkpoint " + checkpoint() + " --synthetic-dir " + synthetic() +
                          " --out " + root_ + "/sitting");
   EXPECT_NE(bad.status, 0);
@@ -293,15 +301,18 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   r = run("sample --action sitting --checkpoint " + out + "/final.safetensors --out " + out + "/sitting");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("which is conditioned on: walking, greeting"), std::string::npos) << r.output;
-  r = run("reconstruct --count 2 --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() + " --out " +
-          out + "/rec");
+  r = run("reconstruct --count 2 --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() +
+          " --out " + out + "/rec");
   EXPECT_EQ(r.status, 0) << r.output;
   // Judged by a recognizer, its samples of an action are the condition's, not fitted codes'.
   ASSERT_EQ(run("recognizer train --hidden 4 --features 2 --frames 10 --steps 2 --validate-every 2 --batch 4 "
-                "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + out + "/recognizer").status, 0);
+                "--actions walking,greeting --synthetic-dir " +
+                synthetic() + " --out " + out + "/recognizer")
+                .status,
+            0);
   r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --recognizer " + out +
-          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() +
-          " --out " + out + "/eval");
+          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " +
+          synthetic() + " --out " + out + "/eval");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("samples of each action (the condition)"), std::string::npos) << r.output;
   const nlohmann::json warm = last_line_json(r.output).at("recognized");
@@ -309,12 +320,14 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   // --temperature draws nearer the middle: the same draws at 0.001 vary about 1000 times less
   // within an action (multimodality); across actions (diversity) the labels still part them.
   r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --temperature 0.001 --recognizer " + out +
-          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " + synthetic() +
-          " --out " + out + "/eval-cool");
+          "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " +
+          synthetic() + " --out " + out + "/eval-cool");
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json cool = last_line_json(r.output).at("recognized");
   EXPECT_EQ(cool.at("temperature"), 0.001);
-  const auto mean = [](const nlohmann::json& j, const char* measure) { return j.at("samples").at(measure).at("mean").get<double>(); };
+  const auto mean = [](const nlohmann::json& j, const char* measure) {
+    return j.at("samples").at(measure).at("mean").get<double>();
+  };
   EXPECT_LT(mean(cool, "multimodality"), 0.01 * mean(warm, "multimodality"));
   EXPECT_LT(mean(cool, "diversity"), mean(warm, "diversity"));
   r = run("sample --temperature 0 --checkpoint " + out + "/final.safetensors --out " + out + "/cold");
@@ -347,7 +360,8 @@ TEST_F(Commands, SampleWritesBvhTextAndFilmstrip) {
   const std::string out = root_ + "/sample";
   const Result r = run("sample --count 3 --checkpoint " + checkpoint() + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"sample_00.bvh", "sample_02.txt", "samples.png"}) EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  for (const char* f : {"sample_00.bvh", "sample_02.txt", "samples.png"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   std::ifstream txt(out + "/sample_00.txt");
   std::string line;
   int lines = 0;
@@ -388,11 +402,26 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
   const nlohmann::json j = last_line_json(r.output);
   // The keys scripts/results.sh reads, and the baselines and realism tests beside them.
-  for (const char* key : {"reconstruction_error", "euler_error", "code_mmd", "sample_diversity", "real_diversity",
-                          "frechet_distance", "mean_pose_error", "nearest_clip_error", "ratio_to_mean_pose",
-                          "ratio_to_nearest_clip", "c2st_accuracy", "c2st_reference", "frechet_reference",
-                          "fitted_c2st_accuracy", "fitted_frechet_distance", "fitted_diversity", "fitted_code_mmd",
-                          "c2st_training_vs_held_out", "frechet_training_vs_held_out", "c2st_samples_vs_training",
+  for (const char* key : {"reconstruction_error",
+                          "euler_error",
+                          "code_mmd",
+                          "sample_diversity",
+                          "real_diversity",
+                          "frechet_distance",
+                          "mean_pose_error",
+                          "nearest_clip_error",
+                          "ratio_to_mean_pose",
+                          "ratio_to_nearest_clip",
+                          "c2st_accuracy",
+                          "c2st_reference",
+                          "frechet_reference",
+                          "fitted_c2st_accuracy",
+                          "fitted_frechet_distance",
+                          "fitted_diversity",
+                          "fitted_code_mmd",
+                          "c2st_training_vs_held_out",
+                          "frechet_training_vs_held_out",
+                          "c2st_samples_vs_training",
                           "frechet_samples_vs_training"})
     EXPECT_TRUE(j.at(key).is_number()) << key << ": " << j.dump();
   // Without --actions, the checkpoint's actions: a row each, and the whole is their clips' mean.
@@ -403,9 +432,11 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
     clips += a.at("clips").get<double>();
     error += a.at("clips").get<double>() * a.at("reconstruction_error").get<double>();
     EXPECT_NEAR(a.at("ratio_to_mean_pose").get<double>(),
-                a.at("reconstruction_error").get<double>() / a.at("mean_pose_error").get<double>(), 1e-12) << action;
+                a.at("reconstruction_error").get<double>() / a.at("mean_pose_error").get<double>(), 1e-12)
+        << action;
     EXPECT_NEAR(a.at("ratio_to_still_pose").get<double>(),
-                a.at("reconstruction_error").get<double>() / a.at("still_pose_error").get<double>(), 1e-12) << action;
+                a.at("reconstruction_error").get<double>() / a.at("still_pose_error").get<double>(), 1e-12)
+        << action;
   }
   EXPECT_EQ(clips, j.at("clips").get<double>());
   EXPECT_NEAR(error / clips, j.at("reconstruction_error").get<double>(), 1e-12);
@@ -413,7 +444,8 @@ TEST_F(Commands, EvaluatePrintsATableAndJson) {
   // magnitudes of the spread, speed and acceleration against the real clips'.
   for (const char* map : {"c2st_by_feature", "c2st_reconstructions_by_feature", "fitted_c2st_by_feature"})
     EXPECT_EQ(j.at(map).size(), 4u) << map;
-  for (const char* map : {"sample_to_real_by_feature", "reconstruction_to_real_by_feature", "fitted_to_real_by_feature"}) {
+  for (const char* map :
+       {"sample_to_real_by_feature", "reconstruction_to_real_by_feature", "fitted_to_real_by_feature"}) {
     EXPECT_EQ(j.at(map).size(), 3u) << map;
     for (const auto& [kind, ratio] : j.at(map).items()) EXPECT_GT(ratio.get<double>(), 0.0) << map << " " << kind;
   }
@@ -448,7 +480,8 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
     EXPECT_GT(walking.at(method)[0].get<double>(), 0.0) << method;
     EXPECT_EQ(walking.at(std::string(method) + "_every_frame").size(), 3u) << method;
   }
-  for (const char* f : {"predictions.png", "prediction.json", "walking_truth.bvh", "walking_anchored.txt", "walking_model.bvh"})
+  for (const char* f :
+       {"predictions.png", "prediction.json", "walking_truth.bvh", "walking_anchored.txt", "walking_model.bvh"})
     EXPECT_TRUE(fs::exists(fs::path(root_) / "predict" / f)) << f;
   // The viewer's layout: each action a row of truth, anchored and model, the future from frame 7.
   const wae::ViewerLayout layout = wae::read_layout(root_ + "/predict/view.json");
@@ -470,35 +503,39 @@ TEST_F(Commands, PredictScoresMartinezWindowsBesideZeroVelocity) {
   const wae::Frames model = wae::read_expmap_file(root_ + "/predict/walking_model.txt");
   const wae::Frames anchored = wae::read_expmap_file(root_ + "/predict/walking_anchored.txt");
   ASSERT_EQ(model.rows(), 10);
-  EXPECT_EQ(model.topRows(7), truth.topRows(7));  // the seen frames, as they were
+  EXPECT_EQ(model.topRows(7), truth.topRows(7));                            // the seen frames, as they were
   EXPECT_GT((anchored.row(7) - model.row(7)).cwiseAbs().maxCoeff(), 1e-3);  // moved to the seen motion
   for (long t = 8; t < 10; ++t) {
     EXPECT_GT((model.row(t) - model.row(7)).cwiseAbs().maxCoeff(), 1e-4) << t;
-    EXPECT_LT((anchored.row(t) - anchored.row(7) - 0.5 * (model.row(t) - model.row(7))).cwiseAbs().maxCoeff(), 1e-5) << t;
+    EXPECT_LT((anchored.row(t) - anchored.row(7) - 0.5 * (model.row(t) - model.row(7))).cwiseAbs().maxCoeff(), 1e-5)
+        << t;
   }
 
   // A test subject without an action's files: that action is skipped with a note, the others scored.
   const std::string partial = root_ + "/partial";
   fs::copy(synthetic(), partial, fs::copy_options::recursive);
   for (const char* f : {"/S5/greeting_1.txt", "/S5/greeting_2.txt"}) fs::remove(partial + f);
-  const Result skipped = run("predict --json --observed 7 --starts 1 --iterations 1 --actions walking,greeting --data " + partial +
-                             " --checkpoint " + checkpoint() + " --out " + root_ + "/predict-partial");
+  const Result skipped =
+      run("predict --json --observed 7 --starts 1 --iterations 1 --actions walking,greeting --data " + partial +
+          " --checkpoint " + checkpoint() + " --out " + root_ + "/predict-partial");
   ASSERT_EQ(skipped.status, 0) << skipped.output;
-  EXPECT_NE(skipped.output.find("note: no Martinez windows (sub-sequence 1 or 2 missing) for S5/greeting"), std::string::npos)
+  EXPECT_NE(skipped.output.find("note: no Martinez windows (sub-sequence 1 or 2 missing) for S5/greeting"),
+            std::string::npos)
       << skipped.output;
   EXPECT_EQ(last_line_json(skipped.output).at("per_action").size(), 1u);
 
-  const Result bad = run("predict --observed 10 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/predict-bad");
+  const Result bad =
+      run("predict --observed 10 --checkpoint " + checkpoint() + data() + " --out " + root_ + "/predict-bad");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--observed"), std::string::npos) << bad.output;
 }
-
 
 // analogy: A, B, C named by subject, take and start; C + (B − A) decoded beside them; a clip that is
 // not there is an error naming its option.
 TEST_F(Commands, AnalogyDecodesCPlusBMinusA) {
   const std::string common = " --checkpoint " + checkpoint() + data();
-  Result r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_1:20" + common + " --out " + root_ + "/analogy");
+  Result r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_1:20" + common + " --out " + root_ +
+                 "/analogy");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"analogy.png", "a_original.bvh", "c_decoded.txt", "c_plus_b_minus_a_decoded.bvh"})
     EXPECT_TRUE(fs::exists(fs::path(root_) / "analogy" / f)) << f;
@@ -508,11 +545,13 @@ TEST_F(Commands, AnalogyDecodesCPlusBMinusA) {
   const wae::TrainedModel m = wae::load_trained_model(checkpoint());
   const std::vector<int> used = m.stats.used;
   for (int d : used) EXPECT_NEAR(c(0, d), file(40, d), 1e-6) << "dim " << d;
-  r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_9:0" + common + " --out " + root_ + "/analogy-bad");
+  r = run("analogy --a S1/walking_1:0 --b S1/greeting_1:0 --c S5/walking_9:0" + common + " --out " + root_ +
+          "/analogy-bad");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--c: S5/walking_9:0: no file"), std::string::npos) << r.output;
-  r = run("analogy --a S1/walking_1:0 --c S5/walking_1:0" + common + " --out " + root_ + "/analogy-bad");  // B's default
-  EXPECT_NE(r.status, 0);                                                                       // is not synthetic
+  r = run("analogy --a S1/walking_1:0 --c S5/walking_1:0" + common + " --out " + root_ +
+          "/analogy-bad");  // B's default
+  EXPECT_NE(r.status, 0);   // is not synthetic
   EXPECT_NE(r.output.find("--b: S1/walkingdog_1:0: no file walkingdog"), std::string::npos) << r.output;
   for (const char* bad : {"walking", "S1/walking_1x:0", "S1/walking_1:3abc", "S1/walking_1:9223372036854775800"}) {
     r = run(std::string("analogy --a ") + bad + " --b S1/greeting_1:0 --c S5/walking_1:0" + common + " --out " + root_ +
@@ -531,7 +570,8 @@ TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
   nlohmann::json j = last_line_json(r.output);
   EXPECT_EQ(j.at("baseline"), "mean_pose");
   EXPECT_EQ(j.at("clips"), 6);
-  for (const char* key : {"baseline_error", "encoder_error", "fit_error"}) EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
+  for (const char* key : {"baseline_error", "encoder_error", "fit_error"})
+    EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
   EXPECT_TRUE(fs::exists(root_ + "/complete-legs/completions.png"));
   EXPECT_TRUE(fs::exists(root_ + "/complete-legs/clip00_fit.bvh"));
   EXPECT_FALSE(j.contains("anchored_error"));  // the mean pose adds nothing to anchor to
@@ -579,8 +619,8 @@ TEST_F(Commands, CompleteFillsMissingJointsOrFrames) {
 
 // denoise: with sigma 0 the noisy clips are the clean ones (error 0); with noise they are not.
 TEST_F(Commands, DenoiseReportsTheErrorBeforeAndAfter) {
-  const Result r = run("denoise --json --sigmas 0,0.5 --count 6 --starts 2 --iterations 5 --checkpoint " + checkpoint() +
-                       data() + " --out " + root_ + "/denoise");
+  const Result r = run("denoise --json --sigmas 0,0.5 --count 6 --starts 2 --iterations 5 --checkpoint " +
+                       checkpoint() + data() + " --out " + root_ + "/denoise");
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json per = last_line_json(r.output).at("per_sigma");
   ASSERT_EQ(per.size(), 2u);
@@ -603,7 +643,9 @@ TEST_F(Commands, ViewerPagesOfTheWrittenClips) {
   const std::string s = root_ + "/view-sample", rec = root_ + "/view-rec", in = root_ + "/view-int";
   Result r = run("sample --count 5 --view --checkpoint " + checkpoint() + " --out " + s);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("viewer      file://" + fs::absolute(s + "/view.html").lexically_normal().string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("viewer      file://" + fs::absolute(s + "/view.html").lexically_normal().string()),
+            std::string::npos)
+      << r.output;
   EXPECT_TRUE(fs::exists(s + "/view.html"));
   wae::ViewerLayout layout = wae::read_layout(s + "/view.json");
   ASSERT_EQ(layout.rows.size(), 2u);  // 5 samples in rows of ⌈√5⌉ = 3
@@ -672,7 +714,7 @@ TEST_F(Commands, TapeDrawsAStepAndSumsUpAFullOne) {
   EXPECT_EQ(ops.count("gru_sequence") + ops.count("gru_decoder"), 0u);  // composed: no fused node
   EXPECT_GT(ops["sigmoid"], 0);
   EXPECT_EQ(ops["tanh"], 6) << "a tanh a frame of the encoder and of the decoder, T = 3";
-  EXPECT_GT(named, 8);  // the parameters, by their dotted names
+  EXPECT_GT(named, 8);                                      // the parameters, by their dotted names
   EXPECT_EQ(first_turn, int(step.at("nodes").size()) - 1);  // backward starts at the loss, the newest node
   const nlohmann::json sum = nlohmann::json::parse(io::read_file(out + "/summary.json"));
   EXPECT_EQ(sum.at("hidden"), 16);
@@ -711,9 +753,11 @@ TEST_F(Commands, BadOptionsAndFilesGiveClearErrors) {
   r = run("nosuchcommand");
   EXPECT_NE(r.status, 0);
   // an unknown product kernel in the environment, before any work
-  r = shell("MWAE_KERNEL=fast " + std::string(MWAE_BINARY) + " train --steps 0 --out " + root_ + "/bad" + data() + " 2>&1");
+  r = shell("MWAE_KERNEL=fast " + std::string(MWAE_BINARY) + " train --steps 0 --out " + root_ + "/bad" + data() +
+            " 2>&1");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("error: MWAE_KERNEL=fast: the kernels are 'eigen' and 'tile'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: MWAE_KERNEL=fast: the kernels are 'eigen' and 'tile'"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(root_ + "/bad/final.safetensors"));
 }
 
@@ -721,8 +765,8 @@ TEST_F(Commands, ActionsAllMeansTheFifteen) {
   // The synthetic data holds three of them: the other twelve are reported missing, by name, one line
   // a subject. "all" is train's default: given or not, the same.
   for (const std::string actions : {" --actions all", ""}) {
-    const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + actions + " --synthetic-dir " +
-                         synthetic() + " --out " + root_ + "/all");
+    const Result r = run("train --hidden 12 --latent 4 --frames 10 --batch 4 --steps 0" + actions +
+                         " --synthetic-dir " + synthetic() + " --out " + root_ + "/all");
     ASSERT_EQ(r.status, 0) << r.output;
     const std::size_t line = r.output.find("note: S1 has no files for ");
     ASSERT_NE(line, std::string::npos) << r.output;
@@ -762,11 +806,13 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   const std::string rec = root_ + "/recognizer";
   // An action the model was not trained on comes first, so that the recognizer's labels and the
   // scored actions' indices differ.
-  const Result t = run("recognizer train --hidden 8 --features 4 --frames 10 --steps 40 --validate-every 20 --batch 8 "
-                       "--stride 10 --actions sittingdown,walking,greeting --score-test --synthetic-dir " + synthetic() +
-                       " --out " + rec);
+  const Result t =
+      run("recognizer train --hidden 8 --features 4 --frames 10 --steps 40 --validate-every 20 --batch 8 "
+          "--stride 10 --actions sittingdown,walking,greeting --score-test --synthetic-dir " +
+          synthetic() + " --out " + rec);
   ASSERT_EQ(t.status, 0) << t.output;
-  for (const char* file : {"recognizer.safetensors", "recognizer.json", "confusion_validation.png", "confusion_test.png"})
+  for (const char* file :
+       {"recognizer.safetensors", "recognizer.json", "confusion_validation.png", "confusion_test.png"})
     EXPECT_TRUE(fs::exists(rec + "/" + file)) << file;
   const nlohmann::json report = nlohmann::json::parse(io::read_file(rec + "/recognizer.json"));
   const double test_accuracy = report.at("test").at("accuracy").get<double>();
@@ -786,7 +832,8 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
   // action as recognizer train measured it.
   for (const char* action : {"walking", "greeting"})
     EXPECT_NEAR(j.at("real_held_out_recall").at(action).get<double>(),
-                report.at("test").at("recall").at(action).get<double>(), 1e-12) << action;
+                report.at("test").at("recall").at(action).get<double>(), 1e-12)
+        << action;
   for (const char* set : {"real_held_out", "samples"})
     for (const char* measure : {"accuracy", "fid", "diversity", "multimodality"}) {
       const nlohmann::json& m = j.at(set).at(measure);
@@ -799,19 +846,23 @@ TEST_F(Commands, RecognizerTrainsAndJudgesEachActionsSamples) {
 
   // A recognizer of 12-frame clips cannot judge the model's 10-frame ones: said before any work.
   ASSERT_EQ(run("recognizer train --hidden 4 --features 2 --frames 12 --steps 2 --validate-every 2 --batch 4 "
-                "--actions walking,greeting --synthetic-dir " + synthetic() + " --out " + root_ + "/rec12").status, 0);
+                "--actions walking,greeting --synthetic-dir " +
+                synthetic() + " --out " + root_ + "/rec12")
+                .status,
+            0);
   // Without --score-test, the test subjects are not read out: settings are chosen on validation.
   EXPECT_FALSE(nlohmann::json::parse(io::read_file(root_ + "/rec12/recognizer.json")).contains("test"));
   EXPECT_FALSE(fs::exists(root_ + "/rec12/confusion_test.png"));
-  const Result bad = run("evaluate --recognizer " + root_ + "/rec12/recognizer.safetensors --checkpoint " + checkpoint() +
-                         " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval-bad");
+  const Result bad = run("evaluate --recognizer " + root_ + "/rec12/recognizer.safetensors --checkpoint " +
+                         checkpoint() + " --synthetic-dir " + synthetic() + " --out " + root_ + "/eval-bad");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("12 frames"), std::string::npos) << bad.output;
 }
 
 TEST_F(Commands, CtrlCSavesACheckpointThatResumes) {
   const std::string out = root_ + "/interrupted", log = root_ + "/interrupted.txt";
-  const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(out, 1000000, 1000000), log);  // no rolling checkpoint: Ctrl-C's own
+  const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(out, 1000000, 1000000),
+                          log);  // no rolling checkpoint: Ctrl-C's own
   ASSERT_GT(pid, 0);
   // Interrupt once training is under way (its first log row is written at step 2).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -853,7 +904,8 @@ TEST_F(Commands, ANonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
   const Result r = run(train_args(out, 20, 1) + " --lr 1e30 --resume " + out + "/last.safetensors");
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("step 8: the loss is not finite"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("last good checkpoint is " + out + "/last.safetensors (step 6)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("last good checkpoint is " + out + "/last.safetensors (step 6)"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(out + "/final.safetensors"));
   EXPECT_EQ(nn::read_safetensors(out + "/diverged.safetensors").metadata().at("step"), "7");
   EXPECT_EQ(run("sample --count 2 --checkpoint " + out + "/last.safetensors --out " + out + "/samples").status, 0);
@@ -871,14 +923,16 @@ TEST_F(Commands, BenchReportsStepTimeMemoryAndCeiling) {
   const std::size_t last_line = r.output.rfind('\n', r.output.size() - 2);
   const nlohmann::json j = nlohmann::json::parse(r.output.substr(last_line == std::string::npos ? 0 : last_line + 1));
   EXPECT_EQ(j.at("ms_per_step").size(), 3u);
-  for (const char* key : {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops", "peak_gflops",
-                          "peak_gflops_one_thread"})
+  for (const char* key :
+       {"ms_per_step_median", "peak_rss_mb", "gflops", "gemm_ceiling_gflops", "peak_gflops", "peak_gflops_one_thread"})
     EXPECT_GT(j.at(key).get<double>(), 0) << key;
   // every rate also as a fraction of the measured FMA peak, and which vectors the peak ran on
-  EXPECT_DOUBLE_EQ(j.at("peak_fraction").get<double>(), j.at("gflops").get<double>() / j.at("peak_gflops").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("peak_fraction").get<double>(),
+                   j.at("gflops").get<double>() / j.at("peak_gflops").get<double>());
   EXPECT_DOUBLE_EQ(j.at("gemm_peak_fraction").get<double>(),
                    j.at("gemm_ceiling_gflops").get<double>() / j.at("peak_gflops").get<double>());
-  EXPECT_TRUE(j.at("peak_isa") == "avx512f" || j.at("peak_isa") == "avx2+fma" || j.at("peak_isa") == "generic") << j.at("peak_isa");
+  EXPECT_TRUE(j.at("peak_isa") == "avx512f" || j.at("peak_isa") == "avx2+fma" || j.at("peak_isa") == "generic")
+      << j.at("peak_isa");
   EXPECT_LE(j.at("ms_per_step_min").get<double>(), j.at("ms_per_step_median").get<double>());
   for (const char* phase : {"forward", "backward", "update"})
     EXPECT_GT(j.at("phase_ms_median").at(phase).get<double>(), 0) << phase;
@@ -921,13 +975,15 @@ TEST_F(Commands, EveryCommandRunsOnRealData) {
   r = run("denoise --count 4 --sigmas 0.5" + fit + model + real + " --out " + out + "/denoise");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(last_line_json(r.output).at("per_sigma").size(), 1u);
-  r = run("analogy --a S1/walking_1:0 --b S1/walking_2:0 --c S5/walking_1:0" + model + real + " --out " + out + "/analogy");
+  r = run("analogy --a S1/walking_1:0 --b S1/walking_2:0 --c S5/walking_1:0" + model + real + " --out " + out +
+          "/analogy");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(out + "/analogy/analogy.png"));
 }
 
 TEST_F(Commands, EveryCommandHasHelp) {
-  for (const char* c : {"train", "sample", "reconstruct", "interpolate", "evaluate", "bench", "demo", "recognizer train"}) {
+  for (const char* c :
+       {"train", "sample", "reconstruct", "interpolate", "evaluate", "bench", "demo", "recognizer train"}) {
     const Result r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_NE(r.output.find("--out"), std::string::npos) << c << ": " << r.output;

@@ -155,9 +155,11 @@ class Distributed : public testing::Test {
   // at step 30 (measured), and the acceleration term is the same on second differences; their parts
   // over ranks are checked in double in sharded_loss_test.cpp.
   static std::string train(const std::string& out, long steps, const std::string& more = "") {
-    return " train --hidden 12 --latent 4 --frames 10 --batch 8 --position-weight 0 --speed-match 0 --accel-match 0 --dropout 0.1 --speed-min 0.8 --speed-max 1.2 "
-           "--input-noise 0.05 --threads 1 --log-every 5 --checkpoint-every 10 --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR
-           " --steps " + std::to_string(steps) + " --out " + out + " " + more + " 2>&1";
+    return " train --hidden 12 --latent 4 --frames 10 --batch 8 --position-weight 0 --speed-match 0 --accel-match 0 "
+           "--dropout 0.1 --speed-min 0.8 --speed-max 1.2 "
+           "--input-noise 0.05 --threads 1 --log-every 5 --checkpoint-every 10 --actions walking "
+           "--synthetic-dir " MWAE_SYNTHETIC_DIR " --steps " +
+           std::to_string(steps) + " --out " + out + " " + more + " 2>&1";
   }
   std::string root_;
 };
@@ -182,7 +184,8 @@ TEST_F(Distributed, ACheckpointResumesWithAnyNumberOfRanks) {
   // 2 ranks to step 20, then 1 to 40; and 1 rank to 20, then 2 to 40.
   const ShellResult a = shell(mpirun(2) + train(root_ + "/a", 20));
   ASSERT_EQ(a.status, 0) << a.output;
-  const ShellResult a2 = shell(std::string(MWAE_BINARY) + train(root_ + "/a", 40, "--resume " + root_ + "/a/last.safetensors"));
+  const ShellResult a2 =
+      shell(std::string(MWAE_BINARY) + train(root_ + "/a", 40, "--resume " + root_ + "/a/last.safetensors"));
   ASSERT_EQ(a2.status, 0) << a2.output;
   const ShellResult b = shell(std::string(MWAE_BINARY) + train(root_ + "/b", 20));
   ASSERT_EQ(b.status, 0) << b.output;
@@ -197,10 +200,12 @@ TEST_F(Distributed, ACheckpointResumesWithAnyNumberOfRanks) {
 
 TEST_F(Distributed, CtrlCStopsEveryRankWithACheckpoint) {
   const std::string log = root_ + "/run.txt";
-  const pid_t pid = start(mpirun(2) + " train --hidden 12 --latent 4 --frames 10 --batch 8 --threads 1 --steps 1000000 "
-                                      "--checkpoint-every 1000 --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR
-                                      " --out " + root_ + "/run",
-                          log);
+  const pid_t pid =
+      start(mpirun(2) +
+                " train --hidden 12 --latent 4 --frames 10 --batch 8 --threads 1 --steps 1000000 "
+                "--checkpoint-every 1000 --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR " --out " +
+                root_ + "/run",
+            log);
   ASSERT_GT(pid, 0);
   // Training has begun when the log has its header (written after the data and the model).
   const auto deadline = std::chrono::steady_clock::now() + 60s;
@@ -220,8 +225,10 @@ TEST_F(Distributed, CtrlCStopsEveryRankWithACheckpoint) {
 
 TEST_F(Distributed, AKilledRankStopsTheOthers) {
   const std::string log = root_ + "/run.txt";
-  const pid_t pid = start(mpirun(2) + " train --hidden 12 --latent 4 --frames 10 --batch 8 --threads 1 --steps 1000000 "
-                                      "--actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR " --out " + root_ + "/run",
+  const pid_t pid = start(mpirun(2) +
+                              " train --hidden 12 --latent 4 --frames 10 --batch 8 --threads 1 --steps 1000000 "
+                              "--actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR " --out " +
+                              root_ + "/run",
                           log);
   ASSERT_GT(pid, 0);
   const auto deadline = std::chrono::steady_clock::now() + 60s;
@@ -249,10 +256,12 @@ TEST_F(Distributed, OneRanksErrorStopsEveryRankWithItsMessage) {
 
 TEST_F(Distributed, RanksThatDisagreeAreRefused) {
   // Two seeds in one run (mpirun's MPMD form): the ranks would train different models.
-  const std::string args = " train --hidden 12 --latent 4 --frames 10 --batch 8 --steps 5 --actions walking "
-                           "--synthetic-dir " MWAE_SYNTHETIC_DIR " --out " + root_ + "/run";
-  const ShellResult r = shell(std::string(MWAE_MPIEXEC) + " --oversubscribe" + rank_options() + " -np 1 " + MWAE_BINARY + args +
-                              " --seed 1 : -np 1 " + MWAE_BINARY + args + " --seed 2 2>&1");
+  const std::string args =
+      " train --hidden 12 --latent 4 --frames 10 --batch 8 --steps 5 --actions walking "
+      "--synthetic-dir " MWAE_SYNTHETIC_DIR " --out " +
+      root_ + "/run";
+  const ShellResult r = shell(std::string(MWAE_MPIEXEC) + " --oversubscribe" + rank_options() + " -np 1 " +
+                              MWAE_BINARY + args + " --seed 1 : -np 1 " + MWAE_BINARY + args + " --seed 2 2>&1");
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(contains(r.output, "rank 1 of 2 holds other weights, data or options than rank 0")) << r.output;
 }

@@ -26,9 +26,9 @@
 #include "nn/checkpoint.hpp"
 #include "nn/io/read_file.hpp"
 #include "nn/safetensors.hpp"
-#include "wae/model/trained_model.hpp"
 #include "tests/apps/csv_log.hpp"
 #include "tests/apps/shell.hpp"
+#include "wae/model/trained_model.hpp"
 
 namespace {
 
@@ -79,7 +79,8 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
     const auto begin = std::chrono::steady_clock::now();
     const pid_t pid = start(std::string(MWAE_BINARY) + " " + train_args(root_ + "/timing", 1000000), log);
     ASSERT_GT(pid, 0);
-    while (!fs::exists(root_ + "/timing/last.safetensors") && std::chrono::steady_clock::now() - begin < std::chrono::minutes(1))
+    while (!fs::exists(root_ + "/timing/last.safetensors") &&
+           std::chrono::steady_clock::now() - begin < std::chrono::minutes(1))
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     first_checkpoint = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - begin);
     kill(pid, SIGKILL);
@@ -127,10 +128,11 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
       FAIL() << "trial " << trial << " after " << ms << " ms: " << e.what();
     }
   }
-  std::printf("%d kill trials, each %ld to %ld ms after the start (a first checkpoint took %ld ms): %d left a "
-              "checkpoint, %d of them killed while writing a file (it left a temporary file); the last checkpoint was "
-              "of step %ld\n",
-              trials, delay_ms.a(), delay_ms.b(), long(first_checkpoint.count()), with_checkpoint, mid_write, last_step);
+  std::printf(
+      "%d kill trials, each %ld to %ld ms after the start (a first checkpoint took %ld ms): %d left a "
+      "checkpoint, %d of them killed while writing a file (it left a temporary file); the last checkpoint was "
+      "of step %ld\n",
+      trials, delay_ms.a(), delay_ms.b(), long(first_checkpoint.count()), with_checkpoint, mid_write, last_step);
   ASSERT_GT(with_checkpoint, 0) << "no trial lived long enough to write a checkpoint";
   // The run, resumed once more, finishes: the log holds each step once, in order, and the
   // temporary files of the killed writers are gone.
@@ -152,8 +154,8 @@ TEST_F(Faults, KilledAtRandomMomentsItAlwaysLeavesACheckpointThatResumes) {
 // resumed run removes the half-written file and finishes the log in order.
 TEST_F(Faults, KilledWhileWritingACheckpointItResumesFromTheOneBefore) {
   const std::string out = root_ + "/run";
-  const ShellResult killed =
-      shell("MWAE_KILL_DURING_WRITE=last.safetensors:3 " + std::string(MWAE_BINARY) + " " + train_args(out, 100) + " 2>&1");
+  const ShellResult killed = shell("MWAE_KILL_DURING_WRITE=last.safetensors:3 " + std::string(MWAE_BINARY) + " " +
+                                   train_args(out, 100) + " 2>&1");
   // Killed: by the signal, or as the shell reports a child it killed (128 + 9).
   const bool by_sigkill = (WIFSIGNALED(killed.status) && WTERMSIG(killed.status) == SIGKILL) ||
                           (WIFEXITED(killed.status) && WEXITSTATUS(killed.status) == 128 + SIGKILL);
@@ -215,8 +217,9 @@ TEST_F(Faults, AReadOnlyOutputFolderIsRefusedBeforeTraining) {
     program = "ASAN_OPTIONS=detect_leaks=0 setpriv --reuid=65534 --regid=65534 --clear-groups " + program;
   }
   // The folder exists: its lock is the first write. A folder inside it cannot be made.
-  const std::map<std::string, std::string> expected = {{out, out + ": cannot write into this folder (" + out + "/.lock: "},
-                                                       {out + "/inside", "--out " + out + "/inside: cannot create the folder: "}};
+  const std::map<std::string, std::string> expected = {
+      {out, out + ": cannot write into this folder (" + out + "/.lock: "},
+      {out + "/inside", "--out " + out + "/inside: cannot create the folder: "}};
   for (const auto& [folder, message] : expected) {
     const ShellResult r = shell(program + " " + train_args(folder, 5) + " 2>&1");
     EXPECT_NE(r.status, 0) << r.output;
@@ -248,9 +251,13 @@ TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
   ASSERT_EQ(run(train_args(out, 2)).status, 0);
   const std::string last = out + "/last.safetensors";
   // Another model size given to --resume: the differing option, both values.
-  ShellResult r = run(train_args(root_ + "/other", 4).replace(6, 11, "--hidden 16") + " --no-residual --resume " + last);
+  ShellResult r =
+      run(train_args(root_ + "/other", 4).replace(6, 11, "--hidden 16") + " --no-residual --resume " + last);
   EXPECT_NE(r.status, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, last + ": it holds another model: --hidden 12 (this run: --hidden 16), --residual (this run: --no-residual)")) << r.output;
+  EXPECT_TRUE(contains(
+      r.output,
+      last + ": it holds another model: --hidden 12 (this run: --hidden 16), --residual (this run: --no-residual)"))
+      << r.output;
 
   // A file whose metadata says another size than its tensors: named before a model of the
   // metadata's size is allocated (a header must not make the program allocate what it asks).
@@ -261,16 +268,19 @@ TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
   std::vector<std::vector<double>> values;
   std::vector<nn::TensorView> views;
   for (const nn::TensorInfo& t : file.tensors()) values.push_back(file.values(t.name));
-  for (std::size_t k = 0; k < values.size(); ++k) views.emplace_back(file.tensors()[k].name, file.tensors()[k].shape, values[k].data());
+  for (std::size_t k = 0; k < values.size(); ++k)
+    views.emplace_back(file.tensors()[k].name, file.tensors()[k].shape, values[k].data());
   const std::string edited = root_ + "/edited.safetensors";
   nn::write_safetensors(edited, views, metadata);
   const std::string data = " --actions walking --synthetic-dir " MWAE_SYNTHETIC_DIR;
   for (const std::string& command : {std::string("sample --count 1"), "evaluate" + data}) {
     r = run(command + " --checkpoint " + edited + " --out " + root_ + "/o");
     EXPECT_NE(r.status, 0) << r.output;
-    EXPECT_TRUE(contains(r.output, edited + ": its tensors do not fit its configuration (hidden 16, latent 4, dims 54): "
-                                            "'encoder.weight_ih_l0' is [36, 54], the configuration needs [48, 54]"))
-        << command << "\n" << r.output;
+    EXPECT_TRUE(contains(r.output, edited +
+                                       ": its tensors do not fit its configuration (hidden 16, latent 4, dims 54): "
+                                       "'encoder.weight_ih_l0' is [36, 54], the configuration needs [48, 54]"))
+        << command << "\n"
+        << r.output;
   }
 
   // safetensors of another program (no metadata), and a file of another format.
@@ -280,15 +290,16 @@ TEST_F(Faults, ACheckpointOfAnotherModelOrFormatIsNamedWithWhatDiffers) {
   std::ofstream(bvh) << "HIERARCHY\nROOT Hips\n{\n";
   for (const std::string& checkpoint : {foreign, bvh}) {
     for (const std::string& command : {"sample --count 1 --checkpoint " + checkpoint + " --out " + root_ + "/o",
-                                      "evaluate --checkpoint " + checkpoint + data,
-                                      train_args(root_ + "/resumed", 4) + " --resume " + checkpoint}) {
+                                       "evaluate --checkpoint " + checkpoint + data,
+                                       train_args(root_ + "/resumed", 4) + " --resume " + checkpoint}) {
       r = run(command);
       EXPECT_NE(r.status, 0) << r.output;
       EXPECT_TRUE(contains(r.output, "error: " + checkpoint + ": ")) << command << "\n" << r.output;
       EXPECT_FALSE(contains(r.output, checkpoint + ": " + checkpoint)) << r.output;  // named once
     }
   }
-  EXPECT_TRUE(contains(run("sample --checkpoint " + foreign).output, "not a motion-wae model: its metadata has no 'config'"));
+  EXPECT_TRUE(
+      contains(run("sample --checkpoint " + foreign).output, "not a motion-wae model: its metadata has no 'config'"));
 }
 
 }  // namespace

@@ -73,9 +73,10 @@ class Browser : public testing::Test {
   // all of the window: so that both lay the page out alike.
   std::string chromium(const std::string& url, int ms, const std::string& action) {
     const std::string log = (dir_ / "chromium.log").string();
-    const std::string window = action == "--dump-dom" ? "1280,900" : std::to_string(viewport_[0]) + "," + std::to_string(viewport_[1]);
-    const std::string command = "timeout 120 " + chromium_ +
-        " --headless --no-sandbox --user-data-dir=" + (dir_ / "profile").string() +
+    const std::string window =
+        action == "--dump-dom" ? "1280,900" : std::to_string(viewport_[0]) + "," + std::to_string(viewport_[1]);
+    const std::string command =
+        "timeout 120 " + chromium_ + " --headless --no-sandbox --user-data-dir=" + (dir_ / "profile").string() +
         " --use-angle=swiftshader --enable-unsafe-swiftshader --force-device-scale-factor=1 --window-size=" + window +
         " --run-all-compositor-stages-before-draw --virtual-time-budget=" + std::to_string(ms) +
         " --enable-logging=stderr --v=0 " + action + " '" + url + "' 2>" + log;
@@ -134,16 +135,19 @@ class Browser : public testing::Test {
 // A tiny model (its weights barely trained, but a residual decoder moves from frame to frame).
 std::string train_tiny_model(const fs::path& dir) {
   const std::string out = (dir / "train").string();
-  const ShellResult r = shell(std::string(MWAE_BINARY) +
-                              " train --hidden 12 --latent 4 --frames 25 --batch 4 --steps 4 --log-every 2 --actions walking"
-                              " --synthetic-dir " + MWAE_SYNTHETIC_DIR + " --out " + out + " 2>&1");
+  const ShellResult r =
+      shell(std::string(MWAE_BINARY) +
+            " train --hidden 12 --latent 4 --frames 25 --batch 4 --steps 4 --log-every 2 --actions walking"
+            " --synthetic-dir " +
+            MWAE_SYNTHETIC_DIR + " --out " + out + " 2>&1");
   EXPECT_EQ(r.status, 0) << r.output;
   return out + "/final.safetensors";
 }
 
 TEST_F(Browser, SixteenSamplesPlayInEveryCell) {
   const std::string out = (dir_ / "sample").string();
-  const std::string printed = motion_wae("sample --count 16 --view --checkpoint " + train_tiny_model(dir_) + " --out " + out);
+  const std::string printed =
+      motion_wae("sample --count 16 --view --checkpoint " + train_tiny_model(dir_) + " --out " + out);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(printed, m, std::regex("viewer +(file://\\S+)"))) << printed;
   const std::string url = m[1];
@@ -151,7 +155,8 @@ TEST_F(Browser, SixteenSamplesPlayInEveryCell) {
 
   // It loads without an error and plays: after 1.5 s the timeline has left the first frame.
   const std::string dom = chromium(url, 1500, "--dump-dom");
-  EXPECT_NE(dom.find("<pre id=\"errors\" hidden=\"\"></pre>"), std::string::npos) << "the page reported an error:\n" << dom.substr(0, 3000);
+  EXPECT_NE(dom.find("<pre id=\"errors\" hidden=\"\"></pre>"), std::string::npos) << "the page reported an error:\n"
+                                                                                  << dom.substr(0, 3000);
   const wae::Bvh bvh = wae::read_bvh(out + "/sample_00.bvh");
   EXPECT_EQ(element_text(dom, "frame-count"), std::to_string(bvh.motion.rows()));
   EXPECT_NE(element_text(dom, "frame"), "1");
@@ -169,13 +174,17 @@ TEST_F(Browser, SixteenSamplesPlayInEveryCell) {
   int moving = 0;
   for (std::size_t k = 0; k < rects.size(); ++k) {
     const Rect& r = rects[k];
-    ASSERT_TRUE(r.x >= 0 && r.y >= 0 && r.x + r.w <= a.width && r.y + r.h <= a.height) << "cell " << k << " is off the screen";
+    ASSERT_TRUE(r.x >= 0 && r.y >= 0 && r.x + r.w <= a.width && r.y + r.h <= a.height)
+        << "cell " << k << " is off the screen";
     // The skeleton: its lines and joint dots in their blue (the floor and background are warm greys).
     EXPECT_GT(count_hue(a, r, kObserved), 40u) << "cell " << k << " at frame " << f0;
     EXPECT_GT(count_hue(b, r, kObserved), 40u) << "cell " << k << " at frame " << f1;
     // Where the clip moves (a joint 50 mm or more between the two frames), the picture does too.
-    const std::vector<wae::JointPositions> p = wae::bvh_positions(wae::read_bvh(fmt::format("{}/sample_{:02}.bvh", out, k)));
-    const auto centred = [](const wae::JointPositions& q) { return wae::JointPositions(q.rowwise() - q.colwise().mean()); };
+    const std::vector<wae::JointPositions> p =
+        wae::bvh_positions(wae::read_bvh(fmt::format("{}/sample_{:02}.bvh", out, k)));
+    const auto centred = [](const wae::JointPositions& q) {
+      return wae::JointPositions(q.rowwise() - q.colwise().mean());
+    };
     if ((centred(p[f1]) - centred(p[f0])).rowwise().norm().maxCoeff() < 50) continue;
     ++moving;
     EXPECT_GT(changed(a, b, r), 20u) << "cell " << k << " did not move";

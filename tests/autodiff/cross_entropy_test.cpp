@@ -15,9 +15,9 @@ using ad::Tensor;
 TEST(SoftmaxCrossEntropy, ValuesAndGradientByHand) {
   ad::Tape<double> tape;
   Tensor<double> logits(3, 3);
-  logits << 0, 0, 0,     // uniform: log 3 whatever the label
-      1, 2, 3,           // label 2: log(e + e² + e³) − 3
-      -800, 0, 800;      // label 0: 1600 (exp(800) overflows without the largest taken out)
+  logits << 0, 0, 0,  // uniform: log 3 whatever the label
+      1, 2, 3,        // label 2: log(e + e² + e³) − 3
+      -800, 0, 800;   // label 0: 1600 (exp(800) overflows without the largest taken out)
   auto x = tape.leaf(logits);
   auto y = ad::softmax_cross_entropy(x, {1, 2, 0});
   EXPECT_NEAR(y.value()(0, 0), std::log(3.0), 1e-15);

@@ -58,9 +58,15 @@ inline Tensor<double> input(ad::Index rows, ad::Index cols, Domain domain = Doma
   Tensor<double> t(rows, cols);
   for (ad::Index k = 0; k < t.size(); ++k) {
     switch (domain) {
-      case Domain::normal: t.data()[k] = normal(rng); break;
-      case Domain::positive: t.data()[k] = 0.5 + 1.5 * uniform(rng); break;
-      case Domain::away_from_zero: t.data()[k] = (uniform(rng) < 0.5 ? -1 : 1) * (0.2 + 1.3 * uniform(rng)); break;
+      case Domain::normal:
+        t.data()[k] = normal(rng);
+        break;
+      case Domain::positive:
+        t.data()[k] = 0.5 + 1.5 * uniform(rng);
+        break;
+      case Domain::away_from_zero:
+        t.data()[k] = (uniform(rng) < 0.5 ? -1 : 1) * (0.2 + 1.3 * uniform(rng));
+        break;
     }
   }
   return t;

@@ -35,7 +35,8 @@ TEST(Random, SequencesForAFixedSeedArePinned) {
   for (std::uint64_t expected : {6, 4, 0, 2, 1, 8, 6, 4, 0, 7, 5, 2}) EXPECT_EQ(ad::uniform_index(rng, 10), expected);
 
   rng.seed(42);
-  for (std::uint64_t expected : {95102796975956694ULL, 11788048577503494824ULL, 39571969185577738ULL, 2827313398146275669ULL})
+  for (std::uint64_t expected :
+       {95102796975956694ULL, 11788048577503494824ULL, 39571969185577738ULL, 2827313398146275669ULL})
     EXPECT_EQ(ad::uniform_index(rng, std::uint64_t(3) << 62), expected);
 
   // log's last bit may differ between C libraries: equal to within 4 ulps.

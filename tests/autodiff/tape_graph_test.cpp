@@ -55,13 +55,18 @@ TEST(TapeGraph, DotDrawsNodesEdgesAndTurns) {
   const std::string dot = ad::tape_dot(s.tape, {{s.w.id(), "w \"weight\""}});
   EXPECT_EQ(dot.rfind("digraph tape {", 0), 0u);
   EXPECT_EQ(dot.substr(dot.size() - 2), "}\n");
-  for (const char* edge : {"n0 -> n2;", "n1 -> n2;", "n2 -> n3;", "n3 -> n4;"}) EXPECT_NE(dot.find(edge), std::string::npos) << edge;
+  for (const char* edge : {"n0 -> n2;", "n1 -> n2;", "n2 -> n3;", "n3 -> n4;"})
+    EXPECT_NE(dot.find(edge), std::string::npos) << edge;
   EXPECT_EQ(dot.find("n4 ->"), std::string::npos);  // the loss feeds nothing
   // Names are escaped for DOT; a parameter is a filled box, data a plain one, an op an ellipse.
-  EXPECT_NE(dot.find(R"(n0 [label="#0 w \"weight\"\n[2, 3]  needs grad\nvalue 24 B, grad 24 B", shape=box, style=filled)"),
-            std::string::npos) << dot;
+  EXPECT_NE(
+      dot.find(R"(n0 [label="#0 w \"weight\"\n[2, 3]  needs grad\nvalue 24 B, grad 24 B", shape=box, style=filled)"),
+      std::string::npos)
+      << dot;
   EXPECT_NE(dot.find(R"(n1 [label="#1 leaf\n[4, 3]\nvalue 48 B", shape=box];)"), std::string::npos) << dot;
-  EXPECT_NE(dot.find(R"(#4 sum\n[1, 1]  needs grad\nvalue 4 B, grad 4 B\nbackward turn 1", shape=ellipse)"), std::string::npos) << dot;
+  EXPECT_NE(dot.find(R"(#4 sum\n[1, 1]  needs grad\nvalue 4 B, grad 4 B\nbackward turn 1", shape=ellipse)"),
+            std::string::npos)
+      << dot;
 }
 
 TEST(TapeGraph, SummaryAddsUpByOp) {

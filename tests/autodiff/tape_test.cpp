@@ -66,7 +66,7 @@ TEST(Tape, ConstantsAndDetachedValuesGetNoGradient) {
   ad::Tape<double> tape;
   auto x = tape.leaf(matrix(1, 1, {3}));
   auto c = tape.constant(matrix(1, 1, {4}));
-  auto d = tape.detach(ad::square(x));  // 9, cut from x
+  auto d = tape.detach(ad::square(x));     // 9, cut from x
   auto y = ad::mul(x, c) + ad::mul(d, x);  // dy/dx = c + d = 13 (not 13 + 2·x·x)
   tape.backward(y);
   EXPECT_DOUBLE_EQ(x.grad()(0, 0), 13);

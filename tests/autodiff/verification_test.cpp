@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <cctype>
-#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -88,7 +88,8 @@ TEST(OpCoverage, EveryOpInTheSourcesHasAJetCheck) {
   std::set<std::string> checked;
   for (const OpCase& c : op_cases()) checked.insert(c.op);
   for (const std::string& op : sources) EXPECT_TRUE(checked.count(op)) << "op '" << op << "' has no Jet check";
-  for (const std::string& op : checked) EXPECT_TRUE(sources.count(op)) << "a check names '" << op << "', which no source records";
+  for (const std::string& op : checked)
+    EXPECT_TRUE(sources.count(op)) << "a check names '" << op << "', which no source records";
 }
 
 // Prints the evidence table after the run: one line per op.

@@ -11,7 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string& path = scratch.write(fuzz::text(data, size));
   try {
     // train's header (apps/train_command.cpp), so that its real logs are seeds
-    const app::TrainLog log(path, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds", 5);
+    const app::TrainLog log(
+        path, "step,epoch,lr,train_reconstruction,train_mmd,val_reconstruction,val_mmd,grad_norm,seconds", 5);
     for (const char* column : {"step", "lr", "val_mmd", "seconds"})
       for (double x : log.kept_column(column)) fuzz::require(!std::isinf(x), "a kept value is infinite");
     fuzz::require(log.kept_column("step").size() <= 5, "rows beyond the resumed step were kept");

@@ -16,6 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const std::string written = wae::layout_json(*layout);  // throwing here is a finding
-  fuzz::require(wae::layout_json(wae::parse_layout(written, source)) == written, "a layout does not survive its round trip");
+  fuzz::require(wae::layout_json(wae::parse_layout(written, source)) == written,
+                "a layout does not survive its round trip");
   return 0;
 }

@@ -31,7 +31,8 @@ Tensor<double> gradient(long t) { return filled<double>(3, 4, 0.7 + 0.3 * double
 double lr_at(long t, double lr) { return t >= 4 ? lr / 2 : lr; }
 
 // The equations above, one scalar at a time, in double.
-std::vector<Tensor<double>> adamw_by_hand(const Tensor<double>& theta0, const nn::Adam<double>::Options& o, long steps) {
+std::vector<Tensor<double>> adamw_by_hand(const Tensor<double>& theta0, const nn::Adam<double>::Options& o,
+                                          long steps) {
   std::vector<Tensor<double>> out;
   Tensor<double> theta = theta0, m = Tensor<double>::Zero(3, 4), v = Tensor<double>::Zero(3, 4);
   for (long t = 1; t <= steps; ++t) {

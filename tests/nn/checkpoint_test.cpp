@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include <type_traits>
 #include <unistd.h>
+#include <type_traits>
 
 #include <cmath>
 #include <cstring>
@@ -16,9 +16,9 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/adam.hpp"
-#include "nn/io/atomic_file.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/init.hpp"
+#include "nn/io/atomic_file.hpp"
 #include "nn/linear.hpp"
 #include "nn/sgd.hpp"
 #include "tests/temporary_files.hpp"
@@ -103,7 +103,8 @@ void expect_runtime_error(F f, const std::vector<std::string>& fragments) {
     ADD_FAILURE() << "no error";
   } catch (const std::runtime_error& e) {
     const std::string message = e.what();
-    for (const std::string& s : fragments) EXPECT_NE(message.find(s), std::string::npos) << "'" << s << "' not in: " << message;
+    for (const std::string& s : fragments)
+      EXPECT_NE(message.find(s), std::string::npos) << "'" << s << "' not in: " << message;
   }
 }
 
@@ -177,8 +178,9 @@ TEST_F(Checkpoint, AFileThatDoesNotFitTheModelChangesNothing) {
   // Wrong shape, same number of values: [in, hidden] for [hidden, in].
   Mlp<float> transposed(kHidden, kIn, kOut, rng);
   nn::save_parameters(file("transposed.safetensors"), transposed);
-  expect_runtime_error([&] { nn::load_parameters(file("transposed.safetensors"), model); },
-                       {file("transposed.safetensors"), "'encoder.weight' has shape [4, 6] in the file, the model expects [6, 4]"});
+  expect_runtime_error(
+      [&] { nn::load_parameters(file("transposed.safetensors"), model); },
+      {file("transposed.safetensors"), "'encoder.weight' has shape [4, 6] in the file, the model expects [6, 4]"});
 
   // A diverged run's NaN.
   Mlp<float> diverged = model;

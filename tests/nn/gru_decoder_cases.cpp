@@ -15,7 +15,7 @@ constexpr ad::Index B = 2, D = 3, H = 4;
 Tensor<double> weight(ad::Index rows, ad::Index cols) { return 0.5 * input(rows, cols); }
 
 std::vector<Tensor<double>> decoder_inputs() {
-  return {input(B, H),       weight(3 * H, D), weight(3 * H, H), weight(1, 3 * H),
+  return {input(B, H),      weight(3 * H, D), weight(3 * H, H), weight(1, 3 * H),
           weight(1, 3 * H), weight(D, H),     weight(1, D)};
 }
 
@@ -41,8 +41,7 @@ const bool kCases = register_cases({
     op_case("gru_decoder", "T = 3, h0 from the decoder's own output", decoder_inputs(),
             [](auto&, const auto& p) {
               auto first = decoder(p, 1, false);  // [B, D] fed through W_out's transpose back to [B, H]
-              return decoder(std::vector{ad::matmul(first, p[5]) + p[0], p[1], p[2], p[3], p[4], p[5], p[6]}, 3,
-                             true);
+              return decoder(std::vector{ad::matmul(first, p[5]) + p[0], p[1], p[2], p[3], p[4], p[5], p[6]}, 3, true);
             }),
 });
 

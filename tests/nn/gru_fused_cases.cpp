@@ -16,8 +16,7 @@ Tensor<double> weight(ad::Index rows, ad::Index cols) { return 0.5 * input(rows,
 
 // x or X, h0, then the four parameters.
 std::vector<Tensor<double>> gru_inputs(ad::Index frames, ad::Index in = I) {
-  return {input(frames * B, in), input(B, H), weight(3 * H, in), weight(3 * H, H), weight(1, 3 * H),
-          weight(1, 3 * H)};
+  return {input(frames * B, in), input(B, H), weight(3 * H, in), weight(3 * H, H), weight(1, 3 * H), weight(1, 3 * H)};
 }
 
 const bool kCases = register_cases({

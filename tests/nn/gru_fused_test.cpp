@@ -103,7 +103,7 @@ struct Problem {
     auto out = gru.forward(X_, h0_, sizes.B);
     tape.backward(out.states, V);
     auto grad = [&](const nn::Parameter<S>& p) { return p.var(tape).grad(); };
-    return {out.states.value(),  X_.grad(),           h0_.grad(),         grad(gru.weight_ih),
+    return {out.states.value(),  X_.grad(),         h0_.grad(),       grad(gru.weight_ih),
             grad(gru.weight_hh), grad(gru.bias_ih), grad(gru.bias_hh)};
   }
 
@@ -139,7 +139,7 @@ struct Problem {
     auto all = ad::concat_rows(states);
     tape.backward(all, V);
     auto grad = [&](const nn::Parameter<S>& p) { return p.var(tape).grad(); };
-    return {all.value(),          X_.grad(),           h0_.grad(),         grad(cell.weight_ih),
+    return {all.value(),          X_.grad(),          h0_.grad(),        grad(cell.weight_ih),
             grad(cell.weight_hh), grad(cell.bias_ih), grad(cell.bias_hh)};
   }
 };
@@ -209,9 +209,9 @@ TEST(GruFusedSequence, SkipsTheGradientsNobodyNeeds) {
   // Only the data's gradient: the weights are constants.
   ad::Tape<double> t2;
   auto X2 = t2.leaf(p.X);
-  auto s2 = nn::gru_sequence(X2, t2.constant(p.h0), t2.constant(p.gru.weight_ih.value),
-                             t2.constant(p.gru.weight_hh.value), t2.constant(p.gru.bias_ih.value),
-                             t2.constant(p.gru.bias_hh.value), p.sizes.B);
+  auto s2 =
+      nn::gru_sequence(X2, t2.constant(p.h0), t2.constant(p.gru.weight_ih.value), t2.constant(p.gru.weight_hh.value),
+                       t2.constant(p.gru.bias_ih.value), t2.constant(p.gru.bias_hh.value), p.sizes.B);
   t2.backward(s2, p.V);
   EXPECT_EQ(X2.grad(), all.dX);
 }
@@ -264,7 +264,9 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   using S = TypeParam;
   EigenThreads one(1);
   std::mt19937_64 rng(3);
-  struct Shape { Index R, K, N; };
+  struct Shape {
+    Index R, K, N;
+  };
   for (const Shape& s : {Shape{111, 37, 5}, Shape{37, 111, 5}, Shape{768, 256, 32}, Shape{256, 768, 32}}) {
     const Tensor<S> A = normal<S>(s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, s.R, rng);
     const Tensor<S> At = A.transpose();  // the same A, stored column by column
@@ -311,7 +313,9 @@ TYPED_TEST(GruFused, WeightPartsOfATeamMakeTheWholeProduct) {
   constexpr Index packet = Eigen::internal::packet_traits<S>::size;
   EigenThreads one(1);
   std::mt19937_64 rng(4);
-  struct Shape { Index R, K, N; };
+  struct Shape {
+    Index R, K, N;
+  };
   for (const Shape& s : {Shape{5 * packet + 3, 37, 5}, Shape{packet + 1, 37, 5}, Shape{40, 111, 20},
                          Shape{256, 256, 32}, Shape{1024, 64, 8}})
     for (Index size = 1; size <= 3; ++size) {
@@ -396,29 +400,29 @@ TYPED_TEST(GruFused, DecoderDoesNotDependOnThreads) {
   const Index D = 20, H = kThreadTestUnits, frames = 6;
   ASSERT_GT((nn::detail::Team{1, 2}.share_rows<S>(D).count), 0);
   for (const Index B : kThreadTestBatches) {
-  std::mt19937_64 rng(8);
-  const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
-                                         normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
-                                         normal<S>(1, D, rng)};
-  const Tensor<S> V = normal<S>(frames * B, D, rng);
-  std::vector<std::vector<Tensor<S>>> results;
-  for (int n : {1, 2}) {
-    EigenThreads threads(n);
-    ad::Tape<S> tape;
-    std::vector<ad::Var<S>> v;
-    // Scaled by 1/√H, as PyTorch initializes a GRU: at 0.3 the gates saturate, and six frames of the
-    // residual decoder amplify rounding to ~50 ε of dh0's scale in float (a race is off by O(1)).
-    for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(1 / std::sqrt(double(H))) * x));
-    auto Y = nn::gru_decoder(v[0], v[1], v[2], v[3], v[4], v[5], v[6], frames, /*residual=*/true);
-    tape.backward(Y, V);
-    results.push_back({Y.value()});
-    for (const auto& x : v) results.back().push_back(x.grad());
-  }
-  const std::string batch = "B " + std::to_string(B) + ", ";
-  expect_close(results[0][0], results[1][0], rounding_tolerance<S>(), batch + "Y");
-  for (size_t k = 1; k < results[0].size(); ++k)
-    expect_close(results[0][k], results[1][k], rounding_tolerance<S>(),
-                 batch + "input " + std::to_string(k - 1) + "'s gradient");
+    std::mt19937_64 rng(8);
+    const std::vector<Tensor<S>> inputs = {normal<S>(B, H, rng),     normal<S>(3 * H, D, rng), normal<S>(3 * H, H, rng),
+                                           normal<S>(1, 3 * H, rng), normal<S>(1, 3 * H, rng), normal<S>(D, H, rng),
+                                           normal<S>(1, D, rng)};
+    const Tensor<S> V = normal<S>(frames * B, D, rng);
+    std::vector<std::vector<Tensor<S>>> results;
+    for (int n : {1, 2}) {
+      EigenThreads threads(n);
+      ad::Tape<S> tape;
+      std::vector<ad::Var<S>> v;
+      // Scaled by 1/√H, as PyTorch initializes a GRU: at 0.3 the gates saturate, and six frames of the
+      // residual decoder amplify rounding to ~50 ε of dh0's scale in float (a race is off by O(1)).
+      for (const Tensor<S>& x : inputs) v.push_back(tape.leaf(S(1 / std::sqrt(double(H))) * x));
+      auto Y = nn::gru_decoder(v[0], v[1], v[2], v[3], v[4], v[5], v[6], frames, /*residual=*/true);
+      tape.backward(Y, V);
+      results.push_back({Y.value()});
+      for (const auto& x : v) results.back().push_back(x.grad());
+    }
+    const std::string batch = "B " + std::to_string(B) + ", ";
+    expect_close(results[0][0], results[1][0], rounding_tolerance<S>(), batch + "Y");
+    for (size_t k = 1; k < results[0].size(); ++k)
+      expect_close(results[0][k], results[1][k], rounding_tolerance<S>(),
+                   batch + "input " + std::to_string(k - 1) + "'s gradient");
   }
 }
 
@@ -505,8 +509,12 @@ void expect_repeated_step_reuses_memory(Op op) {
   std::vector<ad::Var<float>> leaves;
   auto step = [&] {
     tape.clear();
-    leaves = {tape.leaf(p.X), tape.leaf(p.h0), tape.leaf(p.gru.weight_ih.value), tape.leaf(p.gru.weight_hh.value),
-              tape.leaf(p.gru.bias_ih.value), tape.leaf(p.gru.bias_hh.value)};
+    leaves = {tape.leaf(p.X),
+              tape.leaf(p.h0),
+              tape.leaf(p.gru.weight_ih.value),
+              tape.leaf(p.gru.weight_hh.value),
+              tape.leaf(p.gru.bias_ih.value),
+              tape.leaf(p.gru.bias_hh.value)};
     ad::Var<float> y = op(leaves, p.sizes.B);
     tape.backward(y, Tensor<float>(p.V.topRows(y.rows())));
     std::vector<const float*> pointers = {y.value().data(), y.grad().data()};
@@ -548,7 +556,7 @@ void expect_throw_naming(F f, const std::vector<std::string>& words) {
 TEST(GruFused, BadShapesThrowNamingTheOpAndShapes) {
   Problem<double> p(2);
   ad::Tape<double> tape;
-  auto X = tape.constant(p.X);  // [6, 5]
+  auto X = tape.constant(p.X);    // [6, 5]
   auto h0 = tape.constant(p.h0);  // [3, 8]
   auto w_ih = tape.constant(p.gru.weight_ih.value), w_hh = tape.constant(p.gru.weight_hh.value);
   auto b_ih = tape.constant(p.gru.bias_ih.value), b_hh = tape.constant(p.gru.bias_hh.value);
@@ -560,11 +568,13 @@ TEST(GruFused, BadShapesThrowNamingTheOpAndShapes) {
                       {"gru_sequence", "weight_hh", "[24, 5]", "[24, 8]"});
   expect_throw_naming([&] { nn::gru_sequence(X, h0, w_ih, w_hh, b_ih, tape.constant(Tensor<double>::Zero(24, 1)), 3); },
                       {"gru_sequence", "bias_hh", "[24, 1]", "[1, 24]"});
-  expect_throw_naming([&] { nn::gru_sequence(X, tape.constant(Tensor<double>::Zero(2, 8)), w_ih, w_hh, b_ih, b_hh, 3); },
-                      {"gru_sequence", "h", "[2, 8]", "[3, 8]"});
+  expect_throw_naming(
+      [&] { nn::gru_sequence(X, tape.constant(Tensor<double>::Zero(2, 8)), w_ih, w_hh, b_ih, b_hh, 3); },
+      {"gru_sequence", "h", "[2, 8]", "[3, 8]"});
   expect_throw_naming([&] { nn::gru_cell(X, h0, w_ih, w_hh, b_ih, b_hh); }, {"gru_cell", "[6, 5]", "[3, 8]"});
-  expect_throw_naming([&] { nn::gru_cell(ad::slice_rows(X, 0, 3), h0, w_ih, w_hh, b_hh, tape.constant(Tensor<double>::Zero(1, 3))); },
-                      {"gru_cell", "bias_hh", "[1, 3]", "[1, 24]"});
+  expect_throw_naming(
+      [&] { nn::gru_cell(ad::slice_rows(X, 0, 3), h0, w_ih, w_hh, b_hh, tape.constant(Tensor<double>::Zero(1, 3))); },
+      {"gru_cell", "bias_hh", "[1, 3]", "[1, 24]"});
 }
 
 // The fused ops on their threaded paths, against Jets. Their op cases (gru_fused_cases.cpp,
@@ -583,16 +593,20 @@ TEST(GruFusedThreads, ThreadedPathsAgreeWithJets) {
     std::mt19937_64 rng(9);
     // Weights at 1/√H, as PyTorch initializes them, so that the gates stay off their flat tails.
     const auto w = [&](Index r, Index c) { return Tensor<double>(normal<double>(r, c, rng) / std::sqrt(double(H))); };
-    const std::vector<Tensor<double>> sequence = {normal<double>(frames * B, I, rng), normal<double>(B, H, rng),
-                                                  w(3 * H, I), w(3 * H, H), w(1, 3 * H), w(1, 3 * H)};
+    const std::vector<Tensor<double>> sequence = {normal<double>(frames * B, I, rng),
+                                                  normal<double>(B, H, rng),
+                                                  w(3 * H, I),
+                                                  w(3 * H, H),
+                                                  w(1, 3 * H),
+                                                  w(1, 3 * H)};
     const ad::GradcheckReport s = ad::gradcheck(
         [B](auto&, const auto& p) { return nn::gru_sequence(p[0], p[1], p[2], p[3], p[4], p[5], B); }, sequence, o);
     EXPECT_TRUE(s.ok()) << "gru_sequence, B " << B << ": " << s.summary();
     EXPECT_EQ(s.ops.count("gru_sequence"), 1u);
     // bias_ih shared [1, 3H], then each clip's own [B, 3H]: each thread reads its rows of it
     for (const Index bias_rows : {Index(1), B}) {
-      const std::vector<Tensor<double>> decoder = {normal<double>(B, H, rng), w(3 * H, D), w(3 * H, H),
-                                                   w(bias_rows, 3 * H), w(1, 3 * H), w(D, H), w(1, D)};
+      const std::vector<Tensor<double>> decoder = {
+          normal<double>(B, H, rng), w(3 * H, D), w(3 * H, H), w(bias_rows, 3 * H), w(1, 3 * H), w(D, H), w(1, D)};
       const ad::GradcheckReport d = ad::gradcheck(
           [frames](auto&, const auto& p) {
             return nn::gru_decoder(p[0], p[1], p[2], p[3], p[4], p[5], p[6], frames, /*residual=*/true);

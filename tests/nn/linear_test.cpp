@@ -24,24 +24,30 @@ using torch_reference::reference;
 
 // Printed by tests/nn/make_torch_reference.py: torch.nn.Linear(3, 4) with weight = filled(4, 3, 0.1, 0.5),
 // bias = filled(1, 4, 0.2, 0.3), x = filled(2, 3, 0.3, 1), upstream gradient filled(2, 4, 0.4, 1).
-const std::vector<double> kLinearY = {
-    0.8707597017406883, 0.23570629363259565, -0.5120019065576833, 1.0427461829091669,
-    -0.19693082082937136, 0.6484067344467509, 0.13898819618903654, -0.027253892914472444};
-const std::vector<double> kLinearGradWeight = {
-    0.07565140441522664, 0.325257000452024, 0.4218891468954091, -0.2011909341343941,
-    0.7213273624408718, 1.3045941294092487, -0.3834100326655453, 0.7781461948228308,
-    1.5737281080163363, -0.3853054018870715, 0.46899071290991945, 1.1027131672433401};
-const std::vector<double> kLinearGradBias = {
-    0.3310441988810709, 0.20344120087746165, -0.01984337275526915, -0.23379529811994437};
-const std::vector<double> kLinearGradX = {
-    -0.031519832594717606, -0.002503042897192387, 0.027690966986006482, 0.12575079200897377,
-    0.06987729341643578, -0.01886058813268021};
+const std::vector<double> kLinearY = {0.8707597017406883,  0.23570629363259565,  -0.5120019065576833,
+                                      1.0427461829091669,  -0.19693082082937136, 0.6484067344467509,
+                                      0.13898819618903654, -0.027253892914472444};
+const std::vector<double> kLinearGradWeight = {0.07565140441522664, 0.325257000452024,   0.4218891468954091,
+                                               -0.2011909341343941, 0.7213273624408718,  1.3045941294092487,
+                                               -0.3834100326655453, 0.7781461948228308,  1.5737281080163363,
+                                               -0.3853054018870715, 0.46899071290991945, 1.1027131672433401};
+const std::vector<double> kLinearGradBias = {0.3310441988810709, 0.20344120087746165, -0.01984337275526915,
+                                             -0.23379529811994437};
+const std::vector<double> kLinearGradX = {-0.031519832594717606, -0.002503042897192387, 0.027690966986006482,
+                                          0.12575079200897377,   0.06987729341643578,   -0.01886058813268021};
 
 // In double, only rounding separates us from torch's float64; in float, the inputs' own rounding
 // (6e-8 relative) carried through a 3-term dot product of O(1) values.
-template <typename T> double tolerance();
-template <> double tolerance<double>() { return 1e-14; }
-template <> double tolerance<float>() { return 1e-6; }
+template <typename T>
+double tolerance();
+template <>
+double tolerance<double>() {
+  return 1e-14;
+}
+template <>
+double tolerance<float>() {
+  return 1e-6;
+}
 
 template <typename T>
 class LinearTyped : public ::testing::Test {};
@@ -151,8 +157,8 @@ TEST(Linear, GradcheckInDouble) {
     lin.bias.place_as(p[2]);
     return lin.forward(p[0]);
   };
-  const ad::GradcheckReport r =
-      ad::gradcheck(f, {filled<double>(5, 4, 0.1, 1.0), filled<double>(3, 4, 0.2, 0.7), filled<double>(1, 3, 0.3, 0.5)});
+  const ad::GradcheckReport r = ad::gradcheck(
+      f, {filled<double>(5, 4, 0.1, 1.0), filled<double>(3, 4, 0.2, 0.7), filled<double>(1, 3, 0.3, 0.5)});
   EXPECT_TRUE(r.ok()) << r.summary();
   EXPECT_LE(r.worst_jet(), 1e-10);
   EXPECT_GE(r.worst_jacobian(), 0) << "the full Jacobian was not built";

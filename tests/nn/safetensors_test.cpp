@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "nn/io/atomic_file.hpp"
 #include "nn/safetensors.hpp"
@@ -39,7 +39,7 @@ struct SpecTensor {
   std::string dtype;
   std::vector<std::int64_t> shape;
   std::uint64_t begin = 0, end = 0;
-  std::vector<double> values;   // decoded from the bytes
+  std::vector<double> values;       // decoded from the bytes
   std::vector<std::uint64_t> bits;  // the raw little-endian words, for bit-exact comparison
 };
 
@@ -147,9 +147,8 @@ void write_file(const fs::path& path, const std::string& header, const std::stri
 class Safetensors : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mwae_safetensors_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("mwae_safetensors_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -165,7 +164,8 @@ class Safetensors : public ::testing::Test {
     } catch (const std::runtime_error& e) {
       const std::string message = e.what();
       EXPECT_NE(message.find(path), std::string::npos) << message;
-      for (const std::string& f : fragments) EXPECT_NE(message.find(f), std::string::npos) << "'" << f << "' not in: " << message;
+      for (const std::string& f : fragments)
+        EXPECT_NE(message.find(f), std::string::npos) << "'" << f << "' not in: " << message;
     }
   }
 
@@ -261,10 +261,9 @@ TEST_F(Safetensors, WriteAndReadRoundTripConvertsBetweenPrecisions) {
 
 TEST_F(Safetensors, ReadsAHandBuiltFileWithPaddingAndDataOutOfHeaderOrder) {
   // Header keys sorted one way, data laid out another; trailing spaces pad the header.
-  const std::string header =
-      R"({"a": {"dtype": "F64", "shape": [2], "data_offsets": [8, 24]},)"
-      R"( "b": {"dtype": "F32", "shape": [1, 2], "data_offsets": [0, 8]},)"
-      R"( "__metadata__": {"format": "pt"}}      )";
+  const std::string header = R"({"a": {"dtype": "F64", "shape": [2], "data_offsets": [8, 24]},)"
+                             R"( "b": {"dtype": "F32", "shape": [1, 2], "data_offsets": [0, 8]},)"
+                             R"( "__metadata__": {"format": "pt"}}      )";
   write_file(file("h.safetensors"), header, f32_bytes({-1.25f, 2.5f}) + f64_bytes({3.0, -0.5}));
   const nn::SafetensorsFile f = nn::read_safetensors(file("h.safetensors"));
   ASSERT_EQ(f.tensors().size(), 2u);
@@ -393,8 +392,7 @@ TEST_F(Safetensors, MalformedEntries) {
   expect_error(file("e"), {"tensor 't'", "shape must be an array"});
   write_file(file("f"), R"({"t": {"dtype": "F32", "shape": [2], "data_offsets": [0, 8, 9]}})", f32_bytes({1, 2}));
   expect_error(file("f"), {"tensor 't'", "[begin, end]"});
-  write_file(file("g"), R"({"t": {"dtype": "F32", "shape": [2], "data_offsets": [0, 8], "x": 1}})",
-             f32_bytes({1, 2}));
+  write_file(file("g"), R"({"t": {"dtype": "F32", "shape": [2], "data_offsets": [0, 8], "x": 1}})", f32_bytes({1, 2}));
   expect_error(file("g"), {"tensor 't'", "unexpected field 'x'"});
   write_file(file("h"), R"({"t": {"dtype": 32, "shape": [2], "data_offsets": [0, 8]}})", f32_bytes({1, 2}));
   expect_error(file("h"), {"tensor 't'", "dtype must be a string"});
@@ -459,7 +457,8 @@ TEST_F(Safetensors, MetadataMustBeAnObjectOfStrings) {
   expect_error(file("a"), {"__metadata__ 'step' must be a string"});
   write_file(file("b"), R"({"__metadata__": ["x"]})", "");
   expect_error(file("b"), {"__metadata__ must be an object"});
-  write_file(file("c"), R"({"__metadata__": {"k": "v"}, "t": {"dtype": "F32", "shape": [0], "data_offsets": [0, 0]}})", "");
+  write_file(file("c"), R"({"__metadata__": {"k": "v"}, "t": {"dtype": "F32", "shape": [0], "data_offsets": [0, 0]}})",
+             "");
   EXPECT_EQ(nn::read_safetensors(file("c")).metadata().at("k"), "v");
 }
 

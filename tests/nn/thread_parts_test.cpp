@@ -60,7 +60,8 @@ TEST(ThreadParts, ARecurrenceIsCutByRowsWhenEachThreadGetsSixteen) {
       Index next_row = 0, next_unit = 0;
       for (Index t = 0; t < size; ++t) {
         const nn::detail::FrameShare s = nn::detail::frame_share<float>(nn::detail::Team{t, size}, B, H);
-        const std::string what = "thread " + std::to_string(t) + " of " + std::to_string(size) + ", B " + std::to_string(B);
+        const std::string what =
+            "thread " + std::to_string(t) + " of " + std::to_string(size) + ", B " + std::to_string(B);
         EXPECT_EQ(s.by_units, !by_rows) << what;
         const nn::detail::Range& cut = by_rows ? s.rows : s.units;
         const nn::detail::Range& whole = by_rows ? s.units : s.rows;
@@ -91,7 +92,8 @@ TEST(ThreadParts, AnExceptionInAPartReachesTheCaller) {
   }
   // Its message too, when every part fails: one of them is rethrown.
   try {
-    nn::detail::for_each_part(parts, [](Index begin, Index) { throw std::runtime_error("part at " + std::to_string(begin)); });
+    nn::detail::for_each_part(parts,
+                              [](Index begin, Index) { throw std::runtime_error("part at " + std::to_string(begin)); });
     ADD_FAILURE() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("part at ", 0), 0u) << e.what();

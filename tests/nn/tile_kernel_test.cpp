@@ -60,7 +60,7 @@ struct Shape {
 
 TEST_F(TileKernel, EqualsTheTripleLoopOnAwkwardShapes) {
   std::mt19937 rng(7);
-  const std::vector<Shape> shapes = {{1, 1, 1},    {1, 5, 16},  {7, 3, 17},   {8, 64, 48},  {9, 64, 49},
+  const std::vector<Shape> shapes = {{1, 1, 1},    {1, 5, 16},   {7, 3, 17},    {8, 64, 48},   {9, 64, 49},
                                      {32, 54, 96}, {3, 257, 47}, {33, 100, 54}, {16, 31, 150}, {2, 1, 200}};
   for (const Shape& s : shapes)
     for (const Index groups : {1, 3}) {
@@ -72,8 +72,10 @@ TEST_F(TileKernel, EqualsTheTripleLoopOnAwkwardShapes) {
         const d::PanelBlocking b = d::panel_blocking<float>(s.R, s.K, s.n, groups);
         ASSERT_TRUE(b.tile);
         packed.resize(b.size<float>(), 1);
-        if (from_transpose) d::pack_rows<float, Eigen::ColMajor>(At.data(), s.R, 0, b, packed.data());
-        else d::pack_rows<float, Eigen::RowMajor>(A.data(), s.R, 0, b, packed.data());
+        if (from_transpose)
+          d::pack_rows<float, Eigen::ColMajor>(At.data(), s.R, 0, b, packed.data());
+        else
+          d::pack_rows<float, Eigen::RowMajor>(A.data(), s.R, 0, b, packed.data());
         const float* xp = d::PackedRows<float>::pack(b, x);
         for (Index g = 0; g < groups; ++g) {
           Tensor<float> wide = wide0;
@@ -102,7 +104,8 @@ TEST_F(TileKernel, AnyCutAmongThreadsGivesTheSameBits) {
   auto product = [&](Index threads, bool by_units) {
     Tensor<float> C = C0, packed;
     std::vector<d::WeightPart> parts;
-    for (Index t = 0; t < threads; ++t) parts.push_back(d::weight_part<float>(d::Team{t, threads}, by_units, R, K, N, groups));
+    for (Index t = 0; t < threads; ++t)
+      parts.push_back(d::weight_part<float>(d::Team{t, threads}, by_units, R, K, N, groups));
     packed.resize(parts[0].total, 1);
     for (Index t = 0; t < threads; ++t)
       d::pack_weight_part<float, Eigen::RowMajor>(A.data(), R, parts[std::size_t(t)], d::Team{t, threads}, packed);

@@ -34,7 +34,8 @@ struct Repetition {
 
 // The share of the clips asked for each action (`label_of[a]`, the recognizer's label) that it
 // gives that label: NaN for an action none was asked for.
-std::vector<double> recall(const std::vector<int>& labels, const std::vector<int>& asked, const std::vector<int>& label_of) {
+std::vector<double> recall(const std::vector<int>& labels, const std::vector<int>& asked,
+                           const std::vector<int>& label_of) {
   std::vector<double> out;
   for (int l : label_of) {
     long n = 0, right = 0;
@@ -63,7 +64,9 @@ void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vect
 }
 
 ActionScores summary(const Repetition& r) {
-  const auto interval = [](const std::vector<double>& v) { return v.empty() ? Interval{kNaN, kNaN} : mean_interval(v); };
+  const auto interval = [](const std::vector<double>& v) {
+    return v.empty() ? Interval{kNaN, kNaN} : mean_interval(v);
+  };
   ActionScores s{interval(r.accuracy), interval(r.fid), interval(r.diversity), interval(r.multimodality), {}};
   for (const std::vector<double>& a : r.by_action) s.accuracy_by_action.push_back(interval(a).mean);
   return s;
@@ -75,8 +78,10 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
                                   const ActionEvaluationOptions& o) {
   const long T = m.config.frames;
   if (recognizer.config.frames != T)
-    throw std::invalid_argument(fmt::format("evaluate_actions: the recognizer reads clips of {} frames, the model "
-                                            "makes clips of {}", recognizer.config.frames, T));
+    throw std::invalid_argument(
+        fmt::format("evaluate_actions: the recognizer reads clips of {} frames, the model "
+                    "makes clips of {}",
+                    recognizer.config.frames, T));
   if (o.repetitions < 1 || o.per_action < 2)
     throw std::invalid_argument(fmt::format("evaluate_actions: repetitions = {} and per_action = {}: need ≥ 1 and ≥ 2",
                                             o.repetitions, o.per_action));
@@ -96,11 +101,14 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
     held_out.push_back(for_recognizer(clips.clips, m.stats, recognizer.stats));
   }
   if (e.actions.empty())
-    throw std::invalid_argument(fmt::format("evaluate_actions: no action of the recognizer ({}) has held-out clips "
-                                            "and training codes of the model", fmt::join(recognizer.actions, ", ")));
+    throw std::invalid_argument(
+        fmt::format("evaluate_actions: no action of the recognizer ({}) has held-out clips "
+                    "and training codes of the model",
+                    fmt::join(recognizer.actions, ", ")));
   std::vector<Frames> training;
   for (const Sequence& s : data.train)
-    for (long start = 0; start + T <= s.frames.rows(); start += o.stride) training.push_back(s.frames.middleRows(start, T));
+    for (long start = 0; start + T <= s.frames.rows(); start += o.stride)
+      training.push_back(s.frames.middleRows(start, T));
   e.training_clips = long(training.size());
   const Eigen::MatrixXd training_features = recognizer.features(for_recognizer(training, m.stats, recognizer.stats));
   training = {};
@@ -139,9 +147,10 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
     // samples again, of other draws).
     std::vector<std::string> asked_actions;
     for (int a = 0; a < A; ++a) asked_actions.insert(asked_actions.end(), size_t(o.per_action), e.actions[a]);
-    const std::vector<Frames> prior_clips = for_recognizer(
-        m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng, o.temperature), m.labels(asked_actions)), m.stats,
-        recognizer.stats);
+    const std::vector<Frames> prior_clips =
+        for_recognizer(m.decode_normalized(prior_samples(long(asked.size()), m.config.latent, rng, o.temperature),
+                                           m.labels(asked_actions)),
+                       m.stats, recognizer.stats);
     measure(prior, recognizer, prior_clips, {}, label_of, training_features, o, rng);
   }
   e.real = summary(real), e.samples = summary(samples), e.prior = summary(prior);
@@ -150,20 +159,30 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
 
 nlohmann::json to_json(const ActionEvaluation& e) {
   const auto number = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
-  const auto interval = [&](const Interval& i) { return nlohmann::json{{"mean", number(i.mean)}, {"interval", number(i.half_width)}}; };
+  const auto interval = [&](const Interval& i) {
+    return nlohmann::json{{"mean", number(i.mean)}, {"interval", number(i.half_width)}};
+  };
   const auto scores = [&](const ActionScores& s) {
     nlohmann::json by_action = nlohmann::json::object();
-    for (std::size_t a = 0; a < s.accuracy_by_action.size(); ++a) by_action[e.actions[a]] = number(s.accuracy_by_action[a]);
-    return nlohmann::json{{"accuracy", interval(s.accuracy)},       {"fid", interval(s.fid)},
-                          {"diversity", interval(s.diversity)},     {"multimodality", interval(s.multimodality)},
+    for (std::size_t a = 0; a < s.accuracy_by_action.size(); ++a)
+      by_action[e.actions[a]] = number(s.accuracy_by_action[a]);
+    return nlohmann::json{{"accuracy", interval(s.accuracy)},
+                          {"fid", interval(s.fid)},
+                          {"diversity", interval(s.diversity)},
+                          {"multimodality", interval(s.multimodality)},
                           {"accuracy_by_action", by_action}};
   };
   nlohmann::json recall = nlohmann::json::object();
   for (std::size_t a = 0; a < e.real_recall.size(); ++a) recall[e.actions[a]] = number(e.real_recall[a]);
-  return {{"actions", e.actions}, {"training_clips", e.training_clips}, {"temperature", e.temperature},
-          {"samples_from", e.conditional ? "prior draws under the action's label" : "a Gaussian fitted to the action's codes"}, {"real_held_out", scores(e.real)},
+  return {{"actions", e.actions},
+          {"training_clips", e.training_clips},
+          {"temperature", e.temperature},
+          {"samples_from",
+           e.conditional ? "prior draws under the action's label" : "a Gaussian fitted to the action's codes"},
+          {"real_held_out", scores(e.real)},
           {"real_held_out_recall", recall},
-          {"samples", scores(e.samples)}, {"prior", scores(e.prior)}};
+          {"samples", scores(e.samples)},
+          {"prior", scores(e.prior)}};
 }
 
 }  // namespace wae

@@ -32,12 +32,12 @@ namespace wae {
 
 struct ActionEvaluationOptions {
   std::uint64_t seed = 1;
-  int repetitions = 20;          // ACTOR's
-  long per_action = 50;          // clips of each action a repetition
-  long diversity_pairs = 200;    // ACTOR's S_d
-  long multimodality_pairs = 20; // ACTOR's S_l
-  int stride = 25;               // training clips (codes fitted, real features) start every this many frames
-  double temperature = 1;        // of every draw of codes, the prior's and the fitted Gaussians' (prior_samples)
+  int repetitions = 20;           // ACTOR's
+  long per_action = 50;           // clips of each action a repetition
+  long diversity_pairs = 200;     // ACTOR's S_d
+  long multimodality_pairs = 20;  // ACTOR's S_l
+  int stride = 25;                // training clips (codes fitted, real features) start every this many frames
+  double temperature = 1;         // of every draw of codes, the prior's and the fitted Gaussians' (prior_samples)
 };
 
 struct ActionScores {

@@ -25,8 +25,8 @@ double mean_pair_distance(const Eigen::MatrixXd& features, const std::vector<lon
 
 double feature_diversity(const Eigen::MatrixXd& features, long pairs, std::mt19937_64& rng) {
   if (features.rows() < 2 || pairs < 1)
-    throw std::invalid_argument(fmt::format("feature_diversity: {} clips and {} pairs; needs 2 clips and a pair",
-                                            features.rows(), pairs));
+    throw std::invalid_argument(
+        fmt::format("feature_diversity: {} clips and {} pairs; needs 2 clips and a pair", features.rows(), pairs));
   std::vector<long> rows(features.rows());
   for (long n = 0; n < features.rows(); ++n) rows[n] = n;
   return mean_pair_distance(features, rows, pairs, rng);
@@ -35,8 +35,8 @@ double feature_diversity(const Eigen::MatrixXd& features, long pairs, std::mt199
 double feature_multimodality(const Eigen::MatrixXd& features, const std::vector<int>& labels, long pairs,
                              std::mt19937_64& rng) {
   if (long(labels.size()) != features.rows() || pairs < 1)
-    throw std::invalid_argument(fmt::format("feature_multimodality: {} labels for {} clips, {} pairs", labels.size(),
-                                            features.rows(), pairs));
+    throw std::invalid_argument(
+        fmt::format("feature_multimodality: {} labels for {} clips, {} pairs", labels.size(), features.rows(), pairs));
   int actions = 0;
   for (int l : labels) actions = std::max(actions, l + 1);
   double sum = 0;
@@ -55,7 +55,8 @@ double feature_multimodality(const Eigen::MatrixXd& features, const std::vector<
 
 double label_accuracy(const std::vector<int>& labels, const std::vector<int>& asked) {
   if (labels.size() != asked.size() || labels.empty())
-    throw std::invalid_argument(fmt::format("label_accuracy: {} labels for {} clips asked", labels.size(), asked.size()));
+    throw std::invalid_argument(
+        fmt::format("label_accuracy: {} labels for {} clips asked", labels.size(), asked.size()));
   long right = 0;
   for (std::size_t n = 0; n < labels.size(); ++n) right += labels[n] == asked[n];
   return double(right) / double(labels.size());

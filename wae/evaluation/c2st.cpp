@@ -33,7 +33,7 @@ std::vector<Eigen::Index> shuffled(Eigen::Index n, std::mt19937_64& rng) {
 // Fits logistic regression on (x, y) and returns how many rows of (x_test, y_test) it classifies right.
 // y is 0 (set a) or 1 (set b), one a row.
 long fit_and_score(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const Eigen::MatrixXd& x_test,
-                     const Eigen::VectorXd& y_test, const C2stOptions& o) {
+                   const Eigen::VectorXd& y_test, const C2stOptions& o) {
   // Standardize with the training rows' statistics only: the held-out rows must not shape the fit.
   const Eigen::RowVectorXd mean = x.colwise().mean();
   Eigen::RowVectorXd std = ((x.rowwise() - mean).array().square().colwise().mean()).sqrt();
@@ -73,15 +73,17 @@ long fit_and_score(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const Eig
 
 C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const C2stOptions& o) {
   if (o.folds < 2 || o.steps < 1 || !(o.lr > 0) || !(o.l2 >= 0) || !std::isfinite(o.lr) || !std::isfinite(o.l2))
-    throw std::invalid_argument(fmt::format("classifier_two_sample_test: options folds {} (≥ 2), steps {} (≥ 1), lr {} (> 0), l2 {} (≥ 0)",
-                                            o.folds, o.steps, o.lr, o.l2));
+    throw std::invalid_argument(
+        fmt::format("classifier_two_sample_test: options folds {} (≥ 2), steps {} (≥ 1), lr {} (> 0), l2 {} (≥ 0)",
+                    o.folds, o.steps, o.lr, o.l2));
   if (a.cols() != b.cols() || a.cols() == 0)
-    throw std::invalid_argument(fmt::format("classifier_two_sample_test: the first set has {} features, the second {}",
-                                            a.cols(), b.cols()));
+    throw std::invalid_argument(
+        fmt::format("classifier_two_sample_test: the first set has {} features, the second {}", a.cols(), b.cols()));
   const Eigen::Index n = std::min(a.rows(), b.rows());
   if (n < o.folds)
-    throw std::invalid_argument(fmt::format("classifier_two_sample_test: sets of {} and {} rows; {} folds need at least {} each",
-                                            a.rows(), b.rows(), o.folds, o.folds));
+    throw std::invalid_argument(
+        fmt::format("classifier_two_sample_test: sets of {} and {} rows; {} folds need at least {} each", a.rows(),
+                    b.rows(), o.folds, o.folds));
   if (!a.allFinite() || !b.allFinite())
     throw std::invalid_argument("classifier_two_sample_test: a feature is NaN or infinite");
 
@@ -106,8 +108,10 @@ C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::Mat
     Eigen::Index tr = 0, te = 0;
     for (int s = 0; s < 2; ++s)
       for (Eigen::Index i = 0; i < n; ++i) {
-        if (fold_of[s][size_t(i)] == fold) x_test.row(te) = sets[s].row(i), y_test(te++) = s;
-        else x.row(tr) = sets[s].row(i), y(tr++) = s;
+        if (fold_of[s][size_t(i)] == fold)
+          x_test.row(te) = sets[s].row(i), y_test(te++) = s;
+        else
+          x.row(tr) = sets[s].row(i), y(tr++) = s;
       }
     const long fold_right = fit_and_score(x, y, x_test, y_test, o);
     result.fold_accuracy.push_back(double(fold_right) / double(test_rows));

@@ -29,9 +29,9 @@ namespace wae {
 
 struct C2stOptions {
   int folds = 5;
-  int steps = 300;     // full-batch Adam steps a fold
-  double lr = 0.05;    // Adam's learning rate
-  double l2 = 1e-2;    // λ of the penalty (λ/2)‖w‖² (not on the bias): separable sets keep finite weights
+  int steps = 300;   // full-batch Adam steps a fold
+  double lr = 0.05;  // Adam's learning rate
+  double l2 = 1e-2;  // λ of the penalty (λ/2)‖w‖² (not on the bias): separable sets keep finite weights
   std::uint64_t seed = 1;
 };
 
@@ -43,6 +43,7 @@ struct C2stResult {
 
 // Throws when the widths differ (naming both), when a set has fewer rows than folds, when a value
 // is not finite, or when an option is out of range (folds < 2, steps < 1, lr ≤ 0, l2 < 0).
-C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const C2stOptions& options = {});
+C2stResult classifier_two_sample_test(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                      const C2stOptions& options = {});
 
 }  // namespace wae

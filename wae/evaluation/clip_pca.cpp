@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
+#include <Eigen/Dense>
 
 namespace wae {
 
@@ -68,8 +68,8 @@ ClipPca fit_clip_pca(const std::vector<Frames>& clips, long components) {
   for (long i = 0; i < n; ++i) {
     const Frames& c = clips[size_t(i)];
     if (c.rows() != p.frames || c.cols() != p.dims)
-      throw std::invalid_argument(fmt::format("fit_clip_pca: clip {} is [{}, {}], clip 0 [{}, {}]", i, c.rows(), c.cols(),
-                                              p.frames, p.dims));
+      throw std::invalid_argument(
+          fmt::format("fit_clip_pca: clip {} is [{}, {}], clip 0 [{}, {}]", i, c.rows(), c.cols(), p.frames, p.dims));
     X.row(i) = flat(c);
   }
   p.mean = X.colwise().mean();
@@ -94,7 +94,8 @@ Eigen::MatrixXd ClipPca::encode(const std::vector<Frames>& clips) const {
 
 std::vector<Frames> ClipPca::decode(const Eigen::MatrixXd& codes) const {
   if (codes.cols() != size())
-    throw std::invalid_argument(fmt::format("ClipPca::decode: codes of {} numbers, the fit keeps {}", codes.cols(), size()));
+    throw std::invalid_argument(
+        fmt::format("ClipPca::decode: codes of {} numbers, the fit keeps {}", codes.cols(), size()));
   const Eigen::MatrixXd X = (codes * components).rowwise() + mean;
   std::vector<Frames> out;
   for (long i = 0; i < X.rows(); ++i) out.push_back(Eigen::Map<const Frames>(X.row(i).eval().data(), frames, dims));

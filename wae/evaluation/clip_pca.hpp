@@ -26,10 +26,10 @@
 namespace wae {
 
 struct ClipPca {
-  long frames = 0, dims = 0;     // T, D of the clips
-  Eigen::RowVectorXd mean;       // μ [T·D]
-  Eigen::MatrixXd components;    // W [K, T·D], by decreasing variance
-  Eigen::VectorXd variance;      // λ [K]
+  long frames = 0, dims = 0;   // T, D of the clips
+  Eigen::RowVectorXd mean;     // μ [T·D]
+  Eigen::MatrixXd components;  // W [K, T·D], by decreasing variance
+  Eigen::VectorXd variance;    // λ [K]
 
   long size() const { return long(components.rows()); }  // K
   Eigen::MatrixXd encode(const std::vector<Frames>& clips) const;

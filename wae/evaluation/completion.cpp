@@ -17,9 +17,10 @@ namespace wae {
 double masked_joint_error(const Frames& y, const Frames& x, const Frames& where) {
   if (y.rows() != x.rows() || y.cols() != x.cols() || where.rows() != x.rows() || where.cols() != x.cols() ||
       x.cols() % 3 != 0)
-    throw std::invalid_argument(fmt::format("masked_joint_error: clips [{}, {}] and [{}, {}], mask [{}, {}]: "
-                                            "expected one shape of whole joints",
-                                            y.rows(), y.cols(), x.rows(), x.cols(), where.rows(), where.cols()));
+    throw std::invalid_argument(
+        fmt::format("masked_joint_error: clips [{}, {}] and [{}, {}], mask [{}, {}]: "
+                    "expected one shape of whole joints",
+                    y.rows(), y.cols(), x.rows(), x.cols(), where.rows(), where.cols()));
   double sum = 0, n = 0;
   for (Eigen::Index t = 0; t < x.rows(); ++t)
     for (Eigen::Index g = 0; g < x.cols() / 3; ++g)
@@ -34,14 +35,17 @@ namespace {
 
 // The presets' joints, by their names in the skeleton (wae/motion/skeleton.cpp).
 bool in_preset(const std::string& preset, const std::string& joint) {
-  static const std::set<std::string> legs = {
-      "LeftUpLeg",  "LeftLeg",  "LeftFoot",  "LeftToeBase",  "LeftToeBase_Site",
-      "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase", "RightToeBase_Site"};
-  static const std::set<std::string> arms = {
-      "LeftShoulder",  "LeftArm",  "LeftForeArm",  "LeftHand",  "LeftHandThumb",  "LeftHandThumb_Site",
-      "L_Wrist_End",   "L_Wrist_End_Site",
-      "RightShoulder", "RightArm", "RightForeArm", "RightHand", "RightHandThumb", "RightHandThumb_Site",
-      "R_Wrist_End",   "R_Wrist_End_Site"};
+  static const std::set<std::string> legs = {"LeftUpLeg",        "LeftLeg",          "LeftFoot", "LeftToeBase",
+                                             "LeftToeBase_Site", "RightUpLeg",       "RightLeg", "RightFoot",
+                                             "RightToeBase",     "RightToeBase_Site"};
+  static const std::set<std::string> arms = {"LeftShoulder",   "LeftArm",
+                                             "LeftForeArm",    "LeftHand",
+                                             "LeftHandThumb",  "LeftHandThumb_Site",
+                                             "L_Wrist_End",    "L_Wrist_End_Site",
+                                             "RightShoulder",  "RightArm",
+                                             "RightForeArm",   "RightHand",
+                                             "RightHandThumb", "RightHandThumb_Site",
+                                             "R_Wrist_End",    "R_Wrist_End_Site"};
   return (preset == "legs" && legs.count(joint)) || (preset == "arms" && arms.count(joint));
 }
 
@@ -62,8 +66,10 @@ std::vector<int> joint_groups(const Normalization& stats, const std::vector<std:
       }
     }
     if (!found)
-      throw std::invalid_argument(fmt::format("'{}' is not legs, arms or the name of a joint the model keeps "
-                                              "(as in docs/data.md, e.g. LeftLeg)", item));
+      throw std::invalid_argument(
+          fmt::format("'{}' is not legs, arms or the name of a joint the model keeps "
+                      "(as in docs/data.md, e.g. LeftLeg)",
+                      item));
   }
   std::sort(groups.begin(), groups.end());
   groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
@@ -78,7 +84,8 @@ std::string Hidden::describe() const {
 Hidden hide_joints(const Normalization& stats, long frames, const std::vector<std::string>& items) {
   const std::vector<int> groups = joint_groups(stats, items);
   if (long(groups.size()) == stats.dims() / 3)
-    throw std::invalid_argument(fmt::format("'{}' hides every joint: nothing is left to fit to", fmt::join(items, ",")));
+    throw std::invalid_argument(
+        fmt::format("'{}' hides every joint: nothing is left to fit to", fmt::join(items, ",")));
   Hidden h;
   h.missing = Frames::Zero(frames, stats.dims());
   for (int g : groups) h.missing.middleCols(3 * g, 3).setOnes();
@@ -87,8 +94,10 @@ Hidden hide_joints(const Normalization& stats, long frames, const std::vector<st
 
 Hidden hide_gap(long frames, long dims, long start, long length) {
   if (start < 1 || length < 1 || start > frames - 2 || length > frames - 1 - start)
-    throw std::invalid_argument(fmt::format("a gap of {} frames from frame {} must lie inside the clip's 0..{} with a "
-                                            "frame seen on either side", length, start, frames - 1));
+    throw std::invalid_argument(
+        fmt::format("a gap of {} frames from frame {} must lie inside the clip's 0..{} with a "
+                    "frame seen on either side",
+                    length, start, frames - 1));
   Hidden h;
   h.missing = Frames::Zero(frames, dims);
   h.missing.middleRows(start, length).setOnes();
@@ -114,7 +123,8 @@ CompletionScores complete_clips(const TrainedModel& m, const std::vector<Frames>
   const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.baseline_clips, labels), labels);
   const std::vector<Frames> filled = autoencoder_fill(m, s.baseline_clips, seen, int(o.rounds), labels);
   std::mt19937_64 rng(o.seed);
-  const CodeFit fit = fit_codes(m, filled, seen, encoder_and_prior_starts(m, filled, o.starts, rng, labels), o.fit, labels);
+  const CodeFit fit =
+      fit_codes(m, filled, seen, encoder_and_prior_starts(m, filled, o.starts, rng, labels), o.fit, labels);
   const std::vector<Frames> decoded = m.decode_normalized(fit.z, labels);
   const double N = double(truth.size());
   for (size_t k = 0; k < truth.size(); ++k) {
@@ -145,8 +155,8 @@ DenoisingScores denoise_clips(const TrainedModel& m, const std::vector<Frames>& 
   const std::vector<Frames> seen(truth.size(), all);
   const std::vector<Frames> encoder = m.decode_normalized(m.encode(s.noisy_clips, labels), labels);
   std::mt19937_64 starts(o.seed);
-  const CodeFit fit =
-      fit_codes(m, s.noisy_clips, seen, encoder_and_prior_starts(m, s.noisy_clips, o.starts, starts, labels), o.fit, labels);
+  const CodeFit fit = fit_codes(m, s.noisy_clips, seen,
+                                encoder_and_prior_starts(m, s.noisy_clips, o.starts, starts, labels), o.fit, labels);
   s.decoded = m.decode_normalized(fit.z, labels);
   const double N = double(truth.size());
   for (size_t k = 0; k < truth.size(); ++k) {

@@ -39,8 +39,8 @@ std::vector<int> joint_groups(const Normalization& stats, const std::vector<std:
 
 // What a completion hides of a T-frame clip of D dims.
 struct Hidden {
-  Frames missing;        // [T, D]: 1 where hidden
-  long gap_start = 0;    // a gap of frames: its first frame and length (0: hidden joints)
+  Frames missing;      // [T, D]: 1 where hidden
+  long gap_start = 0;  // a gap of frames: its first frame and length (0: hidden joints)
   long gap_length = 0;
   bool gap() const { return gap_length > 0; }
   std::string describe() const;  // "frames 3..6 of 10" or "24 of 54 dims"
@@ -60,8 +60,8 @@ struct CompletionOptions {
 };
 struct CompletionScores {
   double baseline = 0, encoder = 0, autoencoder = 0, fit = 0, anchored = 0;  // anchored: a gap's only
-  std::vector<Frames> baseline_clips;  // the baseline's guesses
-  std::vector<Frames> repaired;        // the clips' seen part with the fit's decoding in the hidden part
+  std::vector<Frames> baseline_clips;                                        // the baseline's guesses
+  std::vector<Frames> repaired;  // the clips' seen part with the fit's decoding in the hidden part
 };
 // truth: the held-out clips, normalized [T, D] each, T and D the model's; labels: a conditional
 // model's, their actions [N, A] (TrainedModel::labels), here and below.

@@ -77,8 +77,8 @@ double median(std::vector<double> v) {
 
 std::vector<FeatureGroup> by_feature_group(const Eigen::MatrixXd& generated, const Eigen::MatrixXd& real,
                                            std::uint64_t seed) {
-  std::vector<FeatureGroup> groups = {{"pose (mean)"}, {"spread (std)"}, {"speed (mean |velocity|)"},
-                                      {"acceleration (mean |acceleration|)"}};
+  std::vector<FeatureGroup> groups = {
+      {"pose (mean)"}, {"spread (std)"}, {"speed (mean |velocity|)"}, {"acceleration (mean |acceleration|)"}};
   if (generated.size() == 0 || real.size() == 0) return groups;
   const Eigen::Index D = generated.cols() / 4;
   for (Eigen::Index g = 0; g < 4; ++g) {
@@ -137,8 +137,10 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   // search or fit them) and as the people moved (for the realism references).
   std::vector<Sequence> people;
   for (const Sequence& s : data.train) {
-    if (s.mirrored) e.mirrored_training = true;
-    else people.push_back(s);
+    if (s.mirrored)
+      e.mirrored_training = true;
+    else
+      people.push_back(s);
   }
   const ClipSampler seen(data.train, T, 0);
 
@@ -231,9 +233,9 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   e.new_person = compare(training_f, real_f, o.seed);
   // Without training clips of T frames there is no training spectrum: its KLs are NaN.
   const Eigen::MatrixXd real_spectrum = power_spectrum(real),
-                        training_spectrum = training_clips.empty() ? Eigen::MatrixXd::Zero(real_spectrum.rows(),
-                                                                                            real_spectrum.cols())
-                                                                   : power_spectrum(training_clips);
+                        training_spectrum = training_clips.empty()
+                                                ? Eigen::MatrixXd::Zero(real_spectrum.rows(), real_spectrum.cols())
+                                                : power_spectrum(training_clips);
   if (!halves[0].empty() && !halves[1].empty())
     e.spectrum_kl_reference = spectrum_kl(power_spectrum(halves[0]), power_spectrum(halves[1]));
   e.spectrum_kl_new_person = spectrum_kl(real_spectrum, training_spectrum);
@@ -328,7 +330,7 @@ nlohmann::json to_json(const Evaluation& e) {
   const std::vector<std::pair<const GeneratedSet*, std::string>> named = {
       {&e.samples, "sample"}, {&e.reconstructions, "reconstruction"}, {&e.fitted, "fitted"}, {&e.pca_samples, "pca"}};
   for (const auto& [s, prefix] : named) {
-    const std::string c2st_key = prefix == "sample" ? "c2st_by_feature"
+    const std::string c2st_key = prefix == "sample"           ? "c2st_by_feature"
                                  : prefix == "reconstruction" ? "c2st_reconstructions_by_feature"
                                                               : prefix + "_c2st_by_feature";
     for (size_t g = 0; g < s->groups.size(); ++g) {

@@ -27,14 +27,14 @@
 namespace wae {
 
 struct EvaluationOptions {
-  std::uint64_t seed = 1;   // prior samples, C2ST folds
-  long samples = 256;       // prior samples for diversity, the C2ST and the Fréchet distance
-  double temperature = 1;   // of those samples and of the fitted codes' (prior_samples: N(0, t² I))
-  int nearest_stride = 1;   // the nearest-clip search's grid (1: every start)
-  size_t max_clips = 0;     // held-out clips scored, evenly spread (0: every clip on the T-frame grid)
-  int pca_stride = 10;      // PCA is fitted on the training clips starting every pca_stride frames …
-  size_t max_pca_clips = 8192;    // … at most this many, evenly spread
-  size_t max_fitted_clips = 4096; // training clips encoded for the density fitted to their codes
+  std::uint64_t seed = 1;          // prior samples, C2ST folds
+  long samples = 256;              // prior samples for diversity, the C2ST and the Fréchet distance
+  double temperature = 1;          // of those samples and of the fitted codes' (prior_samples: N(0, t² I))
+  int nearest_stride = 1;          // the nearest-clip search's grid (1: every start)
+  size_t max_clips = 0;            // held-out clips scored, evenly spread (0: every clip on the T-frame grid)
+  int pca_stride = 10;             // PCA is fitted on the training clips starting every pca_stride frames …
+  size_t max_pca_clips = 8192;     // … at most this many, evenly spread
+  size_t max_fitted_clips = 4096;  // training clips encoded for the density fitted to their codes
 };
 
 // Sums over the clips of one action (or of all); a report divides by `clips`. The *_mm sums are
@@ -64,10 +64,10 @@ struct FeatureGroup {
 // reconstructions) against the real ones.
 struct GeneratedSet {
   std::string name;
-  Realism held_out;                 // against the held-out clips
-  Realism training;                 // against the training clips (the people the model learned)
+  Realism held_out;  // against the held-out clips
+  Realism training;  // against the training clips (the people the model learned)
   double diversity = std::numeric_limits<double>::quiet_NaN();
-  std::vector<FeatureGroup> groups; // against the held-out clips
+  std::vector<FeatureGroup> groups;                                        // against the held-out clips
   double spectrum_kl = std::numeric_limits<double>::quiet_NaN();           // KL(held-out ‖ set)
   double spectrum_kl_training = std::numeric_limits<double>::quiet_NaN();  // KL(training ‖ set)
   // The median distance of the set's clips to their nearest training clip over the same for the
@@ -86,7 +86,7 @@ struct Evaluation {
   double code_mmd = 0, fitted_code_mmd = std::numeric_limits<double>::quiet_NaN();
   double real_diversity = 0;
   size_t realism_clips = 0, fitted_clips = 0;
-  Realism reference, new_person;          // two halves of the training clips; training against held-out
+  Realism reference, new_person;  // two halves of the training clips; training against held-out
   double spectrum_kl_reference = std::numeric_limits<double>::quiet_NaN();   // KL(half 1 ‖ half 2)
   double spectrum_kl_new_person = std::numeric_limits<double>::quiet_NaN();  // KL(held-out ‖ training)
   GeneratedSet samples, fitted, pca_samples, reconstructions;

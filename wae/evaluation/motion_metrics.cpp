@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 namespace wae {
 
@@ -29,8 +29,9 @@ double diversity(const std::vector<Frames>& clips) {
 
 Eigen::RowVectorXd clip_features(const Frames& clip) {
   if (clip.rows() < 3 || clip.cols() == 0)
-    throw std::invalid_argument(fmt::format("clip_features: a clip of [{}, {}]: needs at least 3 frames (for an acceleration) and 1 dim",
-                                            clip.rows(), clip.cols()));
+    throw std::invalid_argument(
+        fmt::format("clip_features: a clip of [{}, {}]: needs at least 3 frames (for an acceleration) and 1 dim",
+                    clip.rows(), clip.cols()));
   const Eigen::Index T = clip.rows();
   const Eigen::RowVectorXd mean = clip.colwise().mean();
   const Eigen::RowVectorXd std = ((clip.rowwise() - mean).array().square().colwise().mean()).sqrt();
@@ -47,8 +48,8 @@ Eigen::MatrixXd feature_matrix(const std::vector<Frames>& clips) {
   Eigen::MatrixXd f(Eigen::Index(clips.size()), 4 * width);
   for (size_t k = 0; k < clips.size(); ++k) {
     if (clips[k].cols() != width)
-      throw std::invalid_argument(fmt::format("feature_matrix: clip {} has {} dims, clip 0 has {} dims", k,
-                                              clips[k].cols(), width));
+      throw std::invalid_argument(
+          fmt::format("feature_matrix: clip {} has {} dims, clip 0 has {} dims", k, clips[k].cols(), width));
     f.row(Eigen::Index(k)) = clip_features(clips[k]);
   }
   return f;
@@ -66,8 +67,9 @@ Eigen::MatrixXd sqrt_psd(const Eigen::MatrixXd& m) {
 
 double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   if (a.rows() < 2 || b.rows() < 2 || a.cols() != b.cols())
-    throw std::invalid_argument(fmt::format("frechet_distance: feature sets [{}, {}] and [{}, {}]: need ≥ 2 rows each, equal width",
-                                            a.rows(), a.cols(), b.rows(), b.cols()));
+    throw std::invalid_argument(
+        fmt::format("frechet_distance: feature sets [{}, {}] and [{}, {}]: need ≥ 2 rows each, equal width", a.rows(),
+                    a.cols(), b.rows(), b.cols()));
   const Eigen::RowVectorXd ma = a.colwise().mean(), mb = b.colwise().mean();
   const Eigen::MatrixXd ca = a.rowwise() - ma, cb = b.rowwise() - mb;
   const Eigen::MatrixXd sa = ca.transpose() * ca / double(a.rows() - 1);
@@ -80,8 +82,8 @@ double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b) {
   if (!a.empty() && !b.empty() && a[0].cols() != b[0].cols())
-    throw std::invalid_argument(fmt::format("frechet_distance: the first set's clips have {} dims, the second's {} dims",
-                                            a[0].cols(), b[0].cols()));
+    throw std::invalid_argument(fmt::format(
+        "frechet_distance: the first set's clips have {} dims, the second's {} dims", a[0].cols(), b[0].cols()));
   return frechet_distance(feature_matrix(a), feature_matrix(b));
 }
 

@@ -26,10 +26,10 @@ Eigen::MatrixXd power_spectrum(const std::vector<Frames>& clips) {
   for (size_t k = 0; k < clips.size(); ++k) {
     const Frames& c = clips[k];
     if (c.rows() != T || c.cols() != D)
-      throw std::invalid_argument(fmt::format("power_spectrum: clip {} is [{}, {}], clip 0 [{}, {}]", k, c.rows(),
-                                              c.cols(), T, D));
+      throw std::invalid_argument(
+          fmt::format("power_spectrum: clip {} is [{}, {}], clip 0 [{}, {}]", k, c.rows(), c.cols(), T, D));
     const Eigen::MatrixXd centred = c.rowwise() - c.colwise().mean();  // [T, D]
-    const Eigen::MatrixXd re = cosine * centred, im = sine * centred;   // [F, D]
+    const Eigen::MatrixXd re = cosine * centred, im = sine * centred;  // [F, D]
     power += (re.array().square() + im.array().square()).matrix().transpose();
   }
   return power / double(clips.size());
@@ -37,8 +37,8 @@ Eigen::MatrixXd power_spectrum(const std::vector<Frames>& clips) {
 
 double spectrum_kl(const Eigen::MatrixXd& p, const Eigen::MatrixXd& q) {
   if (p.rows() != q.rows() || p.cols() != q.cols())
-    throw std::invalid_argument(fmt::format("spectrum_kl: spectra [{}, {}] and [{}, {}] differ", p.rows(), p.cols(),
-                                            q.rows(), q.cols()));
+    throw std::invalid_argument(
+        fmt::format("spectrum_kl: spectra [{}, {}] and [{}, {}] differ", p.rows(), p.cols(), q.rows(), q.cols()));
   double sum = 0;
   long dims = 0;
   for (Eigen::Index d = 0; d < p.rows(); ++d) {

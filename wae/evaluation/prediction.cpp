@@ -28,8 +28,10 @@ WorstWindow PredictedCase::worst(const std::string& method) const {
 Frames anchored_reading(const Frames& decoded, const Frames& last_seen, long observed, double motion_scale) {
   const long T = decoded.rows(), K = observed;
   if (K < 1 || K >= T || last_seen.rows() != 1 || last_seen.cols() != decoded.cols())
-    throw std::invalid_argument(fmt::format("anchored_reading: {} observed of {} frames, last seen frame [{}, {}] for "
-                                            "{} dims", K, T, last_seen.rows(), last_seen.cols(), decoded.cols()));
+    throw std::invalid_argument(
+        fmt::format("anchored_reading: {} observed of {} frames, last seen frame [{}, {}] for "
+                    "{} dims",
+                    K, T, last_seen.rows(), last_seen.cols(), decoded.cols()));
   const Frames motion = decoded.bottomRows(T - K).rowwise() - decoded.row(K - 1);
   return (motion_scale * motion).rowwise() + last_seen.row(0);
 }
@@ -38,9 +40,10 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
                                  const PredictionOptions& o) {
   const long T = m.config.frames, K = o.observed, F = T - K;
   if (K < 1 || K >= T)
-    throw std::invalid_argument(fmt::format("PredictionOptions::observed = {}: must be in [1, {}) of the model's {} frames",
-                                            K, T, T));
-  if (o.starts < 1) throw std::invalid_argument(fmt::format("PredictionOptions::starts = {}: must be at least 1", o.starts));
+    throw std::invalid_argument(
+        fmt::format("PredictionOptions::observed = {}: must be in [1, {}) of the model's {} frames", K, T, T));
+  if (o.starts < 1)
+    throw std::invalid_argument(fmt::format("PredictionOptions::starts = {}: must be at least 1", o.starts));
   // Every window of every case in one fit: its seen frames (the rest masked out), and as the
   // encoder's start the seen frames with the last one held.
   std::vector<Frames> clips, seen, padded;
@@ -48,9 +51,10 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
   for (const PredictionCase& c : cases)
     for (const TestWindow& w : c.windows) {
       if (w.observed.rows() < K || w.future.rows() < F)
-        throw std::invalid_argument(fmt::format("prediction: a window of {} has {} observed and {} future frames; "
-                                                "PredictionOptions::observed = {} needs {} and {}",
-                                                c.name, w.observed.rows(), w.future.rows(), K, K, F));
+        throw std::invalid_argument(
+            fmt::format("prediction: a window of {} has {} observed and {} future frames; "
+                        "PredictionOptions::observed = {} needs {} and {}",
+                        c.name, w.observed.rows(), w.future.rows(), K, K, F));
       const Frames observed = m.stats.normalize(w.observed.bottomRows(K));
       Frames clip = Frames::Zero(T, m.config.dims), mask = clip;
       clip.topRows(K) = observed;
@@ -64,7 +68,8 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
   if (clips.empty()) throw std::invalid_argument("prediction: no case has a window");
   std::mt19937_64 rng(o.seed);
   const ad::Tensor<float> labels = m.labels(actions);
-  const CodeFit fit = fit_codes(m, clips, seen, encoder_and_prior_starts(m, padded, o.starts, rng, labels), o.fit, labels);
+  const CodeFit fit =
+      fit_codes(m, clips, seen, encoder_and_prior_starts(m, padded, o.starts, rng, labels), o.fit, labels);
   const std::vector<Frames> decoded = m.decode_normalized(fit.z, labels);
 
   PredictionResult r;
@@ -91,14 +96,16 @@ PredictionResult predict_windows(const TrainedModel& m, const std::vector<Predic
       p.last_frame.anchored(k) = euler_error(p.anchored.back(), truth)(F - 1);
     }
     if (W > 0) {
-      p.error = {mean_euler_error(windows, still), mean_euler_error(windows, p.model), mean_euler_error(windows, p.anchored)};
+      p.error = {mean_euler_error(windows, still), mean_euler_error(windows, p.model),
+                 mean_euler_error(windows, p.anchored)};
       r.mean.zero_velocity += p.error.zero_velocity, r.mean.model += p.error.model, r.mean.anchored += p.error.anchored;
     }
     r.cases.push_back(std::move(p));
   }
   long with_windows = 0;
   for (const PredictionCase& c : cases) with_windows += c.windows.empty() ? 0 : 1;
-  r.mean.zero_velocity /= double(with_windows), r.mean.model /= double(with_windows), r.mean.anchored /= double(with_windows);
+  r.mean.zero_velocity /= double(with_windows), r.mean.model /= double(with_windows),
+      r.mean.anchored /= double(with_windows);
   for (double e : fit.seen_error) r.seen_error += e / double(fit.seen_error.size());
   return r;
 }

@@ -52,8 +52,8 @@ struct MethodErrors {
 };
 
 struct WorstWindow {
-  long index = -1;          // in the case's windows
-  double error = 0;         // the method's error there at the last frame predicted
+  long index = -1;           // in the case's windows
+  double error = 0;          // the method's error there at the last frame predicted
   double zero_velocity = 0;  // zero-velocity's error on the same window and frame
 };
 
@@ -71,8 +71,8 @@ struct PredictedCase {
 struct PredictionResult {
   long observed = 0, predicted = 0;  // K, F = T − K
   std::vector<PredictedCase> cases;
-  MethodErrors mean;                 // [F] the cases' means, averaged over the cases
-  double seen_error = 0;             // the fit's seen-frame distance, averaged over every window
+  MethodErrors mean;      // [F] the cases' means, averaged over the cases
+  double seen_error = 0;  // the fit's seen-frame distance, averaged over every window
 };
 
 // Throws std::invalid_argument naming the option when K is not in [1, T) or beyond a window's

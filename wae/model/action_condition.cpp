@@ -13,7 +13,8 @@ ad::Tensor<float> one_hot_actions(const std::vector<std::string>& names, const s
   for (size_t n = 0; n < names.size(); ++n) {
     const auto it = std::find(actions.begin(), actions.end(), names[n]);
     if (it == actions.end())
-      throw std::invalid_argument(fmt::format("'{}' is not one of the model's actions: {}", names[n], fmt::join(actions, ", ")));
+      throw std::invalid_argument(
+          fmt::format("'{}' is not one of the model's actions: {}", names[n], fmt::join(actions, ", ")));
     out(ad::Index(n), ad::Index(it - actions.begin())) = 1;
   }
   return out;

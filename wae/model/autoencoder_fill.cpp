@@ -14,13 +14,15 @@ std::vector<Frames> autoencoder_fill(const TrainedModel& m, std::vector<Frames> 
   for (size_t n = 0; n < given.size(); ++n)
     if (given[n].rows() != m.config.frames || given[n].cols() != m.config.dims || seen[n].rows() != given[n].rows() ||
         seen[n].cols() != given[n].cols())
-      throw std::invalid_argument(fmt::format("autoencoder_fill: clip {} is [{}, {}] with a [{}, {}] mask; the model "
-                                              "takes [{}, {}]", n, given[n].rows(), given[n].cols(), seen[n].rows(),
-                                              seen[n].cols(), m.config.frames, m.config.dims));
+      throw std::invalid_argument(fmt::format(
+          "autoencoder_fill: clip {} is [{}, {}] with a [{}, {}] mask; the model "
+          "takes [{}, {}]",
+          n, given[n].rows(), given[n].cols(), seen[n].rows(), seen[n].cols(), m.config.frames, m.config.dims));
   for (int r = 0; r < rounds && !given.empty(); ++r) {
     const std::vector<Frames> decoded = m.decode_normalized(m.encode(given, labels), labels);
     for (size_t n = 0; n < given.size(); ++n)
-      given[n] = given[n].cwiseProduct(seen[n]) + decoded[n].cwiseProduct(Frames::Ones(seen[n].rows(), seen[n].cols()) - seen[n]);
+      given[n] = given[n].cwiseProduct(seen[n]) +
+                 decoded[n].cwiseProduct(Frames::Ones(seen[n].rows(), seen[n].cols()) - seen[n]);
   }
   return given;
 }

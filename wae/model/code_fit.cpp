@@ -21,16 +21,18 @@ SeenTargets seen_targets(const std::vector<Frames>& clips, const std::vector<Fra
   SeenTargets out{ad::Tensor<float>(T * B, D), ad::Tensor<float>::Zero(T * B, J)};
   for (long n = 0; n < N; ++n) {
     if (clips[n].rows() != T || clips[n].cols() != D || seen[n].rows() != T || seen[n].cols() != D)
-      throw std::invalid_argument(fmt::format("fit_codes: clip {} is [{}, {}] and its mask [{}, {}]; the model takes [{}, {}]",
-                                              n, clips[n].rows(), clips[n].cols(), seen[n].rows(), seen[n].cols(), T, D));
+      throw std::invalid_argument(
+          fmt::format("fit_codes: clip {} is [{}, {}] and its mask [{}, {}]; the model takes [{}, {}]", n,
+                      clips[n].rows(), clips[n].cols(), seen[n].rows(), seen[n].cols(), T, D));
     double count = 0;
     for (long t = 0; t < T; ++t)
       for (long g = 0; g < J; ++g) {
         const auto joint = seen[n].row(t).segment(3 * g, 3);
         if (!((joint.array() == 1).all() || (joint.array() == 0).all()))
-          throw std::invalid_argument(fmt::format(
-              "fit_codes: clip {}, frame {}, joint {}: the mask must see a joint's three dims or none (it has {}, {}, {})",
-              n, t, g, joint(0), joint(1), joint(2)));
+          throw std::invalid_argument(
+              fmt::format("fit_codes: clip {}, frame {}, joint {}: the mask must see a joint's three dims or none (it "
+                          "has {}, {}, {})",
+                          n, t, g, joint(0), joint(1), joint(2)));
         count += joint(0);
       }
     if (count == 0) throw std::invalid_argument(fmt::format("fit_codes: clip {} has nothing seen", n));
@@ -74,8 +76,10 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
   const long S = starts.rows() / N, B = N * S;
   const SeenTargets seen_t = seen_targets(clips, seen, S, T, D);
   if (m.conditional() && (labels.rows() != N || labels.cols() != m.config.actions))
-    throw std::invalid_argument(fmt::format("fit_codes: the model is conditioned on the action; labels [{}, {}] given, "
-                                            "[{}, {}] needed", labels.rows(), labels.cols(), N, m.config.actions));
+    throw std::invalid_argument(
+        fmt::format("fit_codes: the model is conditioned on the action; labels [{}, {}] given, "
+                    "[{}, {}] needed",
+                    labels.rows(), labels.cols(), N, m.config.actions));
   ad::Tensor<float> start_labels(B, m.config.actions);  // each clip's, for each of its starts
   for (long b = 0; b < B && m.conditional(); ++b) start_labels.row(b) = labels.row(b / S);
 
@@ -89,8 +93,8 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
     tape.clear();
     m.model->place_on(tape, /*requires_grad=*/false);
     const ad::Var<float> zv = z.place_on(tape, step);
-    const ad::Var<float> Y =
-        m.model->decode(m.model->decoder_input(zv, m.conditional() ? tape.constant(start_labels) : ad::Var<float>{}), T);
+    const ad::Var<float> Y = m.model->decode(
+        m.model->decoder_input(zv, m.conditional() ? tape.constant(start_labels) : ad::Var<float>{}), T);
     const ad::Var<float> per_joint = seen_joint_errors(Y, tape.constant(seen_t.target), tape.constant(seen_t.weight));
     if (!step) return per_joint;
     ad::Var<float> loss = ad::sum(per_joint);
@@ -111,7 +115,8 @@ CodeFit fit_codes(const TrainedModel& m, const std::vector<Frames>& clips, const
       for (long b = 0; b < B; ++b) seen_part[size_t(b)] += per_joint.row(t * B + b).cast<double>().sum();
   }
   fit.start_losses = seen_part;
-  for (long b = 0; b < B; ++b) fit.start_losses[size_t(b)] += 0.5 * o.prior_weight * z.value.row(b).cast<double>().squaredNorm();
+  for (long b = 0; b < B; ++b)
+    fit.start_losses[size_t(b)] += 0.5 * o.prior_weight * z.value.row(b).cast<double>().squaredNorm();
   fit.z.resize(N, Z);
   for (long n = 0; n < N; ++n) {
     long best = 0;

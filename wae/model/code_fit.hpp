@@ -35,8 +35,8 @@ ad::Var<T> seen_joint_errors(ad::Var<T> Y, ad::Var<T> target, ad::Var<T> weight)
 
 struct CodeFitOptions {
   int iterations = 200;
-  double lr = 0.05;          // Adam's, on z (the codes are O(1): a step of 0.05 moves one a little)
-  double prior_weight = 0;   // the weight of ½‖z‖², N(0, I)'s −log density up to a constant
+  double lr = 0.05;         // Adam's, on z (the codes are O(1): a step of 0.05 moves one a little)
+  double prior_weight = 0;  // the weight of ½‖z‖², N(0, I)'s −log density up to a constant
 };
 
 struct CodeFit {

@@ -16,18 +16,18 @@
 namespace wae {
 
 struct ModelConfig {
-  long dims = 54;            // D: the normalized joint-angle dims kept by the preprocessing
-  long hidden = 256;         // H: GRU units (Martinez et al. and the authors' code: 1024)
-  long latent = 64;          // Z
-  long frames = 50;          // T: 2 s at 25 Hz
-  bool residual = true;      // y_t = Linear(h_t) + y_{t−1} (Martinez et al.'s residual form; the seed: false)
-  double mmd_weight = 0.1;   // λ (the authors' released configuration)
-  bool fused = true;         // fused GRU ops; false runs the composed reference (same numbers)
-  double dropout = 0;        // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
-  double velocity_weight = 0;  // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
+  long dims = 54;                 // D: the normalized joint-angle dims kept by the preprocessing
+  long hidden = 256;              // H: GRU units (Martinez et al. and the authors' code: 1024)
+  long latent = 64;               // Z
+  long frames = 50;               // T: 2 s at 25 Hz
+  bool residual = true;           // y_t = Linear(h_t) + y_{t−1} (Martinez et al.'s residual form; the seed: false)
+  double mmd_weight = 0.1;        // λ (the authors' released configuration)
+  bool fused = true;              // fused GRU ops; false runs the composed reference (same numbers)
+  double dropout = 0;             // p, in training only: on the encoder's input and the decoder's h_0 (model.hpp)
+  double velocity_weight = 0;     // β of the velocity term (model.hpp velocity_loss); 0: the seed's loss
   double speed_match_weight = 0;  // the weight of the speed-matching term (model.hpp speed_match_loss)
   double accel_match_weight = 0;  // the weight of the acceleration-matching term (model.hpp accel_match_loss)
-  double position_weight = 0;  // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
+  double position_weight = 0;     // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
   // A second decoder of the other form (residual when the first is not) from the same code, trained
   // with the same terms; the commands decode with the first (model.hpp). The anchor's: both.
@@ -57,18 +57,30 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
-          {"conditional_mmd", c.conditional_mmd}, {"condition_every_step", c.condition_every_step}};
+          {"conditional_mmd", c.conditional_mmd},
+          {"condition_every_step", c.condition_every_step}};
 }
 
 inline nlohmann::json to_json(const ModelConfig& c) {
-  return {{"dims", c.dims},     {"hidden", c.hidden},         {"latent", c.latent}, {"frames", c.frames},
-          {"residual", c.residual}, {"mmd_weight", c.mmd_weight}, {"fused", c.fused},
-          {"dropout", c.dropout}, {"velocity_weight", c.velocity_weight},
-          {"speed_match_weight", c.speed_match_weight}, {"accel_match_weight", c.accel_match_weight},
-          {"position_weight", c.position_weight}, {"latent_consistency", c.latent_consistency},
-          {"dual_decoder", c.dual_decoder}, {"adversarial_weight", c.adversarial_weight},
-          {"adversarial_samples", c.adversarial_samples}, {"actions", c.actions},
-          {"conditional_mmd", c.conditional_mmd}, {"condition_every_step", c.condition_every_step}};
+  return {{"dims", c.dims},
+          {"hidden", c.hidden},
+          {"latent", c.latent},
+          {"frames", c.frames},
+          {"residual", c.residual},
+          {"mmd_weight", c.mmd_weight},
+          {"fused", c.fused},
+          {"dropout", c.dropout},
+          {"velocity_weight", c.velocity_weight},
+          {"speed_match_weight", c.speed_match_weight},
+          {"accel_match_weight", c.accel_match_weight},
+          {"position_weight", c.position_weight},
+          {"latent_consistency", c.latent_consistency},
+          {"dual_decoder", c.dual_decoder},
+          {"adversarial_weight", c.adversarial_weight},
+          {"adversarial_samples", c.adversarial_samples},
+          {"actions", c.actions},
+          {"conditional_mmd", c.conditional_mmd},
+          {"condition_every_step", c.condition_every_step}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -90,7 +102,8 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   auto check = [](const char* key, bool ok, const std::string& value) {
     if (!ok) throw std::runtime_error(std::string("model config: field '") + key + "' = " + value + " is out of range");
   };
-  for (auto [key, size] : {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"latent", &c.latent}, {"frames", &c.frames}}) {
+  for (auto [key, size] :
+       {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"latent", &c.latent}, {"frames", &c.frames}}) {
     get(key, *size);
     check(key, *size >= 1 && *size <= (1L << 20), std::to_string(*size));
   }
@@ -101,18 +114,19 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   get("residual", c.residual);
   get("mmd_weight", c.mmd_weight);
   if (j.contains("fused")) get("fused", c.fused);
-  if (j.contains("dropout")) get("dropout", c.dropout);  // absent before dropout existed: 0
+  if (j.contains("dropout")) get("dropout", c.dropout);                          // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
-  if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);  // likewise
-  if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);  // likewise
-  if (j.contains("position_weight")) get("position_weight", c.position_weight);  // likewise
-  if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);  // likewise
-  if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);  // likewise
-  if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);  // likewise
-  if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);  // likewise
-  if (j.contains("conditional_mmd")) get("conditional_mmd", c.conditional_mmd);  // likewise
+  if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);        // likewise
+  if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);        // likewise
+  if (j.contains("position_weight")) get("position_weight", c.position_weight);                 // likewise
+  if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);        // likewise
+  if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);                          // likewise
+  if (j.contains("adversarial_weight")) get("adversarial_weight", c.adversarial_weight);        // likewise
+  if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);     // likewise
+  if (j.contains("conditional_mmd")) get("conditional_mmd", c.conditional_mmd);                 // likewise
   if (j.contains("condition_every_step")) get("condition_every_step", c.condition_every_step);  // likewise
-  for (const auto& [key, weight] : loss_weights(c)) check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
+  for (const auto& [key, weight] : loss_weights(c))
+    check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));
   return c;
 }

@@ -34,8 +34,10 @@ template <typename T>
 ad::Var<T> time_windows(ad::Var<T> x, ad::Index batch, ad::Index kernel, ad::Index stride, ad::Index padding) {
   const ad::Index frames = batch > 0 ? x.rows() / batch : 0;
   if (batch <= 0 || frames * batch != x.rows() || frames + 2 * padding < kernel)
-    throw std::invalid_argument(fmt::format("time_windows: {} rows are not frames of {} clips with a window of {} "
-                                            "(padding {})", x.rows(), batch, kernel, padding));
+    throw std::invalid_argument(
+        fmt::format("time_windows: {} rows are not frames of {} clips with a window of {} "
+                    "(padding {})",
+                    x.rows(), batch, kernel, padding));
   const ad::Index out_frames = (frames + 2 * padding - kernel) / stride + 1;
   const ad::Var<T> zeros = x.tape().constant(ad::Tensor<T>::Zero(batch, x.cols()));
   std::vector<ad::Var<T>> windows, taps;
@@ -72,7 +74,8 @@ class Critic : public nn::Module<T> {
   // Y [T·B, D] → scores [T₂·B, 1]. With `masks`, a training pass: dropout on Y drawn from it. In a
   // data-parallel run, Y holds `shard`'s clips of the batch: the mask of the whole batch is drawn,
   // as one process would, and its rows kept (model.hpp's dropout does the same).
-  ad::Var<T> forward(ad::Var<T> Y, ad::Index batch, std::mt19937_64* masks = nullptr, const nn::BatchShard& shard = {}) const {
+  ad::Var<T> forward(ad::Var<T> Y, ad::Index batch, std::mt19937_64* masks = nullptr,
+                     const nn::BatchShard& shard = {}) const {
     if (masks && shard.whole()) Y = ad::dropout(Y, kDropout, *masks, true);
     if (masks && !shard.whole()) {
       const ad::Index rows = Y.rows() / shard.count * shard.total;

@@ -27,8 +27,8 @@ namespace wae {
 template <typename T>
 ad::Var<T> forward_kinematics(ad::Var<T> frames) {
   if (frames.cols() != kFrameDims)
-    throw std::invalid_argument(fmt::format("forward_kinematics: frames of shape {}, not [N, {}]",
-                                            ad::shape_str(frames.value()), kFrameDims));
+    throw std::invalid_argument(
+        fmt::format("forward_kinematics: frames of shape {}, not [N, {}]", ad::shape_str(frames.value()), kFrameDims));
   ad::Tape<T>& tape = frames.tape();
   const auto& joints = h36m_skeleton();
   // Every joint's local rotation at once: [N, 32 · 9], joint j's row-major 3×3 at columns 9j..9j+8.

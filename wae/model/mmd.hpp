@@ -70,7 +70,7 @@ ad::Var<T> mmd(ad::Var<T> z, ad::Var<T> p) {
   const ad::Index n = z.rows();
   const ad::Tensor<T> off_diagonal = ad::Tensor<T>::Ones(n, n) - ad::Tensor<T>::Identity(n, n);
   return detail::weighted_mmd<T>(z, p, off_diagonal, ad::Tensor<T>::Ones(n, n), 1.0 / double(n * (n - 1)),
-                              2.0 / double(n * n));
+                                 2.0 / double(n * n));
 }
 
 // The MMD within each action: of the pairs (z_i, c_i) against (p_i, c_i), c [n, A] one-hot labels

@@ -89,7 +89,7 @@ class SequentialWAE : public nn::Module<T> {
     if (c.dual_decoder) second.emplace(c, rng);
   }
 
-  ModelConfig config;  // read at every forward: config.fused is the one switch of the fused ops
+  ModelConfig config;         // read at every forward: config.fused is the one switch of the fused ops
   nn::GRU<T> encoder;         // "encoder.weight_ih_l0", …
   nn::Linear<T> to_latent;    // h_T → z
   nn::Linear<T> from_latent;  // z → the decoder's h_0
@@ -115,8 +115,8 @@ class SequentialWAE : public nn::Module<T> {
     ad::Var<T> input = drop(X, mode);  // the condition is not dropped: it is given, not observed
     if (config.actions > 0) {
       check_labels(labels, batch, "encode");
-      input = ad::concat_cols(std::vector<ad::Var<T>>{input, ad::concat_rows(std::vector<ad::Var<T>>(
-                                                                 static_cast<size_t>(X.rows() / batch), labels))});
+      input = ad::concat_cols(std::vector<ad::Var<T>>{
+          input, ad::concat_rows(std::vector<ad::Var<T>>(static_cast<size_t>(X.rows() / batch), labels))});
     }
     return to_latent.forward(encoder.forward(input, h0, batch, config.fused).last);
   }
@@ -137,7 +137,8 @@ class SequentialWAE : public nn::Module<T> {
   // The same through the second decoder (config.dual_decoder), of the other form.
   ad::Var<T> decode_second(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
     if (!second) throw std::logic_error("model: decode_second needs config.dual_decoder");
-    return decode_with(second->from_latent, second->decoder, second->readout, !config.residual, z, frames, mode, target);
+    return decode_with(second->from_latent, second->decoder, second->readout, !config.residual, z, frames, mode,
+                       target);
   }
 
   void collect(const std::string& prefix, nn::ConstNamedParameters<T>& out) const override {
@@ -155,7 +156,8 @@ class SequentialWAE : public nn::Module<T> {
 
  private:
   ad::Var<T> decode_with(const nn::Linear<T>& h0_layer, const nn::GRUCell<T>& cell, const nn::Linear<T>& out,
-                         bool residual, ad::Var<T> z, ad::Index frames, const ForwardMode& mode, ad::Var<T> target) const {
+                         bool residual, ad::Var<T> z, ad::Index frames, const ForwardMode& mode,
+                         ad::Var<T> target) const {
     const ad::Index B = z.rows();
     if (z.cols() != config.latent + config.actions)
       throw std::invalid_argument(fmt::format("model: the decoder takes [B, {}] (latent {} + actions {}), given {}",
@@ -182,7 +184,8 @@ class SequentialWAE : public nn::Module<T> {
     ys.reserve(static_cast<size_t>(frames));
     for (ad::Index t = 0; t < frames; ++t) {
       // input = y + m ⊙ (target_{t−1} − y), m ∈ {0, 1} a clip: the target's frame where m = 1
-      if (teacher && t > 0) y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
+      if (teacher && t > 0)
+        y = y + ad::mul(teacher_mask(z.tape(), B, mode), ad::slice_rows(target, (t - 1) * B, B) - y);
       h = cell.forward(every_step ? ad::concat_cols(std::vector<ad::Var<T>>{y, c}) : y, h);
       y = residual ? out.forward(h) + y : out.forward(h);
       ys.push_back(y);
@@ -191,9 +194,7 @@ class SequentialWAE : public nn::Module<T> {
   }
 
   // The decoders' cell input: y_{t−1}, and c beside it with config.condition_every_step.
-  static ad::Index decoder_inputs(const ModelConfig& c) {
-    return c.dims + (c.condition_every_step ? c.actions : 0);
-  }
+  static ad::Index decoder_inputs(const ModelConfig& c) { return c.dims + (c.condition_every_step ? c.actions : 0); }
 
   // Where dropout goes: where each recurrence takes its input as one tensor. On the clip X, every
   // joint angle of every frame, before the encoder: it must then infer the motion from partial
@@ -217,9 +218,10 @@ class SequentialWAE : public nn::Module<T> {
 
   void check_labels(const ad::Var<T>& labels, ad::Index batch, const char* what) const {
     if (!labels.is_live() || labels.rows() != batch || labels.cols() != config.actions)
-      throw std::invalid_argument(fmt::format("model: {} of a model conditioned on {} actions needs their one-hots [{}, {}], "
-                                              "given {}", what, config.actions, batch, config.actions,
-                                              labels.is_live() ? ad::shape_str(labels.value()) : "none"));
+      throw std::invalid_argument(fmt::format(
+          "model: {} of a model conditioned on {} actions needs their one-hots [{}, {}], "
+          "given {}",
+          what, config.actions, batch, config.actions, labels.is_live() ? ad::shape_str(labels.value()) : "none"));
   }
 
   // [B, 1] of 0 and 1, one draw a clip of the whole batch: 1 with probability mode.teacher.
@@ -232,10 +234,11 @@ class SequentialWAE : public nn::Module<T> {
 
   static const ModelConfig& checked(const ModelConfig& c) {
     if (c.dims <= 0 || c.dims % 3 != 0)
-      throw std::invalid_argument(fmt::format("model: dims = {} must be a positive multiple of 3 (joint triples)", c.dims));
+      throw std::invalid_argument(
+          fmt::format("model: dims = {} must be a positive multiple of 3 (joint triples)", c.dims));
     if (c.hidden <= 0 || c.latent <= 0 || c.frames <= 0)
-      throw std::invalid_argument(fmt::format("model: hidden = {}, latent = {}, frames = {} must be positive", c.hidden,
-                                              c.latent, c.frames));
+      throw std::invalid_argument(
+          fmt::format("model: hidden = {}, latent = {}, frames = {} must be positive", c.hidden, c.latent, c.frames));
     if (c.actions < 0) throw std::invalid_argument(fmt::format("model: actions = {} must be ≥ 0", c.actions));
     if (!(c.dropout >= 0 && c.dropout < 1))
       throw std::invalid_argument(fmt::format("model: dropout = {} must be in [0, 1)", c.dropout));
@@ -299,8 +302,8 @@ template <typename T>
 ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCodes<T>& gather) {
   const ad::Tensor<T> all = gather(z.value());
   if (all.rows() != shard.total || all.cols() != z.cols())
-    throw std::invalid_argument(fmt::format("wae_loss: the gathered codes are {}, expected [{}, {}]", ad::shape_str(all),
-                                            shard.total, z.cols()));
+    throw std::invalid_argument(fmt::format("wae_loss: the gathered codes are {}, expected [{}, {}]",
+                                            ad::shape_str(all), shard.total, z.cols()));
   ad::Tape<T>& tape = z.tape();
   std::vector<ad::Var<T>> parts;
   const ad::Index after = shard.total - shard.begin - shard.count;
@@ -313,16 +316,16 @@ ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCode
 template <typename T>
 struct Losses {
   ad::Var<T> reconstruction, mmd, total;  // each [1, 1]
-  ad::Var<T> action_mmd;  // the MMD within each action [1, 1], with config.conditional_mmd
+  ad::Var<T> action_mmd;                  // the MMD within each action [1, 1], with config.conditional_mmd
   // The terms below are the first decoder's, each recorded only when its weight is > 0 (position:
   // when a PositionLoss is given; adversarial: when a critic is).
   ad::Var<T> velocity, speed_match, accel_match, position, consistency, adversarial;  // [1, 1]
-  ad::Var<T> second_reconstruction;  // the second decoder's reconstruction, with config.dual_decoder
-  ad::Var<T> second;                 // the second decoder's weighted terms, all of them, in total
-  ad::Var<T> z;                      // the codes [B, Z]
+  ad::Var<T> second_reconstruction;    // the second decoder's reconstruction, with config.dual_decoder
+  ad::Var<T> second;                   // the second decoder's weighted terms, all of them, in total
+  ad::Var<T> z;                        // the codes [B, Z]
   ad::Var<T> decoded, second_decoded;  // Y [T·B, D] of each decoder (what the critic is trained on)
-  ad::Var<T> sampled;     // the prior draws decoded [T·B, D], with config.adversarial_samples
-  ad::Var<T> adversarial_samples;  // the critic's term of those, [1, 1]
+  ad::Var<T> sampled;                  // the prior draws decoded [T·B, D], with config.adversarial_samples
+  ad::Var<T> adversarial_samples;      // the critic's term of those, [1, 1]
 };
 
 // What some terms need besides the model: the joint-position term's constants when
@@ -351,12 +354,14 @@ template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
                    ForwardMode mode = {}, const GatherCodes<T>& gather = {}, const LossContext<T>& context = {}) {
   if (X.rows() != target.rows() || X.cols() != target.cols())
-    throw std::invalid_argument(fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()),
-                                            ad::shape_str(target.value())));
+    throw std::invalid_argument(
+        fmt::format("wae_loss: clip {} and target {} differ", ad::shape_str(X.value()), ad::shape_str(target.value())));
   const nn::BatchShard& shard = mode.shard;
   if (!shard.whole() && (shard.count != batch || !gather))
-    throw std::invalid_argument(fmt::format("wae_loss: a shard of {} clips needs a batch of as many and the gather of "
-                                            "the other ranks' codes (batch {})", shard.count, batch));
+    throw std::invalid_argument(
+        fmt::format("wae_loss: a shard of {} clips needs a batch of as many and the gather of "
+                    "the other ranks' codes (batch {})",
+                    shard.count, batch));
   const ModelConfig& c = model.config;
   if (c.position_weight > 0 && !context.positions)
     throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
@@ -383,8 +388,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (c.latent_consistency > 0) {
       // Y runs backwards in time; reversing its rows runs it forwards with the clips in reverse order,
       // so their codes come out in reverse order too: E(reverse(Y)) against reverse(z).
-      const ad::Var<T> again = model.encode(ad::reverse_rows(Y), batch, {},
-                                            c.actions > 0 ? ad::reverse_rows(context.labels) : ad::Var<T>{});
+      const ad::Var<T> again =
+          model.encode(ad::reverse_rows(Y), batch, {}, c.actions > 0 ? ad::reverse_rows(context.labels) : ad::Var<T>{});
       add(l.consistency, ad::mean(ad::abs(again - ad::reverse_rows(l.z))), c.latent_consistency);
     }
     if (c.adversarial_weight > 0)
@@ -404,8 +409,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (c.actions == 0) throw std::invalid_argument("wae_loss: config.conditional_mmd > 0 needs a conditional model");
     const ad::Var<T> labels = context.batch_labels.is_live() ? context.batch_labels : context.labels;
     if (!labels.is_live() || labels.rows() != codes.rows())
-      throw std::invalid_argument(fmt::format("wae_loss: config.conditional_mmd needs the labels of all {} codes",
-                                              codes.rows()));
+      throw std::invalid_argument(
+          fmt::format("wae_loss: config.conditional_mmd needs the labels of all {} codes", codes.rows()));
     l.action_mmd = mmd_within_actions(codes, prior, labels.value());
     l.total = l.total + ad::scale(l.action_mmd, c.conditional_mmd);
   }

@@ -17,7 +17,8 @@ Eigen::RowVectorXd position_std(const std::vector<Sequence>& normalized, const N
   }
   if (frames < 2) throw std::invalid_argument("position_std: fewer than 2 training frames");
   const Eigen::RowVectorXd mean = sum / double(frames);
-  return ((sum_sq / double(frames) - mean.cwiseAbs2()).cwiseMax(0.0) * (double(frames) / double(frames - 1))).cwiseSqrt();
+  return ((sum_sq / double(frames) - mean.cwiseAbs2()).cwiseMax(0.0) * (double(frames) / double(frames - 1)))
+      .cwiseSqrt();
 }
 
 }  // namespace wae

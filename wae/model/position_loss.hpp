@@ -43,7 +43,8 @@ class PositionLoss {
   PositionLoss(const Normalization& stats, const Eigen::RowVectorXd& coordinate_std) {
     const long D = stats.dims();
     if (coordinate_std.size() != 3 * kNumJoints)
-      throw std::invalid_argument(fmt::format("PositionLoss: {} position stds, not {}", coordinate_std.size(), 3 * kNumJoints));
+      throw std::invalid_argument(
+          fmt::format("PositionLoss: {} position stds, not {}", coordinate_std.size(), 3 * kNumJoints));
     sigma_.resize(1, D), mu_.resize(1, D);
     scatter_ = ad::Tensor<T>::Zero(D, stats.values());
     constant_ = stats.mean.cast<T>();
@@ -56,14 +57,16 @@ class PositionLoss {
     std::vector<int> moving;
     for (int j = 0; j < kNumJoints; ++j)
       if (coordinate_std.segment(3 * j, 3).maxCoeff() >= kMinMovement) moving.push_back(j);
-    if (moving.empty()) throw std::invalid_argument("PositionLoss: no joint moves by 1 mm or more in the training frames");
+    if (moving.empty())
+      throw std::invalid_argument("PositionLoss: no joint moves by 1 mm or more in the training frames");
     select_ = ad::Tensor<T>::Zero(3 * kNumJoints, 3 * long(moving.size()));
     for (size_t m = 0; m < moving.size(); ++m)
       for (int c = 0; c < 3; ++c) {
         const int coordinate = 3 * moving[m] + c;
         // A coordinate that does not move (an arm's along its bone, say) is compared in mm over the
         // joint's largest std rather than divided by ~0.
-        const double s = std::max(coordinate_std(coordinate), coordinate_std.segment(3 * moving[m], 3).maxCoeff() * 1e-3);
+        const double s =
+            std::max(coordinate_std(coordinate), coordinate_std.segment(3 * moving[m], 3).maxCoeff() * 1e-3);
         select_(coordinate, 3 * long(m) + c) = T(1.0 / s);
       }
   }

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 Patience::Patience(BestValidation best, long patience, long every) : best_(best), patience_(patience), every_(every) {
   if (patience < 0 || every < 1)
-    throw std::invalid_argument(fmt::format("Patience: {} validations every {} steps: need ≥ 0 and ≥ 1", patience, every));
+    throw std::invalid_argument(
+        fmt::format("Patience: {} validations every {} steps: need ≥ 0 and ≥ 1", patience, every));
 }
 
 bool Patience::improves(double value, long step) {
@@ -74,8 +75,8 @@ std::string RunFolder::recover(long step_count) const {
     failed = fmt::format(" The weights that failed are in {}.", diverged());
   }
   if (!good(last())) return "No good checkpoint was written yet." + failed;
-  return fmt::format("The last good checkpoint is {} (step {}).{}", last(), nn::checkpoint_step(nn::read_safetensors(last())),
-                     failed);
+  return fmt::format("The last good checkpoint is {} (step {}).{}", last(),
+                     nn::checkpoint_step(nn::read_safetensors(last())), failed);
 }
 
 BestValidation RunFolder::resumed_best(long step_count) const {

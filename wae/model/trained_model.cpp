@@ -30,7 +30,8 @@ TrainedModel load_trained_model(const std::string& path) {
   try {
     m.config = config_from_json(nlohmann::json::parse(config));
     m.actions = nlohmann::json::parse(actions).get<std::vector<std::string>>();
-    if (const auto it = meta.find("mirrored"); it != meta.end()) m.mirrored = nlohmann::json::parse(it->second).get<bool>();
+    if (const auto it = meta.find("mirrored"); it != meta.end())
+      m.mirrored = nlohmann::json::parse(it->second).get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(fmt::format("{}: malformed metadata: {}", path, e.what()));
   } catch (const std::runtime_error& e) {
@@ -45,20 +46,22 @@ TrainedModel load_trained_model(const std::string& path) {
     throw std::runtime_error(fmt::format("{}: the model is conditioned on {} actions but its metadata names {}", path,
                                          m.config.actions, m.actions.size()));
   if (m.stats.dims() != m.config.dims)
-    throw std::runtime_error(fmt::format("{}: the model has {} dims but its normalization keeps {}", path,
-                                         m.config.dims, m.stats.dims()));
+    throw std::runtime_error(
+        fmt::format("{}: the model has {} dims but its normalization keeps {}", path, m.config.dims, m.stats.dims()));
   // The metadata's sizes are held against the file's own tensors before a model of those sizes is
   // allocated, so that metadata cannot ask for gigabytes: these three tensors pin H, Z and D.
   const long H = m.config.hidden, Z = m.config.latent, D = m.config.dims;
   const std::vector<std::pair<std::string, std::vector<std::int64_t>>> pins = {
-      {"encoder.weight_ih_l0", {3 * H, D + m.config.actions}}, {"encoder.weight_hh_l0", {3 * H, H}}, {"to_latent.weight", {Z, H}}};
+      {"encoder.weight_ih_l0", {3 * H, D + m.config.actions}},
+      {"encoder.weight_hh_l0", {3 * H, H}},
+      {"to_latent.weight", {Z, H}}};
   for (const auto& [name, shape] : pins) {
     const nn::TensorInfo* t = file.find(name);
     if (!t || t->shape != shape)
-      throw std::runtime_error(fmt::format("{}: its tensors do not fit its configuration (hidden {}, latent {}, dims {}): "
-                                           "'{}' is {}, the configuration needs {}",
-                                           path, H, Z, D, name, t ? nn::shape_text(t->shape) : "missing",
-                                           nn::shape_text(shape)));
+      throw std::runtime_error(
+          fmt::format("{}: its tensors do not fit its configuration (hidden {}, latent {}, dims {}): "
+                      "'{}' is {}, the configuration needs {}",
+                      path, H, Z, D, name, t ? nn::shape_text(t->shape) : "missing", nn::shape_text(shape)));
   }
   std::mt19937_64 unused(0);
   m.model = std::make_unique<SequentialWAE<float>>(m.config, unused);
@@ -78,14 +81,15 @@ ad::Var<float> condition(ad::Tape<float>& tape, const TrainedModel& m, const ad:
                          const char* what) {
   if (!m.conditional()) {
     if (labels.cols() != 0)
-      throw std::invalid_argument(fmt::format("{}: labels of {} columns given to a model without a condition", what,
-                                              labels.cols()));
+      throw std::invalid_argument(
+          fmt::format("{}: labels of {} columns given to a model without a condition", what, labels.cols()));
     return {};
   }
   if (labels.rows() != B || labels.cols() != m.config.actions)
-    throw std::invalid_argument(fmt::format("{}: the model is conditioned on the action ({}); it needs labels [{}, {}], "
-                                            "given [{}, {}]", what, fmt::join(m.actions, ", "), B, m.config.actions,
-                                            labels.rows(), labels.cols()));
+    throw std::invalid_argument(
+        fmt::format("{}: the model is conditioned on the action ({}); it needs labels [{}, {}], "
+                    "given [{}, {}]",
+                    what, fmt::join(m.actions, ", "), B, m.config.actions, labels.rows(), labels.cols()));
   return tape.constant(labels);
 }
 
@@ -109,7 +113,8 @@ ad::Tensor<float> TrainedModel::encode(const std::vector<Frames>& clips, const a
 std::vector<Frames> TrainedModel::decode_normalized(const ad::Tensor<float>& z, const ad::Tensor<float>& labels) const {
   const long T = config.frames, B = long(z.rows());
   if (z.cols() != config.latent)
-    throw std::invalid_argument(fmt::format("decode: codes have {} dims, the model's latent has {}", z.cols(), config.latent));
+    throw std::invalid_argument(
+        fmt::format("decode: codes have {} dims, the model's latent has {}", z.cols(), config.latent));
   ad::Tape<float> tape;
   ad::NoGrad<float> no_grad(tape);
   model->place_on(tape);

@@ -24,16 +24,28 @@ namespace {
 constexpr std::size_t kValidationClips = 256;
 
 nlohmann::json options_json(const TrainOptions& o) {
-  return {{"batch", o.batch}, {"lr", o.lr},           {"lr_decay", o.lr_decay}, {"clip", o.clip},
-          {"optimizer", o.optimizer}, {"momentum", o.momentum}, {"seed", o.seed},
-          {"lr_decay_every", o.lr_decay_every}, {"warmup", o.warmup}, {"weight_decay", o.weight_decay},
-          {"speed_min", o.speed_min}, {"speed_max", o.speed_max}, {"input_noise", o.input_noise},
+  return {{"batch", o.batch},
+          {"lr", o.lr},
+          {"lr_decay", o.lr_decay},
+          {"clip", o.clip},
+          {"optimizer", o.optimizer},
+          {"momentum", o.momentum},
+          {"seed", o.seed},
+          {"lr_decay_every", o.lr_decay_every},
+          {"warmup", o.warmup},
+          {"weight_decay", o.weight_decay},
+          {"speed_min", o.speed_min},
+          {"speed_max", o.speed_max},
+          {"input_noise", o.input_noise},
           {"scheduled_sampling", o.scheduled_sampling}};
 }
 
 void check_options(const ModelConfig& c, const TrainOptions& o) {
-  if (o.batch < 2) throw std::invalid_argument(fmt::format("TrainOptions::batch = {}: the MMD needs at least 2 clips a batch", o.batch));
-  if (!(o.lr > 0) || !std::isfinite(o.lr)) throw std::invalid_argument(fmt::format("TrainOptions::lr = {}: must be > 0", o.lr));
+  if (o.batch < 2)
+    throw std::invalid_argument(
+        fmt::format("TrainOptions::batch = {}: the MMD needs at least 2 clips a batch", o.batch));
+  if (!(o.lr > 0) || !std::isfinite(o.lr))
+    throw std::invalid_argument(fmt::format("TrainOptions::lr = {}: must be > 0", o.lr));
   if (!(o.lr_decay > 0 && o.lr_decay <= 1))
     throw std::invalid_argument(fmt::format("TrainOptions::lr_decay = {}: must be in (0, 1]", o.lr_decay));
   if (!(o.clip >= 0) || !std::isfinite(o.clip))
@@ -47,26 +59,33 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
     throw std::invalid_argument(fmt::format("ModelConfig::frames = {}: the critic needs clips of {} frames or more",
                                             c.frames, Critic<float>::kMinFrames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
-    throw std::invalid_argument("ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
+    throw std::invalid_argument(
+        "ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
   if (c.condition_every_step && c.actions == 0)
-    throw std::invalid_argument("ModelConfig::condition_every_step = true: needs a model conditioned on the action, "
-                                "and ModelConfig::actions = 0");
+    throw std::invalid_argument(
+        "ModelConfig::condition_every_step = true: needs a model conditioned on the action, "
+        "and ModelConfig::actions = 0");
   if (c.conditional_mmd > 0 && c.actions == 0)
-    throw std::invalid_argument(fmt::format("ModelConfig::conditional_mmd = {}: needs a model conditioned on the action, "
-                                            "and ModelConfig::actions = 0",
-                                            c.conditional_mmd));
-  if (!(c.dropout >= 0 && c.dropout < 1)) throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
+    throw std::invalid_argument(
+        fmt::format("ModelConfig::conditional_mmd = {}: needs a model conditioned on the action, "
+                    "and ModelConfig::actions = 0",
+                    c.conditional_mmd));
+  if (!(c.dropout >= 0 && c.dropout < 1))
+    throw std::invalid_argument(fmt::format("ModelConfig::dropout = {}: must be in [0, 1)", c.dropout));
   if (!(o.weight_decay >= 0) || !std::isfinite(o.weight_decay))
     throw std::invalid_argument(fmt::format("TrainOptions::weight_decay = {}: must be finite and ≥ 0", o.weight_decay));
   if (o.lr_decay_every < 0)
-    throw std::invalid_argument(fmt::format("TrainOptions::lr_decay_every = {}: must be ≥ 0 (0: once an epoch)", o.lr_decay_every));
+    throw std::invalid_argument(
+        fmt::format("TrainOptions::lr_decay_every = {}: must be ≥ 0 (0: once an epoch)", o.lr_decay_every));
   if (o.warmup < 0) throw std::invalid_argument(fmt::format("TrainOptions::warmup = {}: must be ≥ 0", o.warmup));
   if (!(o.speed_min > 0 && o.speed_min <= o.speed_max && std::isfinite(o.speed_max)))
-    throw std::invalid_argument(
-        fmt::format("TrainOptions::speed_min = {}, TrainOptions::speed_max = {}: need 0 < min ≤ max (1 and 1 play the clips "
-                    "as recorded)", o.speed_min, o.speed_max));
+    throw std::invalid_argument(fmt::format(
+        "TrainOptions::speed_min = {}, TrainOptions::speed_max = {}: need 0 < min ≤ max (1 and 1 play the clips "
+        "as recorded)",
+        o.speed_min, o.speed_max));
   if (o.scheduled_sampling < 0)
-    throw std::invalid_argument(fmt::format("TrainOptions::scheduled_sampling = {}: must be ≥ 0 (0: none)", o.scheduled_sampling));
+    throw std::invalid_argument(
+        fmt::format("TrainOptions::scheduled_sampling = {}: must be ≥ 0 (0: none)", o.scheduled_sampling));
   if (!(o.input_noise >= 0) || !std::isfinite(o.input_noise))
     throw std::invalid_argument(fmt::format("TrainOptions::input_noise = {}: must be ≥ 0", o.input_noise));
 }
@@ -101,7 +120,8 @@ class WithCriticOptimizer {
   }
   std::vector<std::pair<std::string, ad::Tensor<float>*>> state() {
     std::vector<std::pair<std::string, ad::Tensor<float>*>> out;
-    for (const auto& [name, t] : std::as_const(*this).state()) out.emplace_back(name, const_cast<ad::Tensor<float>*>(t));
+    for (const auto& [name, t] : std::as_const(*this).state())
+      out.emplace_back(name, const_cast<ad::Tensor<float>*>(t));
     return out;
   }
   long step_count() const { return model_.step_count(); }
@@ -145,15 +165,17 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
       sampler_(data.train, static_cast<int>(config.frames), options.seed),
       ranks_(ranks) {
   if (options.batch < ranks.size())
-    throw std::invalid_argument(fmt::format("TrainOptions::batch = {}: the batch is split over {} processes, and each needs a clip or more",
-                                            options.batch, ranks.size()));
+    throw std::invalid_argument(
+        fmt::format("TrainOptions::batch = {}: the batch is split over {} processes, and each needs a clip or more",
+                    options.batch, ranks.size()));
   shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
   if (sampler_.dims() != config.dims)
     throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
   if (config.actions > 0 && config.actions != long(actions_.size()))
-    throw std::invalid_argument(fmt::format("ModelConfig::actions = {}: the model is conditioned on the data's actions, "
-                                            "of which there are {} ({})", config.actions, actions_.size(),
-                                            fmt::join(actions_, ", ")));
+    throw std::invalid_argument(
+        fmt::format("ModelConfig::actions = {}: the model is conditioned on the data's actions, "
+                    "of which there are {} ({})",
+                    config.actions, actions_.size(), fmt::join(actions_, ", ")));
   long frames = 0;
   for (const Sequence& s : sampler_.sequences()) frames += static_cast<long>(s.frames.rows());
   epoch_steps_ = std::max(1L, frames / (options.batch * config.frames));
@@ -211,7 +233,9 @@ ad::Tensor<float> Trainer::labels_of(const ClipSampler& sampler, const std::vect
 StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& target, const ad::Tensor<float>& prior,
                         const ad::Tensor<float>& labels, bool train) {
   using Clock = std::chrono::steady_clock;
-  const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   auto phase_start = Clock::now();
   tape_.clear();
   const ad::NoGrad<float> no_grad(tape_, /*active=*/!train);  // validation records no gradients
@@ -224,7 +248,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   if (!shard.whole()) {
     gather = [&](const ad::Tensor<float>& mine) {
       std::vector<int> counts;
-      for (const ad::Index c : nn::BatchShard::counts(shard.total, ranks_.size())) counts.push_back(int(c * mine.cols()));
+      for (const ad::Index c : nn::BatchShard::counts(shard.total, ranks_.size()))
+        counts.push_back(int(c * mine.cols()));
       codes_.resize(shard.total, mine.cols());
       ranks_.gather(mine.data(), codes_.data(), counts);
       return codes_;
@@ -236,15 +261,21 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   if (config_.actions > 0) context.labels = tape_.constant(labels);
   // The conditional MMD's labels of every rank's codes: the step's whole batch's.
   if (config_.conditional_mmd > 0 && !shard.whole()) context.batch_labels = tape_.constant(labels_);
-  const Losses<float> l = wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode,
-                                   gather, context);
+  const Losses<float> l =
+      wae_loss(model_, tape_.constant(X), tape_.constant(target), tape_.constant(prior), clips, mode, gather, context);
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
   constexpr std::size_t kParts = 10;
-  float parts[kParts] = {l.reconstruction.value()(0, 0), value_of(l.velocity), value_of(l.position),
-                         value_of(l.consistency), value_of(l.adversarial), value_of(l.second_reconstruction),
-                         value_of(l.second), value_of(l.adversarial_samples), value_of(l.speed_match),
+  float parts[kParts] = {l.reconstruction.value()(0, 0),
+                         value_of(l.velocity),
+                         value_of(l.position),
+                         value_of(l.consistency),
+                         value_of(l.adversarial),
+                         value_of(l.second_reconstruction),
+                         value_of(l.second),
+                         value_of(l.adversarial_samples),
+                         value_of(l.speed_match),
                          value_of(l.accel_match)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
@@ -315,8 +346,7 @@ double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& rea
   const ad::Var<float> target = critic_tape_.constant(real);
   // One L_C for each kind of fake (the decoders', the prior draws'), each against the real clips,
   // as the anchor sums one for each of its two decoders.
-  ad::Var<float> loss =
-      critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks, shard_);
+  ad::Var<float> loss = critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks, shard_);
   for (const ad::Var<float>& fake : {l.second_decoded, l.sampled})
     if (fake.is_live())
       loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks, shard_);
@@ -404,12 +434,9 @@ StepLosses Trainer::validate() {
 }
 
 std::map<std::string, std::string> Trainer::metadata() const {
-  return {{"format", "motion-wae checkpoint 1"},
-          {"config", to_json(config_).dump()},
-          {"normalization", stats_.to_json()},
-          {"train_options", options_json(options_).dump()},
-          {"actions", nlohmann::json(actions_).dump()},
-          {"mirrored", nlohmann::json(mirrored_).dump()}};
+  return {{"format", "motion-wae checkpoint 1"},        {"config", to_json(config_).dump()},
+          {"normalization", stats_.to_json()},          {"train_options", options_json(options_).dump()},
+          {"actions", nlohmann::json(actions_).dump()}, {"mirrored", nlohmann::json(mirrored_).dump()}};
 }
 
 void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra) const {
@@ -428,7 +455,8 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   const auto meta = file.metadata();
   auto field = [&](const char* key) {
     auto it = meta.find(key);
-    if (it == meta.end()) throw std::runtime_error(fmt::format("{}: not a motion-wae training checkpoint (no '{}')", path, key));
+    if (it == meta.end())
+      throw std::runtime_error(fmt::format("{}: not a motion-wae training checkpoint (no '{}')", path, key));
     return it->second;
   };
   auto parse = [&](const char* key) {
@@ -448,7 +476,8 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
     std::vector<std::pair<std::string, std::string>> found;
     for (const auto& [key, value] : saved.items()) {
       if (!now.contains(key) || now.at(key) == value) continue;
-      found.emplace_back(key, fmt::format("{} (this run: {})", given(owner, key, value), given(owner, key, now.at(key))));
+      found.emplace_back(key,
+                         fmt::format("{} (this run: {})", given(owner, key, value), given(owner, key, now.at(key))));
     }
     return found;
   };
@@ -462,15 +491,17 @@ std::vector<std::string> Trainer::resume(const std::string& path) {
   std::vector<std::string> other_model;
   for (const auto& [key, text] : differing("ModelConfig", saved_config, to_json(config_))) other_model.push_back(text);
   if (!other_model.empty())
-    throw std::runtime_error(fmt::format("{}: it holds another model: {}; give the same model options and data to continue it",
-                                         path, fmt::join(other_model, ", ")));
+    throw std::runtime_error(
+        fmt::format("{}: it holds another model: {}; give the same model options and data to continue it", path,
+                    fmt::join(other_model, ", ")));
   // An exact continuation needs the same options (the seed drives the dropout masks and the
   // validation draws; the augmentation and the schedule shape every step) and the same data (the
   // statistics are refitted from the data, so they tell its folder, subjects, actions and mirror
   // images apart). An option a checkpoint predates was at its default then. The learning-rate
   // schedule alone may change on purpose (a lower rate to fine-tune): it is reported, not refused.
   nlohmann::json saved_options = options_json(TrainOptions{}), saved = parse("train_options");
-  if (!saved.is_object()) throw std::runtime_error(fmt::format("{}: malformed metadata 'train_options': not an object", path));
+  if (!saved.is_object())
+    throw std::runtime_error(fmt::format("{}: malformed metadata 'train_options': not an object", path));
   saved_options.update(saved);
   const std::vector<std::string> schedule = {"lr", "lr_decay", "lr_decay_every", "warmup"};
   std::vector<std::string> differences, changed;
@@ -507,11 +538,12 @@ void Trainer::check_ranks_agree() {
   };
   for (const auto& [name, p] : model_.parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
   if (critic_)
-    for (const auto& [name, p] : critic_->parameters()) mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
+    for (const auto& [name, p] : critic_->parameters())
+      mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
   std::ostringstream generator;
   generator << rng_;
-  const std::string text = fmt::format("{} {} {} {}", step_count(), generator.str(), stats_.to_json(),
-                                       nlohmann::json(actions_).dump());
+  const std::string text =
+      fmt::format("{} {} {} {}", step_count(), generator.str(), stats_.to_json(), nlohmann::json(actions_).dump());
   mix(text.data(), text.size());
   const std::vector<int> differing = ranks_.differing_from_root(hash);
   if (!differing.empty())

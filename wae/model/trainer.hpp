@@ -39,22 +39,22 @@
 #include "nn/distributed/batch_shard.hpp"
 #include "nn/distributed/communicator.hpp"
 #include "nn/sgd.hpp"
-#include "wae/motion/clips.hpp"
 #include "wae/model/config.hpp"
 #include "wae/model/model.hpp"
+#include "wae/motion/clips.hpp"
 
 namespace wae {
 
 struct TrainOptions {
   long batch = 32;
   double lr = 1e-3;
-  double lr_decay = 0.999;     // multiplied into the learning rate once per epoch (or per lr_decay_every steps)
-  long lr_decay_every = 0;     // steps between decays; 0: one epoch (nn/schedule.hpp's StepDecay either way)
-  long warmup = 0;             // steps of linear warmup from lr / warmup to lr; 0: none
-  double weight_decay = 0;     // adam: AdamW's decoupled decay; sgd: L2 (the same without momentum)
-  double clip = 5;             // global gradient-norm bound (Martinez et al.); 0 disables clipping
+  double lr_decay = 0.999;         // multiplied into the learning rate once per epoch (or per lr_decay_every steps)
+  long lr_decay_every = 0;         // steps between decays; 0: one epoch (nn/schedule.hpp's StepDecay either way)
+  long warmup = 0;                 // steps of linear warmup from lr / warmup to lr; 0: none
+  double weight_decay = 0;         // adam: AdamW's decoupled decay; sgd: L2 (the same without momentum)
+  double clip = 5;                 // global gradient-norm bound (Martinez et al.); 0 disables clipping
   std::string optimizer = "adam";  // or "sgd"
-  double momentum = 0.9;       // for sgd
+  double momentum = 0.9;           // for sgd
   std::uint64_t seed = 1;
   // Augmentation of the training clips (validation clips are never changed): each clip plays at a
   // speed drawn uniformly from [speed_min, speed_max] (1, 1: as recorded), and the encoder sees it
@@ -68,16 +68,16 @@ struct TrainOptions {
 
 struct StepLosses {
   double reconstruction = 0, mmd = 0, total = 0;
-  double action_mmd = 0;   // the MMD within each action, unweighted (0 when config.conditional_mmd is 0)
-  double speed_match = 0;  // the speed-matching term, unweighted (0 when config.speed_match_weight is 0)
-  double accel_match = 0;  // the acceleration-matching term, unweighted (0 when config.accel_match_weight is 0)
-  double position = 0;     // the joint-position term, unweighted (0 when config.position_weight is 0)
-  double consistency = 0;  // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
-  double adversarial = 0;  // the decoder's LSGAN term, unweighted (0 without a critic)
+  double action_mmd = 0;           // the MMD within each action, unweighted (0 when config.conditional_mmd is 0)
+  double speed_match = 0;          // the speed-matching term, unweighted (0 when config.speed_match_weight is 0)
+  double accel_match = 0;          // the acceleration-matching term, unweighted (0 when config.accel_match_weight is 0)
+  double position = 0;             // the joint-position term, unweighted (0 when config.position_weight is 0)
+  double consistency = 0;          // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
+  double adversarial = 0;          // the decoder's LSGAN term, unweighted (0 without a critic)
   double adversarial_samples = 0;  // the same of the prior draws' decodings (config.adversarial_samples)
-  double critic = 0;       // the critic's own loss at this step, before its update (0 without a critic)
+  double critic = 0;               // the critic's own loss at this step, before its update (0 without a critic)
   double second_reconstruction = 0;  // the second decoder's (0 without config.dual_decoder)
-  double grad_norm = 0;  // before clipping (0 when not training)
+  double grad_norm = 0;              // before clipping (0 when not training)
   double lr = 0;
   double exchange_seconds = 0;  // spent in the ranks' messages, waiting included (0 for one process)
   // Where the step's time went (seconds): placing the weights on the tape and the forward pass; the
@@ -168,16 +168,16 @@ class Trainer {
   std::vector<Clip> validation_clips_;
   std::unique_ptr<ClipSampler> held_out_;
   std::unique_ptr<PositionLoss<float>> positions_;  // when config.position_weight > 0
-  std::unique_ptr<Critic<float>> critic_;            // when config.adversarial_weight > 0, with:
+  std::unique_ptr<Critic<float>> critic_;           // when config.adversarial_weight > 0, with:
   std::unique_ptr<nn::Adam<float>> critic_optimizer_;
   ad::Tape<float> critic_tape_;
   long epoch_steps_ = 1;
   ad::Tape<float> tape_;
   ad::Tensor<float> X_, target_, prior_, labels_;  // the batch buffers, reused every step
   nn::Communicator& ranks_;
-  nn::BatchShard shard_;                  // this rank's clips of each batch
+  nn::BatchShard shard_;  // this rank's clips of each batch
   ad::Tensor<float> X_mine_, target_mine_, labels_mine_, codes_;
-  std::vector<float> flat_;               // the gradients and losses, summed over the ranks
+  std::vector<float> flat_;  // the gradients and losses, summed over the ranks
 };
 
 }  // namespace wae

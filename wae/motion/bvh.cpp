@@ -10,8 +10,8 @@
 #include "nn/io/atomic_file.hpp"
 #include "nn/io/read_file.hpp"
 #include "nn/io/text.hpp"
-#include "wae/motion/rotation.hpp"
 #include "wae/motion/pi.hpp"
+#include "wae/motion/rotation.hpp"
 
 namespace wae {
 

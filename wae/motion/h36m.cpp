@@ -152,8 +152,8 @@ std::vector<Sequence> load_h36m(const std::string& root, const std::vector<int>&
         int n = 0;
         const auto [end, err] = std::from_chars(number.data(), number.data() + number.size(), n);
         if (number.empty() || err != std::errc() || end != number.data() + number.size() || n < 1) {
-          throw std::runtime_error(
-              fmt::format("{}: expected the name {}_<n>.txt or .txt.gz with n a positive integer", path.string(), action));
+          throw std::runtime_error(fmt::format("{}: expected the name {}_<n>.txt or .txt.gz with n a positive integer",
+                                               path.string(), action));
         }
         for (const auto& f : files) {
           if (f.first == n) {

@@ -27,11 +27,11 @@
 namespace wae {
 
 struct Sequence {
-  int subject = 0;     // 5 for S5
-  std::string action;  // "walking"
-  int index = 0;       // the sub-sequence n of <action>_<n>.txt
-  std::string path;    // the file it was read from
-  Frames frames;       // [N, 99] as read (50 Hz); after preprocessing [N', D] (see normalization.hpp)
+  int subject = 0;        // 5 for S5
+  std::string action;     // "walking"
+  int index = 0;          // the sub-sequence n of <action>_<n>.txt
+  std::string path;       // the file it was read from
+  Frames frames;          // [N, 99] as read (50 Hz); after preprocessing [N', D] (see normalization.hpp)
   bool mirrored = false;  // left and right swapped (wae/motion/mirror.hpp), for training only
 };
 

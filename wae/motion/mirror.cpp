@@ -12,8 +12,8 @@ namespace {
 
 // "LeftArm" → "RightArm", "L_Wrist_End" → "R_Wrist_End"; a centre joint's name is its own.
 std::string partner_name(const std::string& name) {
-  for (const auto& [a, b] : {std::pair<std::string, std::string>{"Left", "Right"}, {"Right", "Left"},
-                             {"L_", "R_"}, {"R_", "L_"}}) {
+  for (const auto& [a, b] :
+       {std::pair<std::string, std::string>{"Left", "Right"}, {"Right", "Left"}, {"L_", "R_"}, {"R_", "L_"}}) {
     if (name.rfind(a, 0) == 0) return b + name.substr(a.size());
   }
   return name;
@@ -42,8 +42,8 @@ const std::array<int, kNumJoints>& mirror_joints() {
 
 Frames mirror_frames(const Frames& frames) {
   if (frames.cols() != kFrameDims) {
-    throw std::invalid_argument(fmt::format("mirror_frames: frames have {} values a frame, expected {}", frames.cols(),
-                                            kFrameDims));
+    throw std::invalid_argument(
+        fmt::format("mirror_frames: frames have {} values a frame, expected {}", frames.cols(), kFrameDims));
   }
   const auto& sigma = mirror_joints();
   Frames out(frames.rows(), frames.cols());
@@ -53,8 +53,8 @@ Frames mirror_frames(const Frames& frames) {
   out.col(2) = frames.col(2);
   for (int j = 0; j < kNumJoints; ++j) {
     const int from = expmap_dim(sigma[j]), to = expmap_dim(j);
-    out.col(to) = frames.col(from);            // r_x: the axis' x is kept ...
-    out.col(to + 1) = -frames.col(from + 1);   // ... and y, z negated (a pseudovector under M)
+    out.col(to) = frames.col(from);           // r_x: the axis' x is kept ...
+    out.col(to + 1) = -frames.col(from + 1);  // ... and y, z negated (a pseudovector under M)
     out.col(to + 2) = -frames.col(from + 2);
   }
   return out;

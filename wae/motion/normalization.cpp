@@ -4,9 +4,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <type_traits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 namespace wae {
 
@@ -26,8 +26,8 @@ V field(const nlohmann::json& j, const char* name) {
     const nlohmann::json& list = j.at(name);
     for (std::size_t k = 0; list.is_array() && k < list.size(); ++k)
       if (!list[k].is_number_integer() || list[k].get<long long>() < 0 || list[k].get<long long>() > 1 << 20)
-        throw std::runtime_error(fmt::format("normalization JSON: {}[{}] = {} is not a dimension index", name, k,
-                                             list[k].dump()));
+        throw std::runtime_error(
+            fmt::format("normalization JSON: {}[{}] = {} is not a dimension index", name, k, list[k].dump()));
   }
   try {
     return j.at(name).get<V>();

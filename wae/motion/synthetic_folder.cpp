@@ -29,7 +29,8 @@ constexpr const char* kMarker = "done";
 class FileLock {
  public:
   explicit FileLock(const std::string& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
-    if (fd_ < 0) throw std::runtime_error(fmt::format("{}: cannot create the lock file: {}", path, std::strerror(errno)));
+    if (fd_ < 0)
+      throw std::runtime_error(fmt::format("{}: cannot create the lock file: {}", path, std::strerror(errno)));
     while (::flock(fd_, LOCK_EX) != 0) {
       if (errno == EINTR) continue;
       const std::string reason = std::strerror(errno);
@@ -71,8 +72,8 @@ std::string synthetic_version(const SyntheticOptions& options) {
     for (const std::string& action : options.actions)
       motions += format_expmap_text(synthetic_sequence(probe, options.subjects.front(), action, 1));
   return fmt::format("synthetic v1 seed {} subjects {} actions {} sequences {} seconds {} {} motions {:016x}",
-                     options.seed, fmt::join(options.subjects, ","), fmt::join(options.actions, ","),
-                     options.sequences, options.walking_seconds, options.other_seconds, fnv1a(motions));
+                     options.seed, fmt::join(options.subjects, ","), fmt::join(options.actions, ","), options.sequences,
+                     options.walking_seconds, options.other_seconds, fnv1a(motions));
 }
 
 std::string generated_folder(const std::string& dir, const std::string& version,

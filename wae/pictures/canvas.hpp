@@ -37,8 +37,8 @@ class Canvas {
   // Draws `text` in the toy "sans-serif" face, `size` px, so that the point (anchor_x, anchor_y)
   // of its ink box lands on (x, y): anchors 0 = left / top, 0.5 = centre, 1 = right / bottom.
   // rotate_ccw turns it a quarter turn anticlockwise (a y-axis label), about (x, y).
-  void text(const std::string& text, double x, double y, double size, Rgb colour, double anchor_x,
-            double anchor_y, bool rotate_ccw = false) const;
+  void text(const std::string& text, double x, double y, double size, Rgb colour, double anchor_x, double anchor_y,
+            bool rotate_ccw = false) const;
   // Width in px of `text` at `size` (its advance), for laying out margins.
   double text_width(const std::string& text, double size) const;
 

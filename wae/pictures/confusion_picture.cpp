@@ -41,8 +41,9 @@ void write_confusion_picture(const std::string& png_path, const Eigen::MatrixXi&
       cairo_rectangle(cr, left + j * kCell, top + i * kCell, kCell, kCell);
       cairo_fill(cr);
       if (counts(i, j) > 0)  // a percentage; "<1" where a few clips round to none
-        canvas.text(100 * share < 0.5 ? std::string("<1") : fmt::format("{:.0f}", 100 * share), left + (j + 0.5) * kCell, top + (i + 0.5) * kCell, kFont,
-                    share > 0.5 ? Rgb{1, 1, 1} : black, 0.5, 0.5);
+        canvas.text(100 * share < 0.5 ? std::string("<1") : fmt::format("{:.0f}", 100 * share),
+                    left + (j + 0.5) * kCell, top + (i + 0.5) * kCell, kFont, share > 0.5 ? Rgb{1, 1, 1} : black, 0.5,
+                    0.5);
     }
   }
   cairo_set_source_rgb(cr, 0.5, 0.5, 0.5);

@@ -7,8 +7,8 @@
 #include <tuple>
 #include <utility>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 namespace wae {
 
@@ -70,18 +70,19 @@ void check_options(const FilmstripOptions& o) {
 
 }  // namespace
 
-void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& rows,
-                     const FilmstripOptions& options) {
+void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& rows, const FilmstripOptions& options) {
   check_options(options);
   if (rows.empty()) throw std::invalid_argument(fmt::format("write_filmstrip {}: no rows", path));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     if (rows[r].poses.empty())
-      throw std::invalid_argument(fmt::format("write_filmstrip {}: row {} ('{}') has no poses", path, r, rows[r].label));
+      throw std::invalid_argument(
+          fmt::format("write_filmstrip {}: row {} ('{}') has no poses", path, r, rows[r].label));
     for (std::size_t t = 0; t < rows[r].poses.size(); ++t)
       for (int j = 0; j < kNumJoints; ++j)
         if (!rows[r].poses[t].row(j).allFinite())
-          throw std::invalid_argument(fmt::format("write_filmstrip {}: row {} ('{}') frame {} joint {} ({}) is not finite",
-                                                  path, r, rows[r].label, t, j, h36m_skeleton()[j].name));
+          throw std::invalid_argument(
+              fmt::format("write_filmstrip {}: row {} ('{}') frame {} joint {} ({}) is not finite", path, r,
+                          rows[r].label, t, j, h36m_skeleton()[j].name));
   }
 
   // Project every figure that will be drawn, relative to its root.
@@ -146,14 +147,18 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
   double label_width = 0;
   if (labelled) {
     const Canvas ruler(1, 1);
-    for (const FilmstripRow& row : rows) label_width = std::max(label_width, ruler.text_width(row.label, options.font_size));
+    for (const FilmstripRow& row : rows)
+      label_width = std::max(label_width, ruler.text_width(row.label, options.font_size));
     label_width = std::ceil(label_width) + 12;
   }
-  const long width = 2L * options.margin + static_cast<long>(label_width) + static_cast<long>(columns) * options.cell_width;
+  const long width =
+      2L * options.margin + static_cast<long>(label_width) + static_cast<long>(columns) * options.cell_width;
   const long height = 2L * options.margin + static_cast<long>(rows.size()) * options.cell_height;
   if (width > kMaxSide || height > kMaxSide)
-    throw std::invalid_argument(fmt::format("write_filmstrip {}: the picture would be {} x {} px (more than 16384); "
-                                            "draw fewer frames (option every) or rows", path, width, height));
+    throw std::invalid_argument(
+        fmt::format("write_filmstrip {}: the picture would be {} x {} px (more than 16384); "
+                    "draw fewer frames (option every) or rows",
+                    path, width, height));
   Canvas canvas(static_cast<int>(width), static_cast<int>(height));
   cairo_t* cr = canvas.cr();
   cairo_set_line_width(cr, options.line_width);
@@ -165,7 +170,8 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const double top = options.margin + static_cast<double>(r) * options.cell_height;
     if (!rows[r].label.empty())
-      canvas.text(rows[r].label, options.margin, top + options.cell_height / 2.0, options.font_size, Rgb{0, 0, 0}, 0, 0.5);
+      canvas.text(rows[r].label, options.margin, top + options.cell_height / 2.0, options.font_size, Rgb{0, 0, 0}, 0,
+                  0.5);
     if (rows[r].boundary >= 0) {  // the first figure at or after the boundary, and every one after it
       const std::size_t first = std::size_t((rows[r].boundary + options.every - 1) / options.every);
       if (first < figures[r].size()) {
@@ -188,7 +194,8 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
       // Farthest first; at equal depth the centre's bones last, because the shoulders' first
       // bones (Spine1 → LeftShoulder, Spine1 → RightShoulder) lie exactly on the neck's.
       for (std::size_t b = 0; b < bones.size(); ++b)
-        order[b] = {hvd(bones[b].first, 2) + hvd(bones[b].second, 2), skeleton[bones[b].second].side == Side::centre, b};
+        order[b] = {hvd(bones[b].first, 2) + hvd(bones[b].second, 2), skeleton[bones[b].second].side == Side::centre,
+                    b};
       std::sort(order.begin(), order.end());
       for (const auto& [depth, centre, b] : order) {
         const auto [parent, child] = bones[b];
@@ -207,7 +214,8 @@ void write_filmstrip(const std::string& path, const std::vector<FilmstripRow>& r
 
 std::size_t filmstrip_max_rows(const FilmstripOptions& o) {
   if (o.cell_height < 1 || o.margin < 0)
-    throw std::invalid_argument(fmt::format("filmstrip_max_rows: cell height {} and margin {} px", o.cell_height, o.margin));
+    throw std::invalid_argument(
+        fmt::format("filmstrip_max_rows: cell height {} and margin {} px", o.cell_height, o.margin));
   return std::size_t(std::max(0L, (kMaxSide - 2L * o.margin) / o.cell_height));
 }
 

@@ -38,8 +38,8 @@
 #include <string>
 #include <vector>
 
-#include "wae/pictures/canvas.hpp"
 #include "wae/motion/skeleton.hpp"
+#include "wae/pictures/canvas.hpp"
 
 namespace wae {
 
@@ -70,9 +70,9 @@ struct FilmstripOptions {
   int margin = 10;                         // px around everything
   double line_width = 2.5;                 // px
   double font_size = 14;                   // px, labels
-  Rgb left{0.16, 0.45, 0.85};    // left limbs: blue
-  Rgb right{0.86, 0.20, 0.17};   // right limbs: red
-  Rgb centre{0.20, 0.20, 0.20};  // hips, spine, neck, head: near black
+  Rgb left{0.16, 0.45, 0.85};              // left limbs: blue
+  Rgb right{0.86, 0.20, 0.17};             // right limbs: red
+  Rgb centre{0.20, 0.20, 0.20};            // hips, spine, neck, head: near black
 };
 
 // The most rows a picture of these options holds (a picture is at most 16384 px a side).

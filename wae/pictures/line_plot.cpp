@@ -15,10 +15,10 @@ namespace wae {
 
 Rgb series_colour(std::size_t i) {
   // Ten distinct hues that stay apart for the common kinds of colour blindness in their first few.
-  static const Rgb palette[10] = {
-      {0.122, 0.467, 0.706}, {0.851, 0.373, 0.008}, {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157},
-      {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294}, {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498},
-      {0.737, 0.741, 0.133}, {0.090, 0.745, 0.812}};
+  static const Rgb palette[10] = {{0.122, 0.467, 0.706}, {0.851, 0.373, 0.008}, {0.173, 0.627, 0.173},
+                                  {0.839, 0.153, 0.157}, {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294},
+                                  {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}, {0.737, 0.741, 0.133},
+                                  {0.090, 0.745, 0.812}};
   return palette[i % 10];
 }
 
@@ -53,8 +53,8 @@ struct Extent {
 
 void check_series(const std::string& png_path, const Series& se) {
   if (se.x.size() != se.y.size())
-    throw std::invalid_argument(fmt::format("write_line_plot {}: series '{}' has {} x values but {} y values",
-                                            png_path, se.name, se.x.size(), se.y.size()));
+    throw std::invalid_argument(fmt::format("write_line_plot {}: series '{}' has {} x values but {} y values", png_path,
+                                            se.name, se.x.size(), se.y.size()));
   for (std::size_t i = 0; i < se.x.size(); ++i) {
     if (!std::isfinite(se.x[i]))
       throw std::invalid_argument(
@@ -81,8 +81,8 @@ Extent measure(const std::string& png_path, const std::vector<Series>& series, b
     }
   }
   if (e.x.empty())
-    throw std::invalid_argument(fmt::format("write_line_plot {}: nothing to draw: no series has a {} value",
-                                            png_path, log_y ? "positive" : "present"));
+    throw std::invalid_argument(fmt::format("write_line_plot {}: nothing to draw: no series has a {} value", png_path,
+                                            log_y ? "positive" : "present"));
   e.x = e.x.padded(0.02, std::max(1.0, std::abs(e.x.lo) * 0.1));
   e.y = e.y.padded(0.05, log_y ? 0.5 : std::max(1e-3, std::abs(e.y.lo) * 0.1));
   return e;

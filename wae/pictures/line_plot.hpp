@@ -47,8 +47,7 @@ struct PlotOptions {
 // series in its own colour; writes the PNG atomically to `png_path`. Throws
 // std::invalid_argument (naming the series) on mismatched lengths or non-finite x / infinite y,
 // or when no series has a point to draw; std::runtime_error naming the path when writing fails.
-void write_line_plot(const std::string& png_path, const std::vector<Series>& series,
-                     const PlotOptions& options = {});
+void write_line_plot(const std::string& png_path, const std::vector<Series>& series, const PlotOptions& options = {});
 
 // The colour of series i in a plot (a fixed palette of ten, then repeating).
 Rgb series_colour(std::size_t i);

@@ -35,8 +35,8 @@ Confusion confusion(const std::vector<int>& truth, const std::vector<int>& label
   Confusion c{std::move(actions), Eigen::MatrixXi::Zero(C, C)};
   for (std::size_t n = 0; n < truth.size(); ++n) {
     if (truth[n] < 0 || truth[n] >= C || labels[n] < 0 || labels[n] >= C)
-      throw std::invalid_argument(fmt::format("confusion: entry {} ({} labelled {}) is not one of the {} actions", n,
-                                              truth[n], labels[n], C));
+      throw std::invalid_argument(
+          fmt::format("confusion: entry {} ({} labelled {}) is not one of the {} actions", n, truth[n], labels[n], C));
     ++c.counts(truth[n], labels[n]);
   }
   return c;

@@ -14,8 +14,8 @@ struct Confusion {
   Eigen::MatrixXi counts;  // [C, C]: row the true action, column the label given
 
   long total() const { return counts.sum(); }
-  double accuracy() const;              // the diagonal's share of all clips (NaN when there are none)
-  double recall(int action) const;      // the share of that action's clips labelled as it (NaN: none)
+  double accuracy() const;          // the diagonal's share of all clips (NaN when there are none)
+  double recall(int action) const;  // the share of that action's clips labelled as it (NaN: none)
   // The largest off-diagonal cells, most first, up to n: (true, labelled) pairs.
   std::vector<std::pair<int, int>> worst(std::size_t n) const;
 };

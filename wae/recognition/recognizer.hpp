@@ -68,9 +68,10 @@ class ActionRecognizer : public nn::Module<T> {
  private:
   static ad::Index checked(ad::Index dims, ad::Index hidden, ad::Index features, ad::Index actions) {
     if (dims <= 0 || hidden <= 0 || features <= 0 || actions < 2)
-      throw std::invalid_argument(fmt::format("ActionRecognizer: dims = {}, hidden = {}, features = {} must be "
-                                              "positive and actions = {} at least 2",
-                                              dims, hidden, features, actions));
+      throw std::invalid_argument(
+          fmt::format("ActionRecognizer: dims = {}, hidden = {}, features = {} must be "
+                      "positive and actions = {} at least 2",
+                      dims, hidden, features, actions));
     return dims;
   }
 };

@@ -30,7 +30,8 @@ int label_in(const std::vector<std::string>& actions, const Sequence& s) {
 LabelledClips labelled_clips(const std::vector<Sequence>& sequences, const std::vector<std::string>& actions,
                              int frames, int stride) {
   if (frames < 1 || stride < 1)
-    throw std::invalid_argument(fmt::format("labelled_clips: frames = {}, stride = {} must be positive", frames, stride));
+    throw std::invalid_argument(
+        fmt::format("labelled_clips: frames = {}, stride = {} must be positive", frames, stride));
   LabelledClips out;
   for (const Sequence& s : sequences) {
     const int label = label_in(actions, s);
@@ -46,16 +47,16 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
                                    const RecognizerOptions& options,
                                    const std::function<void(const RecognizerStep&)>& report) {
   if (data.actions.size() < 2)
-    throw std::invalid_argument(fmt::format("recognizer: needs at least two actions to tell apart, got {}",
-                                            fmt::join(data.actions, ", ")));
+    throw std::invalid_argument(
+        fmt::format("recognizer: needs at least two actions to tell apart, got {}", fmt::join(data.actions, ", ")));
   if (options.batch < 1 || options.steps < 1 || options.validate_every < 1)
     throw std::invalid_argument(fmt::format("recognizer: batch = {}, steps = {}, validate_every = {} must be positive",
                                             options.batch, options.steps, options.validate_every));
   if (!(options.dropout >= 0 && options.dropout < 1))
     throw std::invalid_argument(fmt::format("recognizer: dropout = {} must be in [0, 1)", options.dropout));
   if (!(options.speed_min > 0 && options.speed_min <= options.speed_max && std::isfinite(options.speed_max)))
-    throw std::invalid_argument(fmt::format("recognizer: speeds [{}, {}] must be positive and in order",
-                                            options.speed_min, options.speed_max));
+    throw std::invalid_argument(
+        fmt::format("recognizer: speeds [{}, {}] must be positive and in order", options.speed_min, options.speed_max));
   if (!(options.weight_decay >= 0 && std::isfinite(options.weight_decay)))
     throw std::invalid_argument(fmt::format("recognizer: weight decay = {} must be ≥ 0", options.weight_decay));
   std::mt19937_64 rng(options.seed);
@@ -92,7 +93,8 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
     r.hide(X);
     tape.clear();
     r.model->place_on(tape);
-    const ad::Var<float> loss = ad::mean(ad::softmax_cross_entropy(r.model->forward(tape.constant(X), B, &rng, options.dropout).logits, labels));
+    const ad::Var<float> loss = ad::mean(
+        ad::softmax_cross_entropy(r.model->forward(tape.constant(X), B, &rng, options.dropout).logits, labels));
     tape.backward(loss);
     r.model->zero_grad();
     r.model->take_grads();

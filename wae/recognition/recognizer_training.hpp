@@ -17,7 +17,7 @@ struct RecognizerOptions {
   long steps = 6000;
   long batch = 64;
   double lr = 1e-3;
-  double clip = 1;  // the gradient's largest norm (0: no clipping)
+  double clip = 1;     // the gradient's largest norm (0: no clipping)
   double dropout = 0;  // on the clip and on the features, in training (0.3 and 0.5 did not help on S6)
   std::uint64_t seed = 1;
   long validate_every = 250;  // and at the last step
@@ -26,7 +26,7 @@ struct RecognizerOptions {
   // frames_at_speed): people do an action at their own pace, and a new person's is not the training
   // people's. 1 and 1: as recorded.
   double speed_min = 1, speed_max = 1;
-  double weight_decay = 0;    // AdamW's decoupled decay
+  double weight_decay = 0;  // AdamW's decoupled decay
 };
 
 // Clips with their labels: labels[n] is the index in the recognizer's actions of clips[n]'s action.

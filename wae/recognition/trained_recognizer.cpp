@@ -16,8 +16,8 @@ nlohmann::json to_json(const RecognizerConfig& c) {
 
 RecognizerConfig recognizer_config_from_json(const nlohmann::json& j) {
   RecognizerConfig c;
-  for (auto [key, field] : {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"features", &c.features},
-                            {"frames", &c.frames}}) {
+  for (auto [key, field] :
+       {std::pair{"dims", &c.dims}, {"hidden", &c.hidden}, {"features", &c.features}, {"frames", &c.frames}}) {
     if (!j.contains(key)) throw std::runtime_error(fmt::format("recognizer config: missing field '{}'", key));
     if (!j.at(key).is_number_integer())
       throw std::runtime_error(fmt::format("recognizer config: field '{}' is not a whole number", key));
@@ -31,11 +31,11 @@ RecognizerConfig recognizer_config_from_json(const nlohmann::json& j) {
   return c;
 }
 
-TrainedRecognizer make_recognizer(const RecognizerConfig& config, std::vector<std::string> actions,
-                                  Normalization stats, std::mt19937_64& rng) {
+TrainedRecognizer make_recognizer(const RecognizerConfig& config, std::vector<std::string> actions, Normalization stats,
+                                  std::mt19937_64& rng) {
   if (stats.dims() != config.dims)
-    throw std::invalid_argument(fmt::format("recognizer: {} dims, but the normalization keeps {}", config.dims,
-                                            stats.dims()));
+    throw std::invalid_argument(
+        fmt::format("recognizer: {} dims, but the normalization keeps {}", config.dims, stats.dims()));
   TrainedRecognizer r;
   r.config = config;
   r.actions = std::move(actions);
@@ -55,9 +55,10 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> run(const TrainedRecognizer& r, cons
   const long T = clips.front().rows();
   for (long n = 0; n < N; ++n)
     if (clips[n].rows() != T || T < 1 || clips[n].cols() != D)
-      throw std::invalid_argument(fmt::format("recognizer: clip {} is [{}, {}]; it takes clips of {} dims, all of "
-                                              "one length ([{}, {}] as clip 0)",
-                                              n, clips[n].rows(), clips[n].cols(), D, T, D));
+      throw std::invalid_argument(
+          fmt::format("recognizer: clip {} is [{}, {}]; it takes clips of {} dims, all of "
+                      "one length ([{}, {}] as clip 0)",
+                      n, clips[n].rows(), clips[n].cols(), D, T, D));
   constexpr long kChunk = 256;
   ad::Tape<float> tape;
   for (long first = 0; first < N; first += kChunk) {
@@ -90,8 +91,8 @@ std::vector<int> TrainedRecognizer::classify(const std::vector<Frames>& clips) c
 int TrainedRecognizer::label_of(const std::string& action) const {
   const auto it = std::find(actions.begin(), actions.end(), action);
   if (it == actions.end())
-    throw std::invalid_argument(fmt::format("the recognizer knows no action '{}'; it knows: {}", action,
-                                            fmt::join(actions, ", ")));
+    throw std::invalid_argument(
+        fmt::format("the recognizer knows no action '{}'; it knows: {}", action, fmt::join(actions, ", ")));
   return int(it - actions.begin());
 }
 
@@ -131,8 +132,8 @@ TrainedRecognizer load_recognizer(const std::string& path) {
   }
   if (actions.size() < 2) throw std::runtime_error(fmt::format("{}: metadata 'actions' lists fewer than 2", path));
   if (stats.dims() != config.dims)
-    throw std::runtime_error(fmt::format("{}: the recognizer has {} dims but its normalization keeps {}", path,
-                                         config.dims, stats.dims()));
+    throw std::runtime_error(
+        fmt::format("{}: the recognizer has {} dims but its normalization keeps {}", path, config.dims, stats.dims()));
   // The metadata's sizes held against the file's tensors before a model of those sizes is made.
   const long H = config.hidden, F = config.features, D = config.dims, C = long(actions.size());
   const std::vector<std::pair<std::string, std::vector<std::int64_t>>> pins = {
@@ -141,7 +142,8 @@ TrainedRecognizer load_recognizer(const std::string& path) {
     const nn::TensorInfo* t = file.find(name);
     if (!t || t->shape != shape)
       throw std::runtime_error(fmt::format("{}: its tensors do not fit its metadata: '{}' is {}, the metadata needs {}",
-                                           path, name, t ? nn::shape_text(t->shape) : "missing", nn::shape_text(shape)));
+                                           path, name, t ? nn::shape_text(t->shape) : "missing",
+                                           nn::shape_text(shape)));
   }
   std::mt19937_64 unused(0);
   TrainedRecognizer r = make_recognizer(config, std::move(actions), std::move(stats), unused);

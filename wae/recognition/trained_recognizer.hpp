@@ -54,8 +54,8 @@ struct TrainedRecognizer {
 };
 
 // A fresh recognizer of `config` for `actions`, its weights drawn from `rng`.
-TrainedRecognizer make_recognizer(const RecognizerConfig& config, std::vector<std::string> actions,
-                                  Normalization stats, std::mt19937_64& rng);
+TrainedRecognizer make_recognizer(const RecognizerConfig& config, std::vector<std::string> actions, Normalization stats,
+                                  std::mt19937_64& rng);
 
 // Atomically (a temporary file, then rename).
 void save_recognizer(const std::string& path, const TrainedRecognizer& recognizer);

@@ -77,7 +77,8 @@ ViewerLayout parse_layout(const std::string& text, const std::string& source) {
   } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond double
     bad(source, "", fmt::format("not JSON: {}", e.what()));
   }
-  const auto text_field = [&](const json& object, const char* key, const std::string& where, const std::string& fallback) {
+  const auto text_field = [&](const json& object, const char* key, const std::string& where,
+                              const std::string& fallback) {
     if (!object.contains(key)) return fallback;
     if (!object[key].is_string()) bad(source, where, fmt::format("\"{}\" is not a string", key));
     return object[key].get<std::string>();
@@ -85,7 +86,8 @@ ViewerLayout parse_layout(const std::string& text, const std::string& source) {
   if (!j.is_object()) bad(source, "", "not a JSON object");
   ViewerLayout layout;
   layout.title = text_field(j, "title", "", "");
-  if (!j.contains("rows") || !j["rows"].is_array() || j["rows"].empty()) bad(source, "", "\"rows\" is not a non-empty array");
+  if (!j.contains("rows") || !j["rows"].is_array() || j["rows"].empty())
+    bad(source, "", "\"rows\" is not a non-empty array");
   for (std::size_t r = 0; r < j["rows"].size(); ++r) {
     const json& row = j["rows"][r];
     const std::string where = fmt::format("rows[{}]", r);
@@ -100,7 +102,8 @@ ViewerLayout parse_layout(const std::string& text, const std::string& source) {
       if (!clip.is_object()) bad(source, at, "not an object");
       ViewerClip v;
       v.file = text_field(clip, "file", at, "");
-      if (!is_file_name(v.file)) bad(source, at, fmt::format("\"file\" \"{}\" is not a file name in the folder", v.file));
+      if (!is_file_name(v.file))
+        bad(source, at, fmt::format("\"file\" \"{}\" is not a file name in the folder", v.file));
       v.label = text_field(clip, "label", at, stem(v.file));
       if (clip.contains("boundary")) {
         if (!clip["boundary"].is_number_integer() || clip["boundary"].get<long>() < 0)
@@ -114,7 +117,9 @@ ViewerLayout parse_layout(const std::string& text, const std::string& source) {
   return layout;
 }
 
-void write_layout(const std::string& path, const ViewerLayout& layout) { io::write_file_atomically(path, layout_json(layout)); }
+void write_layout(const std::string& path, const ViewerLayout& layout) {
+  io::write_file_atomically(path, layout_json(layout));
+}
 
 ViewerLayout read_layout(const std::string& path) { return parse_layout(io::read_file(path), path); }
 

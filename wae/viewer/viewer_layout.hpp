@@ -21,7 +21,7 @@
 namespace wae {
 
 struct ViewerClip {
-  std::string file;   // a BVH file's name in the page's folder (no folder part)
+  std::string file;  // a BVH file's name in the page's folder (no folder part)
   std::string label;
   long boundary = -1;  // the first predicted frame, −1 for none
 };

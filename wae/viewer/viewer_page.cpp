@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -28,7 +28,8 @@ std::string fill(std::string_view page, const std::vector<std::pair<std::string,
   std::size_t from = 0;
   for (const auto& [marker, with] : fills) {
     const auto at = page.find(marker, from);
-    if (at == std::string_view::npos) throw std::logic_error("viewer.html has no " + marker + " after the markers before it");
+    if (at == std::string_view::npos)
+      throw std::logic_error("viewer.html has no " + marker + " after the markers before it");
     out.append(page.substr(from, at - from)).append(with);
     from = at + marker.size();
   }
@@ -59,8 +60,10 @@ std::string viewer_page(const ViewerLayout& layout, const std::vector<std::strin
   std::size_t clips = 0;
   for (const ViewerRow& row : layout.rows) clips += row.clips.size();
   if (clips != bvh_texts.size())
-    throw std::invalid_argument(fmt::format("viewer_page: {} clips in the layout, {} BVH texts", clips, bvh_texts.size()));
-  std::string data = fmt::format("<script type=\"application/json\" id=\"layout\">{}</script>\n", page_layout_json(layout));
+    throw std::invalid_argument(
+        fmt::format("viewer_page: {} clips in the layout, {} BVH texts", clips, bvh_texts.size()));
+  std::string data =
+      fmt::format("<script type=\"application/json\" id=\"layout\">{}</script>\n", page_layout_json(layout));
   for (std::size_t k = 0; k < bvh_texts.size(); ++k) {
     if (bvh_texts[k].find('<') != std::string::npos)
       throw std::invalid_argument(fmt::format("viewer_page: BVH text {} holds '<'", k));
@@ -68,7 +71,8 @@ std::string viewer_page(const ViewerLayout& layout, const std::vector<std::strin
   }
   const std::string scripts = script(page_assets::three_js) + script(page_assets::bvh_loader_js) +
                               script(page_assets::orbit_controls_js) + script(page_assets::viewer_js);
-  return fill(page_assets::viewer_html, {{"@CSS@", std::string(page_assets::viewer_css)}, {"@DATA@", data}, {"@SCRIPTS@", scripts}});
+  return fill(page_assets::viewer_html,
+              {{"@CSS@", std::string(page_assets::viewer_css)}, {"@DATA@", data}, {"@SCRIPTS@", scripts}});
 }
 
 std::string write_viewer(const std::string& folder, const ViewerLayout& layout) {
@@ -80,20 +84,26 @@ std::string write_viewer(const std::string& folder, const ViewerLayout& layout) 
       const std::string path = (fs::path(folder) / c.file).string();
       std::string text = io::read_file(path);
       const Bvh bvh = parse_bvh(text, path);
-      const long roots = std::count_if(bvh.nodes.begin(), bvh.nodes.end(), [](const BvhNode& n) { return n.parent < 0; });
+      const long roots =
+          std::count_if(bvh.nodes.begin(), bvh.nodes.end(), [](const BvhNode& n) { return n.parent < 0; });
       if (roots != 1)
         throw std::runtime_error(fmt::format("{}: {} roots; the viewer (three.js's BVHLoader) reads one", path, roots));
       const std::vector<BvhChannel>& ch = bvh.nodes.front().channels;
       for (BvhChannel p : {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition})
         if (std::find(ch.begin(), ch.end(), p) == ch.end())
-          throw std::runtime_error(fmt::format("{}: the root has no Xposition, Yposition and Zposition channels, "
-                                               "which the viewer places the figure by", path));
+          throw std::runtime_error(
+              fmt::format("{}: the root has no Xposition, Yposition and Zposition channels, "
+                          "which the viewer places the figure by",
+                          path));
       if (first.empty()) first = path, frame_time = bvh.frame_time;
       if (std::abs(bvh.frame_time - frame_time) > 1e-9 * frame_time)
-        throw std::runtime_error(fmt::format("{}: Frame Time {} s, where {} has {} s; the viewer's one timeline plays "
-                                             "clips of one frame rate", path, bvh.frame_time, first, frame_time));
+        throw std::runtime_error(
+            fmt::format("{}: Frame Time {} s, where {} has {} s; the viewer's one timeline plays "
+                        "clips of one frame rate",
+                        path, bvh.frame_time, first, frame_time));
       if (c.boundary >= bvh.motion.rows())
-        throw std::runtime_error(fmt::format("{}: boundary {} is past its {} frames", path, c.boundary, bvh.motion.rows()));
+        throw std::runtime_error(
+            fmt::format("{}: boundary {} is past its {} frames", path, c.boundary, bvh.motion.rows()));
       if (text.find('<') != std::string::npos) throw std::runtime_error(path + ": holds '<', which no BVH does");
       texts.push_back(std::move(text));
     }

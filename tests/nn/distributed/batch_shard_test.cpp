@@ -45,7 +45,8 @@ TEST(BatchShard, RefusesMoreRanksThanClipsAndRowsNotWholeFrames) {
     nn::BatchShard::of(2, 0, 3);
     FAIL() << "a 2-clip batch was split over 3 ranks";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("a batch of 2 clips cannot be split over 3 processes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a batch of 2 clips cannot be split over 3 processes"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(nn::BatchShard::of(4, 2, 2), std::invalid_argument);
   EXPECT_THROW(nn::BatchShard::of(5, 0, 2).rows_of(ad::Tensor<float>(7, 1)), std::invalid_argument);

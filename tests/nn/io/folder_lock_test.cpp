@@ -32,8 +32,9 @@ TEST_F(FolderLockTest, AFolderThatCannotBeWrittenIsNamed) {
 }
 
 TEST_F(FolderLockTest, AbandonedTemporaryFilesAreRemovedAndNothingElse) {
-  for (const char* name : {"last.safetensors.Ab12Cd.tmp", "previous.safetensors.linked.tmp", "last.safetensors",
-                           "notes.tmp", "last.safetensors.Ab12C.tmp", "other.csv.Ab12Cd.tmp", "xlast.safetensors.Ab12Cd.tmp"})
+  for (const char* name :
+       {"last.safetensors.Ab12Cd.tmp", "previous.safetensors.linked.tmp", "last.safetensors", "notes.tmp",
+        "last.safetensors.Ab12C.tmp", "other.csv.Ab12Cd.tmp", "xlast.safetensors.Ab12Cd.tmp"})
     write(name, "bytes");
   std::filesystem::create_directory(path("last.safetensors.Zz12Cd.tmp"));
   std::vector<std::string> removed =

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "tests/expect_error.hpp"
-#include "tests/temp_folder.hpp"
 #include "tests/gzip_bytes.hpp"
+#include "tests/temp_folder.hpp"
 
 namespace {
 

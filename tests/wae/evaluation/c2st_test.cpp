@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "wae/evaluation/c2st.hpp"
 #include "tests/expect_error.hpp"
+#include "wae/evaluation/c2st.hpp"
 
 namespace {
 
@@ -53,7 +53,8 @@ TEST(C2st, IsCertainOnTwoWellSeparatedDistributions) {
 TEST(C2st, RefusesSetsItCannotCompare) {
   std::mt19937_64 rng(1);
   const Eigen::MatrixXd a = gaussian(20, 3, 0, rng);
-  expect_error([&] { wae::classifier_two_sample_test(a, gaussian(20, 4, 0, rng)); }, "the first set has 3 features, the second 4");
+  expect_error([&] { wae::classifier_two_sample_test(a, gaussian(20, 4, 0, rng)); },
+               "the first set has 3 features, the second 4");
   expect_error([&] { wae::classifier_two_sample_test(a, gaussian(4, 3, 0, rng)); }, "5 folds");
   Eigen::MatrixXd nan = a;
   nan(3, 1) = std::nan("");

@@ -82,8 +82,8 @@ TEST(Completion, HiddenJointsAndGapsAndTheirBaselines) {
   EXPECT_EQ(wae::baseline_fill(gap, x), chord);
   const wae::Hidden joint{wae::Frames::Ones(5, 3)};
   EXPECT_EQ(wae::baseline_fill(joint, x), wae::Frames::Zero(5, 3));  // the mean pose, 0
-  EXPECT_THROW(wae::hide_gap(5, 3, 0, 2), std::invalid_argument);  // no frame seen before it
-  EXPECT_THROW(wae::hide_gap(5, 3, 2, 3), std::invalid_argument);  // none after
+  EXPECT_THROW(wae::hide_gap(5, 3, 0, 2), std::invalid_argument);    // no frame seen before it
+  EXPECT_THROW(wae::hide_gap(5, 3, 2, 3), std::invalid_argument);    // none after
   std::vector<std::string> everything;
   for (const auto& j : wae::h36m_skeleton()) everything.push_back(j.name);
   everything.push_back("legs");

@@ -13,7 +13,7 @@ namespace {
 TEST(MotionMetrics, JointDistanceIsTheMeanPerJointEuclideanDistance) {
   wae::Frames a = wae::Frames::Zero(2, 6), b = wae::Frames::Zero(2, 6);
   b.row(0).segment(0, 3) << 3, 4, 0;  // frame 0, joint 0: distance 5
-  b(1, 5) = 2;                         // frame 1, joint 1: distance 2
+  b(1, 5) = 2;                        // frame 1, joint 1: distance 2
   EXPECT_DOUBLE_EQ(wae::joint_distance(a, b), (5.0 + 2.0) / 4.0);
   EXPECT_THROW(wae::joint_distance(a, wae::Frames::Zero(2, 5)), std::invalid_argument);
 }

@@ -46,7 +46,8 @@ TEST(NearestClip, FindsAClipPlantedInTheTrainingData) {
       for (Eigen::Index s = 0; s + 10 <= train[i].frames.rows(); ++s)
         brute = std::min(brute, wae::joint_distance(queries[1], train[i].frames.middleRows(s, 10)));
     const wae::NearestClip& b = best[1];
-    EXPECT_DOUBLE_EQ(b.error, wae::joint_distance(queries[1], train[size_t(b.sequence)].frames.middleRows(b.start, 10)));
+    EXPECT_DOUBLE_EQ(b.error,
+                     wae::joint_distance(queries[1], train[size_t(b.sequence)].frames.middleRows(b.start, 10)));
     if (stride == 1) {
       EXPECT_DOUBLE_EQ(b.error, brute);
     }

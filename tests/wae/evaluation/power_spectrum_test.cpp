@@ -13,7 +13,8 @@ namespace {
 // T = 8 frames of one dim: a·cos(2π t/8) + b·cos(2π 2t/8), plus an offset that the spectrum ignores.
 wae::Frames waves(double a, double b) {
   wae::Frames clip(8, 1);
-  for (int t = 0; t < 8; ++t) clip(t, 0) = 3 + a * std::cos(2 * wae::kPi * t / 8) + b * std::cos(2 * wae::kPi * 2 * t / 8);
+  for (int t = 0; t < 8; ++t)
+    clip(t, 0) = 3 + a * std::cos(2 * wae::kPi * t / 8) + b * std::cos(2 * wae::kPi * 2 * t / 8);
   return clip;
 }
 

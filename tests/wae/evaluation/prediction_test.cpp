@@ -15,9 +15,9 @@ namespace {
 
 TEST(Prediction, AnchoredReadingIsTheLastSeenFramePlusScaledMotion) {
   wae::Frames y(4, 2), last(1, 2);
-  y << 1, 2,   //
-      3, 5,    // y_{K−1}, K = 2
-      4, 9,    //
+  y << 1, 2,  //
+      3, 5,   // y_{K−1}, K = 2
+      4, 9,   //
       7, 1;
   last << 10, 20;
   wae::Frames expected(2, 2);

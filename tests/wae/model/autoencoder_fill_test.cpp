@@ -40,7 +40,8 @@ TEST(AutoencoderFill, EachRoundDecodesTheLastAndKeepsTheSeenPart) {
   const wae::TrainedModel m = tiny_trained(T);
   std::mt19937_64 rng(22);
   const std::vector<wae::Frames> given = random_clips(3, T, rng), seen = masks(T);
-  const std::vector<wae::Frames> two = wae::autoencoder_fill(m, given, seen, 2), three = wae::autoencoder_fill(m, given, seen, 3);
+  const std::vector<wae::Frames> two = wae::autoencoder_fill(m, given, seen, 2),
+                                 three = wae::autoencoder_fill(m, given, seen, 3);
   const std::vector<wae::Frames> decoded = m.decode_normalized(m.encode(two));
   for (size_t n = 0; n < given.size(); ++n)
     for (Eigen::Index t = 0; t < T; ++t)
@@ -80,7 +81,8 @@ TEST(AutoencoderFill, BadShapesAndRoundsAreRefused) {
   EXPECT_NE(message(given, {masks(T)[0]}, 1).find("1 masks for 3 clips"), std::string::npos);
   std::vector<wae::Frames> short_clip = given;
   short_clip[1] = given[1].topRows(5);
-  EXPECT_NE(message(short_clip, masks(T), 1).find("clip 1 is [5, 6]"), std::string::npos) << message(short_clip, masks(T), 1);
+  EXPECT_NE(message(short_clip, masks(T), 1).find("clip 1 is [5, 6]"), std::string::npos)
+      << message(short_clip, masks(T), 1);
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ TEST(CodeDensity, ATemperatureScalesTheDrawsAboutTheirMean) {
   std::mt19937_64 c(8), e(8);
   const Eigen::MatrixXd full = d.sample(50, c).cast<double>(), half = d.sample(50, e, 0.5).cast<double>();
   EXPECT_LT(((half.rowwise() - d.mean) - 0.5 * (full.rowwise() - d.mean)).cwiseAbs().maxCoeff(), 1e-5);
-  for (double bad : {0.0, -1.0, std::nan(""), double(INFINITY)}) EXPECT_THROW(wae::prior_samples(2, 3, a, bad), std::invalid_argument);
+  for (double bad : {0.0, -1.0, std::nan(""), double(INFINITY)})
+    EXPECT_THROW(wae::prior_samples(2, 3, a, bad), std::invalid_argument);
 }
 
 TEST(CodeDensity, AConstantDimStillFits) {

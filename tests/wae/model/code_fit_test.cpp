@@ -132,7 +132,8 @@ TEST(CodeFit, AdamOnTheCodeMatchesTheSeenFrames) {
     const wae::Frames y = m.decode_normalized(after.z.row(n))[0];
     double sum = 0;
     for (long t = 0; t < 6; ++t)
-      for (long g = 0; g < 2; ++g) sum += (y.row(t).segment(3 * g, 3) - clips[size_t(n)].row(t).segment(3 * g, 3)).norm();
+      for (long g = 0; g < 2; ++g)
+        sum += (y.row(t).segment(3 * g, 3) - clips[size_t(n)].row(t).segment(3 * g, 3)).norm();
     EXPECT_NEAR(after.loss[size_t(n)], sum / 12.0, 1e-5) << "clip " << n;
   }
 }
@@ -164,7 +165,8 @@ TEST(CodeFit, TheBestStartOfEachClipWins) {
   for (long n = 0; n < N; ++n) {  // the seen-frame error leaves the prior term out
     const long b = n * S + with_prior.start[size_t(n)];
     EXPECT_NEAR(with_prior.seen_error[size_t(n)], fit.start_losses[size_t(b)], 1e-9);
-    EXPECT_NEAR(with_prior.loss[size_t(n)] - with_prior.seen_error[size_t(n)], 0.25 * starts.row(b).cast<double>().squaredNorm(), 1e-6);
+    EXPECT_NEAR(with_prior.loss[size_t(n)] - with_prior.seen_error[size_t(n)],
+                0.25 * starts.row(b).cast<double>().squaredNorm(), 1e-6);
   }
 }
 

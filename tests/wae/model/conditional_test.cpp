@@ -172,7 +172,8 @@ TEST_F(Conditional, ATrainedModelTakesEachClipsLabel) {
   const ad::Tensor<float> z = m.encode(clips, walking);
   EXPECT_EQ(z.cols(), 3);
   EXPECT_GT((z - m.encode(clips, greeting)).cwiseAbs().maxCoeff(), 1e-5);
-  const std::vector<wae::Frames> as_walking = m.decode_normalized(z, walking), as_greeting = m.decode_normalized(z, greeting);
+  const std::vector<wae::Frames> as_walking = m.decode_normalized(z, walking),
+                                 as_greeting = m.decode_normalized(z, greeting);
   EXPECT_GT((as_walking[0] - as_greeting[0]).cwiseAbs().maxCoeff(), 1e-5);
   for (const auto& call : std::vector<std::function<void()>>{[&] { m.encode(clips); }, [&] { m.decode(z); },
                                                              [&] { m.decode(z, m.labels({"walking"})); }}) {
@@ -180,7 +181,8 @@ TEST_F(Conditional, ATrainedModelTakesEachClipsLabel) {
       call();
       ADD_FAILURE() << "ran without a label a clip";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("conditioned on the action (walking, greeting)"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("conditioned on the action (walking, greeting)"), std::string::npos)
+          << e.what();
     }
   }
   EXPECT_THROW(m.labels({"sittingdown"}), std::invalid_argument);
@@ -189,7 +191,8 @@ TEST_F(Conditional, ATrainedModelTakesEachClipsLabel) {
   const std::vector<wae::Frames> seen(2, wae::Frames::Ones(10, m.config.dims));
   wae::CodeFitOptions o;
   o.iterations = 3;
-  const wae::CodeFit fit = wae::fit_codes(m, clips, seen, wae::encoder_and_prior_starts(m, clips, 2, rng, walking), o, walking);
+  const wae::CodeFit fit =
+      wae::fit_codes(m, clips, seen, wae::encoder_and_prior_starts(m, clips, 2, rng, walking), o, walking);
   EXPECT_EQ(fit.z.rows(), 2);
   EXPECT_THROW(wae::fit_codes(m, clips, seen, fit.z, o), std::invalid_argument);
 }

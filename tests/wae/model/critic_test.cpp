@@ -124,7 +124,8 @@ TEST(Critic, WholeLossWithBothDecodersAndTheCriticAgreesWithJets) {
     for (auto& [name, p] : model.parameters()) p->place_as(x[k++]);
     for (auto& [name, p] : critic.parameters()) p->place_as(x[k++]);
     std::mt19937_64 masks(17);
-    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks), {}, {nullptr, &critic, {}, {}}).total;
+    return wae::wae_loss(model, x[0], x[1], x[2], B, wae::ForwardMode::train(masks), {}, {nullptr, &critic, {}, {}})
+        .total;
   };
   ad::GradcheckOptions options;
   options.rounds = 1;
@@ -149,7 +150,8 @@ TEST(Critic, TheSamplesTermJudgesThePriorDrawsDecodings) {
                                    {nullptr, &critic, {}, {}});
   config.adversarial_samples = true;
   model.config = config;
-  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {}, {nullptr, &critic, {}, {}});
+  const auto l = wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(prior), B, {}, {},
+                               {nullptr, &critic, {}, {}});
   const ad::Var<double> decoded = model.decode(tape.constant(prior), T);
   ASSERT_TRUE(l.sampled.is_live());
   EXPECT_EQ(l.sampled.value(), decoded.value());
@@ -169,7 +171,8 @@ TEST(DualDecoder, TheSecondDecoderIsTheOtherFormAndJoinsTheLoss) {
   wae::SequentialWAE<double> model(dual, rng);
   wae::SequentialWAE<double> plain(tiny(T, false), rng);
   plain.encoder = model.encoder, plain.to_latent = model.to_latent;
-  plain.from_latent = model.second->from_latent, plain.decoder = model.second->decoder, plain.readout = model.second->readout;
+  plain.from_latent = model.second->from_latent, plain.decoder = model.second->decoder,
+  plain.readout = model.second->readout;
   bool named = false;
   for (const auto& [name, p] : model.parameters()) named = named || name == "second.decoder.weight_ih";
   EXPECT_TRUE(named);

@@ -12,8 +12,8 @@
 
 #include "autodiff/gradcheck.hpp"
 #include "tests/expect_error.hpp"
-#include "wae/motion/rotation.hpp"
 #include "wae/motion/pi.hpp"
+#include "wae/motion/rotation.hpp"
 
 namespace {
 

@@ -59,7 +59,8 @@ TEST(Mmd, SmallForPriorSamplesLargeForShiftedCodes) {
   const int n = 64, Z = 8;
   ad::Tape<double> tape;
   const double same = wae::mmd(tape.constant(gaussian(n, Z, rng)), tape.constant(gaussian(n, Z, rng))).value()(0, 0);
-  const double shifted = wae::mmd(tape.constant(gaussian(n, Z, rng, 1.0)), tape.constant(gaussian(n, Z, rng))).value()(0, 0);
+  const double shifted =
+      wae::mmd(tape.constant(gaussian(n, Z, rng, 1.0)), tape.constant(gaussian(n, Z, rng))).value()(0, 0);
   EXPECT_LT(std::abs(same), 0.05);
   EXPECT_GT(shifted, 10 * std::abs(same));
 }

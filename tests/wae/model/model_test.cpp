@@ -13,8 +13,8 @@
 
 #include "autodiff/gradcheck.hpp"
 #include "nn/thread_parts.hpp"
-#include "wae/model/model.hpp"
 #include "tests/eigen_threads.hpp"
+#include "wae/model/model.hpp"
 
 namespace {
 
@@ -39,10 +39,9 @@ TEST(Model, ParametersCarryPyTorchStyleNames) {
   std::vector<std::string> names;
   for (auto& [name, p] : model.parameters()) names.push_back(name);
   const std::vector<std::string> expected = {
-      "encoder.weight_ih_l0", "encoder.weight_hh_l0", "encoder.bias_ih_l0", "encoder.bias_hh_l0",
-      "to_latent.weight",     "to_latent.bias",       "from_latent.weight", "from_latent.bias",
-      "decoder.weight_ih",    "decoder.weight_hh",    "decoder.bias_ih",    "decoder.bias_hh",
-      "readout.weight",       "readout.bias"};
+      "encoder.weight_ih_l0", "encoder.weight_hh_l0", "encoder.bias_ih_l0", "encoder.bias_hh_l0", "to_latent.weight",
+      "to_latent.bias",       "from_latent.weight",   "from_latent.bias",   "decoder.weight_ih",  "decoder.weight_hh",
+      "decoder.bias_ih",      "decoder.bias_hh",      "readout.weight",     "readout.bias"};
   EXPECT_EQ(names, expected);
   // GRU: 3H(D + H) + 6H twice; Linears: H·Z + Z, Z·H + H, H·D + D
   EXPECT_EQ(model.parameter_count(), 2 * (15 * (6 + 5) + 30) + (5 * 3 + 3) + (3 * 5 + 5) + (5 * 6 + 6));
@@ -95,15 +94,15 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
-  for (const auto& [key, value, message] :
-       std::vector<std::tuple<const char*, nlohmann::json, const char*>>{{"hidden", 1e300, "'hidden' has the wrong type"},
-                                                                        {"hidden", 5.5, "'hidden' has the wrong type"},
-                                                                        {"frames", 1L << 21, "'frames' = 2097152 is out of range"},
-                                                                        {"latent", 0, "'latent' = 0 is out of range"},
-                                                                        {"dropout", 1.0, "'dropout' = 1.000000 is out of range"},
-                                                                        {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"},
-                                                                        {"accel_match_weight", -2, "'accel_match_weight' = -2.000000 is out of range"},
-                                                                        {"actions", -1, "'actions' = -1 is out of range"}}) {
+  for (const auto& [key, value, message] : std::vector<std::tuple<const char*, nlohmann::json, const char*>>{
+           {"hidden", 1e300, "'hidden' has the wrong type"},
+           {"hidden", 5.5, "'hidden' has the wrong type"},
+           {"frames", 1L << 21, "'frames' = 2097152 is out of range"},
+           {"latent", 0, "'latent' = 0 is out of range"},
+           {"dropout", 1.0, "'dropout' = 1.000000 is out of range"},
+           {"mmd_weight", -1, "'mmd_weight' = -1.000000 is out of range"},
+           {"accel_match_weight", -2, "'accel_match_weight' = -2.000000 is out of range"},
+           {"actions", -1, "'actions' = -1 is out of range"}}) {
     nlohmann::json j = wae::to_json(c);
     j[key] = value;
     try {
@@ -229,7 +228,8 @@ TEST(Model, ConditionalMmdIsTheMmdWithinEachAction) {
     labels(0, 0) = labels(1, 1) = labels(2, 0) = labels(3, 1) = 1;  // pairs (0, 2) and (1, 3)
     const auto k = [&](const M& a, ad::Index i, const M& b, ad::Index j) {
       double sum = 0;
-      for (double scale : wae::mmd_scales()) sum += 2 * Z * scale / (2 * Z * scale + (a.row(i) - b.row(j)).squaredNorm());
+      for (double scale : wae::mmd_scales())
+        sum += 2 * Z * scale / (2 * Z * scale + (a.row(i) - b.row(j)).squaredNorm());
       return sum;
     };
     double expected = 0;  // the ordered pairs (0, 2), (2, 0), (1, 3), (3, 1)
@@ -245,7 +245,8 @@ TEST(Model, ConditionalMmdIsTheMmdWithinEachAction) {
   for (ad::Index b = 0; b < B; ++b) labels(b, b % 2) = 1;
   const M prior = gaussian(B, Z, rng), alike = gaussian(B, Z, rng);
   M apart = alike;
-  for (ad::Index b = 0; b < B; ++b) apart(b, 0) = (b % 2 ? 1.0 : -1.0) * (1 + std::abs(alike(b, 0)));  // the sign is the action
+  for (ad::Index b = 0; b < B; ++b)
+    apart(b, 0) = (b % 2 ? 1.0 : -1.0) * (1 + std::abs(alike(b, 0)));  // the sign is the action
   ad::Tape<double> tape;
   const auto plain = [&](const M& z) { return wae::mmd(tape.constant(z), tape.constant(prior)).value()(0, 0); };
   const auto within = [&](const M& z) {
@@ -306,10 +307,10 @@ TEST(Model, ConditionChangesCodesAndDecodingsAndIsRequired) {
   const ad::Tensor<float> ya = model.decode(model.decoder_input(z, a), 5).value();
   const ad::Tensor<float> yb = model.decode(model.decoder_input(z, b), 5).value();
   EXPECT_GT((ya - yb).cwiseAbs().maxCoeff(), 1e-4);
-  for (const auto& call : std::vector<std::function<void()>>{[&] { model.encode(X, 2); },
-                                                             [&] { model.decoder_input(z); },
-                                                             [&] { model.encode(X, 2, {}, tape.constant(ad::Tensor<float>::Zero(2, 2))); },
-                                                             [&] { model.decode(z, 5); }}) {
+  for (const auto& call :
+       std::vector<std::function<void()>>{[&] { model.encode(X, 2); }, [&] { model.decoder_input(z); },
+                                          [&] { model.encode(X, 2, {}, tape.constant(ad::Tensor<float>::Zero(2, 2))); },
+                                          [&] { model.decode(z, 5); }}) {
     try {
       call();
       ADD_FAILURE() << "ran without its labels";
@@ -375,8 +376,10 @@ TEST(Model, ScheduledSamplingFeedsTheTargetWithProbabilityEpsilon) {
     ad::Var<double> input = tape.constant(ad::Tensor<double>::Zero(B, 6));
     for (ad::Index t = 0; t < T; ++t) {
       h = model.decoder.forward(input, h);
-      const ad::Tensor<double> y = model.readout.forward(h).value() + (residual ? input.value() : ad::Tensor<double>::Zero(B, 6));
-      EXPECT_LT((forced.middleRows(t * B, B) - y).cwiseAbs().maxCoeff(), 1e-12) << "frame " << t << " residual " << residual;
+      const ad::Tensor<double> y =
+          model.readout.forward(h).value() + (residual ? input.value() : ad::Tensor<double>::Zero(B, 6));
+      EXPECT_LT((forced.middleRows(t * B, B) - y).cwiseAbs().maxCoeff(), 1e-12)
+          << "frame " << t << " residual " << residual;
       input = tape.constant(ad::Tensor<double>(target.middleRows(t * B, B)));
     }
     EXPECT_GT((forced - own).cwiseAbs().maxCoeff(), 1e-3);
@@ -443,8 +446,8 @@ TEST(Model, AccelMatchLossTellsAWiggleFromSteadyMotion) {
   EXPECT_DOUBLE_EQ(wae::accel_match_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
   // A clip moving with constant acceleration, x_t = t², against one at rest: Δ²x = 2 each frame.
   for (int t = 0; t < 4; ++t) X(2 * t, 0) = t * t;
-  EXPECT_DOUBLE_EQ(wae::accel_match_loss(tape.constant(ad::Tensor<double>::Zero(8, 3)), tape.constant(X), 2)
-                       .value()(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(
+      wae::accel_match_loss(tape.constant(ad::Tensor<double>::Zero(8, 3)), tape.constant(X), 2).value()(0, 0), 1.0);
 }
 
 // A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
@@ -506,7 +509,8 @@ TEST(Model, DropoutActsOnlyInTrainingAndAlikeOnBothPaths) {
     ad::Tape<float> tape;
     model.place_on(tape);
     const wae::ForwardMode mode = training ? wae::ForwardMode::train(masks) : wae::ForwardMode::evaluation();
-    return wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B, mode).total.value()(0, 0);
+    return wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B, mode)
+        .total.value()(0, 0);
   };
   const float plain = loss(0, true, false);
   EXPECT_EQ(loss(0, true, true), plain);

@@ -41,16 +41,17 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   const ForwardMode mode = ForwardMode::train(masks, teacher, shard);
   const ad::Index clips = shard.whole() ? prior.rows() : shard.count;
   wae::GatherCodes<double> gather;
-  if (!shard.whole()) gather = [&](const M& mine) {
-    M all = codes;
-    all.middleRows(shard.begin, shard.count) = mine;  // a rank's own rows are what it computed
-    return all;
-  };
-  const wae::Losses<double> l = wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)),
-                                              tape.constant(prior), clips, mode, gather,
-                                              {nullptr, critic,
-                                               labels.cols() > 0 ? tape.constant(shard.rows_of(labels)) : ad::Var<double>{},
-                                               labels.cols() > 0 ? tape.constant(labels) : ad::Var<double>{}});
+  if (!shard.whole())
+    gather = [&](const M& mine) {
+      M all = codes;
+      all.middleRows(shard.begin, shard.count) = mine;  // a rank's own rows are what it computed
+      return all;
+    };
+  const wae::Losses<double> l =
+      wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)), tape.constant(prior),
+                    clips, mode, gather,
+                    {nullptr, critic, labels.cols() > 0 ? tape.constant(shard.rows_of(labels)) : ad::Var<double>{},
+                     labels.cols() > 0 ? tape.constant(labels) : ad::Var<double>{}});
   tape.backward(l.total);
   model.zero_grad();
   model.take_grads();
@@ -77,7 +78,8 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   wae::SequentialWAE<double> model(c, rng);
   wae::Critic<double> critic_weights(kDims, rng);
   wae::Critic<double>* critic = with_critic ? &critic_weights : nullptr;
-  const M X = gaussian(kFrames * B, kDims, rng), target = gaussian(kFrames * B, kDims, rng), prior = gaussian(B, 3, rng);
+  const M X = gaussian(kFrames * B, kDims, rng), target = gaussian(kFrames * B, kDims, rng),
+          prior = gaussian(B, 3, rng);
 
   M labels = M::Zero(B, c.actions);  // each rank's clips carry their labels
   for (ad::Index b = 0; b < B && conditional; ++b) labels(b, b % 3 == 0 ? 1 : 0) = 1;
@@ -101,8 +103,10 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
     sum.reconstruction += part.reconstruction;
     sum.velocity += part.velocity;
     EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
-    if (sum.grads.empty()) sum.grads = part.grads;
-    else for (std::size_t k = 0; k < part.grads.size(); ++k) sum.grads[k] += part.grads[k];
+    if (sum.grads.empty())
+      sum.grads = part.grads;
+    else
+      for (std::size_t k = 0; k < part.grads.size(); ++k) sum.grads[k] += part.grads[k];
   }
   EXPECT_NEAR(sum.reconstruction, whole.reconstruction, 1e-12);
   EXPECT_NEAR(sum.velocity, whole.velocity, 1e-12);
@@ -116,16 +120,13 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
 
 // 2 ranks of 3 and 2 clips, 3 of 2, 2 and 1, 5 of one; teacher forcing on the composed decoder;
 // both decoders and the critic on reconstructions and samples; conditioned on the clips' actions.
-INSTANTIATE_TEST_SUITE_P(Ranks, ShardedLoss,
-                         ::testing::Values(std::make_tuple(2, 0.0, true, false, false),
-                                           std::make_tuple(3, 0.0, true, false, false),
-                                           std::make_tuple(5, 0.0, false, false, false),
-                                           std::make_tuple(2, 0.5, false, false, false),
-                                           std::make_tuple(3, 0.5, false, false, false),
-                                           std::make_tuple(2, 0.0, true, true, false),
-                                           std::make_tuple(3, 0.5, false, true, false),
-                                           std::make_tuple(2, 0.0, true, true, true),
-                                           std::make_tuple(3, 0.5, false, false, true)));
+INSTANTIATE_TEST_SUITE_P(
+    Ranks, ShardedLoss,
+    ::testing::Values(std::make_tuple(2, 0.0, true, false, false), std::make_tuple(3, 0.0, true, false, false),
+                      std::make_tuple(5, 0.0, false, false, false), std::make_tuple(2, 0.5, false, false, false),
+                      std::make_tuple(3, 0.5, false, false, false), std::make_tuple(2, 0.0, true, true, false),
+                      std::make_tuple(3, 0.5, false, true, false), std::make_tuple(2, 0.0, true, true, true),
+                      std::make_tuple(3, 0.5, false, false, true)));
 
 TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
   // Dropout on X: rank r's mask is the rows of its clips of the mask one process draws.

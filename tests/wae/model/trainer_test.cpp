@@ -131,7 +131,10 @@ TEST_F(TrainerOptions, AnOptionACheckpointPredatesIsItsDefault) {
     other.resume(path);
     ADD_FAILURE() << "resumed with another --scheduled-sampling";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("TrainOptions::scheduled_sampling = 0 (this run: TrainOptions::scheduled_sampling = 5)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(
+                  "TrainOptions::scheduled_sampling = 0 (this run: TrainOptions::scheduled_sampling = 5)"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -218,7 +221,8 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   EXPECT_NE(message(config(), o).find("TrainOptions::warmup = -3"), std::string::npos);
   wae::ModelConfig c = config();
   c.accel_match_weight = -1;
-  EXPECT_NE(message(c, options()).find("ModelConfig::accel_match_weight = -1: must be finite and ≥ 0"), std::string::npos);
+  EXPECT_NE(message(c, options()).find("ModelConfig::accel_match_weight = -1: must be finite and ≥ 0"),
+            std::string::npos);
   c = config();
   c.mmd_weight = INFINITY;
   EXPECT_NE(message(c, options()).find("ModelConfig::mmd_weight = inf: must be finite"), std::string::npos);

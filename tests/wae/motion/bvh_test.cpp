@@ -14,10 +14,10 @@
 #include <set>
 #include <sstream>
 
-#include "wae/motion/h36m.hpp"
-#include "wae/motion/rotation.hpp"
 #include "tests/temporary_files.hpp"
+#include "wae/motion/h36m.hpp"
 #include "wae/motion/pi.hpp"
+#include "wae/motion/rotation.hpp"
 
 namespace {
 

@@ -133,8 +133,8 @@ TEST(ClipSampler, PlaysAClipAtAnotherSpeed) {
   };
   expect_times(s.frames_at_speed({0, 2}, 1.5), {2, 3.5, 5, 6.5});
   expect_times(s.frames_at_speed({0, 2}, 0.8), {2, 2.8, 3.6, 4.4});
-  expect_times(s.frames_at_speed({0, 15}, 2.0), {13, 15, 17, 19});              // would pass the end: earlier
-  expect_times(s.frames_at_speed({0, 0}, 10.0), {0, 19.0 / 3, 38.0 / 3, 19});   // the fastest that fits
+  expect_times(s.frames_at_speed({0, 15}, 2.0), {13, 15, 17, 19});             // would pass the end: earlier
+  expect_times(s.frames_at_speed({0, 0}, 10.0), {0, 19.0 / 3, 38.0 / 3, 19});  // the fastest that fits
   expect_error([&] { s.frames_at_speed({0, 0}, 0.0); }, "speed 0");
   // fill plays each clip at its own speed.
   ad::Tensor<float> x(4 * 2, 3), y(4 * 2, 3);

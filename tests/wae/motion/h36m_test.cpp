@@ -134,7 +134,8 @@ TEST_F(H36mFolder, FolderErrors) {
   const std::string root = root_.string();
   expect_error([&] { wae::load_h36m(root, {1}, {"jogging"}); }, {"unknown H3.6M action 'jogging'", "walkingdog"});
   expect_error([&] { wae::load_h36m(root, {5}, {"walking"}); }, {"no folder S5", "S1"});
-  expect_error([&] { wae::load_h36m(root, {1}, {"waiting"}); }, {"no file waiting_<n>.txt or .txt.gz", "eating, walking"});
+  expect_error([&] { wae::load_h36m(root, {1}, {"waiting"}); },
+               {"no file waiting_<n>.txt or .txt.gz", "eating, walking"});
   expect_error([&] { wae::load_h36m(root, {1, 1}, {"walking"}); }, {"S1 is listed twice"});
   expect_error([&] { wae::load_h36m(root, {1}, {"walking", "walking"}); }, {"'walking' is listed twice"});
   expect_error([&] { wae::load_h36m((root_ / "nowhere").string(), {1}, {"walking"}); }, {"nowhere", "does not exist"});

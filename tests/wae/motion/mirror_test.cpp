@@ -100,7 +100,8 @@ TEST(Mirror, RealWalkMirrorsAndKeepsItsNames) {
   EXPECT_TRUE(m[0].mirrored);
   EXPECT_EQ(wae::sequence_name(m[0]), "S1/walking_1 mirrored");
   EXPECT_LT(mirror_mismatch(wae::forward_kinematics_integrated(seqs[0].frames),
-                            wae::forward_kinematics_integrated(m[0].frames)), 0.05);
+                            wae::forward_kinematics_integrated(m[0].frames)),
+            0.05);
   // The values that are 0 in every frame of the data stay 0: the 54 varying dims stay the 54.
   for (int d = 0; d < kFrameDims; ++d) {
     if ((seqs[0].frames.col(d).array() == 0).all()) {

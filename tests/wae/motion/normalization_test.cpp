@@ -15,7 +15,6 @@ namespace {
 
 wae::Sequence seq(const wae::Frames& f, int index = 1) { return {1, "walking", index, "mem", f}; }
 
-
 // Two sequences, 4 values a frame: dim 0 varies, dim 1 is constant, dim 2 varies by 5e-5 (below
 // the 1e-4 threshold), dim 3 varies by 2e-4 (above it).
 std::vector<wae::Sequence> tiny() {
@@ -123,8 +122,13 @@ TEST(Normalization, JsonErrorsNameTheField) {
   expect_error([&] { wae::Normalization::from_json(missing.dump()); }, "'std' is missing");
   expect_error([&] { wae::Normalization::from_json(with("mean", "x")); }, "'mean' is not a list of numbers");
   // an index beyond int's range (found by fuzzing: nlohmann's cast to int was undefined behaviour)
-  expect_error([&] { wae::Normalization::from_json(with("used", {0, 7.3e22})); }, "used[1] = 7.3e+22 is not a dimension index");
-  expect_error([&] { wae::Normalization::from_json(with("ignored", {-1})); }, "ignored[0] = -1 is not a dimension index");
+  expect_error(
+      [&] {
+        wae::Normalization::from_json(with("used", {0, 7.3e22}));
+      },
+      "used[1] = 7.3e+22 is not a dimension index");
+  expect_error([&] { wae::Normalization::from_json(with("ignored", {-1})); },
+               "ignored[0] = -1 is not a dimension index");
   expect_error([&] { wae::Normalization::from_json(with("mean", {1, 2, 3})); }, "sizes disagree");
   expect_error([&] { wae::Normalization::from_json(with("std", {1, 1, 0, 1})); }, "std[2] = 0");
   expect_error([&] { wae::Normalization::from_json(with("used", {3, 0})); }, "'used' must be ascending");

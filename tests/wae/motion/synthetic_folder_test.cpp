@@ -80,17 +80,20 @@ TEST_F(SyntheticFolder, AStaleMarkerIsWrittenAgain) {
 TEST_F(SyntheticFolder, AFailedWriteLeavesNoMarker) {
   std::atomic<int> runs{0};
   // The generator fails: its error comes out, and no marker claims the folder is complete.
-  expect_error([&] { wae::generated_folder(dir_, "v1", [](const std::string&) { throw std::runtime_error("disk full"); }); },
-               {"disk full"});
+  expect_error(
+      [&] { wae::generated_folder(dir_, "v1", [](const std::string&) { throw std::runtime_error("disk full"); }); },
+      {"disk full"});
   EXPECT_FALSE(fs::exists(fs::path(dir_) / "done"));
   // The marker itself cannot be written (a folder is in its place): an error naming it.
   const std::string marker = (fs::path(dir_) / "done").string();
-  expect_error([&] {
-    wae::generated_folder(dir_, "v1", [&](const std::string& dir) {
-      ++runs;
-      fs::create_directories(fs::path(dir) / "done" / "in-the-way");
-    });
-  }, {marker});
+  expect_error(
+      [&] {
+        wae::generated_folder(dir_, "v1", [&](const std::string& dir) {
+          ++runs;
+          fs::create_directories(fs::path(dir) / "done" / "in-the-way");
+        });
+      },
+      {marker});
   EXPECT_FALSE(fs::is_regular_file(marker));
   // The next call writes the folder again.
   wae::generated_folder(dir_, "v1", counting(runs));

@@ -15,9 +15,9 @@
 #include <set>
 #include <sstream>
 
+#include "tests/temporary_files.hpp"
 #include "wae/motion/h36m.hpp"
 #include "wae/motion/normalization.hpp"
-#include "tests/temporary_files.hpp"
 #include "wae/motion/pi.hpp"
 
 namespace {

@@ -5,17 +5,17 @@
 
 #include "tests/temp_folder.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
-#include "wae/pictures/canvas.hpp"
 #include "tests/temporary_files.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
+#include "wae/pictures/canvas.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, loaded by Cairo's toy font API, keeps its
 // configuration for the life of the process; see line_plot_test.cpp.

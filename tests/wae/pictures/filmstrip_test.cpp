@@ -6,22 +6,22 @@
 
 #include "tests/temp_folder.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
-#include "wae/pictures/filmstrip.hpp"
-#include "wae/motion/h36m.hpp"
-#include "wae/motion/skeleton.hpp"
 #include "tests/temporary_files.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
+#include "wae/motion/h36m.hpp"
 #include "wae/motion/pi.hpp"
+#include "wae/motion/skeleton.hpp"
+#include "wae/pictures/filmstrip.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -37,12 +37,11 @@ class FilmstripTest : public TempFolder {
  protected:
   // Draws and reads back.
   RgbImage draw(const std::vector<wae::FilmstripRow>& rows, const wae::FilmstripOptions& opt,
-                     const std::string& name = "strip.png") const {
+                const std::string& name = "strip.png") const {
     wae::write_filmstrip(path(name), rows, opt);
     EXPECT_TRUE(temporary_files(path(name)).empty());
     return read_png(path(name));
   }
-
 };
 
 // The pixel rectangle of figure `column` in row `row` (no labels).
@@ -56,7 +55,9 @@ Cell cell(const wae::FilmstripOptions& o, int row, int column) {
 
 const double kTol = 0.12;  // per channel: the line's core pixels, not its antialiased rim
 
-std::size_t count(const RgbImage& im, wae::Rgb c, const Cell& k) { return im.count_near(c, kTol, k.x0, k.y0, k.x1, k.y1); }
+std::size_t count(const RgbImage& im, wae::Rgb c, const Cell& k) {
+  return im.count_near(c, kTol, k.x0, k.y0, k.x1, k.y1);
+}
 
 // The bounding box of the pixels of colour c (or of any ink, when c is null) inside k.
 struct Box {
@@ -95,7 +96,7 @@ double mean_x(const RgbImage& im, wae::Rgb c, const Cell& k) {
 // point straight up) with each shoulder turned out to the side and each arm turned down.
 Pose standing_pose() {
   Eigen::RowVectorXd frame = Eigen::RowVectorXd::Zero(wae::kFrameDims);
-  frame(wae::expmap_dim(16) + 2) = wae::kPi / 2;  // LeftShoulder: +y → +x
+  frame(wae::expmap_dim(16) + 2) = wae::kPi / 2;        // LeftShoulder: +y → +x
   frame(wae::expmap_dim(17) + 2) = wae::kPi / 2 - 0.2;  // LeftArm: then down, a little out
   frame(wae::expmap_dim(24) + 2) = -wae::kPi / 2;
   frame(wae::expmap_dim(25) + 2) = -(wae::kPi / 2 - 0.2);
@@ -124,8 +125,9 @@ TEST_F(FilmstripTest, SizeFollowsTheRowsAndTheLongestRow) {
   wae::FilmstripOptions opt;
   opt.every = 5;
   // 20 poses → figures at t = 0, 5, 10, 15; 12 → 0, 5, 10; 1 → 0.
-  const std::vector<wae::FilmstripRow> rows = {
-      {"", std::vector<Pose>(20, standing_pose())}, {"", std::vector<Pose>(12, standing_pose())}, {"", {standing_pose()}}};
+  const std::vector<wae::FilmstripRow> rows = {{"", std::vector<Pose>(20, standing_pose())},
+                                               {"", std::vector<Pose>(12, standing_pose())},
+                                               {"", {standing_pose()}}};
   const RgbImage im = draw(rows, opt);
   EXPECT_EQ(im.width, 2 * opt.margin + 4 * opt.cell_width);
   EXPECT_EQ(im.height, 2 * opt.margin + 3 * opt.cell_height);
@@ -157,8 +159,10 @@ TEST_F(FilmstripTest, ABoundaryPutsThePredictedFiguresOnGrey) {
     const Cell k = cell(opt, 0, c), other = cell(opt, 1, c);
     const Cell corner{k.x1 - 8, k.y0 + 1, k.x1 - 2, k.y0 + 7};  // 36 px away from the figure and the line
     // Grey and white are 0.08 apart: a tolerance of 0.03 tells them apart.
-    EXPECT_EQ(im.count_near(c >= 2 ? grey : white, 0.03, corner.x0, corner.y0, corner.x1, corner.y1), 36u) << "figure " << c;
-    EXPECT_EQ(im.count_near(white, 0.03, other.x1 - 8, other.y0 + 1, other.x1 - 2, other.y0 + 7), 36u) << "row 1, figure " << c;
+    EXPECT_EQ(im.count_near(c >= 2 ? grey : white, 0.03, corner.x0, corner.y0, corner.x1, corner.y1), 36u)
+        << "figure " << c;
+    EXPECT_EQ(im.count_near(white, 0.03, other.x1 - 8, other.y0 + 1, other.x1 - 2, other.y0 + 7), 36u)
+        << "row 1, figure " << c;
   }
 }
 
@@ -169,7 +173,8 @@ TEST_F(FilmstripTest, FrontViewShowsBothSidesInTheirColoursWithTheBodysLeftOnThe
   // camera by its first figure's hips (Heading::first_frame), so all four look the same.
   const Eigen::Vector3d up(0, 1, 0);
   std::vector<wae::FilmstripRow> rows;
-  for (double yaw : {0.0, wae::kPi / 2, -wae::kPi / 2, wae::kPi}) rows.push_back({"", {turned(standing_pose(), about(up, yaw))}});
+  for (double yaw : {0.0, wae::kPi / 2, -wae::kPi / 2, wae::kPi})
+    rows.push_back({"", {turned(standing_pose(), about(up, yaw))}});
   const RgbImage im = draw(rows, opt);
   for (int r = 0; r < 4; ++r) {
     const Cell k = cell(opt, r, 0);
@@ -298,10 +303,12 @@ TEST_F(FilmstripTest, BadInputIsAnErrorThatSaysWhat) {
   const wae::FilmstripOptions opt;
   const std::string png = path("bad.png");
   EXPECT_NE(message({}, opt, png).find("no rows"), std::string::npos);
-  EXPECT_NE(message({{"a", {standing_pose()}}, {"b", {}}}, opt, png).find("row 1 ('b') has no poses"), std::string::npos);
+  EXPECT_NE(message({{"a", {standing_pose()}}, {"b", {}}}, opt, png).find("row 1 ('b') has no poses"),
+            std::string::npos);
   Pose broken = standing_pose();
   broken(5, 1) = std::nan("");
-  const std::string nan = message({{"a", {standing_pose()}}, {"b", {standing_pose(), standing_pose(), broken}}}, opt, png);
+  const std::string nan =
+      message({{"a", {standing_pose()}}, {"b", {standing_pose(), standing_pose(), broken}}}, opt, png);
   EXPECT_NE(nan.find("row 1 ('b') frame 2 joint 5"), std::string::npos) << nan;
   wae::FilmstripOptions zero = opt;
   zero.every = 0;

@@ -5,19 +5,19 @@
 
 #include "tests/temp_folder.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
 
-#include "wae/pictures/axis_ticks.hpp"
-#include "wae/pictures/line_plot.hpp"
 #include "tests/temporary_files.hpp"
 #include "tests/wae/pictures/png_reader.hpp"
+#include "wae/pictures/axis_ticks.hpp"
+#include "wae/pictures/line_plot.hpp"
 
 // Under LeakSanitizer (MWAE_SANITIZE): fontconfig, which Cairo's toy font API loads, keeps its
 // parsed configuration and font patterns for the life of the process (only FcFini frees them).
@@ -178,7 +178,8 @@ TEST_F(LinePlotTest, BadSeriesAreErrorsNamingTheSeries) {
   };
   EXPECT_TRUE(contains(message({{"loss", {0, 1}, {1}}}), "series 'loss' has 2 x values but 1 y values"));
   EXPECT_TRUE(contains(message({{"loss", {0, kNaN}, {1, 2}}}), "series 'loss' x[1]"));
-  EXPECT_TRUE(contains(message({{"loss", {0, 1}, {1, std::numeric_limits<double>::infinity()}}}), "series 'loss' y[1] = inf is infinite"));
+  EXPECT_TRUE(contains(message({{"loss", {0, 1}, {1, std::numeric_limits<double>::infinity()}}}),
+                       "series 'loss' y[1] = inf is infinite"));
   EXPECT_TRUE(contains(message({{"loss", {0, 1}, {kNaN, kNaN}}}), "nothing to draw"));
   EXPECT_TRUE(contains(message({}), "nothing to draw"));
 }

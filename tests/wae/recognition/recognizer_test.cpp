@@ -187,9 +187,19 @@ TEST(Recognizer, SpeedsAndDecayChangeTheRunAndAreChecked) {
   const std::vector<double> decayed_losses = first_losses(decayed);
   EXPECT_EQ(decayed_losses.front(), plain.front());  // the decay acts from the first step's update on
   EXPECT_NE(decayed_losses.back(), plain.back());
-  for (const auto& [bad, what] : std::vector<std::pair<wae::RecognizerOptions, std::string>>{
-           {[&] { auto o = options; o.speed_min = 1.2, o.speed_max = 0.8; return o; }(), "speeds [1.2, 0.8]"},
-           {[&] { auto o = options; o.weight_decay = -1; return o; }(), "weight decay = -1"}}) {
+  for (const auto& [bad, what] : std::vector<std::pair<wae::RecognizerOptions, std::string>>{{[&] {
+                                                                                                auto o = options;
+                                                                                                o.speed_min = 1.2,
+                                                                                                o.speed_max = 0.8;
+                                                                                                return o;
+                                                                                              }(),
+                                                                                              "speeds [1.2, 0.8]"},
+                                                                                             {[&] {
+                                                                                                auto o = options;
+                                                                                                o.weight_decay = -1;
+                                                                                                return o;
+                                                                                              }(),
+                                                                                              "weight decay = -1"}}) {
     try {
       wae::train_recognizer(data, config, bad, {});
       ADD_FAILURE() << what << " was accepted";
@@ -208,9 +218,8 @@ TEST(Recognizer, KeepsTheWeightsOfTheBestValidation) {
   wae::RecognizerOptions options;
   options.steps = 100, options.batch = 16, options.lr = 3e-3, options.validate_every = 1;
   std::vector<double> accuracies;
-  const wae::TrainedRecognizer r = wae::train_recognizer(data, config, options, [&](const wae::RecognizerStep& s) {
-    accuracies.push_back(s.accuracy);
-  });
+  const wae::TrainedRecognizer r = wae::train_recognizer(
+      data, config, options, [&](const wae::RecognizerStep& s) { accuracies.push_back(s.accuracy); });
   ASSERT_EQ(accuracies.size(), 100u);
   EXPECT_LT(accuracies.back(), 0.05);
   const wae::LabelledClips clips = wae::labelled_clips(data.validation, r.actions, 20, options.stride);
@@ -259,7 +268,8 @@ TEST_F(RecognizerFile, RefusesFilesThatAreNotRecognizersOrDisagreeWithTheirMetad
   wae::RecognizerConfig claimed = config;
   claimed.hidden = 8;
   nn::save_parameters(lying, *r.model,
-                      {{"recognizer", wae::to_json(claimed).dump()}, {"actions", R"(["a","b"])"},
+                      {{"recognizer", wae::to_json(claimed).dump()},
+                       {"actions", R"(["a","b"])"},
                        {"normalization", r.stats.to_json()}});
   EXPECT_THROW(wae::load_recognizer(lying), std::runtime_error);
   EXPECT_THROW(wae::make_recognizer(config, {"a"}, identity_stats(6), rng), std::invalid_argument);

@@ -34,7 +34,8 @@ TEST(ViewerLayout, GridRowsHoldColumnsClips) {
 }
 
 TEST(ViewerLayout, JsonRoundTripsAndFillsDefaults) {
-  wae::ViewerLayout layout{"walking <predicted>", {{"S5/walking", {{"truth.bvh", "truth", 40}, {"model.bvh", "model"}}}}};
+  wae::ViewerLayout layout{"walking <predicted>",
+                           {{"S5/walking", {{"truth.bvh", "truth", 40}, {"model.bvh", "model"}}}}};
   const wae::ViewerLayout back = wae::parse_layout(wae::layout_json(layout), "x");
   EXPECT_EQ(back.title, layout.title);
   ASSERT_EQ(back.rows.size(), 1u);
@@ -63,7 +64,8 @@ TEST(ViewerLayout, BadLayoutsNameTheFileAndEntry) {
             "dir/view.json: rows[0].clips[0]: \"boundary\" is not a frame number (an integer from 0)");
   EXPECT_EQ(error_of(R"({"rows": [{"clips": [{"file": "a.bvh", "label": 7}]}]})"),
             "dir/view.json: rows[0].clips[0]: \"label\" is not a string");
-  EXPECT_EQ(error_of(R"({"title": 1, "rows": [{"clips": [{"file": "a.bvh"}]}]})"), "dir/view.json: \"title\" is not a string");
+  EXPECT_EQ(error_of(R"({"title": 1, "rows": [{"clips": [{"file": "a.bvh"}]}]})"),
+            "dir/view.json: \"title\" is not a string");
 }
 
 TEST(ViewerLayout, AFolderWithoutLayoutIsAGridOfItsBvhFiles) {
@@ -74,7 +76,7 @@ TEST(ViewerLayout, AFolderWithoutLayoutIsAGridOfItsBvhFiles) {
   for (const char* f : {"c.bvh", "a.bvh", "b.bvh", "d.bvh", "e.bvh", "notes.txt"}) std::ofstream(dir / f) << "x";
   const wae::ViewerLayout g = wae::folder_layout(dir.string() + "/");
   EXPECT_EQ(g.title, dir.filename().string());  // the folder's name, with or without a final '/'
-  ASSERT_EQ(g.rows.size(), 2u);  // 5 files in ⌈√5⌉ = 3 columns
+  ASSERT_EQ(g.rows.size(), 2u);                 // 5 files in ⌈√5⌉ = 3 columns
   EXPECT_EQ(g.rows[0].clips[0].file, "a.bvh");
   EXPECT_EQ(g.rows[0].clips[2].label, "c");
   EXPECT_EQ(g.rows[1].clips.size(), 2u);

@@ -58,10 +58,13 @@ TEST_F(ViewerPage, HoldsEveryClipTheLayoutAndTheScripts) {
   EXPECT_EQ(path, (dir_ / "view.html").string());
   const std::string page = io::read_file(path);
   // The clips verbatim, in layout order.
-  EXPECT_NE(page.find("<script type=\"text/plain\" id=\"bvh-0\">\n" + io::read_file((dir_ / "a.bvh").string())), std::string::npos);
-  EXPECT_NE(page.find("<script type=\"text/plain\" id=\"bvh-1\">\n" + io::read_file((dir_ / "b.bvh").string())), std::string::npos);
+  EXPECT_NE(page.find("<script type=\"text/plain\" id=\"bvh-0\">\n" + io::read_file((dir_ / "a.bvh").string())),
+            std::string::npos);
+  EXPECT_NE(page.find("<script type=\"text/plain\" id=\"bvh-1\">\n" + io::read_file((dir_ / "b.bvh").string())),
+            std::string::npos);
   // The layout, its '<' escaped so that the title cannot close the script; the boundary kept.
-  EXPECT_NE(page.find(R"("title":"a \u003c/script> @SCRIPTS@ title")"), std::string::npos);  // a marker's text stays text
+  EXPECT_NE(page.find(R"("title":"a \u003c/script> @SCRIPTS@ title")"),
+            std::string::npos);  // a marker's text stays text
   EXPECT_NE(page.find(R"({"boundary":10,"bvh":0,"label":"A"})"), std::string::npos);
   // three.js, its two helpers and our script, each once; no marker left over.
   for (std::string_view asset : {wae::page_assets::three_js, wae::page_assets::bvh_loader_js,
@@ -87,7 +90,8 @@ TEST_F(ViewerPage, NoAssetCouldEndItsScriptEarly) {
     EXPECT_EQ(lower.find("</script"), std::string::npos);
     EXPECT_EQ(lower.find("<!--"), std::string::npos);
   }
-  EXPECT_NE(wae::page_assets::three_js.find("const e=\"147\""), std::string_view::npos);  // REVISION: the pinned three.js
+  EXPECT_NE(wae::page_assets::three_js.find("const e=\"147\""),
+            std::string_view::npos);  // REVISION: the pinned three.js
 }
 
 TEST_F(ViewerPage, RefusesClipsTheBrowserCouldNotPlay) {
@@ -98,14 +102,16 @@ TEST_F(ViewerPage, RefusesClipsTheBrowserCouldNotPlay) {
   fast.frame_time = 0.02;
   std::mt19937_64 rng(2);
   wae::write_bvh(b, wae::synthesize("walking", 0.5, rng), fast);
-  EXPECT_EQ(error_of({"", {{"", {{"a.bvh", "A"}, {"b.bvh", "B"}}}}}),
-            b + ": Frame Time 0.02 s, where " + a + " has 0.04 s; the viewer's one timeline plays clips of one frame rate");
+  EXPECT_EQ(
+      error_of({"", {{"", {{"a.bvh", "A"}, {"b.bvh", "B"}}}}}),
+      b + ": Frame Time 0.02 s, where " + a + " has 0.04 s; the viewer's one timeline plays clips of one frame rate");
   std::ofstream(b) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n"
                       "  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.04\n0 0 0\n";
   EXPECT_EQ(error_of({"", {{"", {{"b.bvh", "B"}}}}}),
             b + ": the root has no Xposition, Yposition and Zposition channels, which the viewer places the figure by");
   std::ofstream(b) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n";
-  EXPECT_NE(error_of({"", {{"", {{"b.bvh", "B"}}}}}).find(b + ":"), std::string::npos) << error_of({"", {{"", {{"b.bvh", "B"}}}}});
+  EXPECT_NE(error_of({"", {{"", {{"b.bvh", "B"}}}}}).find(b + ":"), std::string::npos)
+      << error_of({"", {{"", {{"b.bvh", "B"}}}}});
   EXPECT_FALSE(fs::exists(dir_ / "view.html"));  // nothing half written
   EXPECT_THROW(wae::viewer_page({"", {{"", {{"a.bvh", "A"}}}}}, {}), std::invalid_argument);
   EXPECT_THROW(wae::viewer_page({"", {{"", {{"a.bvh", "A"}}}}}, {"HIERARCHY </script>"}), std::invalid_argument);

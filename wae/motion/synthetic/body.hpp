@@ -16,9 +16,15 @@
 
 namespace wae::synthetic {
 
-inline Eigen::Matrix3d Rx(double deg) { return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-inline Eigen::Matrix3d Ry(double deg) { return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-inline Eigen::Matrix3d Rz(double deg) { return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+inline Eigen::Matrix3d Rx(double deg) {
+  return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+inline Eigen::Matrix3d Ry(double deg) {
+  return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+inline Eigen::Matrix3d Rz(double deg) {
+  return Eigen::AngleAxisd(rad(deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 struct Leg {
   double hip_flexion = 0, hip_abduction = 0, hip_rotation = 0;  // relative to the pelvis

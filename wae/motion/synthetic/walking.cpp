@@ -52,7 +52,9 @@ double bone(int joint) { return h36m_skeleton()[joint].offset.norm(); }
 
 // How far a leg of thigh L1 and shank L2 reaches from hip to ankle with its knee bent by knee° (law
 // of cosines on the knee's inner angle 180° − knee).
-double reach(double L1, double L2, double knee) { return std::sqrt(L1 * L1 + L2 * L2 + 2.0 * L1 * L2 * std::cos(rad(knee))); }
+double reach(double L1, double L2, double knee) {
+  return std::sqrt(L1 * L1 + L2 * L2 + 2.0 * L1 * L2 * std::cos(rad(knee)));
+}
 
 // Hip and knee for the ankle to reach A from the hip H with the knee bending forward (towards
 // `forward`): the thigh's world rotation (its bone along −y, its x the knee's axis) and the knee's
@@ -82,8 +84,8 @@ LegSolution solve_leg(const Eigen::Vector3d& H, const Eigen::Vector3d& A, const 
 
 // A walk's randomness besides the style: drawn in this order, each once.
 struct Gait {
-  double phase0;                        // the gait's phase at the first frame
-  double cadence_period, cadence_phase;  // the cadence's slow ±4 % drift
+  double phase0;                                        // the gait's phase at the first frame
+  double cadence_period, cadence_phase;                 // the cadence's slow ±4 % drift
   double turn_mean, turn_amp, turn_period, turn_phase;  // the path's turning rate, degrees/s
   double foot_width;                                    // footprints beside the path, mm
 };
@@ -105,7 +107,8 @@ struct Route {
     double p = 0, h = 0;
     for (int n = 0; n < N; ++n) {
       const double t = (n - pad) / kSyntheticHz;
-      const double cadence = style.cadence * (1.0 + 0.04 * std::sin(2.0 * kPi * t / g.cadence_period + g.cadence_phase));
+      const double cadence =
+          style.cadence * (1.0 + 0.04 * std::sin(2.0 * kPi * t / g.cadence_period + g.cadence_phase));
       step[n] = 620.0 * style.stride * (1.0 + stride_wander(t));  // mm
       phase[n] = p;
       heading[n] = h;
@@ -245,8 +248,8 @@ double pelvis_height_limit(const FootTarget& g, const LegJoints& j, const Eigen:
 }
 
 // Solves the leg `j` so that its ankle reaches the target, from the pelvis at P.
-void place_leg(Leg& l, const FootTarget& g, const LegJoints& j, const Eigen::Matrix3d& pelvis,
-               const Eigen::Vector3d& P, double heading) {
+void place_leg(Leg& l, const FootTarget& g, const LegJoints& j, const Eigen::Matrix3d& pelvis, const Eigen::Vector3d& P,
+               double heading) {
   const Eigen::Vector3d H = P + pelvis * h36m_skeleton()[j.hip].offset.transpose();
   const Eigen::Vector3d forward = Ry(0.5 * (heading + g.yaw)) * Eigen::Vector3d::UnitZ();
   const LegSolution sol = solve_leg(H, g.ankle, forward, bone(j.knee), bone(j.ankle), 0.0);
@@ -262,9 +265,14 @@ void place_leg(Leg& l, const FootTarget& g, const LegJoints& j, const Eigen::Mat
 Frames walk(double seconds, std::mt19937_64& rng, const MotionStyle& style) {
   const int T = static_cast<int>(std::lround(seconds * kSyntheticHz));
   // A braced list: its draws happen in the order written.
-  const Gait gait{uniform(rng),           uniform(rng, 8.0, 20.0), uniform(rng, 0, 2 * kPi),
-                  uniform(rng, -12.0, 12.0), uniform(rng, 5.0, 20.0), uniform(rng, 6.0, 14.0),
-                  uniform(rng, 0, 2 * kPi), uniform(rng, 70.0, 100.0)};
+  const Gait gait{uniform(rng),
+                  uniform(rng, 8.0, 20.0),
+                  uniform(rng, 0, 2 * kPi),
+                  uniform(rng, -12.0, 12.0),
+                  uniform(rng, 5.0, 20.0),
+                  uniform(rng, 6.0, 14.0),
+                  uniform(rng, 0, 2 * kPi),
+                  uniform(rng, 70.0, 100.0)};
   const Wobble stride_wander(rng, 0.06, 0.03, 0.15), arm_wander(rng, 0.2, 0.03, 0.2);
   const Wobbles wobbles(rng, 1.0);
   const Route route(T, style, gait, stride_wander);
@@ -290,8 +298,8 @@ Frames walk(double seconds, std::mt19937_64& rng, const MotionStyle& style) {
     // The pelvis sways over the stance foot, as high as the weighted legs reach.
     const double sway = -20.0 * std::sin(2.0 * kPi * ph);
     Eigen::Vector3d P = route.path[n] + Ry(b.heading) * Eigen::Vector3d(sway, 0, 0);
-    P.y() = soft_min(pelvis_height_limit(right, kRightLeg, pelvis, P), pelvis_height_limit(left, kLeftLeg, pelvis, P),
-                     5.0);
+    P.y() =
+        soft_min(pelvis_height_limit(right, kRightLeg, pelvis, P), pelvis_height_limit(left, kLeftLeg, pelvis, P), 5.0);
     place_leg(b.right, right, kRightLeg, pelvis, P, b.heading);
     place_leg(b.left, left, kLeftLeg, pelvis, P, b.heading);
     f.row(m) = body_frame(b);
