@@ -99,21 +99,10 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dx.setZero(B, D);
   // Each thread runs its share back through every frame: its units and outputs, meeting the others
   // when e_t, then dA_t and dG_t, are whole, or its rows (nn/thread_parts.hpp).
-  in_parallel(
-      recurrence_threads(H),
-      [&](const Team& team) {
-        const auto [wo, wh, wi] = parts(team);
-        reserve_weight_part<T>(wo, team, B, WoutT);
-        reserve_weight_part<T>(wh, team, B, WhhT);
-        reserve_weight_part<T>(wi, team, B, WihT);
-      },
-      [&](const Team& team, const Barrier& sync) {
-        const FrameShare share = frame_share<T>(team, B, H);
-        const auto [wo, wh, wi] = parts(team);
-        pack_weight_part<T, Eigen::ColMajor>(w_out, H, wo, team, WoutT);
-        pack_weight_part<T, Eigen::ColMajor>(w_hh, H, wh, team, WhhT);
-        pack_weight_part<T, Eigen::ColMajor>(w_ih, D, wi, team, WihT);
-        sync();  // shared weights are whole
+  with_frame_weights<T, Eigen::ColMajor, 3>(
+      B, H, {FrameWeight<T>{w_out, H, &WoutT}, FrameWeight<T>{w_hh, H, &WhhT}, FrameWeight<T>{w_ih, D, &WihT}}, parts,
+      [&](const Barrier& sync, const FrameShare& share, const std::array<WeightPart, 3>& w) {
+        const auto& [wo, wh, wi] = w;
         const Range r = share.rows, u = wh.rows, o = wi.rows;
         const Index n = r.count;
         auto dh_p = dh.middleRows(r.begin, n);
@@ -218,21 +207,13 @@ ad::Var<T> gru_decoder(ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T> w_hh, ad::Var<
   const Tensor<T>& h0v = h0.value();
   // Each thread makes its share's gates, then its part of the outputs, of every frame: its units' and
   // outputs', meeting the others when h_t, then y_t, are whole, or its rows' (nn/thread_parts.hpp).
-  detail::in_parallel(
-      detail::recurrence_threads(H),
-      [&](const detail::Team& team) {
-        const auto [wi, wh, wo] = parts(team);
-        detail::reserve_weight_part<T>(wi, team, B, Wih);
-        detail::reserve_weight_part<T>(wh, team, B, Whh);
-        detail::reserve_weight_part<T>(wo, team, B, Wout);
-      },
-      [&](const detail::Team& team, const detail::Barrier& sync) {
-        const detail::FrameShare share = detail::frame_share<T>(team, B, H);
-        const auto [wi, wh, wo] = parts(team);
-        detail::pack_weight_part<T, Eigen::RowMajor>(W_ih, H, wi, team, Wih);
-        detail::pack_weight_part<T, Eigen::RowMajor>(W_hh, H, wh, team, Whh);
-        detail::pack_weight_part<T, Eigen::RowMajor>(W_out, D, wo, team, Wout);
-        sync();  // shared weights are whole
+  detail::with_frame_weights<T, Eigen::RowMajor, 3>(
+      B, H,
+      {detail::FrameWeight<T>{W_ih, H, &Wih}, detail::FrameWeight<T>{W_hh, H, &Whh},
+       detail::FrameWeight<T>{W_out, D, &Wout}},
+      parts,
+      [&](const detail::Barrier& sync, const detail::FrameShare& share, const std::array<detail::WeightPart, 3>& w) {
+        const auto& [wi, wh, wo] = w;
         const detail::Range r = share.rows, u = wh.rows, o = wo.rows;
         const Index n = r.count;
         for (Index f = 0; f < frames; ++f) {

@@ -25,6 +25,7 @@
 // Through time, dh' of frame t is the upstream gradient of state t plus the dh of frame t + 1.
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -145,6 +146,37 @@ void set_gate_bias(Rows<T> g, const Tensor<T>& bias, Range u, Range rows) {
     g.middleCols(c * H + u.begin, u.count) = bias.block(rows.begin, c * H + u.begin, rows.count, u.count);
 }
 
+// A weight a recurrence multiplies every frame: A [groups·R, K] (pack_weight_part's R), packed in
+// `packed` by the team's threads.
+template <typename T>
+struct FrameWeight {
+  const T* A;
+  Index R;
+  Tensor<T>* packed;
+};
+
+// The scaffold of every fused recurrence (the sequence's and the decoder's, forward and backward):
+// on recurrence_threads(H) threads, each takes its parts of the weights (parts(team), weight_part's,
+// one a weight), first their room (where an allocation may throw), then packs them; once every
+// weight is whole, body(sync, share, parts) runs the frames, `share` the thread's rows and units of
+// a frame of B rows (frame_share).
+template <typename T, int Order, std::size_t N, typename Parts, typename Body>
+void with_frame_weights(Index B, Index H, const std::array<FrameWeight<T>, N>& weights, Parts&& parts, Body&& body) {
+  in_parallel(
+      recurrence_threads(H),
+      [&](const Team& team) {
+        const std::array<WeightPart, N> w = parts(team);
+        for (std::size_t k = 0; k < N; ++k) reserve_weight_part<T>(w[k], team, B, *weights[k].packed);
+      },
+      [&](const Team& team, const Barrier& sync) {
+        const std::array<WeightPart, N> w = parts(team);
+        for (std::size_t k = 0; k < N; ++k)
+          pack_weight_part<T, Order>(weights[k].A, weights[k].R, w[k], team, *weights[k].packed);
+        sync();  // shared weights are whole
+        body(sync, frame_share<T>(team, B, H), w);
+      });
+}
+
 // out [1, C] += Σ_rows M [R, C], a bias's gradient over all frames: each thread adds up the rows
 // of its own columns. Every column is summed in row order whatever the threads. (Eigen's
 // colwise().sum() of a row-major matrix took 6× as long at [1600, 3072].)
@@ -239,18 +271,14 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   dh.resize(B, H);
   carry.setZero(B, H);
   Tensor<T>* dh0 = t.grad_of(in.h);
-  in_parallel(
-      recurrence_threads(H),
+  with_frame_weights<T, Eigen::ColMajor, 1>(
+      B, H, {FrameWeight<T>{W_hh, H, &W_hhT_packed}},
       [&](const Team& team) {
-        const WeightPart w = weight_part<T>(team, frame_share<T>(team, B, H).by_units, H, 3 * H, B);
-        reserve_weight_part<T>(w, team, B, W_hhT_packed);
+        return std::array{weight_part<T>(team, frame_share<T>(team, B, H).by_units, H, 3 * H, B)};
       },
-      [&](const Team& team, const Barrier& sync) {
-        const FrameShare share = frame_share<T>(team, B, H);
+      [&](const Barrier& sync, const FrameShare& share, const std::array<WeightPart, 1>& parts) {
+        const WeightPart& w = parts[0];
         const Range r = share.rows, u = share.units;
-        const WeightPart w = weight_part<T>(team, share.by_units, H, 3 * H, B);
-        pack_weight_part<T, Eigen::ColMajor>(W_hh, H, w, team, W_hhT_packed);
-        sync();  // a shared weight is whole
         auto dh_p = dh.middleRows(r.begin, r.count);
         auto dh_u = dh_p.middleCols(u.begin, u.count);
         auto carry_u = carry.block(r.begin, u.begin, r.count, u.count);
@@ -345,19 +373,15 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
   const Tensor<T>& b = b_hh.value();
   // Each thread makes its share's gates of every frame: its units' (from its rows of W_hh's thirds
   // r, z, n) or its rows' (nn/thread_parts.hpp).
-  detail::in_parallel(
-      detail::recurrence_threads(H),
+  detail::with_frame_weights<T, Eigen::RowMajor, 1>(
+      B, H, {detail::FrameWeight<T>{W_hh, H, &W_hh_packed}},
       [&](const detail::Team& team) {
-        const detail::WeightPart w =
-            detail::weight_part<T>(team, detail::frame_share<T>(team, B, H).by_units, H, H, B, 3);
-        detail::reserve_weight_part<T>(w, team, B, W_hh_packed);
+        return std::array{detail::weight_part<T>(team, detail::frame_share<T>(team, B, H).by_units, H, H, B, 3)};
       },
-      [&](const detail::Team& team, const detail::Barrier& sync) {
-        const detail::FrameShare share = detail::frame_share<T>(team, B, H);
+      [&](const detail::Barrier& sync, const detail::FrameShare& share,
+          const std::array<detail::WeightPart, 1>& parts) {
+        const detail::WeightPart& w = parts[0];
         const detail::Range r = share.rows;
-        const detail::WeightPart w = detail::weight_part<T>(team, share.by_units, H, H, B, 3);
-        detail::pack_weight_part<T, Eigen::RowMajor>(W_hh, H, w, team, W_hh_packed);
-        sync();  // a shared weight is whole
         for (Index f = 0; f < frames; ++f) {
           const Index row = f * B + r.begin;
           auto g = G.middleRows((keep ? f * B : 0) + r.begin, r.count);
