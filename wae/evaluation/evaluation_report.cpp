@@ -12,18 +12,20 @@ namespace {
 
 std::string cell(double x, int decimals) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, decimals) : "n/a"; }
 
-void print_reconstruction(std::FILE* out, const Evaluation& e, const EvaluationOptions& o, const std::string& test_subjects,
-                          long dims, long frames) {
-  fmt::print(out, 
+void print_reconstruction(std::FILE* out, const Evaluation& e, const EvaluationOptions& o,
+                          const std::string& test_subjects, long dims, long frames) {
+  fmt::print(
+      out,
       "Reconstruction of {} of the {} held-out clips of {} (the training loss's units: mean over frames and {} "
       "joints\nof the Euclidean distance in normalized joint-angle space); Euler: the field's Euler-angle error\n",
       e.clips, e.clips_available, test_subjects, dims / 3);
-  fmt::print(out, "{:<16} {:>6} {:>8} {:>10} {:>9} {:>8} {:>8} {:>9} {:>11} {:>14} {:>12} {:>10} {:>8} {:>16}\n", "action",
-             "clips", "model", "mean pose", "nearest", "still", "PCA", "PCA 2x", "model/mean", "model/nearest",
-             "model/still", "model/PCA", "Euler", "Euler mean pose");
+  fmt::print(out, "{:<16} {:>6} {:>8} {:>10} {:>9} {:>8} {:>8} {:>9} {:>11} {:>14} {:>12} {:>10} {:>8} {:>16}\n",
+             "action", "clips", "model", "mean pose", "nearest", "still", "PCA", "PCA 2x", "model/mean",
+             "model/nearest", "model/still", "model/PCA", "Euler", "Euler mean pose");
   auto row = [out](const std::string& name, const Reconstruction& r) {
     const double c = double(r.clips);
-    fmt::print(out, 
+    fmt::print(
+        out,
         "{:<16} {:>6} {:>8.4f} {:>10.4f} {:>9.4f} {:>8.4f} {:>8.4f} {:>9.4f} {:>11.3f} {:>14.3f} {:>12.3f} {:>10.3f} "
         "{:>8.4f} {:>16.4f}\n",
         name, r.clips, r.model / c, r.mean_pose / c, r.nearest / c, r.still / c, r.pca / c, r.pca_double / c,
@@ -42,12 +44,12 @@ void print_reconstruction(std::FILE* out, const Evaluation& e, const EvaluationO
   };
   for (const auto& [action, r] : e.per_action) mm_row(action, r);
   if (e.per_action.size() > 1) mm_row("all", e.all);
-  fmt::print(out, 
-      "nearest: the closest clip at any start (grid stride {}) of the training sequences{}, {:.2f} s\n"
-      "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n"
-      "PCA, PCA 2x: the best linear fit of a clip with {} and {} numbers (fitted on {} training clips)\n\n",
-      o.nearest_stride, e.mirrored_training ? " and their mirror images" : "", e.nearest_seconds, frames,
-      e.pca_components, e.pca_double_components, e.pca_clips);
+  fmt::print(out,
+             "nearest: the closest clip at any start (grid stride {}) of the training sequences{}, {:.2f} s\n"
+             "still: each clip's own average pose, held for its {} frames (knows the pose, not the motion)\n"
+             "PCA, PCA 2x: the best linear fit of a clip with {} and {} numbers (fitted on {} training clips)\n\n",
+             o.nearest_stride, e.mirrored_training ? " and their mirror images" : "", e.nearest_seconds, frames,
+             e.pca_components, e.pca_double_components, e.pca_clips);
 }
 
 void print_realism(std::FILE* out, const Evaluation& e, const EvaluationOptions& o) {
@@ -95,7 +97,8 @@ void print_realism(std::FILE* out, const Evaluation& e, const EvaluationOptions&
   }
   fmt::print(out, "{:<44} {:>16.4f} {:>16}\n", "MMD(codes of held-out clips, prior)", e.code_mmd,
              cell(e.fitted_code_mmd, 4));
-  fmt::print(out, 
+  fmt::print(
+      out,
       "C2ST and Frechet: {} clips a side; real reference: t, the real training clips against the held-out ones;\n"
       "h, two halves of the training clips (take 1 against take 2); r, the held-out clips themselves.\n"
       "Diversity of {} samples; fitted codes: draws of a Gaussian fitted to the codes of {} training clips;\n"
@@ -113,10 +116,10 @@ void print_evaluation(std::FILE* out, const Evaluation& e, const EvaluationOptio
 
 void print_action_evaluation(std::FILE* out, const ActionEvaluation& e, const ActionEvaluationOptions& o,
                              const std::string& recognizer, const std::string& test_subjects) {
-  fmt::print(out, 
-      "\nSamples of each action judged by the recognizer {} (ACTOR's measures on its features; {} repetitions "
-      "of {} clips an action, mean ± 95 % interval; FID against {} real training clips)\n",
-      recognizer, o.repetitions, o.per_action, e.training_clips);
+  fmt::print(out,
+             "\nSamples of each action judged by the recognizer {} (ACTOR's measures on its features; {} repetitions "
+             "of {} clips an action, mean ± 95 % interval; FID against {} real training clips)\n",
+             recognizer, o.repetitions, o.per_action, e.training_clips);
   const auto both = [](const Interval& i, int decimals) {
     return std::isfinite(i.mean) ? fmt::format("{:.{}f} ± {:.{}f}", i.mean, decimals, i.half_width, decimals) : "n/a";
   };
