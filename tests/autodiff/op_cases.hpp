@@ -1,6 +1,6 @@
 #pragma once
-// The registry of op checks: every op recorded anywhere in autodiff/ or nn/ must have at least
-// one case here (OpCoverage in verification_test.cpp scans the sources to prove it). A case is an op name, what
+// The registry of op checks: every op recorded anywhere in autodiff/, nn/, wae/ or apps/ must have
+// at least one case here (OpCoverage in verification_test.cpp scans the sources to prove it). A case is an op name, what
 // the case covers, its inputs, and a function generic in the scalar type.
 
 #include <functional>

@@ -92,6 +92,26 @@ TEST(OpCoverage, EveryOpInTheSourcesHasAJetCheck) {
     EXPECT_TRUE(sources.count(op)) << "a check names '" << op << "', which no source records";
 }
 
+// docs/autodiff.md's table of the ops ("| op | forward | …", under "## The ops") has a row for every
+// op the sources record, and none for an op they do not (step 4 of "Adding an op").
+TEST(OpCoverage, EveryOpHasARowInTheDocsTable) {
+  std::ifstream in(std::string(MWAE_SOURCE_DIR) + "/docs/autodiff.md");
+  ASSERT_TRUE(in) << "cannot read docs/autodiff.md";
+  std::set<std::string> rows;
+  bool in_table = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("## ", 0) == 0) in_table = line == "## The ops";
+    if (!in_table || line.rfind("| ", 0) != 0 || line.rfind("| op |", 0) == 0) continue;
+    const std::size_t end = line.find(" |", 2);
+    if (end != std::string::npos) rows.insert(line.substr(2, end - 2));
+  }
+  const std::set<std::string> sources = ops_in_sources();
+  for (const std::string& op : sources)
+    EXPECT_TRUE(rows.count(op)) << "op '" << op << "' has no row in docs/autodiff.md";
+  for (const std::string& op : rows)
+    EXPECT_TRUE(sources.count(op)) << "docs/autodiff.md has a row of '" << op << "', which no source records";
+}
+
 // Prints the evidence table after the run: one line per op.
 class EvidenceTable : public testing::Environment {
  public:
