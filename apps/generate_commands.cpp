@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 
 #include "apps/commands.hpp"
+#include "apps/motion_files.hpp"
 #include "wae/model/action_codes.hpp"
 #include "wae/model/action_condition.hpp"
 #include "wae/model/trained_model.hpp"
@@ -26,16 +27,6 @@ namespace fs = std::filesystem;
 
 // sample --action fits its Gaussian to the training clips starting every this many frames (1 s).
 constexpr int kActionCodeStride = 25;
-
-// name.bvh and name.txt for one motion [T, 99]; returns the filmstrip row.
-wae::FilmstripRow write_motion(const std::string& out, const std::string& name, const wae::Frames& motion) {
-  wae::write_bvh((fs::path(out) / (name + ".bvh")).string(), motion);
-  wae::write_expmap_file((fs::path(out) / (name + ".txt")).string(), motion);
-  wae::FilmstripRow row;
-  row.label = name;
-  row.poses = wae::forward_kinematics_sequence(motion);
-  return row;
-}
 
 // `total`: the rows there were, when `rows` holds only the first of them.
 void write_strip(const GenerateArgs& a, const std::string& file, const std::vector<wae::FilmstripRow>& rows,

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/motion_files.hpp"
 #include "nn/io/atomic_file.hpp"
 #include "wae/evaluation/prediction.hpp"
 #include "wae/motion/bvh.hpp"
@@ -183,9 +184,8 @@ int run_predict(const PredictArgs& a) {
       wae::Frames motion(T, wae::kFrameDims);
       motion << seen_raw, *future;
       const std::string name = fmt::format("{}_{}", base, kind);
-      wae::write_bvh((fs::path(a.out) / (name + ".bvh")).string(), motion);
-      wae::write_expmap_file((fs::path(a.out) / (name + ".txt")).string(), motion);
-      if (std::string(kind) != "model") rows.push_back({name, wae::forward_kinematics_sequence(motion), int(K)});
+      wae::FilmstripRow row = write_motion(a.out, name, motion, int(K));
+      if (std::string(kind) != "model") rows.push_back(std::move(row));
       if (layout.rows.empty() || layout.rows.back().label != c.name) layout.rows.push_back({c.name, {}});
       layout.rows.back().clips.push_back({name + ".bvh", kind, K});
     }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/motion_files.hpp"
 #include "nn/io/atomic_file.hpp"
 #include "wae/evaluation/completion.hpp"
 #include "wae/model/action_condition.hpp"
@@ -56,9 +57,7 @@ void write_examples(const RepairArgs& a, const wae::TrainedModel& m, const std::
                                      {"fit", &repaired[k]}}) {
       const wae::Frames motion = m.stats.unnormalize(*clip);
       const std::string name = fmt::format("clip{:02}_{}", k, kind);
-      wae::write_bvh((fs::path(a.out) / (name + ".bvh")).string(), motion);
-      wae::write_expmap_file((fs::path(a.out) / (name + ".txt")).string(), motion);
-      rows.push_back({name, wae::forward_kinematics_sequence(motion)});
+      rows.push_back(write_motion(a.out, name, motion));
       layout.rows.back().clips.push_back({name + ".bvh", kind});
     }
   }
