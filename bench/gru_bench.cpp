@@ -99,7 +99,7 @@ void Cells(benchmark::State& state) {
     states.clear();
     for (Index f = 0; f < kFrames; ++f) {
       auto x = ad::slice_rows(X, f * kBatch, kBatch);
-      h = cell.forward(x, h, kFused);
+      h = kFused ? nn::gru_cell(cell, x, h) : cell.forward(x, h);
       states.push_back(h);
     }
     tape.backward(ad::concat_rows(states), layer.V);

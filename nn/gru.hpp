@@ -24,7 +24,9 @@
 //   auto out = encoder.forward(tape.constant(X), tape.constant(H0), 32);   // X [50·32, 54]
 //   out.last;                                            // h_50 [32, 256]
 //
-// This composed GRU is the readable reference; a fused op (nn/gru_fused.hpp) computes the same.
+// This composed GRU is the readable reference, and needs nothing else of nn/: the fused ops of
+// nn/gru_fused.hpp compute the same as one node each (nn::gru_cell(cell, x, h),
+// nn::gru_sequence(gru, X, h0, B)), and the caller's configuration chooses.
 
 #include <cmath>
 #include <random>
@@ -36,7 +38,6 @@
 #include "autodiff/ops/matmul.hpp"
 #include "autodiff/ops/shape.hpp"
 #include "autodiff/ops/unary.hpp"
-#include "nn/gru_fused.hpp"
 #include "nn/init.hpp"
 #include "nn/parameter.hpp"
 
@@ -85,9 +86,8 @@ class GRUCell : public Module<T> {
   Index input_size() const { return weight_ih.value.cols(); }
   Index hidden_size() const { return weight_hh.value.cols(); }
 
-  // h' = GRU(x, h)   x [B, I], h [B, H] → h' [B, H]. `fused`: one fused tape op (nn/gru_fused.hpp)
-  // instead of the composed gates, the same numbers; the caller's configuration decides.
-  ad::Var<T> forward(ad::Var<T> x, ad::Var<T> h, bool fused = false) const {
+  // h' = GRU(x, h)   x [B, I], h [B, H] → h' [B, H]
+  ad::Var<T> forward(ad::Var<T> x, ad::Var<T> h) const {
     const ad::Tape<T>& tape = x.tape();  // each parameter must be placed on it (Parameter::var)
     const ad::Var<T> W_ih = weight_ih.var(tape), W_hh = weight_hh.var(tape);
     const ad::Var<T> b_ih = bias_ih.var(tape), b_hh = bias_hh.var(tape);
@@ -95,7 +95,6 @@ class GRUCell : public Module<T> {
       throw std::invalid_argument(fmt::format("GRUCell({} → {}): inputs x {} and h {}, expected [B, {}] and [B, {}]",
                                               input_size(), hidden_size(), ad::shape_str(x.value()),
                                               ad::shape_str(h.value()), input_size(), hidden_size()));
-    if (fused) return gru_cell(x, h, W_ih, W_hh, b_ih, b_hh);
     // gi = x W_ihᵀ + b_ih,  gh = h W_hhᵀ + b_hh   [B, 3H]
     const ad::Var<T> gi = ad::matmul_nt(x, W_ih) + b_ih;
     const ad::Var<T> gh = ad::matmul_nt(h, W_hh) + b_hh;
@@ -129,8 +128,7 @@ class GRU : public Module<T> {
   Index hidden_size() const { return weight_hh.value.cols(); }
 
   // h_t = GRU(x_t, h_{t−1}) for t = 1 … T   X [T·B, I], h0 [B, H] → states [T·B, H], last [B, H].
-  // `fused`: one fused tape op (nn/gru_fused.hpp) instead of the composed gates, the same numbers.
-  GRUOutput<T> forward(ad::Var<T> X, ad::Var<T> h0, Index batch, bool fused = false) const {
+  GRUOutput<T> forward(ad::Var<T> X, ad::Var<T> h0, Index batch) const {
     const ad::Tape<T>& tape = X.tape();  // each parameter must be placed on it (Parameter::var)
     const ad::Var<T> W_ih = weight_ih.var(tape), W_hh = weight_hh.var(tape);
     const ad::Var<T> b_ih = bias_ih.var(tape), b_hh = bias_hh.var(tape);
@@ -142,10 +140,6 @@ class GRU : public Module<T> {
       throw std::invalid_argument(fmt::format("GRU({} → {}): initial state h0 has shape {}, expected {}", I, H,
                                               ad::shape_str(h0.value()), ad::shape_str(batch, H)));
     const Index frames = X.rows() / batch;
-    if (fused) {
-      const ad::Var<T> states = gru_sequence(X, h0, W_ih, W_hh, b_ih, b_hh, batch);
-      return {states, frames == 1 ? states : ad::slice_rows(states, (frames - 1) * batch, batch)};
-    }
     // The input projections of all frames at once, one product instead of T:
     // Gi = X W_ihᵀ + b_ih   [T·B, 3H]
     const ad::Var<T> Gi = ad::matmul_nt(X, W_ih) + b_ih;

@@ -32,6 +32,7 @@
 
 #include "autodiff/huge_pages.hpp"
 #include "autodiff/tape.hpp"
+#include "nn/gru.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
 
@@ -394,6 +395,27 @@ ad::Var<T> gru_sequence(ad::Var<T> X, ad::Var<T> h0, ad::Var<T> w_ih, ad::Var<T>
         }
       });
   return tape.finish(y);
+}
+
+// The layers of nn/gru.hpp as one node each, the same numbers as their composed forward().
+template <typename T>
+ad::Var<T> gru_cell(const GRUCell<T>& cell, ad::Var<T> x, ad::Var<T> h) {
+  // Each parameter must be placed on x's tape (Parameter::var); asked in order, so that an error
+  // names the first, as the layer's forward does.
+  const ad::Tape<T>& tape = x.tape();
+  const ad::Var<T> W_ih = cell.weight_ih.var(tape), W_hh = cell.weight_hh.var(tape);
+  const ad::Var<T> b_ih = cell.bias_ih.var(tape), b_hh = cell.bias_hh.var(tape);
+  return gru_cell(x, h, W_ih, W_hh, b_ih, b_hh);
+}
+
+template <typename T>
+GRUOutput<T> gru_sequence(const GRU<T>& gru, ad::Var<T> X, ad::Var<T> h0, Index batch) {
+  const ad::Tape<T>& tape = X.tape();
+  const ad::Var<T> W_ih = gru.weight_ih.var(tape), W_hh = gru.weight_hh.var(tape);
+  const ad::Var<T> b_ih = gru.bias_ih.var(tape), b_hh = gru.bias_hh.var(tape);
+  const ad::Var<T> states = gru_sequence(X, h0, W_ih, W_hh, b_ih, b_hh, batch);
+  const Index frames = X.rows() / batch;  // whole: gru_sequence checked it
+  return {states, frames == 1 ? states : ad::slice_rows(states, (frames - 1) * batch, batch)};
 }
 
 }  // namespace nn

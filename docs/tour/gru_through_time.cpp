@@ -10,6 +10,7 @@
 #include "autodiff/random.hpp"
 #include "autodiff/tape_graph.hpp"
 #include "nn/gru.hpp"
+#include "nn/gru_fused.hpp"
 
 int main(int argc, char** argv) {
   const ad::Index T = 6, B = 2, I = 3, H = 4;
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
       nn::GRU<S> gru(I, H, unused);
       std::size_t k = 2;
       for (auto& [name, p] : gru.parameters()) p->place_as(x[k++]);  // the checked inputs are its weights
-      return gru.forward(x[0], x[1], B, fused).last;                 // h_T [B, H]
+      return (fused ? nn::gru_sequence(gru, x[0], x[1], B) : gru.forward(x[0], x[1], B)).last;  // h_T [B, H]
     };
     const ad::GradcheckReport r = ad::gradcheck(f, inputs);
     std::printf("%-8s GRU over %ld frames: %zu kinds of op on the tape; worst jet %.2g, Jacobian %.2g, finite difference %.2g: %s\n",

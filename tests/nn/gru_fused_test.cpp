@@ -133,7 +133,7 @@ struct Problem {
     std::vector<ad::Var<S>> states;
     for (Index f = 0; f < X.rows() / sizes.B; ++f) {
       auto x = ad::slice_rows(X_, f * sizes.B, sizes.B);
-      h = cell.forward(x, h, use_fused);
+      h = use_fused ? nn::gru_cell(cell, x, h) : cell.forward(x, h);
       states.push_back(h);
     }
     auto all = ad::concat_rows(states);

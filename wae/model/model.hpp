@@ -118,7 +118,8 @@ class SequentialWAE : public nn::Module<T> {
       input = ad::concat_cols(std::vector<ad::Var<T>>{
           input, ad::concat_rows(std::vector<ad::Var<T>>(static_cast<size_t>(X.rows() / batch), labels))});
     }
-    return to_latent.forward(encoder.forward(input, h0, batch, config.fused).last);
+    return to_latent.forward(
+        (config.fused ? nn::gru_sequence(encoder, input, h0, batch) : encoder.forward(input, h0, batch)).last);
   }
 
   // What the decoders start from: z [B, Z], and for a conditional model [z, c] [B, Z + A].

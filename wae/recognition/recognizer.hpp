@@ -26,6 +26,7 @@
 
 #include "autodiff/autodiff.hpp"
 #include "nn/gru.hpp"
+#include "nn/gru_fused.hpp"
 #include "nn/linear.hpp"
 #include "nn/sequence.hpp"
 
@@ -52,7 +53,7 @@ class ActionRecognizer : public nn::Module<T> {
   Output forward(ad::Var<T> X, ad::Index batch, std::mt19937_64* masks = nullptr, double p = 0) const {
     const auto drop = [&](ad::Var<T> x) { return masks && p > 0 ? ad::dropout(x, p, *masks, true) : x; };
     const auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, encoder.hidden_size()));
-    const ad::Var<T> states = encoder.forward(drop(X), h0, batch, /*fused=*/true).states;
+    const ad::Var<T> states = nn::gru_sequence(encoder, drop(X), h0, batch).states;
     Output out;
     out.features = ad::tanh(to_features.forward(nn::mean_over_time(states, batch)));
     out.logits = classify.forward(drop(out.features));
