@@ -79,6 +79,10 @@ get_directory_property(compile_options_before_libraries COMPILE_OPTIONS)
 if(MWAE_SANITIZE)
   add_compile_options(-O1)
 endif()
+# Source lists: a library or program names its sources (a new .cpp is one word in its folder's
+# CMakeLists.txt, and nothing is compiled by accident); a folder of conventions globs its pattern,
+# so that a new file of the kind joins by its name alone: tests/**/*_test.cpp (a binary each),
+# tests/*/*_cases.cpp (op checks, one binary), bench/*_bench.cpp, docs/tour/*.cpp.
 add_subdirectory(autodiff)
 foreach(dir nn wae)  # in dependency order
   add_subdirectory(${dir})

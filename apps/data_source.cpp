@@ -87,40 +87,8 @@ wae::MotionData load_data(const DataOptions& o) {
 
 wae::MotionData load_data_with_stats(const DataOptions& o, const wae::Normalization& stats,
                                      const std::vector<std::string>& trained_actions, DataParts parts, bool mirror) {
-  const std::string root = data_root(o);
-  wae::MotionData d;
-  d.split = split_of(o);
-  d.actions = o.actions.empty() ? trained_actions : parse_actions(o.actions);
-  d.stats = stats;
-  std::vector<wae::Sequence> test;
-  try {
-    test = wae::load_h36m(root, d.split.test, d.actions, &d.missing);
-  } catch (const std::runtime_error&) {
-    // The loader throws when it finds nothing at all, after noting what is missing; the training
-    // part alone may do without held-out files (a bad file is still an error).
-    if (parts != DataParts::training || d.missing.empty()) throw;
-  }
-  d.test = wae::preprocess(test, stats);
-  if (d.test.empty() && parts != DataParts::training)
-    throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.test, o.actions));
-  if (parts != DataParts::test) {
-    std::vector<wae::Sequence> train = wae::load_h36m(root, d.split.train, d.actions, &d.missing);
-    const std::size_t loaded = train.size();
-    for (std::string& c : wae::drop_copies(train, test)) d.dropped.push_back("training: " + c);
-    if (loaded > 0 && train.empty())
-      throw std::runtime_error(
-          fmt::format("{}: every training sequence of {} is a copy of a test one (--subjects {}, "
-                      "--test-subjects {})",
-                      root, o.subjects, o.subjects, o.test));
-    if (mirror) {
-      const std::vector<wae::Sequence> images = wae::mirrored(train);
-      train.insert(train.end(), images.begin(), images.end());
-    }
-    d.train = wae::preprocess(train, stats);
-    if (d.train.empty())
-      throw std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, o.subjects, o.actions));
-  }
-  return d;
+  const std::vector<std::string> actions = o.actions.empty() ? trained_actions : parse_actions(o.actions);
+  return wae::load_motion_data(data_root(o), split_of(o), actions, stats, parts, mirror);
 }
 
 void print_data_notes(const wae::MotionData& data) {

@@ -37,15 +37,11 @@ std::string data_root(const DataOptions& options);
 // Loads (and, for the synthetic default, first writes into options.synthetic) the motions.
 wae::MotionData load_data(const DataOptions& options);
 
-// Which subjects a command reads: the test subjects; both; or the training subjects alone, for
-// which the test subjects' files are read only to leave out the training copies of them (and may
-// be missing: S5 has no waiting to hold out, yet its training clips can be sampled from).
-enum class DataParts { test, test_and_training, training };
+using wae::DataParts;  // which parts a command reads: wae/motion/clips.hpp
 
-// Those parts, normalized with a trained model's statistics (not refitted). Empty options.actions
-// means `trained_actions`, the actions the model was trained on (the default of the commands that
-// read a checkpoint). With `mirror`, the training part also holds each sequence's mirror image, as
-// the model saw it.
+// Those parts (wae::load_motion_data), normalized with a trained model's statistics (not refitted).
+// Empty options.actions means `trained_actions`, the actions the model was trained on (the default
+// of the commands that read a checkpoint).
 wae::MotionData load_data_with_stats(const DataOptions& options, const wae::Normalization& stats,
                                      const std::vector<std::string>& trained_actions, DataParts parts = DataParts::test,
                                      bool mirror = false);

@@ -78,13 +78,17 @@ void UnitSplitFrame(benchmark::State& state) {
 void BatchSplitFrame(benchmark::State& state) {
   const Index N = state.range(0), K = state.range(1), R = state.range(2);
   const Tensor<float> A = Tensor<float>::Random(R, K), x = Tensor<float>::Random(N, K);
-  Tensor<float> C = Tensor<float>::Zero(N, R), packed;
-  nn::detail::pack_weight<float, Eigen::RowMajor>(A.data(), R, K, N, packed);
+  Tensor<float> C = Tensor<float>::Zero(N, R);
+  const nn::detail::WeightPart w = nn::detail::weight_part<float>(nn::detail::Team{0, 1}, true, R, K, N);
+  Tensor<float> packed(w.total, 1);
+  nn::detail::pack_weight_part<float, Eigen::RowMajor>(A.data(), R, w, nn::detail::Team{0, 1}, packed);
   const Index nr = Eigen::internal::gebp_traits<float, float>::nr;
   const nn::detail::Parts parts = nn::detail::split_for_threads(N, nr, 2 * nr);
   for (auto _ : state) {
     nn::detail::for_each_part(parts, [&](Index b0, Index n) {
-      nn::detail::add_product<float>(packed, R, K, N, x.middleRows(b0, n), C.middleRows(b0, n));
+      nn::detail::add_packed_product<float>(packed.data(), w.blocking, 0,
+                                            nn::detail::PackedRows<float>::pack(w.blocking, x.middleRows(b0, n)), n,
+                                            C.middleRows(b0, n));
     });
     benchmark::DoNotOptimize(C.data());
   }
@@ -107,9 +111,10 @@ void EigenFrame(benchmark::State& state) {
 void PackWeight(benchmark::State& state) {
   const Index N = state.range(0), K = state.range(1), R = state.range(2);
   const Tensor<float> A = Tensor<float>::Random(R, K);
-  Tensor<float> packed;
+  const nn::detail::WeightPart w = nn::detail::weight_part<float>(nn::detail::Team{0, 1}, true, R, K, N);
+  Tensor<float> packed(w.total, 1);
   for (auto _ : state) {
-    nn::detail::pack_weight<float, Eigen::RowMajor>(A.data(), R, K, N, packed);
+    nn::detail::pack_weight_part<float, Eigen::RowMajor>(A.data(), R, w, nn::detail::Team{0, 1}, packed);
     benchmark::DoNotOptimize(packed.data());
   }
 }

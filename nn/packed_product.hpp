@@ -207,14 +207,6 @@ void pack_weight_part(const T* A, Index R, const WeightPart& part, const Team& t
     pack_rows<T, Order>(A, R, part.rows.begin, part.blocking, packed.data() + part.offset);
 }
 
-// The whole of A [groups·R, K] as one part, on this thread: what a product outside a team uses.
-template <typename T, int Order>
-void pack_weight(const T* A, Index R, Index K, Index N, Tensor<T>& packed, Index groups = 1) {
-  const WeightPart whole = weight_part<T>(Team{0, 1}, true, R, K, N, groups);
-  packed.resize(whole.total, 1);
-  pack_weight_part<T, Order>(A, R, whole, Team{0, 1}, packed);
-}
-
 // x [n, K] in the kernel's layout for products with weights of this K (and blocking), in a buffer
 // of the calling thread's own, kept for the thread's life, so that a step allocates nothing: pack
 // it once and multiply it by every group and part of rows it meets (add_packed_product). Packing
@@ -293,14 +285,6 @@ void add_packed_product(const T* packed, const PanelBlocking& b, Index g, const 
     for (Index k = 0; k < b.k_blocks(); ++k)
       kernel(ct.getSubMapper(i * b.mc, 0), packed + b.offset<T>(g, i, k), x_packed + PackedRows<T>::offset(b, n, k),
              b.rows(i), b.depth(k), n, T(1));
-}
-
-// C [n, R] += x [n, K] · Aᵀ, with A [R, K] packed whole by pack_weight for these R, K and N ≥ n.
-template <typename T>
-void add_product(const Tensor<T>& packed, Index R, Index K, Index N, ConstRows<T> x, Rows<T> C) {
-  const PanelBlocking b = panel_blocking<T>(R, K, N);
-  eigen_assert(x.rows() <= N && packed.size() == b.size<T>() && "add_product: the weight was packed for another shape");
-  add_packed_product<T>(packed.data(), b, 0, PackedRows<T>::pack(b, x), x.rows(), C);
 }
 
 }  // namespace nn::detail

@@ -257,11 +257,13 @@ Tensor<S> eigen_product(const Tensor<S>& C0, const Tensor<S>& x, const Tensor<S>
   return C;
 }
 
-// The recurrence's products with a weight packed once (detail::pack_weight, add_product) equal
-// Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and on the model's; and so do
-// the products of a part of the rows (rows 4 … N − 1) against the weight packed for all N.
+// The recurrence's products with a weight packed once (one thread's whole weight: pack_weight_part,
+// then add_packed_product) equal Eigen's own C += x Aᵀ, for A stored either way, on odd shapes and
+// on the model's; and so do the products of a part of the rows (rows 4 … N − 1) against the weight
+// packed for all N.
 TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
   using S = TypeParam;
+  namespace d = nn::detail;
   EigenThreads one(1);
   std::mt19937_64 rng(3);
   struct Shape {
@@ -271,17 +273,23 @@ TYPED_TEST(GruFused, PackedWeightProductEqualsEigenProduct) {
     const Tensor<S> A = normal<S>(s.R, s.K, rng), x = normal<S>(s.N, s.K, rng), C0 = normal<S>(s.N, s.R, rng);
     const Tensor<S> At = A.transpose();  // the same A, stored column by column
     const Tensor<S> expected = eigen_product(C0, x, A);
-    Tensor<S> packed, from_rows = C0, from_cols = C0, part = C0;
-    nn::detail::pack_weight<S, Eigen::RowMajor>(A.data(), s.R, s.K, s.N, packed);
-    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x, from_rows);
-    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x.bottomRows(s.N - 4), part.bottomRows(s.N - 4));
-    nn::detail::pack_weight<S, Eigen::ColMajor>(At.data(), s.R, s.K, s.N, packed);
-    nn::detail::add_product<S>(packed, s.R, s.K, s.N, x, from_cols);
+    const d::Team alone{0, 1};
+    const d::WeightPart w = d::weight_part<S>(alone, true, s.R, s.K, s.N);
+    const d::PanelBlocking& b = w.blocking;
+    const auto product = [&](const Tensor<S>& packed, Index from, Tensor<S>& C) {
+      const Index n = s.N - from;
+      d::add_packed_product<S>(packed.data(), b, 0, d::PackedRows<S>::pack(b, x.bottomRows(n)), n, C.bottomRows(n));
+    };
+    Tensor<S> rows(w.total, 1), cols(w.total, 1), from_rows = C0, from_cols = C0, part = C0;
+    d::pack_weight_part<S, Eigen::RowMajor>(A.data(), s.R, w, alone, rows);
+    d::pack_weight_part<S, Eigen::ColMajor>(At.data(), s.R, w, alone, cols);
+    product(rows, 0, from_rows);
+    product(rows, 4, part);
+    product(cols, 0, from_cols);
     const std::string shape = "R " + std::to_string(s.R) + ", K " + std::to_string(s.K) + ", N " + std::to_string(s.N);
     // Eigen's kernel, packed once, sums as Eigen's product does; ours (MWAE_KERNEL=tile) sums each
     // entry over k in order, within K·ε of any other order (tile_kernel_test holds it to a triple loop).
-    const bool tile = nn::detail::panel_blocking<S>(s.R, s.K, s.N).tile;
-    const double tolerance = (tile ? double(s.K) : 4.0) * std::numeric_limits<S>::epsilon();
+    const double tolerance = (b.tile ? double(s.K) : 4.0) * std::numeric_limits<S>::epsilon();
     expect_close(expected, from_rows, tolerance, "A row-major, " + shape);
     expect_close(expected, from_cols, tolerance, "A column-major, " + shape);
     // A part starting on a multiple of nr (4) meets the whole product's arithmetic exactly (ours: any part).

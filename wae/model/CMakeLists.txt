@@ -1,4 +1,4 @@
 # The model: configuration, the sequential WAE, its MMD penalty, the trainer and trained-model inference.
-file(GLOB wae_model_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(wae_model STATIC ${wae_model_sources})
+add_library(wae_model STATIC action_codes.cpp action_condition.cpp autoencoder_fill.cpp code_density.cpp code_fit.cpp
+                             position_loss.cpp recipe.cpp run_folder.cpp trained_model.cpp trainer.cpp)
 target_link_libraries(wae_model PUBLIC nn nn_distributed wae_motion)

@@ -5,6 +5,7 @@
 #include "wae/motion/mirror.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -66,6 +67,42 @@ MotionData load_motion_data(const std::string& root, const Split& split, const s
   data.train = preprocess(train, data.stats);
   data.validation = preprocess(validation, data.stats);
   data.test = preprocess(test, data.stats);
+  return data;
+}
+
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
+                            const Normalization& stats, DataParts parts, bool mirror) {
+  MotionData data;
+  data.split = split;
+  data.actions = actions;
+  data.stats = stats;
+  const auto no_files = [&](const std::vector<int>& subjects) {
+    return std::runtime_error(fmt::format("{}: no files for subjects {} and actions {}", root, subject_list(subjects),
+                                          fmt::join(actions, ",")));
+  };
+  std::vector<Sequence> test;
+  try {
+    test = load_h36m(root, split.test, actions, &data.missing);
+  } catch (const std::runtime_error&) {
+    // load_h36m throws when it finds nothing at all, after noting what is missing; the training
+    // part alone may do without held-out files (a bad file is still an error: nothing is missing).
+    if (parts != DataParts::training || data.missing.empty()) throw;
+  }
+  data.test = preprocess(test, stats);
+  if (data.test.empty() && parts != DataParts::training) throw no_files(split.test);
+  if (parts == DataParts::test) return data;
+  std::vector<Sequence> train = load_h36m(root, split.train, actions, &data.missing);
+  const std::size_t loaded = train.size();
+  for (std::string& c : drop_copies(train, test)) data.dropped.push_back("training: " + c);
+  if (loaded > 0 && train.empty())
+    throw std::runtime_error(fmt::format("{}: every training sequence of {} is a copy of a test one of {}", root,
+                                         subject_list(split.train), subject_list(split.test)));
+  if (mirror) {
+    std::vector<Sequence> m = mirrored(train);
+    train.insert(train.end(), std::make_move_iterator(m.begin()), std::make_move_iterator(m.end()));
+  }
+  data.train = preprocess(train, stats);
+  if (data.train.empty()) throw no_files(split.train);
   return data;
 }
 

@@ -68,6 +68,18 @@ struct MotionData {
 MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
                             bool mirror = false);
 
+// Which parts a trained model's reader loads: the test part; the test and training parts; or the
+// training part alone, for which the test files are read only to leave out the training copies of
+// them, and may be missing (S5 has no waiting to hold out, yet its training clips can be sampled).
+enum class DataParts { test, test_and_training, training };
+
+// Those parts of `split` (its validation part is never read, so it may name a test subject), normalized with a trained model's
+// statistics rather than refitted. With `mirror`, the training part also holds each sequence's
+// mirror image, as the model saw it. Throws as load_h36m, and when a part asked for has no files or
+// every training sequence copies a test one.
+MotionData load_motion_data(const std::string& root, const Split& split, const std::vector<std::string>& actions,
+                            const Normalization& stats, DataParts parts, bool mirror = false);
+
 // n of the items, evenly spread over them in order (all of them when there are no more than n): a
 // fixed subset of clips for validation and evaluation that covers every sequence.
 template <typename V>

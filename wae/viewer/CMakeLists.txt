@@ -70,7 +70,6 @@ add_custom_command(OUTPUT ${assets_cpp}
   DEPENDS ${asset_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   COMMENT "Embedding the viewer's page and three.js" VERBATIM)
 
-file(GLOB wae_viewer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(wae_viewer STATIC ${wae_viewer_sources} ${assets_cpp})
+add_library(wae_viewer STATIC viewer_layout.cpp viewer_page.cpp ${assets_cpp})
 target_link_libraries(wae_viewer PUBLIC wae_motion)
 target_include_directories(wae_viewer PRIVATE ${PROJECT_SOURCE_DIR})

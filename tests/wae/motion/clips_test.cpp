@@ -199,4 +199,31 @@ TEST(ClipsReal, MirrorAddsTheTrainingSequencesMirrorImages) {
   EXPECT_GT(std::abs(plain.stats.mean(0)), 1e-6);
 }
 
+// A trained model's reader: the parts asked for, normalized with the statistics it is given.
+TEST(ClipsReal, TrainedStatisticsNormalizeThePartsAskedFor) {
+  const char* dir = std::getenv("H36M_DIR");
+  if (dir == nullptr) GTEST_SKIP() << "H36M_DIR is not set";
+  const wae::Split split{{1}, {6}, {5}};
+  const wae::Normalization other = wae::load_motion_data(dir, {{7}, {}, {}}, {"walking"}).stats;
+  std::vector<std::string> ignore;
+  const auto s5 = wae::preprocess(wae::load_h36m(dir, {5}, {"walking"}, &ignore), other);
+  const wae::MotionData test = wae::load_motion_data(dir, split, {"walking"}, other, wae::DataParts::test);
+  ASSERT_EQ(test.test.size(), 2u);
+  EXPECT_EQ(test.test[1].frames, s5[1].frames);  // S7's statistics, not refitted on S1
+  EXPECT_EQ(test.stats.mean, other.mean);
+  EXPECT_TRUE(test.train.empty() && test.validation.empty());
+  const wae::MotionData both =
+      wae::load_motion_data(dir, split, {"walking"}, other, wae::DataParts::test_and_training, true);
+  EXPECT_EQ(both.test.size(), 2u);
+  ASSERT_EQ(both.train.size(), 4u);  // S1's two and their mirror images
+  EXPECT_EQ(wae::sequence_name(both.train[2]), "S1/walking_1 mirrored");
+  // S5 has no waiting: the training part alone does without it, the test part cannot.
+  const wae::MotionData waiting = wae::load_motion_data(dir, split, {"waiting"}, other, wae::DataParts::training);
+  EXPECT_EQ(waiting.missing, std::vector<std::string>{"S5/waiting"});
+  EXPECT_TRUE(waiting.test.empty());
+  EXPECT_EQ(waiting.train.size(), 2u);
+  expect_error([&] { wae::load_motion_data(dir, split, {"waiting"}, other, wae::DataParts::test); },
+               "no H3.6M file for the subjects and actions requested");
+}
+
 }  // namespace
