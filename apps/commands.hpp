@@ -58,7 +58,8 @@ struct GenerateArgs {
   std::string analogy[3] = {"S1/walking_1:0", "S1/walkingdog_1:0", "S5/walking_1:0"};
   bool view = false;   // write view.html, the browser viewer of the clips
   std::string action;  // sample: draws of a Gaussian fitted to this action's training codes (wae/model/action_codes)
-  double temperature = 1;  // sample: the draws' spread (wae::prior_samples)
+  double temperature = 1;     // sample: the draws' spread (wae::prior_samples)
+  bool fitted_codes = false;  // sample --action: a conditional model's draws from its fitted codes too
 };
 void add_generate_options(CLI::App& command, GenerateArgs& args, const std::string& default_out);
 int run_sample(const GenerateArgs& args);
@@ -76,13 +77,14 @@ struct EvaluateArgs {
   std::string checkpoint;
   std::string out = "out/evaluate";
   std::uint64_t seed = 1;
-  long samples = 256;      // prior samples for diversity, the C2ST and the Fréchet distance
-  int nearest_stride = 1;  // the nearest-clip search's grid (1: every start)
-  size_t max_clips = 0;    // held-out clips scored (0: all)
-  std::string recognizer;  // an action recognizer: also ACTOR's measures of each action's samples
-  int repetitions = 20;    // of those measures (ACTOR's)
-  double temperature = 1;  // of every draw of codes, as sample --temperature
-  bool json = false;       // print one JSON object as the last line of standard output
+  long samples = 256;         // prior samples for diversity, the C2ST and the Fréchet distance
+  int nearest_stride = 1;     // the nearest-clip search's grid (1: every start)
+  size_t max_clips = 0;       // held-out clips scored (0: all)
+  std::string recognizer;     // an action recognizer: also ACTOR's measures of each action's samples
+  int repetitions = 20;       // of those measures (ACTOR's)
+  double temperature = 1;     // of every draw of codes, as sample --temperature
+  bool fitted_codes = false;  // a conditional model's action samples from its fitted codes (ActionEvaluationOptions)
+  bool json = false;          // print one JSON object as the last line of standard output
 };
 void add_evaluate_options(CLI::App& command, EvaluateArgs& args);
 int run_evaluate(const EvaluateArgs& args);

@@ -42,6 +42,9 @@ void add_evaluate_options(CLI::App& cmd, EvaluateArgs& a) {
                  "the spread of every draw of codes (prior samples, fitted codes, each action's samples), as sample's")
       ->check(more_than(0))
       ->capture_default_str();
+  cmd.add_flag("--fitted-codes", a.fitted_codes,
+               "a conditional model's samples of each action: decode draws of a Gaussian fitted to the action's "
+               "training codes, not of the prior");
   cmd.add_flag("--json", a.json, "print the results as one JSON object on the last line");
 }
 
@@ -61,6 +64,7 @@ int run_evaluate(const EvaluateArgs& a) {
   std::optional<wae::ActionEvaluation> by_action;
   wae::ActionEvaluationOptions ao;
   ao.seed = a.seed, ao.repetitions = a.repetitions, ao.temperature = a.temperature;
+  ao.fitted_codes = a.fitted_codes;
   if (recognizer) by_action = wae::evaluate_actions(m, *recognizer, data, ao);
 
   nlohmann::json j = wae::to_json(e);

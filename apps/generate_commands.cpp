@@ -156,25 +156,25 @@ int run_sample(const GenerateArgs& a) {
   const std::vector<std::string> actions = !m.conditional()   ? std::vector<std::string>{}
                                            : a.action.empty() ? wae::in_turn(m.actions, a.count)
                                                               : std::vector<std::string>(size_t(a.count), a.action);
-  if (a.action.empty() || m.conditional()) {
-    if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
-      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which is conditioned on: {}",
-                                                         a.action, a.checkpoint, fmt::join(m.actions, ", ")));
+  if (a.fitted_codes && a.action.empty())
+    throw CLI::ValidationError("--fitted-codes", "the codes of which action? give --action too");
+  if (!a.action.empty() && std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
+    throw CLI::ValidationError(
+        "--action", fmt::format("'{}' is not an action of {}, which {}: {}", a.action, a.checkpoint,
+                                m.conditional() ? "is conditioned on" : "was trained on", fmt::join(m.actions, ", ")));
+  if (a.action.empty() || (m.conditional() && !a.fitted_codes)) {
     codes = wae::prior_samples(a.count, m.config.latent, rng, a.temperature);
     if (m.conditional())
       fmt::print("prior draws decoded under the condition {}\n",
                  a.action.empty() ? fmt::format("of each of the {} actions in turn", m.actions.size()) : a.action);
   } else {
-    if (std::find(m.actions.begin(), m.actions.end(), a.action) == m.actions.end())
-      throw CLI::ValidationError("--action", fmt::format("'{}' is not an action of {}, which was trained on: {}",
-                                                         a.action, a.checkpoint, fmt::join(m.actions, ", ")));
     DataOptions only = a.data;
     only.actions = a.action;
     const wae::MotionData data = load_data_with_stats(only, m.stats, m.actions, DataParts::training, m.mirrored);
     const wae::ActionCodes fitted = wae::fit_action_codes(m, data.train, kActionCodeStride);
     codes = fitted.sample(a.action, a.count, rng, a.temperature);
-    fmt::print("{}: a Gaussian fitted to the codes of {} training clips of {}\n", a.action, fitted.clips.front(),
-               a.data.subjects);
+    fmt::print("{}: a Gaussian fitted to the codes of {} training clips of {}{}\n", a.action, fitted.clips.front(),
+               a.data.subjects, m.conditional() ? ", decoded under its label" : "");
   }
   std::vector<wae::FilmstripRow> rows;
   std::vector<wae::ViewerClip> clips;

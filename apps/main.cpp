@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   sample_cmd->add_option("--action", sample.action,
                          "samples of one action: draws of a Gaussian fitted to the codes of its training clips (read "
                          "from --data)");
+  sample_cmd->add_flag("--fitted-codes", sample.fitted_codes,
+                       "with --action, a conditional model too decodes draws of a Gaussian fitted to the codes of the "
+                       "action's training clips (under its label), not prior draws");
   sample_cmd
       ->add_option("--temperature", sample.temperature,
                    "the spread of the draws: N(0, t² I) (and the fitted Gaussian's about its mean, t² Σ); below 1, "

@@ -298,6 +298,15 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   r = run("sample --count 3 --action greeting --checkpoint " + out + "/final.safetensors --out " + out + "/greeting");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("prior draws decoded under the condition greeting"), std::string::npos) << r.output;
+  r = run("sample --count 3 --action greeting --fitted-codes --checkpoint " + out +
+          "/final.safetensors --synthetic-dir " + synthetic() + " --out " + out + "/greeting-fitted");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("greeting: a Gaussian fitted to the codes of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("decoded under its label"), std::string::npos) << r.output;
+  r = run("sample --count 3 --fitted-codes --checkpoint " + out + "/final.safetensors --out " + out + "/unfitted");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--fitted-codes: the codes of which action? give --action too"), std::string::npos)
+      << r.output;
   r = run("sample --action sitting --checkpoint " + out + "/final.safetensors --out " + out + "/sitting");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("which is conditioned on: walking, greeting"), std::string::npos) << r.output;
@@ -330,6 +339,19 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   };
   EXPECT_LT(mean(cool, "multimodality"), 0.01 * mean(warm, "multimodality"));
   EXPECT_LT(mean(cool, "diversity"), mean(warm, "diversity"));
+  // --fitted-codes: the same labels, codes drawn about each action's own mean (at 0.001, the mean
+  // itself) rather than about the prior's 0, so other clips.
+  r =
+      run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --temperature 0.001 --fitted-codes "
+          "--recognizer " +
+          out + "/recognizer/recognizer.safetensors --checkpoint " + out + "/final.safetensors --synthetic-dir " +
+          synthetic() + " --out " + out + "/eval-fitted");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("samples (the condition, fitted codes)"), std::string::npos) << r.output;
+  const nlohmann::json fitted = last_line_json(r.output).at("recognized");
+  EXPECT_EQ(fitted.at("samples_from"), "a Gaussian fitted to the action's codes, under its label");
+  EXPECT_LT(mean(fitted, "multimodality"), 0.01 * mean(warm, "multimodality"));
+  EXPECT_GT(std::abs(mean(fitted, "fid") - mean(cool, "fid")), 1e-6 * mean(cool, "fid"));
   r = run("sample --temperature 0 --checkpoint " + out + "/final.safetensors --out " + out + "/cold");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--temperature: must be more than 0, not 0"), std::string::npos) << r.output;

@@ -46,21 +46,27 @@ std::vector<double> recall(const std::vector<int>& labels, const std::vector<int
   return out;
 }
 
-// asked: the recognizer's labels of the actions asked for (empty: none asked); label_of: the
-// recognizer's label of each scored action.
-void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vector<Frames>& clips,
-             const std::vector<int>& asked, const std::vector<int>& label_of, const Eigen::MatrixXd& training_features,
+// One set's features f [N, F] and the recognizer's labels of them; asked: the recognizer's labels of
+// the actions asked for (empty: none asked, and no labels needed); label_of: the recognizer's label
+// of each scored action.
+void measure(Repetition& r, const Eigen::MatrixXd& f, const std::vector<int>& labels, const std::vector<int>& asked,
+             const std::vector<int>& label_of, const Eigen::MatrixXd& training_features,
              const ActionEvaluationOptions& o, std::mt19937_64& rng) {
-  const Eigen::MatrixXd f = recognizer.features(clips);
   r.fid.push_back(frechet_distance(f, training_features));
   r.diversity.push_back(feature_diversity(f, o.diversity_pairs, rng));
   if (asked.empty()) return;
-  const std::vector<int> labels = recognizer.classify(clips);
   r.accuracy.push_back(label_accuracy(labels, asked));
   r.multimodality.push_back(feature_multimodality(f, asked, o.multimodality_pairs, rng));
   r.by_action.resize(label_of.size());
   const std::vector<double> by_action = recall(labels, asked, label_of);
   for (std::size_t a = 0; a < label_of.size(); ++a) r.by_action[a].push_back(by_action[a]);
+}
+
+void measure(Repetition& r, const TrainedRecognizer& recognizer, const std::vector<Frames>& clips,
+             const std::vector<int>& asked, const std::vector<int>& label_of, const Eigen::MatrixXd& training_features,
+             const ActionEvaluationOptions& o, std::mt19937_64& rng) {
+  measure(r, recognizer.features(clips), asked.empty() ? std::vector<int>{} : recognizer.classify(clips), asked,
+          label_of, training_features, o, rng);
 }
 
 ActionScores summary(const Repetition& r) {
@@ -88,6 +94,7 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
   const ActionCodes codes = fit_action_codes(m, data.train, o.stride);
   ActionEvaluation e;
   e.conditional = m.conditional();
+  e.fitted_codes = !m.conditional() || o.fitted_codes;
   e.temperature = o.temperature;
   std::vector<std::vector<Frames>> held_out;  // [action] the held-out grid clips, the recognizer's units
   for (const std::string& action : recognizer.actions) {
@@ -106,11 +113,18 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
                     "and training codes of the model",
                     fmt::join(recognizer.actions, ", ")));
   std::vector<Frames> training;
-  for (const Sequence& s : data.train)
-    for (long start = 0; start + T <= s.frames.rows(); start += o.stride)
+  std::vector<std::vector<long>> training_of(e.actions.size());  // [action] its training clips
+  for (const Sequence& s : data.train) {
+    const auto a = std::find(e.actions.begin(), e.actions.end(), s.action) - e.actions.begin();
+    for (long start = 0; start + T <= s.frames.rows(); start += o.stride) {
+      if (a < long(e.actions.size())) training_of[std::size_t(a)].push_back(long(training.size()));
       training.push_back(s.frames.middleRows(start, T));
+    }
+  }
   e.training_clips = long(training.size());
-  const Eigen::MatrixXd training_features = recognizer.features(for_recognizer(training, m.stats, recognizer.stats));
+  training = for_recognizer(training, m.stats, recognizer.stats);
+  const Eigen::MatrixXd training_features = recognizer.features(training);
+  const std::vector<int> training_labels = recognizer.classify(training);
   training = {};
 
   const int A = int(e.actions.size());
@@ -128,20 +142,30 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
   e.real_recall = recall(recognizer.classify(every), every_label, label_of);
   every = {};
   std::mt19937_64 rng(o.seed);
-  Repetition real, samples, prior;
+  std::mt19937_64 training_rng(o.seed + 1);  // its own, so that the other sets' draws stay as they were
+  Repetition real, trained_on, samples, prior;
   for (int rep = 0; rep < o.repetitions; ++rep) {
     std::vector<Frames> real_clips, sample_clips;
+    Eigen::MatrixXd trained_features(A * o.per_action, training_features.cols());
+    std::vector<int> trained_labels;
     for (int a = 0; a < A; ++a) {
       std::uniform_int_distribution<std::size_t> pick(0, held_out[a].size() - 1);
       for (long k = 0; k < o.per_action; ++k) real_clips.push_back(held_out[a][pick(rng)]);
-      // A conditional model's answer: prior draws under the action's label; another's: draws of
-      // the Gaussian fitted to the action's training codes.
-      const ad::Tensor<float> z = m.conditional() ? prior_samples(o.per_action, m.config.latent, rng, o.temperature)
-                                                  : codes.sample(e.actions[a], o.per_action, rng, o.temperature);
+      std::uniform_int_distribution<std::size_t> pick_trained(0, training_of[a].size() - 1);
+      for (long k = 0; k < o.per_action; ++k) {
+        const long c = training_of[a][pick_trained(training_rng)];
+        trained_features.row(a * o.per_action + k) = training_features.row(c);
+        trained_labels.push_back(training_labels[std::size_t(c)]);
+      }
+      // A conditional model's answer: prior draws under the action's label (or, with fitted_codes,
+      // draws of the Gaussian fitted to its codes of the action); another's: always the latter.
+      const ad::Tensor<float> z = e.fitted_codes ? codes.sample(e.actions[a], o.per_action, rng, o.temperature)
+                                                 : prior_samples(o.per_action, m.config.latent, rng, o.temperature);
       for (Frames& c : m.decode_normalized(z, m.labels(std::vector<std::string>(size_t(o.per_action), e.actions[a]))))
         sample_clips.push_back(recognizer.stats.normalize(m.stats.unnormalize(c)));
     }
     measure(real, recognizer, real_clips, asked, label_of, training_features, o, rng);
+    measure(trained_on, trained_features, trained_labels, asked, label_of, training_features, o, training_rng);
     measure(samples, recognizer, sample_clips, asked, label_of, training_features, o, rng);
     // The prior's draws, a conditional model's under the actions asked for (then these are the
     // samples again, of other draws).
@@ -153,8 +177,14 @@ ActionEvaluation evaluate_actions(const TrainedModel& m, const TrainedRecognizer
                        m.stats, recognizer.stats);
     measure(prior, recognizer, prior_clips, {}, label_of, training_features, o, rng);
   }
-  e.real = summary(real), e.samples = summary(samples), e.prior = summary(prior);
+  e.real = summary(real), e.training = summary(trained_on), e.samples = summary(samples), e.prior = summary(prior);
   return e;
+}
+
+std::string samples_from(const ActionEvaluation& e) {
+  if (!e.conditional) return "a Gaussian fitted to the action's codes";
+  return e.fitted_codes ? "a Gaussian fitted to the action's codes, under its label"
+                        : "prior draws under the action's label";
 }
 
 nlohmann::json to_json(const ActionEvaluation& e) {
@@ -177,10 +207,10 @@ nlohmann::json to_json(const ActionEvaluation& e) {
   return {{"actions", e.actions},
           {"training_clips", e.training_clips},
           {"temperature", e.temperature},
-          {"samples_from",
-           e.conditional ? "prior draws under the action's label" : "a Gaussian fitted to the action's codes"},
+          {"samples_from", samples_from(e)},
           {"real_held_out", scores(e.real)},
           {"real_held_out_recall", recall},
+          {"real_training", scores(e.training)},
           {"samples", scores(e.samples)},
           {"prior", scores(e.prior)}};
 }

@@ -126,7 +126,11 @@ void print_action_evaluation(std::FILE* out, const ActionEvaluation& e, const Ac
   fmt::print(out, "{:<40} {:>16} {:>18} {:>16} {:>16}\n", "set", "accuracy", "FID", "diversity", "multimodality");
   const std::pair<std::string, const ActionScores*> rows[] = {
       {fmt::format("real held-out clips ({})", test_subjects), &e.real},
-      {e.conditional ? "samples of each action (the condition)" : "samples of each action (fitted codes)", &e.samples},
+      {"real training clips", &e.training},
+      {!e.conditional   ? "samples of each action (fitted codes)"
+       : e.fitted_codes ? "samples (the condition, fitted codes)"
+                        : "samples of each action (the condition)",
+       &e.samples},
       {e.conditional ? "prior samples (other draws, same labels)" : "prior samples (no action asked)", &e.prior}};
   for (const auto& [name, s] : rows)
     fmt::print(out, "{:<40} {:>16} {:>18} {:>16} {:>16}\n", name, both(s->accuracy, 3), both(s->fid, 2),
