@@ -326,6 +326,8 @@ TEST_F(Commands, AConditionalModelSamplesTheActionAskedFor) {
   EXPECT_NE(r.output.find("samples of each action (the condition)"), std::string::npos) << r.output;
   const nlohmann::json warm = last_line_json(r.output).at("recognized");
   EXPECT_EQ(warm.at("samples_from"), "prior draws under the action's label");
+  for (const char* set : {"real_held_out", "real_training", "samples"})
+    EXPECT_TRUE(warm.at(set).at("diversity").at("mean").is_number()) << set;
   // --temperature draws nearer the middle: the same draws at 0.001 vary about 1000 times less
   // within an action (multimodality); across actions (diversity) the labels still part them.
   r = run("evaluate --json --samples 8 --nearest-stride 4 --repetitions 2 --temperature 0.001 --recognizer " + out +
