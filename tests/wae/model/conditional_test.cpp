@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -13,11 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "tests/wae/model/small_run.hpp"
 #include "wae/model/action_condition.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/model/trainer.hpp"
-#include "wae/motion/synthetic.hpp"
 
 namespace {
 
@@ -26,18 +24,8 @@ namespace fs = std::filesystem;
 class Conditional : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = (fs::temp_directory_path() / ("motion-wae-conditional-" + std::to_string(::getpid()))).string();
-    wae::SyntheticOptions s;
-    s.subjects = {1, 5};
-    s.actions = {"walking", "greeting"};
-    s.sequences = 1;
-    s.walking_seconds = 8;
-    s.other_seconds = 8;
-    wae::write_synthetic_dataset(dir_, s);
-    wae::Split split;
-    split.train = {1};
-    split.validation = {5};
-    data_ = new wae::MotionData(wae::load_motion_data(dir_, split, {"walking", "greeting"}));
+    dir_ = small_run::write_folder("conditional", {"walking", "greeting"}, 8);
+    data_ = new wae::MotionData(small_run::load(dir_, {"walking", "greeting"}));
   }
   static void TearDownTestSuite() {
     delete data_;
@@ -48,20 +36,8 @@ class Conditional : public testing::Test {
     c.dims = data_->stats.dims(), c.hidden = 8, c.latent = 3, c.frames = 10, c.actions = actions;
     return c;
   }
-  static wae::TrainOptions options() {
-    wae::TrainOptions o;
-    o.batch = 4;
-    o.lr = 1e-2;
-    return o;
-  }
-  static std::vector<double> losses(wae::Trainer& t, int steps) {
-    std::vector<double> out;
-    for (int s = 0; s < steps; ++s) {
-      const wae::StepLosses l = t.step();
-      out.insert(out.end(), {l.reconstruction, l.mmd, l.grad_norm});
-    }
-    return out;
-  }
+  static wae::TrainOptions options() { return small_run::options(); }
+  static std::vector<double> losses(wae::Trainer& t, int steps) { return small_run::losses(t, steps); }
   static std::string dir_;
   static wae::MotionData* data_;
 };
@@ -123,7 +99,7 @@ TEST_F(Conditional, AConditionalRunTrainsAndResumesExactly) {
   first.save(path);
   wae::Trainer second(config(2), options(), *data_);
   second.resume(path);
-  EXPECT_EQ(losses(second, 3), std::vector<double>(all.begin() + 9, all.end()));
+  EXPECT_EQ(losses(second, 3), std::vector<double>(all.begin() + 3 * 4, all.end()));  // 4 numbers a step
   // The unconditional model of the same run is another model.
   wae::Trainer plain(config(0), options(), *data_);
   EXPECT_THROW(plain.resume(path), std::runtime_error);

@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -17,8 +15,8 @@
 
 #include "nn/checkpoint.hpp"
 #include "nn/schedule.hpp"
+#include "tests/wae/model/small_run.hpp"
 #include "wae/model/trainer.hpp"
-#include "wae/motion/synthetic.hpp"
 
 namespace {
 
@@ -27,17 +25,8 @@ namespace fs = std::filesystem;
 class TrainerOptions : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = (fs::temp_directory_path() / ("motion-wae-trainer-" + std::to_string(::getpid()))).string();
-    wae::SyntheticOptions s;
-    s.subjects = {1, 5};
-    s.actions = {"walking"};
-    s.sequences = 1;
-    s.walking_seconds = 20;
-    wae::write_synthetic_dataset(dir_, s);
-    wae::Split split;
-    split.train = {1};
-    split.validation = {5};  // validate() scores the validation subjects only
-    data_ = new wae::MotionData(wae::load_motion_data(dir_, split, {"walking"}));
+    dir_ = small_run::write_folder("trainer", {"walking"}, 20);
+    data_ = new wae::MotionData(small_run::load(dir_, {"walking"}));
   }
   static void TearDownTestSuite() {
     delete data_;
@@ -48,20 +37,8 @@ class TrainerOptions : public testing::Test {
     c.dims = data_->stats.dims(), c.hidden = 8, c.latent = 3, c.frames = 10, c.dropout = dropout;
     return c;
   }
-  static wae::TrainOptions options() {
-    wae::TrainOptions o;
-    o.batch = 4;
-    o.lr = 1e-2;
-    return o;
-  }
-  static std::vector<double> losses(wae::Trainer& t, int steps) {
-    std::vector<double> out;
-    for (int s = 0; s < steps; ++s) {
-      const wae::StepLosses l = t.step();
-      out.insert(out.end(), {l.reconstruction, l.mmd, l.grad_norm, l.lr});
-    }
-    return out;
-  }
+  static wae::TrainOptions options() { return small_run::options(); }
+  static std::vector<double> losses(wae::Trainer& t, int steps) { return small_run::losses(t, steps); }
   static std::vector<float> weights(wae::Trainer& t) {
     std::vector<float> out;
     for (auto& [name, p] : t.model().parameters()) out.insert(out.end(), p->value.data(), p->value.data() + p->size());
