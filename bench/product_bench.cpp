@@ -6,13 +6,15 @@
 //
 //   build/bench/product_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Args: N rows of x, K, R (C [N, R] += x [N, K] · Aᵀ).
+// Args: N rows of x, K, R (C [N, R] += x [N, K] · Aᵀ); and the weights' gradients over all frames
+// (nn/frames_product.hpp).
 
 #include <benchmark/benchmark.h>
 
 #include <map>
 
 #include "nn/fma_peak.hpp"
+#include "nn/frames_product.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
 
@@ -118,6 +120,39 @@ void PackWeight(benchmark::State& state) {
     benchmark::DoNotOptimize(packed.data());
   }
 }
+
+// A weight's gradient over all frames, dW [R, N] += dGᵀ S with the T·B rows as the depth
+// (nn/frames_product.hpp), with Eigen's product or our kernel. Args: K (T·B), R, N.
+template <nn::detail::Kernel kernel>
+void FramesProduct(benchmark::State& state) {
+  const Index K = state.range(0), R = state.range(1), N = state.range(2);
+  const nn::detail::Kernel before = nn::detail::product_kernel();
+  if (nn::detail::set_product_kernel(kernel) != kernel) {
+    state.SkipWithError("this build has no AVX-512");
+    return;
+  }
+  const Tensor<float> G = Tensor<float>::Random(K, R), S = Tensor<float>::Random(K, N);
+  Tensor<float> W = Tensor<float>::Zero(R, N);
+  for (auto _ : state) {
+    nn::detail::add_frames_product<float>(G, S, W);
+    benchmark::DoNotOptimize(W.data());
+  }
+  nn::detail::set_product_kernel(before);
+  count_flops(state, K, R, N, Eigen::nbThreads());
+}
+
+BENCHMARK_TEMPLATE(FramesProduct, nn::detail::Kernel::eigen)
+    ->Args({1568, 3072, 1024})
+    ->Args({1568, 768, 256})
+    ->Args({1568, 3072, 54})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_TEMPLATE(FramesProduct, nn::detail::Kernel::tile)
+    ->Args({1568, 3072, 1024})
+    ->Args({1568, 768, 256})
+    ->Args({1568, 3072, 54})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_TEMPLATE(UnitSplitFrame, nn::detail::Kernel::eigen)
     ->Args({8, 1024, 3072})

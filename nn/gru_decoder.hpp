@@ -139,15 +139,15 @@ void gru_decoder_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
         }
       });
   if (Tensor<T>* d = t.grad_of(in.h0)) *d += carry;
-  if (Tensor<T>* d = t.grad_of(in.w_out)) d->noalias() += E.transpose() * S;
+  if (Tensor<T>* d = t.grad_of(in.w_out)) add_frames_product<T>(E, S, *d);
   if (Tensor<T>* d = t.grad_of(in.b_out)) add_column_sums<T>(E, *d);
   if (Tensor<T>* d = t.grad_of(in.w_hh)) {
-    d->noalias() += dG.topRows(B).transpose() * h0;
-    if (frames > 1) d->noalias() += dG.bottomRows(TB - B).transpose() * S.topRows(TB - B);
+    add_frames_product<T>(dG.topRows(B), h0, *d);
+    if (frames > 1) add_frames_product<T>(dG.bottomRows(TB - B), S.topRows(TB - B), *d);
   }
   if (Tensor<T>* d = t.grad_of(in.b_hh)) add_column_sums<T>(dG, *d);
   if (Tensor<T>* d = t.grad_of(in.w_ih); d && frames > 1)
-    d->noalias() += dA.bottomRows(TB - B).transpose() * Y.topRows(TB - B);
+    add_frames_product<T>(dA.bottomRows(TB - B), Y.topRows(TB - B), *d);
   if (Tensor<T>* d = t.grad_of(in.b_ih)) {
     if (d->rows() == 1)
       add_column_sums<T>(dA, *d);

@@ -32,6 +32,7 @@
 
 #include "autodiff/huge_pages.hpp"
 #include "autodiff/tape.hpp"
+#include "nn/frames_product.hpp"
 #include "nn/gru.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
@@ -199,8 +200,8 @@ void gru_input_backward(ad::Tape<T>& t, const GruInputs& in, ConstRows<T> dg, Co
   const Index H = da_n.cols();
   if (Tensor<T>* dW = t.grad_of(in.w_ih)) {
     const Tensor<T>& X = t.value(in.x);
-    dW->topRows(2 * H).noalias() += dg.leftCols(2 * H).transpose() * X;
-    dW->bottomRows(H).noalias() += da_n.transpose() * X;
+    add_frames_product<T>(dg.leftCols(2 * H), X, dW->topRows(2 * H));
+    add_frames_product<T>(da_n, X, dW->bottomRows(H));
   }
   if (Tensor<T>* db = t.grad_of(in.b_ih)) {
     add_column_sums<T>(dg.leftCols(2 * H), db->leftCols(2 * H));
@@ -242,7 +243,7 @@ void gru_cell_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
     *dh += node.grad.cwiseProduct(rzn.middleCols(H, H));
     dh->noalias() += dg * t.value(in.w_hh);
   }
-  if (Tensor<T>* dW = t.grad_of(in.w_hh)) dW->noalias() += dg.transpose() * h;
+  if (Tensor<T>* dW = t.grad_of(in.w_hh)) add_frames_product<T>(dg, h, *dW);
   if (Tensor<T>* db = t.grad_of(in.b_hh)) add_column_sums<T>(dg, *db);
   gru_input_backward<T>(t, in, dg, da_n);
 }
@@ -301,8 +302,8 @@ void gru_sequence_backward(ad::Tape<T>& t, const ad::Node<T>& node) {
   if (dh0) *dh0 += carry;
   // dW_hh += Σ_f dg_fᵀ h_{f−1}: frame 0 reads h0, the others the states before them.
   if (Tensor<T>* dW = t.grad_of(in.w_hh)) {
-    dW->noalias() += dg.topRows(B).transpose() * h0;
-    if (frames > 1) dW->noalias() += dg.bottomRows(TB - B).transpose() * states.topRows(TB - B);
+    add_frames_product<T>(dg.topRows(B), h0, *dW);
+    if (frames > 1) add_frames_product<T>(dg.bottomRows(TB - B), states.topRows(TB - B), *dW);
   }
   if (Tensor<T>* db = t.grad_of(in.b_hh)) add_column_sums<T>(dg, *db);
   gru_input_backward<T>(t, in, dg, da_n);

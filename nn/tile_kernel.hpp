@@ -71,6 +71,20 @@ inline void pack_rhs(const float* x, Index stride, Index n, Index K, float* out)
   }
 }
 
+// x = Aᵀ for columns first … first + n − 1 of A [K, ·] (row k at a + k · stride), into `out` as
+// pack_rhs would pack that x [n, K]: the all-frames products' left side (nn/frames_product.hpp).
+inline void pack_rhs_transposed(const float* a, Index stride, Index first, Index n, Index K, float* out) {
+  for (Index j0 = 0; j0 < n; j0 += kCols) {
+    float* panel = out + j0 * K;
+    const Index cols = std::min(kCols, n - j0);
+    for (Index k = 0; k < K; ++k) {
+      const float* row = a + k * stride + first + j0;
+      for (Index c = 0; c < cols; ++c) panel[k * kCols + c] = row[c];
+      for (Index c = cols; c < kCols; ++c) panel[k * kCols + c] = 0.0f;
+    }
+  }
+}
+
 #if defined(__AVX512F__)
 
 // One tile: V vectors of a panel of A by one panel of x over all of K, added to C at (row j0,
