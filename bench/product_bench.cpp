@@ -7,7 +7,7 @@
 //   build/bench/product_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // Args: N rows of x, K, R (C [N, R] += x [N, K] · Aᵀ); and the weights' gradients over all frames
-// (nn/frames_product.hpp).
+// (nn/frames_product.hpp). With Debian's oneDNN at configure time, its matmul beside them (OneDnnFrame).
 
 #include <benchmark/benchmark.h>
 
@@ -17,6 +17,10 @@
 #include "nn/frames_product.hpp"
 #include "nn/packed_product.hpp"
 #include "nn/thread_parts.hpp"
+
+#ifdef MWAE_HAVE_DNNL
+#include <oneapi/dnnl/dnnl.hpp>
+#endif
 
 namespace {
 
@@ -140,6 +144,36 @@ void FramesProduct(benchmark::State& state) {
   nn::detail::set_product_kernel(before);
   count_flops(state, K, R, N, Eigen::nbThreads());
 }
+
+#ifdef MWAE_HAVE_DNNL
+// oneDNN's matmul of a frame, C [N, R] = x [N, K] · Aᵀ, with A in the layout its primitive chose
+// (format_tag::any, reordered once, as our weight is packed once a sweep), a cross-check of
+// UnitSplitFrame at the same shapes. Args as above.
+void OneDnnFrame(benchmark::State& state) {
+  using dnnl::memory;
+  using tag = memory::format_tag;
+  const memory::dim N = state.range(0), K = state.range(1), R = state.range(2);
+  dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+  dnnl::stream stream(engine);
+  const auto f32 = memory::data_type::f32;
+  const memory::desc x_desc({N, K}, f32, tag::ab), a_desc({K, R}, f32, tag::ba), c_desc({N, R}, f32, tag::ab);
+  const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(x_desc, memory::desc({K, R}, f32, tag::any), c_desc),
+                                        engine);
+  const Tensor<float> A = Tensor<float>::Random(R, K), x = Tensor<float>::Random(N, K);
+  Tensor<float> C = Tensor<float>::Zero(N, R);
+  memory user_a(a_desc, engine, const_cast<float*>(A.data())), packed(pd.weights_desc(), engine);
+  dnnl::reorder(user_a, packed).execute(stream, user_a, packed);
+  memory xm(x_desc, engine, const_cast<float*>(x.data())), cm(c_desc, engine, C.data());
+  const dnnl::matmul matmul(pd);
+  for (auto _ : state) {
+    matmul.execute(stream, {{DNNL_ARG_SRC, xm}, {DNNL_ARG_WEIGHTS, packed}, {DNNL_ARG_DST, cm}});
+    stream.wait();
+    benchmark::DoNotOptimize(C.data());
+  }
+  count_flops(state, N, K, R, Eigen::nbThreads());
+}
+BENCHMARK(OneDnnFrame)->Args({8, 1024, 3072})->Args({32, 1024, 3072})->Args({32, 256, 768})->UseRealTime();
+#endif
 
 BENCHMARK_TEMPLATE(FramesProduct, nn::detail::Kernel::eigen)
     ->Args({1568, 3072, 1024})
