@@ -454,6 +454,34 @@ TEST(ClipGradNorm, LeavesSmallGradientsAlone) {
   EXPECT_LT(a.grad(0, 1), 4.0f);
 }
 
+// A gradient of several chunks (2¹⁶ entries each, shared among the threads): the norm is the
+// direct sum's, every entry scaled, and one thread and two give the same bits.
+TEST(ClipGradNorm, ManyChunksOnOneThreadAndTwo) {
+  const Index n = 3 * (Index(1) << 16) + 5;
+  Tensor<float> g(1, n);
+  double direct = 0;
+  for (Index i = 0; i < n; ++i) {
+    g(0, i) = float(std::sin(0.001 * double(i)));
+    direct += double(g(0, i)) * double(g(0, i));
+  }
+  direct = std::sqrt(direct);
+  std::vector<Tensor<float>> clipped;
+  std::vector<double> norms;
+  for (int threads : {1, 2}) {
+    EigenThreads guard(threads);
+    nn::Parameter<float> a = parameter<float>(Tensor<float>::Zero(1, n));
+    a.grad = g;
+    nn::NamedParameters<float> ps = {{"a", &a}};
+    norms.push_back(nn::clip_grad_norm(ps, 1.0));
+    clipped.push_back(a.grad);
+  }
+  EXPECT_NEAR(norms[0], direct, 1e-12 * direct);
+  EXPECT_EQ(norms[0], norms[1]);
+  EXPECT_TRUE(clipped[0] == clipped[1]);
+  const float c = float(1.0 / (norms[0] + 1e-6));
+  for (Index i : {Index(0), Index(1) << 16, n - 1}) EXPECT_EQ(clipped[0](0, i), g(0, i) * c) << "entry " << i;
+}
+
 TEST(ClipGradNorm, NonFiniteGradientsAndBadLimitsThrow) {
   nn::Parameter<double> a = parameter<double>(row<double>({0})), b = parameter<double>(row<double>({0, 0}));
   a.grad = row<double>({1});
