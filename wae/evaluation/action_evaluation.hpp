@@ -15,8 +15,9 @@
 // of each action, and the prior's samples (asked for no action: FID and diversity only).
 //
 // The samples of an action come, from a conditional model, from prior draws under the action's
-// label; from another, from fit_action_codes (a Gaussian fitted to that action's training codes):
-// how a model trained without the condition answers a request for an action, the baseline.
+// label (with fitted_codes, from fit_action_codes' draws under it); from another, from
+// fit_action_codes (a Gaussian fitted to that action's training codes): how a model trained
+// without the condition answers a request for an action, the baseline.
 
 #include <cstdint>
 #include <string>
