@@ -1,7 +1,8 @@
 // motion-wae bench: the time of one training step (forward, backward, clipping, Adam) of the model
 // at a given size, its peak memory, and its arithmetic rate as a fraction of the machine's FMA peak
-// (nn/fma_peak.hpp) and of Eigen's square product, both measured in the same run. bench/compare.sh
-// sets it side by side with PyTorch.
+// (nn/fma_peak.hpp) and of Eigen's square product, both measured in the same run, with the read
+// bandwidth of memory and of the cache (nn/read_bandwidth.hpp), the roofline's other ceilings.
+// bench/compare.sh sets it side by side with PyTorch.
 
 #include <sys/resource.h>
 
@@ -20,6 +21,7 @@
 #include "nn/fma_peak.hpp"
 #include "nn/io/atomic_file.hpp"
 #include "nn/packed_product.hpp"
+#include "nn/read_bandwidth.hpp"
 #include "wae/model/code_fit.hpp"
 #include "wae/model/trained_model.hpp"
 
@@ -218,6 +220,10 @@ int run_bench(const BenchArgs& a) {
 
   // The peak on as many threads as the products ran on, and on one (what a core can do).
   const nn::FmaPeak peak = nn::measure_fma_peak(Eigen::nbThreads()), core = nn::measure_fma_peak(1);
+  // The roofline's other ceilings, on the same threads: memory (an array far beyond any cache) and
+  // the cache level that holds a packed weight of H 1024 (12 MB) from one frame to the next.
+  const nn::ReadBandwidth memory = nn::measure_read_bandwidth(Eigen::nbThreads(), std::size_t(256) << 20),
+                          cache = nn::measure_read_bandwidth(Eigen::nbThreads(), std::size_t(8) << 20);
 
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n{:<28}{:>12.2f}\n{:<28}{:>12.1f}\n",
              "ms a step (median)", step_ms, "ms a step (min)", *std::min_element(ms.begin(), ms.end()),
@@ -228,6 +234,8 @@ int run_bench(const BenchArgs& a) {
       fmt::format("FMA peak, 1 thread ({})", core.isa), core.gflops, "step, of the peak", 100.0 * rate / peak.gflops,
       fmt::format("GEMM {}³ GFLOP/s", a.gemm_size), ceiling, "GEMM, of the peak", 100.0 * ceiling / peak.gflops,
       "step, of the GEMM", 100.0 * rate / ceiling);
+  fmt::print("{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n{:<28}{:>12.1f}\n", "read GB/s, memory (256 MiB)", memory.gbps,
+             "read GB/s, cache (8 MiB)", cache.gbps, "ridge, FLOP a memory byte", peak.gflops / memory.gbps);
   fmt::print("{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n{:<28}{:>12.2f}\n", "ms exchanging (median)",
              median(exchange_ms), "ms forward (median)", median(forward_ms), "ms backward (median)",
              median(backward_ms), "ms update (median)", median(update_ms));
@@ -264,7 +272,10 @@ int run_bench(const BenchArgs& a) {
       {"peak_gflops_one_thread", core.gflops},
       {"peak_isa", core.isa},
       {"peak_fraction", rate / peak.gflops},
-      {"gemm_peak_fraction", ceiling / peak.gflops}};
+      {"gemm_peak_fraction", ceiling / peak.gflops},
+      // the read bandwidth on the same threads, from memory and from the cache (nn/read_bandwidth.hpp)
+      {"memory_gbps", memory.gbps},
+      {"cache_gbps", cache.gbps}};
   std::filesystem::create_directories(a.out);
   const std::string path = (std::filesystem::path(a.out) / "bench.json").string();
   io::write_file_atomically(path, j.dump(2) + "\n");
