@@ -11,6 +11,7 @@
 //     model.zero_grad();
 //     ... tape.backward(loss); model.take_grads();
 //     adam.step();                             // θ ← θ − lr·m̂/(√v̂ + ε), every parameter
+//     // adam.step(nn::clip_factor(nn::grad_norm(params), 5.0)) clips the gradients as it reads them
 //   }
 //
 // step() reads each Parameter's grad and leaves it as it is (zero it yourself, as in torch).
@@ -53,8 +54,11 @@ class Adam {
     }
   }
 
-  // One update of every parameter from its grad.
-  void step() {
+  // One update of every parameter from its grad times `grad_scale`: clipping's factor
+  // (nn/clip.hpp: clip_factor), applied here as g is read rather than in a pass of its own over
+  // the gradients; the same bits as scaling them first.
+  void step(double grad_scale = 1) {
+    check_grad_scale("Adam", grad_scale);
     check_ready();
     ++t_;
     // The bias corrections 1 − βᵗ, in double: they are scalars, and 1 − β₂ᵗ is tiny early on.
@@ -64,7 +68,7 @@ class Adam {
     const T decay(o_.decoupled ? 0 : o_.weight_decay);               // L2, into the gradient
     const T shrink(o_.decoupled ? 1 - o_.lr * o_.weight_decay : 1);  // decoupled: in double, then rounded, as torch
     const T one_minus_beta1(1 - o_.beta1), one_minus_beta2(1 - o_.beta2);  // in double, then rounded, as torch
-    const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2));
+    const T bias1_t(bias1), sqrt_bias2(std::sqrt(bias2)), scale(grad_scale);
     // Each line below is an Eigen expression over a chunk of a tensor; g, m_hat and sqrt_v_hat
     // are evaluated entry by entry where they are used, so a step allocates no temporaries. The
     // chunks are independent, and large tensors' chunks share the threads.
@@ -82,8 +86,8 @@ class Adam {
         auto v = Chunk(v_[k].data() + begin, n);
         // θ ← θ − lr·λθ = (1 − lr·λ)θ  (AdamW's decoupled decay, before the step; skipped without it)
         if (o_.decoupled && o_.weight_decay != 0) theta *= shrink;  // a pass over θ only when it changes θ
-        // g = ∇θ + λθ  (torch's L2 weight decay; λ here is 0 when decoupled)
-        const auto g = ConstChunk(grad_data + begin, n) + decay * theta;
+        // g = s·∇θ + λθ  (s: clipping's factor; λ: torch's L2 weight decay, here 0 when decoupled)
+        const auto g = scale * ConstChunk(grad_data + begin, n) + decay * theta;
         // m ← β₁m + (1 − β₁)g
         m = beta1 * m + one_minus_beta1 * g;
         // v ← β₂v + (1 − β₂)g²

@@ -64,6 +64,15 @@ struct Parameter {
     if (!leaf_.is_live()) throw not_placed_since_clear("take_grad");
     if (leaf_.requires_grad()) grad += leaf_.grad();
   }
+  // grad ← this step's gradient: zero_grad() then take_grad() in one pass, for a trainer that
+  // starts every step afresh (a frozen parameter's gradient is zero).
+  void replace_grad() {
+    if (!leaf_.is_live()) throw not_placed_since_clear("replace_grad");
+    if (leaf_.requires_grad())
+      grad = leaf_.grad();
+    else
+      grad.setZero(value.rows(), value.cols());
+  }
   Index size() const { return value.size(); }
 
  private:
@@ -113,6 +122,12 @@ void check_gradient(const char* who, const std::string& name, const Parameter<T>
     throw std::runtime_error(fmt::format("{}: gradient of '{}' is not finite (NaN or inf)", who, name));
 }
 
+// The factor a step multiplies the gradients by (clipping's, ≤ 1 in use): finite and ≥ 0.
+inline void check_grad_scale(const char* who, double scale) {
+  if (!(scale >= 0) || !std::isfinite(scale))
+    throw std::invalid_argument(fmt::format("{}: grad_scale = {} must be finite and ≥ 0", who, scale));
+}
+
 template <typename T>
 void check_state_shape(const char* who, const char* what, const std::string& name, const Tensor<T>& state,
                        const Parameter<T>& p) {
@@ -160,6 +175,10 @@ class Module {
   }
   void take_grads() {
     for (auto& [name, p] : parameters()) p->take_grad();
+  }
+  // zero_grad() then take_grads(), in one pass over each gradient.
+  void replace_grads() {
+    for (auto& [name, p] : parameters()) p->replace_grad();
   }
 
   // Appends this module's parameters, their names prefixed by `prefix` ("" or "encoder.").

@@ -37,15 +37,17 @@ class SGD {
     }
   }
 
-  // One update of every parameter from its grad.
-  void step() {
+  // One update of every parameter from its grad times `grad_scale` (clipping's factor, as in
+  // Adam::step).
+  void step(double grad_scale = 1) {
+    check_grad_scale("SGD", grad_scale);
     check_ready();
     ++t_;
-    const T lr(o_.lr), mu(o_.momentum), decay(o_.weight_decay);
+    const T lr(o_.lr), mu(o_.momentum), decay(o_.weight_decay), scale(grad_scale);
     for (size_t k = 0; k < params_.size(); ++k) {
       auto theta = params_[k].second->value.array();
-      // g = ∇θ + λθ  (L2 weight decay)
-      const auto g = params_[k].second->grad.array() + decay * theta;
+      // g = s·∇θ + λθ  (s: clipping's factor; λ: L2 weight decay)
+      const auto g = scale * params_[k].second->grad.array() + decay * theta;
       if (o_.momentum == 0) {
         // θ ← θ − lr·g
         theta -= lr * g;

@@ -75,6 +75,30 @@ TYPED_TEST(LinearTyped, ForwardAndGradientsMatchTorch) {
   expect_close(x.grad(), reference(2, 3, kLinearGradX), tol, "d x");
 }
 
+// take_grads() adds this step's gradient to what the parameters hold (torch's accumulation);
+// replace_grads() is zero_grad() then take_grads() in one pass, and a frozen layer's is zero.
+TEST(Linear, ReplaceGradsIsZeroThenTake) {
+  std::mt19937_64 rng(3);
+  nn::Linear<double> lin(3, 2, rng);
+  ad::Tape<double> tape;
+  lin.place_on(tape);
+  tape.backward(lin.forward(tape.constant(filled<double>(4, 3, 0.3, 1.0))), filled<double>(4, 2, 0.4, 1.0));
+  lin.take_grads();
+  const Tensor<double> once = lin.weight.grad;
+  ASSERT_NE(once, Tensor<double>::Zero(2, 3));
+  lin.take_grads();
+  EXPECT_EQ(lin.weight.grad, 2 * once);
+  lin.replace_grads();
+  EXPECT_EQ(lin.weight.grad, once);
+  EXPECT_EQ(lin.bias.grad.cols(), 2);
+  tape.clear();
+  EXPECT_THROW(lin.replace_grads(), std::logic_error);
+  lin.place_on(tape, /*requires_grad=*/false);
+  lin.forward(tape.constant(filled<double>(4, 3, 0.3, 1.0)));
+  lin.replace_grads();
+  EXPECT_EQ(lin.weight.grad, Tensor<double>::Zero(2, 3));
+}
+
 TEST(Linear, ParametersHaveTorchsNamesShapesAndLayout) {
   std::mt19937_64 rng(1);
   nn::Linear<float> lin(3, 5, rng);

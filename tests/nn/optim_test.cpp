@@ -500,6 +500,44 @@ TEST(ClipGradNorm, NonFiniteGradientsAndBadLimitsThrow) {
   EXPECT_THROW(nn::clip_grad_norm(ps, NAN), std::invalid_argument);
 }
 
+// The trainer clips inside the step: step(clip_factor(grad_norm)) must move θ and the moments
+// exactly as clip_grad_norm then step() do, with L2 decay (which is added after the scaling) and
+// with AdamW's, and for SGD with momentum.
+template <typename Optimizer>
+void expect_folded_clip_is_clip_then_step(typename Optimizer::Options o) {
+  const Tensor<float> start = row<float>({0.5, -1.25, 2}), g = row<float>({3, -4, 12});
+  nn::Parameter<float> a = parameter<float>(start), b = parameter<float>(start);
+  nn::NamedParameters<float> pa = {{"w", &a}}, pb = {{"w", &b}};
+  Optimizer clipped(pa, o), folded(pb, o);
+  for (int step = 0; step < 3; ++step) {
+    a.grad = g * float(step + 1);
+    b.grad = a.grad;
+    const double norm = nn::clip_grad_norm(pa, 2.0);
+    clipped.step();
+    EXPECT_EQ(nn::grad_norm(pb), norm);
+    folded.step(nn::clip_factor(norm, 2.0));
+    EXPECT_TRUE(a.value == b.value) << "step " << step << ": " << a.value << " against " << b.value;
+    const auto sa = clipped.state(), sb = folded.state();
+    for (std::size_t k = 0; k < sa.size(); ++k) EXPECT_TRUE(*sa[k].second == *sb[k].second) << sa[k].first;
+  }
+  EXPECT_NE(a.value, start) << "the steps moved nothing";
+  EXPECT_THROW(folded.step(-1), std::invalid_argument);
+  EXPECT_THROW(folded.step(NAN), std::invalid_argument);
+}
+
+TEST(ClipGradNorm, FoldedIntoTheStepIsTheSameBits) {
+  nn::Adam<float>::Options adam;
+  adam.weight_decay = 0.1;
+  expect_folded_clip_is_clip_then_step<nn::Adam<float>>(adam);
+  expect_folded_clip_is_clip_then_step<nn::Adam<float>>(nn::Adam<float>::Options::adamw());
+  nn::SGD<float>::Options sgd;
+  sgd.lr = 0.1, sgd.momentum = 0.9, sgd.weight_decay = 0.1;
+  expect_folded_clip_is_clip_then_step<nn::SGD<float>>(sgd);
+  EXPECT_EQ(nn::clip_factor(1.0, 2.0), 1.0);
+  EXPECT_EQ(nn::clip_factor(4.0, 2.0), 2.0 / (4.0 + 1e-6));
+  EXPECT_THROW(nn::clip_factor(1.0, 0.0), std::invalid_argument);
+}
+
 TEST(ExponentialDecay, IsLr0TimesGammaToTheK) {
   const nn::ExponentialDecay half(1e-3, 0.5);
   EXPECT_EQ(half.lr(0), 1e-3);

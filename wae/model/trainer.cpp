@@ -303,30 +303,23 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   tape_.backward(l.total);
   out.backward_seconds = seconds_since(phase_start);
   phase_start = Clock::now();
-  model_.zero_grad();
-  model_.take_grads();
+  model_.replace_grads();
   nn::NamedParameters<float> params = model_.parameters();
   sum_over_ranks(params, parts, kParts);
   finish();
   if (!std::isfinite(out.total))
     throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
                                          step_count() + 1, out.total, out.reconstruction, out.mmd));
-  if (options_.clip > 0) {
-    out.grad_norm = nn::clip_grad_norm(params, options_.clip);  // throws on a non-finite gradient
-  } else {
-    double sq = 0;
-    for (auto& [name, p] : params) sq += p->grad.template cast<double>().squaredNorm();
-    out.grad_norm = std::sqrt(sq);
-    if (!std::isfinite(out.grad_norm))
-      throw std::runtime_error(fmt::format("step {}: the gradient is not finite", step_count() + 1));
-  }
+  out.grad_norm = nn::grad_norm(params);  // throws, naming the parameter, on a non-finite gradient
+  // Clipping's factor goes into the optimizer's step, which scales each gradient as it reads it.
+  const double clip_scale = options_.clip > 0 ? nn::clip_factor(out.grad_norm, options_.clip) : 1.0;
   // The critic steps before the model, at the same rate: its step reads only this step's decoded
   // clips, and a failure in it (a non-finite gradient) then leaves both unchanged.
   if (critic_) out.critic = critic_step(l, target, clips, masks, out.lr);
   std::visit(
       [&](auto& o) {
         o.set_lr(out.lr);
-        o.step();
+        o.step(clip_scale);
       },
       optimizer_);
   out.update_seconds = seconds_since(phase_start);
@@ -352,8 +345,7 @@ double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& rea
       loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks, shard_);
   if (!shard_.whole()) loss = ad::scale(loss, double(shard_.count) / double(shard_.total));  // this rank's part
   critic_tape_.backward(loss);
-  critic_->zero_grad();
-  critic_->take_grads();
+  critic_->replace_grads();
   nn::NamedParameters<float> params = critic_parameters();
   float value = loss.value()(0, 0);
   sum_over_ranks(params, &value, 1);
