@@ -98,9 +98,10 @@ double median_nearest(const std::vector<Frames>& clips, const std::vector<Sequen
 }
 
 // Everything a GeneratedSet holds but its memorization, which costs a nearest-clip search.
-GeneratedSet describe(std::string name, const std::vector<Frames>& clips, const Eigen::MatrixXd& real_f,
-                      const Eigen::MatrixXd& training_f, const Eigen::MatrixXd& real_spectrum,
-                      const Eigen::MatrixXd& training_spectrum, size_t n, std::uint64_t seed) {
+GeneratedSet describe(std::string name, const std::vector<Frames>& clips, const std::vector<std::string>& names,
+                      const Eigen::MatrixXd& real_f, const Eigen::MatrixXd& training_f,
+                      const Eigen::MatrixXd& real_spectrum, const Eigen::MatrixXd& training_spectrum, size_t n,
+                      std::uint64_t seed) {
   GeneratedSet s;
   s.name = std::move(name);
   if (clips.empty()) return s;
@@ -109,6 +110,9 @@ GeneratedSet describe(std::string name, const std::vector<Frames>& clips, const 
   s.training = compare(f, training_f, seed);
   if (clips.size() >= 2) s.diversity = diversity(clips);
   s.groups = by_feature_group(f, real_f, seed);
+  if (f.rows() >= 2 && real_f.rows() >= 2) s.offsets = feature_offsets(f, real_f, names, GeneratedSet::kOffsets);
+  if (f.rows() >= 2 && training_f.rows() >= 2)
+    s.offsets_training = feature_offsets(f, training_f, names, GeneratedSet::kOffsets);
   const Eigen::MatrixXd spectrum = power_spectrum(clips);
   s.spectrum_kl = spectrum_kl(real_spectrum, spectrum);
   s.spectrum_kl_training = spectrum_kl(training_spectrum, spectrum);
@@ -239,8 +243,9 @@ Evaluation evaluate(const TrainedModel& m, const MotionData& data, const Evaluat
   if (!halves[0].empty() && !halves[1].empty())
     e.spectrum_kl_reference = spectrum_kl(power_spectrum(halves[0]), power_spectrum(halves[1]));
   e.spectrum_kl_new_person = spectrum_kl(real_spectrum, training_spectrum);
+  const std::vector<std::string> names = clip_feature_names(m.stats.used);
   const auto set = [&](const char* name, const std::vector<Frames>& clips_of_set) {
-    return describe(name, clips_of_set, real_f, training_f, real_spectrum, training_spectrum, n, o.seed);
+    return describe(name, clips_of_set, names, real_f, training_f, real_spectrum, training_spectrum, n, o.seed);
   };
   e.samples = set("prior samples", samples);
   e.fitted = set("fitted codes", fitted);
@@ -349,6 +354,12 @@ nlohmann::json to_json(const Evaluation& e) {
                               {"spectrum_kl", number_or_null(s->spectrum_kl)},
                               {"spectrum_kl_training", number_or_null(s->spectrum_kl_training)},
                               {"memorization", number_or_null(s->memorization)}};
+    for (const auto& [key, offsets] :
+         {std::pair{"offsets_held_out", &s->offsets}, {"offsets_training", &s->offsets_training}}) {
+      j["generated"][prefix][key] = nlohmann::json::array();
+      for (const FeatureOffset& f : *offsets)
+        j["generated"][prefix][key].push_back({{"feature", f.feature}, {"shift", f.shift}, {"spread", f.spread}});
+    }
   }
   return j;
 }

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wae/evaluation/motion_metrics.hpp"
 #include "wae/model/trained_model.hpp"
 #include "wae/motion/clips.hpp"
 
@@ -63,11 +64,15 @@ struct FeatureGroup {
 // One set of generated clips (prior samples, fitted-density samples, PCA's samples,
 // reconstructions) against the real ones.
 struct GeneratedSet {
+  static constexpr size_t kOffsets = 5;
   std::string name;
   Realism held_out;  // against the held-out clips
   Realism training;  // against the training clips (the people the model learned)
   double diversity = std::numeric_limits<double>::quiet_NaN();
-  std::vector<FeatureGroup> groups;                                        // against the held-out clips
+  std::vector<FeatureGroup> groups;  // against the held-out clips
+  // The single features furthest off (motion_metrics.hpp: feature_offsets), kOffsets of them,
+  // against the held-out clips and against the training clips.
+  std::vector<FeatureOffset> offsets, offsets_training;
   double spectrum_kl = std::numeric_limits<double>::quiet_NaN();           // KL(held-out ‖ set)
   double spectrum_kl_training = std::numeric_limits<double>::quiet_NaN();  // KL(training ‖ set)
   // The median distance of the set's clips to their nearest training clip over the same for the

@@ -1,6 +1,7 @@
 #include "wae/evaluation/evaluation_report.hpp"
 
 #include <cmath>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -94,6 +95,16 @@ void print_realism(std::FILE* out, const Evaluation& e, const EvaluationOptions&
       line(
           fmt::format("  generated/real, {}", name).c_str(),
           [&](Set s) { return s.groups.empty() ? "n/a" : cell(s.groups[g].ratio, 3); }, "1");
+  }
+  // What gives each set away, feature by feature: the samples against the people they were
+  // learned from, the reconstructions against the clips they reconstruct.
+  for (const auto& [set, offsets, against] : {std::tuple{&e.samples, &e.samples.offsets_training, "the training clips"},
+                                              {&e.reconstructions, &e.reconstructions.offsets, "the held-out clips"}}) {
+    if (offsets->empty()) continue;
+    fmt::print(out, "{} against {}, the features furthest off (shift: in the real clips' std; spread: std ratio)\n",
+               set->name, against);
+    for (const FeatureOffset& f : *offsets)
+      fmt::print(out, "  {:<52} shift {:>+7.2f}  spread {:>5.2f}\n", f.feature, f.shift, f.spread);
   }
   fmt::print(out, "{:<44} {:>16.4f} {:>16}\n", "MMD(codes of held-out clips, prior)", e.code_mmd,
              cell(e.fitted_code_mmd, 4));

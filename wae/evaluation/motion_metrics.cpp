@@ -1,10 +1,14 @@
 #include "wae/evaluation/motion_metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <Eigen/Eigenvalues>
+
+#include "wae/motion/frames.hpp"
+#include "wae/motion/skeleton.hpp"
 
 namespace wae {
 
@@ -53,6 +57,45 @@ Eigen::MatrixXd feature_matrix(const std::vector<Frames>& clips) {
     f.row(Eigen::Index(k)) = clip_features(clips[k]);
   }
   return f;
+}
+
+std::vector<std::string> clip_feature_names(const std::vector<int>& used) {
+  const auto& skeleton = h36m_skeleton();
+  std::vector<std::string> dims;
+  for (int d : used) {
+    if (d < 0 || d >= kFrameDims)
+      throw std::invalid_argument(fmt::format("clip_feature_names: dim {} of a frame of {}", d, kFrameDims));
+    dims.push_back(d < 3 ? fmt::format("root position {} (dim {})", "xyz"[d], d)
+                         : fmt::format("{} {} (dim {})", skeleton[size_t((d - 3) / 3)].name, "xyz"[(d - 3) % 3], d));
+  }
+  std::vector<std::string> names;
+  for (const char* kind : {"pose", "spread", "speed", "acceleration"})
+    for (const std::string& dim : dims) names.push_back(fmt::format("{} of {}", kind, dim));
+  return names;
+}
+
+std::vector<FeatureOffset> feature_offsets(const Eigen::MatrixXd& generated, const Eigen::MatrixXd& real,
+                                           const std::vector<std::string>& names, size_t count) {
+  if (generated.cols() != real.cols() || real.cols() != Eigen::Index(names.size()))
+    throw std::invalid_argument(
+        fmt::format("feature_offsets: {} and {} features for {} names", generated.cols(), real.cols(), names.size()));
+  if (generated.rows() < 2 || real.rows() < 2)
+    throw std::invalid_argument(fmt::format("feature_offsets: {} generated and {} real clips (2 each at least)",
+                                            generated.rows(), real.rows()));
+  const auto stds = [](const Eigen::MatrixXd& x) {
+    const Eigen::RowVectorXd mean = x.colwise().mean();
+    return Eigen::RowVectorXd(((x.rowwise() - mean).array().square().colwise().sum() / double(x.rows() - 1)).sqrt());
+  };
+  const Eigen::RowVectorXd shift = (generated.colwise().mean() - real.colwise().mean()).array() / stds(real).array(),
+                           spread = stds(generated).array() / stds(real).array();
+  std::vector<FeatureOffset> out;
+  for (Eigen::Index f = 0; f < real.cols(); ++f)
+    if (std::isfinite(shift(f))) out.push_back({names[size_t(f)], shift(f), spread(f)});
+  std::stable_sort(out.begin(), out.end(), [](const FeatureOffset& a, const FeatureOffset& b) {
+    return std::abs(a.shift) > std::abs(b.shift);
+  });
+  if (out.size() > count) out.resize(count);
+  return out;
 }
 
 namespace {

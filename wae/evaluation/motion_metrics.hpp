@@ -12,7 +12,10 @@
 //   feature_matrix(clips) [N, 4D]: one clip's features a row
 //   frechet_distance      between Gaussians fitted to two sets of features,
 //                         ‖μ₁ − μ₂‖² + tr(Σ₁ + Σ₂ − 2 (Σ₁^½ Σ₂ Σ₁^½)^½): 0 for identical statistics
+//   feature_offsets       which single features set generated clips apart from real ones: per
+//                         feature, (μ_gen − μ_real)/σ_real and σ_gen/σ_real, the largest |shift| first
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -30,5 +33,21 @@ Eigen::MatrixXd feature_matrix(const std::vector<Frames>& clips);
 double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 // Of the clips' features; throws naming both widths when a's clips and b's differ in width.
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b);
+
+// clip_features' 4D names for clips of the raw dims `used` (Normalization::used): "pose of
+// left_knee x (dim 21)", "speed of …", the joint and axis of each exponential-map dim.
+std::vector<std::string> clip_feature_names(const std::vector<int>& used);
+
+// One feature's offset: the generated clips' mean minus the real ones', in units of the real
+// clips' std (a shift of 1 puts the average generated clip a whole real spread away), and the
+// ratio of the stds.
+struct FeatureOffset {
+  std::string feature;
+  double shift = 0, spread = 0;
+};
+// The `count` features of largest |shift| (rows of generated and real are feature vectors, as many
+// columns as names); features with no spread among the real clips are left out.
+std::vector<FeatureOffset> feature_offsets(const Eigen::MatrixXd& generated, const Eigen::MatrixXd& real,
+                                           const std::vector<std::string>& names, size_t count);
 
 }  // namespace wae

@@ -76,4 +76,38 @@ TEST(MotionMetrics, FrechetDistanceOfClipsOfMixedWidthsNamesBothWidths) {
   expect_error([&] { wae::frechet_distance(mixed, narrow); }, {"clip 3 has 9 dims", "6 dims"});
 }
 
+// Real features 0, 1, 2 with stds 1, 2, 4 (two rows each at ±σ); the generated rows shifted by
+// +0.5, −3 and +2 of those stds, spread 3, 1 and 0 times as far: sorted by |shift|, feature 2's
+// constant column (no real spread) is left out.
+TEST(MotionMetrics, FeatureOffsetsAreShiftsInTheRealStdLargestFirst) {
+  Eigen::MatrixXd real(2, 4), generated(2, 4);
+  const double s = std::sqrt(0.5);  // two rows at ±s have a sample std of 1
+  real << -s, -2 * s, -4 * s, 7, s, 2 * s, 4 * s, 7;
+  generated << 0.5 - 3 * s, -6 - 2 * s, 8, 7, 0.5 + 3 * s, -6 + 2 * s, 8, 7;
+  const std::vector<wae::FeatureOffset> o = wae::feature_offsets(generated, real, {"a", "b", "c", "d"}, 5);
+  ASSERT_EQ(o.size(), 3u);
+  EXPECT_EQ(o[0].feature, "b");
+  EXPECT_NEAR(o[0].shift, -3, 1e-12);
+  EXPECT_NEAR(o[0].spread, 1, 1e-12);
+  EXPECT_EQ(o[1].feature, "c");
+  EXPECT_NEAR(o[1].shift, 2, 1e-12);
+  EXPECT_NEAR(o[1].spread, 0, 1e-12);
+  EXPECT_EQ(o[2].feature, "a");
+  EXPECT_NEAR(o[2].shift, 0.5, 1e-12);
+  EXPECT_NEAR(o[2].spread, 3, 1e-12);
+  EXPECT_EQ(wae::feature_offsets(generated, real, {"a", "b", "c", "d"}, 1).size(), 1u);
+  expect_error([&] { wae::feature_offsets(generated, real, {"a"}, 1); }, "for 1 names");
+  expect_error([&] { wae::feature_offsets(generated.topRows(1), real, {"a", "b", "c", "d"}, 1); }, "1 generated");
+}
+
+TEST(MotionMetrics, ClipFeatureNamesNameTheJointAndAxisOfEachDim) {
+  const std::vector<std::string> names = wae::clip_feature_names({0, 3, 8});
+  ASSERT_EQ(names.size(), 12u);
+  EXPECT_EQ(names[0], "pose of root position x (dim 0)");
+  EXPECT_EQ(names[1], "pose of Hips x (dim 3)");
+  EXPECT_EQ(names[2 + 3], "spread of RightUpLeg z (dim 8)");
+  EXPECT_EQ(names[11], "acceleration of RightUpLeg z (dim 8)");
+  expect_error([&] { wae::clip_feature_names({99}); }, "dim 99");
+}
+
 }  // namespace
