@@ -16,7 +16,7 @@
 # option they change from round 4's defaults; since then train's defaults carry the critic at 0.1 on
 # samples too, so rerun them with --adversarial-weight 0 to reproduce round 4.) "default" is train's
 # recipe as it stands, -sm<W> adds the speed-matching term at weight W, -am<W> the acceleration-matching
-# term.
+# term, -mom<W> the prior samples' moment term.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -51,6 +51,8 @@ declare -A extra=(
   [default-am1]="--accel-match 1"
   [default-am5]="--accel-match 5"
   [default-am20]="--accel-match 20"
+  [default-mom1]="--sample-moments 1"
+  [default-mom5]="--sample-moments 5"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}

@@ -36,6 +36,8 @@
 //   tape.backward(losses.total);
 //   model.take_grads();
 
+#include <algorithm>
+#include <array>
 #include <functional>
 #include <optional>
 #include <random>
@@ -293,6 +295,53 @@ ad::Var<T> accel_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
   return motion_amount_match_loss(Y, target, batch, 2);
 }
 
+// The prior samples' moment term: the batch statistics of the decoded prior draws S against those
+// of the real clips X, both [T·B, D] (time-major, B clips, T ≥ 3). For each dim d and kind k (the
+// clip's mean, mean |Δ| and mean |Δ²|: its pose, speed and acceleration), m_kd is the mean over
+// the B clips of the clip's feature and σ_kd the std of the real clips' (a constant, floored at a
+// tenth of the kind's median over dims, so that a dim that barely moves is not divided by ~0):
+//   L = (1/(3D)) Σ_kd ((m_kd(S) − m_kd(X)) / σ_kd)².
+// The critic judges one clip at a time; this asks the samples, as a set, to sit where the real
+// clips do, feature by feature, in the units that evaluate's feature offsets report (measured on
+// the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips').
+template <typename T>
+ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
+  if (batch < 2 || X.rows() != S.rows() || X.cols() != S.cols() || X.rows() % batch != 0 || X.rows() < 3 * batch)
+    throw std::invalid_argument(
+        fmt::format("sample_moments_loss: samples {} and clips {} must be the same [T·B, D] with B = {} ≥ 2 and T ≥ 3",
+                    ad::shape_str(S.value()), ad::shape_str(X.value()), batch));
+  ad::Tape<T>& tape = S.tape();
+  const auto kinds = [&](ad::Var<T> x) {
+    return std::array<ad::Var<T>, 3>{nn::mean_over_time(x, batch),
+                                     nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 1)), batch),
+                                     nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 2)), batch)};
+  };
+  const std::array<ad::Var<T>, 3> s = kinds(S), x = kinds(X);
+  const ad::Index D = X.cols();
+  ad::Var<T> total;
+  for (const std::size_t k : {0, 1, 2}) {
+    const ad::Tensor<T>& real = x[k].value();  // [B, D]
+    const ad::Tensor<T> mean = real.colwise().mean();
+    ad::Tensor<T> inverse(1, D);
+    std::vector<T> sigma(static_cast<std::size_t>(D));
+    for (ad::Index d = 0; d < D; ++d) {
+      T sq(0);
+      for (ad::Index b = 0; b < real.rows(); ++b) sq += (real(b, d) - mean(0, d)) * (real(b, d) - mean(0, d));
+      using std::sqrt;
+      sigma[std::size_t(d)] = sqrt(sq / T(double(real.rows() - 1)));
+    }
+    std::vector<T> sorted = sigma;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+    const T floor = T(0.1) * sorted[sorted.size() / 2] + T(1e-12);
+    for (ad::Index d = 0; d < D; ++d)
+      inverse(0, d) = T(1) / (sigma[std::size_t(d)] < floor ? floor : sigma[std::size_t(d)]);
+    const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s[k]) - tape.constant(mean), tape.constant(inverse));
+    const ad::Var<T> term = ad::sum(ad::square(shift));
+    total = k == 0 ? term : total + term;
+  }
+  return ad::scale(total, 1.0 / double(3 * D));
+}
+
 // Every rank's codes [total, Z] in rank order, given this rank's [count, Z] (nn::Communicator::gather).
 template <typename T>
 using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
@@ -325,8 +374,9 @@ struct Losses {
   ad::Var<T> second;                   // the second decoder's weighted terms, all of them, in total
   ad::Var<T> z;                        // the codes [B, Z]
   ad::Var<T> decoded, second_decoded;  // Y [T·B, D] of each decoder (what the critic is trained on)
-  ad::Var<T> sampled;                  // the prior draws decoded [T·B, D], with config.adversarial_samples
+  ad::Var<T> sampled;                  // the prior draws decoded [T·B, D], with adversarial_samples or sample_moments
   ad::Var<T> adversarial_samples;      // the critic's term of those, [1, 1]
+  ad::Var<T> sample_moments;           // their moment term (sample_moments_loss), [1, 1]
 };
 
 // What some terms need besides the model: the joint-position term's constants when
@@ -423,10 +473,20 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     l.second_reconstruction = other.reconstruction;
     l.total = l.total + l.second;
   }
-  if (c.adversarial_weight > 0 && c.adversarial_samples) {
+  const bool critic_samples = c.adversarial_weight > 0 && c.adversarial_samples;
+  if (critic_samples || c.sample_moments > 0) {
     // This rank's clips' draws: the prior holds the whole batch's.
     const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
     l.sampled = model.decode(model.decoder_input(draws, context.labels), frames);  // of the batch's actions
+  }
+  if (c.sample_moments > 0) {
+    // A squared difference of batch means is not a sum over the ranks' clips.
+    if (!shard.whole())
+      throw std::invalid_argument("wae_loss: config.sample_moments compares whole batches: it needs one process");
+    l.sample_moments = sample_moments_loss(l.sampled, target, batch);
+    l.total = l.total + ad::scale(l.sample_moments, c.sample_moments);
+  }
+  if (critic_samples) {
     l.adversarial_samples =
         part(adversarial_loss(*context.critic, l.sampled, batch, mode.training ? mode.masks : nullptr, shard));
     l.total = l.total + ad::scale(l.adversarial_samples, c.adversarial_weight);

@@ -266,7 +266,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
-  constexpr std::size_t kParts = 10;
+  constexpr std::size_t kParts = 11;
   float parts[kParts] = {l.reconstruction.value()(0, 0),
                          value_of(l.velocity),
                          value_of(l.position),
@@ -276,7 +276,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
                          value_of(l.second),
                          value_of(l.adversarial_samples),
                          value_of(l.speed_match),
-                         value_of(l.accel_match)};
+                         value_of(l.accel_match),
+                         value_of(l.sample_moments)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
@@ -286,10 +287,11 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
     out.reconstruction = parts[0];
     out.position = parts[2], out.consistency = parts[3], out.adversarial = parts[4];
     out.second_reconstruction = parts[5], out.adversarial_samples = parts[7], out.speed_match = parts[8];
-    out.accel_match = parts[9];
+    out.accel_match = parts[9], out.sample_moments = parts[10];
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
                 config_.speed_match_weight * out.speed_match + config_.accel_match_weight * out.accel_match +
-                config_.position_weight * out.position + config_.latent_consistency * out.consistency +
+                config_.sample_moments * out.sample_moments + config_.position_weight * out.position +
+                config_.latent_consistency * out.consistency +
                 config_.adversarial_weight * (out.adversarial + out.adversarial_samples) + double(parts[6]) +
                 config_.conditional_mmd * out.action_mmd;
     out.exchange_seconds = ranks_.take_seconds();

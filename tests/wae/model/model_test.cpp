@@ -77,6 +77,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.velocity_weight = 0.5;
   c.speed_match_weight = 0.25;
   c.accel_match_weight = 0.75;
+  c.sample_moments = 1.25;
   c.actions = 15;
   c.conditional_mmd = 8;
   c.condition_every_step = true;
@@ -88,6 +89,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.velocity_weight, 0.5);
   EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
+  EXPECT_DOUBLE_EQ(back.sample_moments, 1.25);
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_TRUE(back.condition_every_step);
@@ -450,6 +452,27 @@ TEST(Model, AccelMatchLossTellsAWiggleFromSteadyMotion) {
       wae::accel_match_loss(tape.constant(ad::Tensor<double>::Zero(8, 3)), tape.constant(X), 2).value()(0, 0), 1.0);
 }
 
+// The samples' moment term by hand: two real clips of three frames, each held still (speeds and
+// accelerations 0), clip 0 at 0 and clip 1 at 2 on dim 0 and at 0 and 1 on dim 1, so the clips'
+// poses have stds √2 and √½. Samples that are the real clips shifted by c on dim 0 are off only in
+// the mean pose of dim 0, by c/√2 stds: L = (c/√2)² / (3·2) = c²/12.
+TEST(Model, SampleMomentsLossIsTheSquaredShiftInRealStds) {
+  ad::Tape<double> tape;
+  ad::Tensor<double> X = ad::Tensor<double>::Zero(6, 2);  // row t·B + b
+  for (int t = 0; t < 3; ++t) X(2 * t + 1, 0) = 2, X(2 * t + 1, 1) = 1;
+  EXPECT_DOUBLE_EQ(wae::sample_moments_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
+  ad::Tensor<double> S = X;
+  S.col(0).array() += 0.6;
+  EXPECT_NEAR(wae::sample_moments_loss(tape.constant(S), tape.constant(X), 2).value()(0, 0), 0.36 / 12, 1e-15);
+  // The same shift in time order does not matter, one clip's wiggle does: clip 0's dim 1 at
+  // 0, 1, 0 has mean speed 1 and mean |Δ²| 2 where the real clips have 0 (a floored std).
+  S = X;
+  S(2, 1) = 1;
+  EXPECT_GT(wae::sample_moments_loss(tape.constant(S), tape.constant(X), 2).value()(0, 0), 1e6);
+  EXPECT_THROW(wae::sample_moments_loss(tape.constant(X.topRows(4)), tape.constant(X.topRows(4)), 2),
+               std::invalid_argument);
+}
+
 // A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
 // is not recorded at w = 0, and the reconstruction does not change.
 void check_weight_adds_its_term(double w, const std::function<void(wae::ModelConfig&, double)>& weigh,
@@ -486,6 +509,12 @@ TEST(Model, AccelMatchWeightAddsItsTermToTheTotal) {
   check_weight_adds_its_term(
       2, [](wae::ModelConfig& c, double w) { c.accel_match_weight = w; },
       [](const wae::Losses<float>& l) { return l.accel_match; });
+}
+
+TEST(Model, SampleMomentsWeightAddsItsTermToTheTotal) {
+  check_weight_adds_its_term(
+      1.5, [](wae::ModelConfig& c, double w) { c.sample_moments = w; },
+      [](const wae::Losses<float>& l) { return l.sample_moments; });
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {
