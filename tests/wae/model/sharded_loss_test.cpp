@@ -161,4 +161,29 @@ TEST(ShardedLossErrors, AShardNeedsTheGather) {
                std::invalid_argument);
 }
 
+// The samples' moment term compares whole batches' means; a rank's shard has only its part.
+TEST(ShardedLossErrors, SampleMomentsNeedTheWholeBatch) {
+  wae::ModelConfig c;
+  c.dims = kDims, c.hidden = 4, c.latent = 2, c.frames = kFrames, c.sample_moments = 1;
+  std::mt19937_64 rng(5);
+  wae::SequentialWAE<double> model(c, rng);
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  const nn::BatchShard s = nn::BatchShard::of(4, 1, 2);
+  std::mt19937_64 masks(1);
+  const M X = gaussian(kFrames * 2, kDims, rng);
+  const wae::GatherCodes<double> gather = [](const ad::Tensor<double>& z) {
+    ad::Tensor<double> all(4, z.cols());
+    all << z, z;
+    return all;
+  };
+  try {
+    wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
+                  ForwardMode::train(masks, 0, s), gather);
+    ADD_FAILURE() << "a shard was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_moments compares whole batches"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
