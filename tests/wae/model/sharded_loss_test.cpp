@@ -146,40 +146,34 @@ TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
   }
 }
 
-TEST(ShardedLossErrors, AShardNeedsTheGather) {
-  wae::ModelConfig c;
+// Rank 1 of 2's loss for a batch of 2 of its clips (4 in all), with `gather` standing for the others'.
+void shard_loss(const wae::ModelConfig& config, const wae::GatherCodes<double>& gather) {
+  wae::ModelConfig c = config;
   c.dims = kDims, c.hidden = 4, c.latent = 2, c.frames = kFrames;
   std::mt19937_64 rng(5);
   wae::SequentialWAE<double> model(c, rng);
   ad::Tape<double> tape;
   model.place_on(tape);
-  const nn::BatchShard s = nn::BatchShard::of(4, 1, 2);
   std::mt19937_64 masks(1);
   const M X = gaussian(kFrames * 2, kDims, rng);
-  EXPECT_THROW(wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
-                             ForwardMode::train(masks, 0, s)),
-               std::invalid_argument);
+  wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
+                ForwardMode::train(masks, 0, nn::BatchShard::of(4, 1, 2)), gather);
 }
+
+TEST(ShardedLossErrors, AShardNeedsTheGather) { EXPECT_THROW(shard_loss({}, {}), std::invalid_argument); }
 
 // The samples' moment term compares whole batches' means; a rank's shard has only its part.
 TEST(ShardedLossErrors, SampleMomentsNeedTheWholeBatch) {
   wae::ModelConfig c;
-  c.dims = kDims, c.hidden = 4, c.latent = 2, c.frames = kFrames, c.sample_moments = 1;
-  std::mt19937_64 rng(5);
-  wae::SequentialWAE<double> model(c, rng);
-  ad::Tape<double> tape;
-  model.place_on(tape);
-  const nn::BatchShard s = nn::BatchShard::of(4, 1, 2);
-  std::mt19937_64 masks(1);
-  const M X = gaussian(kFrames * 2, kDims, rng);
+  c.sample_moments = 1;
   const wae::GatherCodes<double> gather = [](const ad::Tensor<double>& z) {
     ad::Tensor<double> all(4, z.cols());
     all << z, z;
     return all;
   };
+  EXPECT_NO_THROW(shard_loss({}, gather));
   try {
-    wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
-                  ForwardMode::train(masks, 0, s), gather);
+    shard_loss(c, gather);
     ADD_FAILURE() << "a shard was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sample_moments compares whole batches"), std::string::npos) << e.what();
