@@ -221,7 +221,8 @@ int run_bench(const BenchArgs& a) {
   // The peak on as many threads as the products ran on, and on one (what a core can do).
   const nn::FmaPeak peak = nn::measure_fma_peak(Eigen::nbThreads()), core = nn::measure_fma_peak(1);
   // The roofline's other ceilings, on the same threads: memory (an array far beyond any cache) and
-  // the cache level that holds a packed weight of H 1024 (12 MB) from one frame to the next.
+  // an 8 MiB array, which the last-level cache holds as it holds a frame's packed weight (H 1024:
+  // 12 MB) from one frame to the next.
   const nn::ReadBandwidth memory = nn::measure_read_bandwidth(Eigen::nbThreads(), std::size_t(256) << 20),
                           cache = nn::measure_read_bandwidth(Eigen::nbThreads(), std::size_t(8) << 20);
 

@@ -122,10 +122,11 @@ void check_gradient(const char* who, const std::string& name, const Parameter<T>
     throw std::runtime_error(fmt::format("{}: gradient of '{}' is not finite (NaN or inf)", who, name));
 }
 
-// The factor a step multiplies the gradients by (clipping's, ≤ 1 in use): finite and ≥ 0.
+// The factor a step multiplies the gradients by: clipping's, in [0, 1], so that a gradient found
+// finite stays finite once scaled.
 inline void check_grad_scale(const char* who, double scale) {
-  if (!(scale >= 0) || !std::isfinite(scale))
-    throw std::invalid_argument(fmt::format("{}: grad_scale = {} must be finite and ≥ 0", who, scale));
+  if (!(scale >= 0 && scale <= 1))
+    throw std::invalid_argument(fmt::format("{}: grad_scale = {} must be in [0, 1]", who, scale));
 }
 
 template <typename T>

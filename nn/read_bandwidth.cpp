@@ -74,6 +74,9 @@ std::int64_t sum(const std::int32_t* a, std::size_t n, std::int64_t passes) {
 
 ReadBandwidth measure_read_bandwidth(int threads, std::size_t bytes, double seconds, int repeats) {
   if (threads < 1) throw std::invalid_argument("measure_read_bandwidth: threads must be at least 1");
+  if (!(seconds > 0 && seconds < 1e6) || repeats < 1)
+    throw std::invalid_argument(fmt::format(
+        "measure_read_bandwidth: seconds = {} must be in (0, 10⁶), repeats = {} at least 1", seconds, repeats));
   if (bytes < 4096)
     throw std::invalid_argument(
         fmt::format("measure_read_bandwidth: {} bytes is too small to time (4096 at least)", bytes));

@@ -22,7 +22,8 @@ struct ReadBandwidth {
 };
 
 // Each of `threads` threads reads its share of a `bytes` array about `seconds` long; the best of
-// `repeats` runs is reported. Throws std::invalid_argument on threads < 1 or bytes < 4 kB.
+// `repeats` runs is reported. Throws std::invalid_argument on threads < 1, bytes < 4 kB, seconds
+// not in (0, 10⁶) or repeats < 1.
 ReadBandwidth measure_read_bandwidth(int threads, std::size_t bytes, double seconds = 0.2, int repeats = 3);
 
 }  // namespace nn

@@ -505,7 +505,11 @@ TEST(ClipGradNorm, NonFiniteGradientsAndBadLimitsThrow) {
 // with AdamW's, and for SGD with momentum.
 template <typename Optimizer>
 void expect_folded_clip_is_clip_then_step(typename Optimizer::Options o) {
-  const Tensor<float> start = row<float>({0.5, -1.25, 2}), g = row<float>({3, -4, 12});
+  // 37 entries: the vectorized loop and its remainder both (whether s·g is rounded alone before
+  // + λθ depends on which product the compiler fuses; this is what checks it).
+  Tensor<float> start(1, 37), g(1, 37);
+  for (Index i = 0; i < 37; ++i)
+    start(0, i) = float(std::sin(0.7 * double(i))), g(0, i) = float(3 * std::cos(1.3 * double(i)));
   nn::Parameter<float> a = parameter<float>(start), b = parameter<float>(start);
   nn::NamedParameters<float> pa = {{"w", &a}}, pb = {{"w", &b}};
   Optimizer clipped(pa, o), folded(pb, o);
@@ -522,6 +526,7 @@ void expect_folded_clip_is_clip_then_step(typename Optimizer::Options o) {
   }
   EXPECT_NE(a.value, start) << "the steps moved nothing";
   EXPECT_THROW(folded.step(-1), std::invalid_argument);
+  EXPECT_THROW(folded.step(1.5), std::invalid_argument);
   EXPECT_THROW(folded.step(NAN), std::invalid_argument);
 }
 

@@ -35,7 +35,7 @@ double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b);
 
 // clip_features' 4D names for clips of the raw dims `used` (Normalization::used): "pose of
-// left_knee x (dim 21)", "speed of …", the joint and axis of each exponential-map dim.
+// LeftUpLeg x (dim 21)", "speed of …", the joint and axis of each exponential-map dim.
 std::vector<std::string> clip_feature_names(const std::vector<int>& used);
 
 // One feature's offset: the generated clips' mean minus the real ones', in units of the real

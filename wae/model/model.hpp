@@ -306,10 +306,11 @@ ad::Var<T> accel_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
 // the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips').
 template <typename T>
 ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
-  if (batch < 2 || X.rows() != S.rows() || X.cols() != S.cols() || X.rows() % batch != 0 || X.rows() < 3 * batch)
-    throw std::invalid_argument(
-        fmt::format("sample_moments_loss: samples {} and clips {} must be the same [T·B, D] with B = {} ≥ 2 and T ≥ 3",
-                    ad::shape_str(S.value()), ad::shape_str(X.value()), batch));
+  if (batch < 2 || X.cols() < 1 || X.rows() != S.rows() || X.cols() != S.cols() || X.rows() % batch != 0 ||
+      X.rows() < 3 * batch)
+    throw std::invalid_argument(fmt::format(
+        "sample_moments_loss: samples {} and clips {} must be the same [T·B, D] with B = {} ≥ 2, T ≥ 3, D ≥ 1",
+        ad::shape_str(S.value()), ad::shape_str(X.value()), batch));
   ad::Tape<T>& tape = S.tape();
   const auto kinds = [&](ad::Var<T> x) {
     return std::array<ad::Var<T>, 3>{nn::mean_over_time(x, batch),

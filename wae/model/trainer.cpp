@@ -58,6 +58,9 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (c.adversarial_weight > 0 && c.frames < Critic<float>::kMinFrames)
     throw std::invalid_argument(fmt::format("ModelConfig::frames = {}: the critic needs clips of {} frames or more",
                                             c.frames, Critic<float>::kMinFrames));
+  if (c.sample_moments > 0 && c.frames < 3)
+    throw std::invalid_argument(
+        fmt::format("ModelConfig::frames = {}: the samples' moment term needs clips of 3 frames or more", c.frames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument(
         "ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
@@ -169,6 +172,11 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
         fmt::format("TrainOptions::batch = {}: the batch is split over {} processes, and each needs a clip or more",
                     options.batch, ranks.size()));
   shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
+  if (config.sample_moments > 0 && ranks.size() > 1)
+    throw std::invalid_argument(
+        fmt::format("ModelConfig::sample_moments = {}: the term compares whole batches, which none of {} processes "
+                    "holds; set it to 0 to train on several",
+                    config.sample_moments, ranks.size()));
   if (sampler_.dims() != config.dims)
     throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
   if (config.actions > 0 && config.actions != long(actions_.size()))
@@ -312,7 +320,11 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   if (!std::isfinite(out.total))
     throw std::runtime_error(fmt::format("step {}: the loss is not finite (total {}: reconstruction {}, mmd {})",
                                          step_count() + 1, out.total, out.reconstruction, out.mmd));
-  out.grad_norm = nn::grad_norm(params);  // throws, naming the parameter, on a non-finite gradient
+  try {
+    out.grad_norm = nn::grad_norm(params);  // throws, naming the parameter, on a non-finite gradient
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("step {}: {}", step_count() + 1, e.what()));
+  }
   // Clipping's factor goes into the optimizer's step, which scales each gradient as it reads it.
   const double clip_scale = options_.clip > 0 ? nn::clip_factor(out.grad_norm, options_.clip) : 1.0;
   // The critic steps before the model, at the same rate: its step reads only this step's decoded
@@ -342,7 +354,9 @@ double Trainer::critic_step(const Losses<float>& l, const ad::Tensor<float>& rea
   // One L_C for each kind of fake (the decoders', the prior draws'), each against the real clips,
   // as the anchor sums one for each of its two decoders.
   ad::Var<float> loss = critic_loss(*critic_, critic_tape_.constant(l.decoded.value()), target, clips, &masks, shard_);
-  for (const ad::Var<float>& fake : {l.second_decoded, l.sampled})
+  // The prior draws are decoded for the samples' moment term too; the critic learns on them only
+  // when it judges them (config.adversarial_samples).
+  for (const ad::Var<float>& fake : {l.second_decoded, config_.adversarial_samples ? l.sampled : ad::Var<float>{}})
     if (fake.is_live())
       loss = loss + critic_loss(*critic_, critic_tape_.constant(fake.value()), target, clips, &masks, shard_);
   if (!shard_.whole()) loss = ad::scale(loss, double(shard_.count) / double(shard_.total));  // this rank's part

@@ -203,6 +203,11 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   c = config();
   c.mmd_weight = INFINITY;
   EXPECT_NE(message(c, options()).find("ModelConfig::mmd_weight = inf: must be finite"), std::string::npos);
+  c = config();
+  c.sample_moments = 1, c.frames = 2;
+  EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment term needs clips of 3 frames"),
+            std::string::npos)
+      << message(c, options());
 }
 
 // A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
