@@ -5,6 +5,7 @@
 //
 //   auto speed = nn::time_differences(X, B, 1);                 // [(T−1)·B, C]
 //   auto mean = nn::mean_over_time(ad::abs(speed), B);          // [B, C]
+//   auto spread = nn::std_over_time(X, B, 1e-6);                // [B, C]
 
 #include <stdexcept>
 
@@ -38,6 +39,22 @@ ad::Var<T> mean_over_time(ad::Var<T> x, ad::Index batch) {
   ad::Tensor<T> average = ad::Tensor<T>::Zero(batch, rows);
   for (ad::Index r = 0; r < rows; ++r) average(r % batch, r) = T(double(batch) / double(rows));
   return ad::matmul(x.tape().constant(average), x);
+}
+
+// Each sequence's std over its frames, √(mean_t (x_t − x̄)² + ε), [T·B, C] → [B, C]. The mean is
+// spread back over the frames by a constant [T·B, B] product and subtracted before squaring (not
+// mean(x²) − x̄², which cancels to below zero in float for a channel that barely moves); ε > 0
+// keeps the derivative 1/(2√·) finite for a channel held still.
+template <typename T>
+ad::Var<T> std_over_time(ad::Var<T> x, ad::Index batch, double epsilon) {
+  if (!(epsilon > 0)) throw std::invalid_argument(fmt::format("std_over_time: ε = {} must be > 0", epsilon));
+  const ad::Var<T> mean = mean_over_time(x, batch);
+  const ad::Index rows = x.rows();
+  ad::Tensor<T> spread = ad::Tensor<T>::Zero(rows, batch);
+  for (ad::Index r = 0; r < rows; ++r) spread(r, r % batch) = T(1);
+  const ad::Var<T> centred = x - ad::matmul(x.tape().constant(spread), mean);
+  const ad::Var<T> variance = mean_over_time(ad::square(centred), batch);
+  return ad::sqrt(variance + epsilon);
 }
 
 }  // namespace nn

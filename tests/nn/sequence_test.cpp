@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "nn/sequence.hpp"
@@ -41,6 +42,18 @@ TEST(Sequence, MeanOverTimeAveragesEachSequence) {
   EXPECT_DOUBLE_EQ(mean(1, 0), 3.0);
   EXPECT_THROW(nn::mean_over_time(tape.constant(clips()), 4), std::invalid_argument);
   EXPECT_THROW(nn::mean_over_time(tape.constant(clips()), 0), std::invalid_argument);
+}
+
+// Sequence 0 (1, 4, 9) has mean 14/3 and variance (11² + 2² + 13²)/27 = 294/27; sequence 1
+// (2, 2, 5) mean 3 and variance 6/3 = 2. A channel held still gives √ε, not 0 or NaN.
+TEST(Sequence, StdOverTimeIsEachSequencesOwnSpread) {
+  ad::Tape<double> tape;
+  const ad::Tensor<double> spread = nn::std_over_time(tape.constant(clips()), 2, 1e-6).value();
+  ASSERT_EQ(spread.rows(), 2);
+  EXPECT_NEAR(spread(0, 0), std::sqrt(294.0 / 27 + 1e-6), 1e-14);
+  EXPECT_NEAR(spread(1, 0), std::sqrt(2.0 + 1e-6), 1e-14);
+  EXPECT_DOUBLE_EQ(nn::std_over_time(tape.constant(ad::Tensor<double>::Ones(6, 1)), 2, 1e-6).value()(1, 0), 1e-3);
+  EXPECT_THROW(nn::std_over_time(tape.constant(clips()), 2, 0.0), std::invalid_argument);
 }
 
 }  // namespace
