@@ -129,8 +129,8 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
       ->check(at_least(0))
       ->capture_default_str();
   cmd.add_option("--sample-moments", c.sample_moments,
-                 "the weight of the prior samples' moment term (the batch's mean pose, speed and acceleration of "
-                 "each dim, decoded from prior draws, against the real clips', in the real clips' stds)")
+                 "the weight of the prior samples' moment term (the batch's mean pose, spread, speed and acceleration "
+                 "of each dim, decoded from prior draws, against the real clips', in the real clips' stds)")
       ->check(at_least(0))
       ->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,

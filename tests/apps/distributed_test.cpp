@@ -178,6 +178,25 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
   EXPECT_EQ(read_csv_log(root_ + "/two/train_log.csv").rows(), 8u);
 }
 
+// The samples' moment term compares the whole batch's features, which each rank gathers: 2 ranks
+// still follow 1.
+TEST_F(Distributed, TheMomentTermFollowsOneRankStepForStep) {
+  const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, "--sample-moments 1"));
+  ASSERT_EQ(one.status, 0) << one.output;
+  const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40, "--sample-moments 1"));
+  ASSERT_EQ(two.status, 0) << two.output;
+  expect_same_log(root_ + "/one/train_log.csv", root_ + "/two/train_log.csv");
+  // The term itself, logged as the whole batch's (not summed over the ranks, like their parts).
+  const CsvLog a = read_csv_log(root_ + "/one/train_log.csv"), b = read_csv_log(root_ + "/two/train_log.csv");
+  ASSERT_EQ(a.rows(), b.rows());
+  for (std::size_t r = 0; r < a.rows(); ++r) {
+    const double x = a.column("train_sample_moments")[r], y = b.column("train_sample_moments")[r];
+    EXPECT_GT(x, 0);
+    EXPECT_LE(std::abs(x - y), 1e-5 * x) << "at step " << a.column("step")[r];
+  }
+  EXPECT_LT(weight_difference(root_ + "/one/final.safetensors", root_ + "/two/final.safetensors"), 1e-5);
+}
+
 TEST_F(Distributed, ACheckpointResumesWithAnyNumberOfRanks) {
   const ShellResult straight = shell(std::string(MWAE_BINARY) + train(root_ + "/straight", 40));
   ASSERT_EQ(straight.status, 0) << straight.output;

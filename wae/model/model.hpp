@@ -295,15 +295,50 @@ ad::Var<T> accel_match_loss(ad::Var<T> Y, ad::Var<T> target, ad::Index batch) {
   return motion_amount_match_loss(Y, target, batch, 2);
 }
 
-// The prior samples' moment term: the batch statistics of the decoded prior draws S against those
-// of the real clips X, both [T·B, D] (time-major, B clips, T ≥ 3). For each dim d and kind k (the
-// clip's mean, mean |Δ| and mean |Δ²|: its pose, speed and acceleration), m_kd is the mean over
-// the B clips of the clip's feature and σ_kd the std of the real clips' (a constant, floored at a
-// tenth of the kind's median over dims, so that a dim that barely moves is not divided by ~0):
-//   L = (1/(3D)) Σ_kd ((m_kd(S) − m_kd(X)) / σ_kd)².
+// Each clip's features for the prior samples' moment term, [T·B, D] (time-major, B clips, T ≥ 3)
+// → [B, 4D]: per dim its mean, std, mean |Δ| and mean |Δ²| over the clip's frames (its pose,
+// spread, speed and acceleration: evaluate's clip features, in the model's normalized units).
+template <typename T>
+ad::Var<T> clip_moments(ad::Var<T> x, ad::Index batch) {
+  return ad::concat_cols<T>({nn::mean_over_time(x, batch), nn::std_over_time(x, batch, 1e-6),
+                             nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 1)), batch),
+                             nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 2)), batch)});
+}
+
+// The prior samples' moment term from the clips' features (clip_moments): s [N, 4D] of the decoded
+// prior draws, real [M, 4D] of the real clips (constants). For each feature j, m_j is the mean over
+// the clips and σ_j the std of the real clips' (floored at a tenth of its kind's median over the D
+// dims, so that a dim that barely moves is not divided by ~0):
+//   L = (1/(4D)) Σ_j ((m_j(s) − m_j(real)) / σ_j)².
 // The critic judges one clip at a time; this asks the samples, as a set, to sit where the real
 // clips do, feature by feature, in the units that evaluate's feature offsets report (measured on
-// the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips').
+// the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips';
+// with the first three kinds matched, spreads were among the five furthest off).
+template <typename T>
+ad::Var<T> moments_shift_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
+  const ad::Index F = real.cols(), D = F / 4;
+  if (s.cols() != F || D < 1 || F % 4 != 0 || s.rows() < 1 || real.rows() < 2)
+    throw std::invalid_argument(
+        fmt::format("moments_shift_loss: sample features {} against real {}: "
+                    "[N ≥ 1, 4D] and [M ≥ 2, 4D] with D ≥ 1",
+                    ad::shape_str(s.value()), ad::shape_str(real)));
+  const ad::Tensor<T> mean = real.colwise().mean();
+  const ad::Tensor<T> sigma =
+      ((real.rowwise() - mean.row(0)).array().square().colwise().sum() / T(double(real.rows() - 1))).sqrt().matrix();
+  ad::Tensor<T> inverse(1, F);
+  for (ad::Index k = 0; k < 4; ++k) {
+    std::vector<T> sorted(sigma.data() + k * D, sigma.data() + (k + 1) * D);
+    std::nth_element(sorted.begin(), sorted.begin() + long(D / 2), sorted.end());
+    const T floor = T(0.1) * sorted[std::size_t(D / 2)] + T(1e-12);
+    inverse.middleCols(k * D, D) = sigma.middleCols(k * D, D).cwiseMax(floor).cwiseInverse();
+  }
+  ad::Tape<T>& tape = s.tape();
+  const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s) - tape.constant(mean), tape.constant(inverse));
+  return ad::scale(ad::sum(ad::square(shift)), 1.0 / double(F));
+}
+
+// The moment term of decoded prior draws S against real clips X, both [T·B, D] of one process's
+// whole batch: moments_shift_loss of their clip_moments.
 template <typename T>
 ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
   if (batch < 2 || X.cols() < 1 || X.rows() != S.rows() || X.cols() != S.cols() || X.rows() % batch != 0 ||
@@ -311,50 +346,22 @@ ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
     throw std::invalid_argument(fmt::format(
         "sample_moments_loss: samples {} and clips {} must be the same [T·B, D] with B = {} ≥ 2, T ≥ 3, D ≥ 1",
         ad::shape_str(S.value()), ad::shape_str(X.value()), batch));
-  ad::Tape<T>& tape = S.tape();
-  const auto kinds = [&](ad::Var<T> x) {
-    return std::array<ad::Var<T>, 3>{nn::mean_over_time(x, batch),
-                                     nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 1)), batch),
-                                     nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 2)), batch)};
-  };
-  const std::array<ad::Var<T>, 3> s = kinds(S), x = kinds(X);
-  const ad::Index D = X.cols();
-  ad::Var<T> total;
-  for (const std::size_t k : {0, 1, 2}) {
-    const ad::Tensor<T>& real = x[k].value();  // [B, D]
-    const ad::Tensor<T> mean = real.colwise().mean();
-    ad::Tensor<T> inverse(1, D);
-    std::vector<T> sigma(static_cast<std::size_t>(D));
-    for (ad::Index d = 0; d < D; ++d) {
-      T sq(0);
-      for (ad::Index b = 0; b < real.rows(); ++b) sq += (real(b, d) - mean(0, d)) * (real(b, d) - mean(0, d));
-      using std::sqrt;
-      sigma[std::size_t(d)] = sqrt(sq / T(double(real.rows() - 1)));
-    }
-    std::vector<T> sorted = sigma;
-    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
-    const T floor = T(0.1) * sorted[sorted.size() / 2] + T(1e-12);
-    for (ad::Index d = 0; d < D; ++d)
-      inverse(0, d) = T(1) / (sigma[std::size_t(d)] < floor ? floor : sigma[std::size_t(d)]);
-    const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s[k]) - tape.constant(mean), tape.constant(inverse));
-    const ad::Var<T> term = ad::sum(ad::square(shift));
-    total = k == 0 ? term : total + term;
-  }
-  return ad::scale(total, 1.0 / double(3 * D));
+  return moments_shift_loss(clip_moments(S, batch), clip_moments(X, batch).value());
 }
 
-// Every rank's codes [total, Z] in rank order, given this rank's [count, Z] (nn::Communicator::gather).
+// Every rank's rows [total, C] in rank order, given this rank's [count, C] (nn::Communicator::gather):
+// the codes, and with config.sample_moments the clips' features.
 template <typename T>
 using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
 
-// [others' codes before; z; others' codes after]: the batch's codes [total, Z], of which this rank's
-// z [count, Z] alone carries gradients.
+// [others' rows before; z; others' rows after]: the batch's codes (or features) [total, C], of which
+// this rank's z [count, C] alone carries gradients.
 template <typename T>
 ad::Var<T> all_codes(ad::Var<T> z, const nn::BatchShard& shard, const GatherCodes<T>& gather) {
   const ad::Tensor<T> all = gather(z.value());
   if (all.rows() != shard.total || all.cols() != z.cols())
-    throw std::invalid_argument(fmt::format("wae_loss: the gathered codes are {}, expected [{}, {}]",
-                                            ad::shape_str(all), shard.total, z.cols()));
+    throw std::invalid_argument(fmt::format("wae_loss: the gathered rows are {}, expected [{}, {}]", ad::shape_str(all),
+                                            shard.total, z.cols()));
   ad::Tape<T>& tape = z.tape();
   std::vector<ad::Var<T>> parts;
   const ad::Index after = shard.total - shard.begin - shard.count;
@@ -481,10 +488,15 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     l.sampled = model.decode(model.decoder_input(draws, context.labels), frames);  // of the batch's actions
   }
   if (c.sample_moments > 0) {
-    // A squared difference of batch means is not a sum over the ranks' clips.
-    if (!shard.whole())
-      throw std::invalid_argument("wae_loss: config.sample_moments compares whole batches: it needs one process");
-    l.sample_moments = sample_moments_loss(l.sampled, target, batch);
+    if (shard.whole()) {
+      l.sample_moments = sample_moments_loss(l.sampled, target, batch);
+    } else {
+      // A squared difference of batch means is not a sum over the ranks' clips: like the MMD, each
+      // rank takes the whole batch's term, the others' features as constants.
+      const ad::Var<T> mine = clip_moments(l.sampled, batch);
+      const ad::Tensor<T> real = gather(clip_moments(target, batch).value());
+      l.sample_moments = moments_shift_loss(all_codes(mine, shard, gather), real);
+    }
     l.total = l.total + ad::scale(l.sample_moments, c.sample_moments);
   }
   if (critic_samples) {

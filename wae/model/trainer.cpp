@@ -172,11 +172,6 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
         fmt::format("TrainOptions::batch = {}: the batch is split over {} processes, and each needs a clip or more",
                     options.batch, ranks.size()));
   shard_ = nn::BatchShard::of(options.batch, ranks.rank(), ranks.size());
-  if (config.sample_moments > 0 && ranks.size() > 1)
-    throw std::invalid_argument(
-        fmt::format("ModelConfig::sample_moments = {}: the term compares whole batches, which none of {} processes "
-                    "holds; set it to 0 to train on several",
-                    config.sample_moments, ranks.size()));
   if (sampler_.dims() != config.dims)
     throw std::invalid_argument(fmt::format("model has {} dims but the data has {}", config.dims, sampler_.dims()));
   if (config.actions > 0 && config.actions != long(actions_.size()))
@@ -274,7 +269,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   const double forward_seconds = seconds_since(phase_start);
   // The batch's means: each rank's loss holds its part of the distances and the whole MMD.
   const auto value_of = [](ad::Var<float> term) { return term.is_live() ? term.value()(0, 0) : 0.0f; };
-  constexpr std::size_t kParts = 11;
+  constexpr std::size_t kParts = 10;
   float parts[kParts] = {l.reconstruction.value()(0, 0),
                          value_of(l.velocity),
                          value_of(l.position),
@@ -284,18 +279,18 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
                          value_of(l.second),
                          value_of(l.adversarial_samples),
                          value_of(l.speed_match),
-                         value_of(l.accel_match),
-                         value_of(l.sample_moments)};
+                         value_of(l.accel_match)};
   StepLosses out;
   out.forward_seconds = forward_seconds;
   out.mmd = l.mmd.value()(0, 0);
   out.action_mmd = value_of(l.action_mmd);
+  out.sample_moments = value_of(l.sample_moments);  // like the MMD, the whole batch's on every rank
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
     out.position = parts[2], out.consistency = parts[3], out.adversarial = parts[4];
     out.second_reconstruction = parts[5], out.adversarial_samples = parts[7], out.speed_match = parts[8];
-    out.accel_match = parts[9], out.sample_moments = parts[10];
+    out.accel_match = parts[9];
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
                 config_.speed_match_weight * out.speed_match + config_.accel_match_weight * out.accel_match +
                 config_.sample_moments * out.sample_moments + config_.position_weight * out.position +

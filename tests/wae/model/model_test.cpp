@@ -453,9 +453,9 @@ TEST(Model, AccelMatchLossTellsAWiggleFromSteadyMotion) {
 }
 
 // The samples' moment term by hand: two real clips of three frames, each held still (speeds and
-// accelerations 0), clip 0 at 0 and clip 1 at 2 on dim 0 and at 0 and 1 on dim 1, so the clips'
-// poses have stds √2 and √½. Samples that are the real clips shifted by c on dim 0 are off only in
-// the mean pose of dim 0, by c/√2 stds: L = (c/√2)² / (3·2) = c²/12.
+// accelerations 0 and spreads √ε), clip 0 at 0 and clip 1 at 2 on dim 0 and at 0 and 1 on dim 1,
+// so the clips' poses have stds √2 and √½. Samples that are the real clips shifted by c on dim 0
+// are off only in the mean pose of dim 0, by c/√2 stds: L = (c/√2)² / (4·2) = c²/16.
 TEST(Model, SampleMomentsLossIsTheSquaredShiftInRealStds) {
   ad::Tape<double> tape;
   ad::Tensor<double> X = ad::Tensor<double>::Zero(6, 2);  // row t·B + b
@@ -463,9 +463,10 @@ TEST(Model, SampleMomentsLossIsTheSquaredShiftInRealStds) {
   EXPECT_DOUBLE_EQ(wae::sample_moments_loss(tape.constant(X), tape.constant(X), 2).value()(0, 0), 0.0);
   ad::Tensor<double> S = X;
   S.col(0).array() += 0.6;
-  EXPECT_NEAR(wae::sample_moments_loss(tape.constant(S), tape.constant(X), 2).value()(0, 0), 0.36 / 12, 1e-15);
+  EXPECT_NEAR(wae::sample_moments_loss(tape.constant(S), tape.constant(X), 2).value()(0, 0), 0.36 / 16, 1e-15);
   // The same shift in time order does not matter, one clip's wiggle does: clip 0's dim 1 at
-  // 0, 1, 0 has mean speed 1 and mean |Δ²| 2 where the real clips have 0 (a floored std).
+  // 0, 1, 0 has a spread, mean speed 1 and mean |Δ²| 2 where the real clips have none (a floored
+  // std).
   S = X;
   S(2, 1) = 1;
   EXPECT_GT(wae::sample_moments_loss(tape.constant(S), tape.constant(X), 2).value()(0, 0), 1e6);

@@ -1,8 +1,9 @@
 // The data-parallel loss (wae_loss with a shard, docs/distributed.md): the ranks' losses, each of
 // its clips with the others' codes as constants, add up to the whole batch's loss, and their
 // gradients to its gradient. Checked in double, where the only difference is the order of the sums,
-// with dropout, scheduled sampling and the velocity, speed- and acceleration-matching terms on (each
-// rank keeps its rows of the whole batch's masks), with shards of unequal size, and with the second decoder and the critic (its dropout drawn likewise).
+// with dropout, scheduled sampling, the velocity, speed- and acceleration-matching terms and the
+// samples' moment term on (each rank keeps its rows of the whole batch's masks), with shards of
+// unequal size, and with the second decoder and the critic (its dropout drawn likewise).
 
 #include <gtest/gtest.h>
 
@@ -24,29 +25,49 @@ M gaussian(ad::Index rows, ad::Index cols, std::mt19937_64& rng) {
 }
 
 struct Result {
-  double reconstruction = 0, velocity = 0, mmd = 0;
+  double reconstruction = 0, velocity = 0, mmd = 0, sample_moments = 0;
   std::vector<M> grads;  // the model's parameters' gradients, in its order
 };
 
 constexpr ad::Index kFrames = 4, kDims = 6;
 
-// One rank's pass: the loss of `shard`'s clips of (X, target), with the batch's codes `codes`
-// standing for the gather; every rank's masks come from one generator seeded alike.
+// The gathers of a run of several ranks, played by one process: each rank's rows of each gather,
+// call by call, recorded by a first pass of every rank (in this loss no rank's rows depend on an
+// earlier gather's result), then handed back to each rank in rank order.
+struct Gathers {
+  std::vector<std::vector<M>> rows;  // [rank][call]
+  // Rank r's gather: while recording, its rows are kept and zeros of the whole batch's size stand
+  // for the result.
+  wae::GatherCodes<double> of(int r, nn::BatchShard shard, bool recording) {
+    if (rows.size() <= std::size_t(r)) rows.resize(std::size_t(r) + 1);
+    return [this, r, shard, recording, call = std::size_t(0)](const M& mine) mutable {
+      if (recording) {
+        rows[std::size_t(r)].push_back(mine);
+        return M(M::Zero(shard.total, mine.cols()));
+      }
+      M all(shard.total, mine.cols());
+      ad::Index at = 0;
+      for (std::size_t q = 0; q < rows.size(); ++q) {
+        const M& part = q == std::size_t(r) ? mine : rows[q].at(call);  // a rank's own rows are what it computed
+        all.middleRows(at, part.rows()) = part;
+        at += part.rows();
+      }
+      ++call;
+      return all;
+    };
+  }
+};
+
+// One rank's pass: the loss of `shard`'s clips of (X, target), with `gather` standing for the
+// others' rows; every rank's masks come from one generator seeded alike.
 Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, const M& prior, nn::BatchShard shard,
-            const M& codes, double teacher, wae::Critic<double>* critic, const M& labels) {
+            const wae::GatherCodes<double>& gather, double teacher, wae::Critic<double>* critic, const M& labels) {
   ad::Tape<double> tape;
   model.place_on(tape);
   if (critic) critic->place_on(tape, /*requires_grad=*/false);
   std::mt19937_64 masks(7);
   const ForwardMode mode = ForwardMode::train(masks, teacher, shard);
   const ad::Index clips = shard.whole() ? prior.rows() : shard.count;
-  wae::GatherCodes<double> gather;
-  if (!shard.whole())
-    gather = [&](const M& mine) {
-      M all = codes;
-      all.middleRows(shard.begin, shard.count) = mine;  // a rank's own rows are what it computed
-      return all;
-    };
   const wae::Losses<double> l =
       wae::wae_loss(model, tape.constant(shard.rows_of(X)), tape.constant(shard.rows_of(target)), tape.constant(prior),
                     clips, mode, gather,
@@ -59,6 +80,7 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   r.reconstruction = l.reconstruction.value()(0, 0);
   r.velocity = l.velocity.value()(0, 0);
   r.mmd = l.mmd.value()(0, 0);
+  r.sample_moments = l.sample_moments.value()(0, 0);
   for (auto& [name, p] : model.parameters()) r.grads.push_back(p->grad);
   return r;
 }
@@ -71,7 +93,7 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
   c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
-  c.mmd_weight = 2;
+  c.mmd_weight = 2, c.sample_moments = 0.8;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
   if (conditional) c.actions = 2, c.latent_consistency = 0.3, c.conditional_mmd = 3;
   std::mt19937_64 rng(3);
@@ -83,26 +105,21 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
 
   M labels = M::Zero(B, c.actions);  // each rank's clips carry their labels
   for (ad::Index b = 0; b < B && conditional; ++b) labels(b, b % 3 == 0 ? 1 : 0) = 1;
-  const Result whole = pass(model, X, target, prior, {}, M(), teacher, critic, labels);
-  // The codes every rank would gather: each rank's own, from a pass over its clips alone.
-  M codes(B, 3);
+  const Result whole = pass(model, X, target, prior, {}, {}, teacher, critic, labels);
+  Gathers gathers;
   for (int r = 0; r < ranks; ++r) {
     const nn::BatchShard s = nn::BatchShard::of(B, r, ranks);
-    ad::Tape<double> tape;
-    model.place_on(tape);
-    std::mt19937_64 masks(7);
-    codes.middleRows(s.begin, s.count) =
-        model
-            .encode(tape.constant(s.rows_of(X)), s.count, ForwardMode::train(masks, teacher, s),
-                    conditional ? tape.constant(s.rows_of(labels)) : ad::Var<double>{})
-            .value();
+    pass(model, X, target, prior, s, gathers.of(r, s, /*recording=*/true), teacher, critic, labels);
   }
   Result sum;
   for (int r = 0; r < ranks; ++r) {
-    const Result part = pass(model, X, target, prior, nn::BatchShard::of(B, r, ranks), codes, teacher, critic, labels);
+    const nn::BatchShard s = nn::BatchShard::of(B, r, ranks);
+    const Result part = pass(model, X, target, prior, s, gathers.of(r, s, false), teacher, critic, labels);
     sum.reconstruction += part.reconstruction;
     sum.velocity += part.velocity;
     EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
+    EXPECT_NEAR(part.sample_moments, whole.sample_moments, 1e-12 * whole.sample_moments)
+        << "rank " << r << ": each rank's moment term is the whole batch's";
     if (sum.grads.empty())
       sum.grads = part.grads;
     else
@@ -146,9 +163,9 @@ TEST(BatchShardMasks, EachRankKeepsItsRowsOfTheWholeBatchsMask) {
   }
 }
 
-// Rank 1 of 2's loss for a batch of 2 of its clips (4 in all), with `gather` standing for the others'.
-void shard_loss(const wae::ModelConfig& config, const wae::GatherCodes<double>& gather) {
-  wae::ModelConfig c = config;
+// A shard's loss needs the gather of the other ranks' codes: rank 1 of 2's, for 2 of 4 clips, without it.
+TEST(ShardedLossErrors, AShardNeedsTheGather) {
+  wae::ModelConfig c;
   c.dims = kDims, c.hidden = 4, c.latent = 2, c.frames = kFrames;
   std::mt19937_64 rng(5);
   wae::SequentialWAE<double> model(c, rng);
@@ -156,28 +173,9 @@ void shard_loss(const wae::ModelConfig& config, const wae::GatherCodes<double>& 
   model.place_on(tape);
   std::mt19937_64 masks(1);
   const M X = gaussian(kFrames * 2, kDims, rng);
-  wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
-                ForwardMode::train(masks, 0, nn::BatchShard::of(4, 1, 2)), gather);
-}
-
-TEST(ShardedLossErrors, AShardNeedsTheGather) { EXPECT_THROW(shard_loss({}, {}), std::invalid_argument); }
-
-// The samples' moment term compares whole batches' means; a rank's shard has only its part.
-TEST(ShardedLossErrors, SampleMomentsNeedTheWholeBatch) {
-  wae::ModelConfig c;
-  c.sample_moments = 1;
-  const wae::GatherCodes<double> gather = [](const ad::Tensor<double>& z) {
-    ad::Tensor<double> all(4, z.cols());
-    all << z, z;
-    return all;
-  };
-  EXPECT_NO_THROW(shard_loss({}, gather));
-  try {
-    shard_loss(c, gather);
-    ADD_FAILURE() << "a shard was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("sample_moments compares whole batches"), std::string::npos) << e.what();
-  }
+  EXPECT_THROW(wae::wae_loss(model, tape.constant(X), tape.constant(X), tape.constant(gaussian(4, 2, rng)), 2,
+                             ForwardMode::train(masks, 0, nn::BatchShard::of(4, 1, 2)), {}),
+               std::invalid_argument);
 }
 
 }  // namespace
