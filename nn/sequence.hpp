@@ -1,7 +1,8 @@
 #pragma once
 // Operations along time on a batch of sequences in the GRU's time-major layout: x [T·B, C], where
-// row t·B + b is frame t of sequence b. Both are compositions of the tape's ops (their derivatives
-// are the ops' own, checked against Jets).
+// row t·B + b is frame t of sequence b. Each is a composition of the tape's ops (their derivatives
+// are the ops' own, checked against Jets; std_over_time's composition also in model_test.cpp's
+// moment-term check).
 //
 //   auto speed = nn::time_differences(X, B, 1);                 // [(T−1)·B, C]
 //   auto mean = nn::mean_over_time(ad::abs(speed), B);          // [B, C]

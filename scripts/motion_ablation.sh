@@ -16,7 +16,7 @@
 # option they change from round 4's defaults; since then train's defaults carry the critic at 0.1 on
 # samples too, so rerun them with --adversarial-weight 0 to reproduce round 4.) "default" is train's
 # recipe as it stands, -sm<W> adds the speed-matching term at weight W, -am<W> the acceleration-matching
-# term, -mom<W> the prior samples' moment term.
+# term, -mom<W> the prior samples' moment term (round 8 ran it with three kinds of feature, round 9 with four).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -52,6 +52,8 @@ declare -A extra=(
   [default-am5]="--accel-match 5"
   [default-am20]="--accel-match 20"
   [default-mom1]="--sample-moments 1"
+  [default-mom2]="--sample-moments 2"
+  [default-mom3]="--sample-moments 3"
   [default-mom5]="--sample-moments 5"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )

@@ -179,7 +179,8 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
 }
 
 // The samples' moment term compares the whole batch's features, which each rank gathers: 2 ranks
-// still follow 1.
+// still follow 1, to the tolerance of the rest of the log (measured: the logged term the same to
+// its printed digits over the 40 steps; summed over the ranks, it doubles and fails at step 5).
 TEST_F(Distributed, TheMomentTermFollowsOneRankStepForStep) {
   const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, "--sample-moments 1"));
   ASSERT_EQ(one.status, 0) << one.output;
@@ -189,11 +190,14 @@ TEST_F(Distributed, TheMomentTermFollowsOneRankStepForStep) {
   // The term itself, logged as the whole batch's (not summed over the ranks, like their parts).
   const CsvLog a = read_csv_log(root_ + "/one/train_log.csv"), b = read_csv_log(root_ + "/two/train_log.csv");
   ASSERT_EQ(a.rows(), b.rows());
+  double worst = 0;
   for (std::size_t r = 0; r < a.rows(); ++r) {
     const double x = a.column("train_sample_moments")[r], y = b.column("train_sample_moments")[r];
     EXPECT_GT(x, 0);
     EXPECT_LE(std::abs(x - y), 1e-5 * x) << "at step " << a.column("step")[r];
+    worst = std::max(worst, std::abs(x - y) / x);
   }
+  std::cout << "the moment term of 1 and 2 ranks differs by " << worst << " of itself at most\n";
   EXPECT_LT(weight_difference(root_ + "/one/final.safetensors", root_ + "/two/final.safetensors"), 1e-5);
 }
 

@@ -404,11 +404,12 @@ struct LossContext {
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
-// whole batch's samples, and `gather` brings the other ranks' codes. The rank's loss is then its part
-// of the batch's: its distances weighted by count/total, so that the parts of the means add up to
-// the batch's means, and the MMD of all the codes, in which only its own codes are variables. The
-// MMD couples the clips of a batch, so the ranks cannot each take the MMD of their own codes; with
-// the others' as constants, the gradients of the ranks' losses add up to the batch's gradient.
+// whole batch's samples, and `gather` brings the other ranks' codes (and, with config.sample_moments,
+// their clips' features). The rank's loss is then its part of the batch's: its distances weighted by
+// count/total, so that the parts of the means add up to the batch's means, and the MMD of all the
+// codes, in which only its own codes are variables. The MMD couples the clips of a batch, so the
+// ranks cannot each take the MMD of their own codes; with the others' as constants, the gradients of
+// the ranks' losses add up to the batch's gradient. The moment term is taken the same way.
 template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
                    ForwardMode mode = {}, const GatherCodes<T>& gather = {}, const LossContext<T>& context = {}) {

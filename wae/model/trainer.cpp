@@ -253,9 +253,9 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
       std::vector<int> counts;
       for (const ad::Index c : nn::BatchShard::counts(shard.total, ranks_.size()))
         counts.push_back(int(c * mine.cols()));
-      codes_.resize(shard.total, mine.cols());
-      ranks_.gather(mine.data(), codes_.data(), counts);
-      return codes_;
+      gathered_.resize(shard.total, mine.cols());
+      ranks_.gather(mine.data(), gathered_.data(), counts);
+      return gathered_;
     };
   }
   if (critic_) critic_->place_on(tape_, /*requires_grad=*/false);  // this loss trains the decoders, not it

@@ -177,7 +177,7 @@ class Trainer {
   ad::Tensor<float> X_, target_, prior_, labels_;  // the batch buffers, reused every step
   nn::Communicator& ranks_;
   nn::BatchShard shard_;  // this rank's clips of each batch
-  ad::Tensor<float> X_mine_, target_mine_, labels_mine_, codes_;
+  ad::Tensor<float> X_mine_, target_mine_, labels_mine_, gathered_;
   std::vector<float> flat_;  // the gradients and losses, summed over the ranks
 };
 

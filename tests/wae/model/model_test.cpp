@@ -474,6 +474,21 @@ TEST(Model, SampleMomentsLossIsTheSquaredShiftInRealStds) {
                std::invalid_argument);
 }
 
+// The moment term's gradient with respect to the samples, on moving clips (spreads, speeds and
+// accelerations away from 0), against Jets; the real clips are constants of the term.
+TEST(Model, SampleMomentsGradientAgreesWithJets) {
+  std::mt19937_64 rng(12);
+  const ad::Index B = 3, frames = 5;
+  const M X = gaussian(frames * B, 4, rng);
+  auto f = [&](auto& tape, const auto& x) {
+    using S = typename std::decay_t<decltype(tape)>::Scalar;
+    return wae::sample_moments_loss(x[0], tape.constant(X.template cast<S>()), B);
+  };
+  const ad::GradcheckReport r = ad::gradcheck(f, {gaussian(frames * B, 4, rng)});
+  EXPECT_TRUE(r.ok()) << r.summary();
+  EXPECT_TRUE(r.ops.count("sqrt"));
+}
+
 // A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
 // is not recorded at w = 0, and the reconstruction does not change.
 void check_weight_adds_its_term(double w, const std::function<void(wae::ModelConfig&, double)>& weigh,
