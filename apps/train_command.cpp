@@ -56,6 +56,7 @@ std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   if (c.speed_match_weight > 0) terms.push_back({"train_speed_match", &wae::StepLosses::speed_match});
   if (c.accel_match_weight > 0) terms.push_back({"train_accel_match", &wae::StepLosses::accel_match});
   if (c.sample_moments > 0) terms.push_back({"train_sample_moments", &wae::StepLosses::sample_moments});
+  if (c.sample_mmd > 0) terms.push_back({"train_sample_mmd", &wae::StepLosses::sample_mmd});
   if (c.conditional_mmd > 0) terms.push_back({"train_mmd_within_actions", &wae::StepLosses::action_mmd});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
@@ -131,6 +132,11 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--sample-moments", c.sample_moments,
                  "the weight of the prior samples' moment term (the batch's mean pose, spread, speed and acceleration "
                  "of each dim, decoded from prior draws, against the real clips', in the real clips' stds)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--sample-mmd", c.sample_mmd,
+                 "the weight of the prior samples' feature MMD (the same features of the batch's decoded prior draws "
+                 "against the real clips', as distributions: their covariances and spread too)")
       ->check(at_least(0))
       ->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,

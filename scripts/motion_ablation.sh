@@ -16,7 +16,8 @@
 # option they change from round 4's defaults; since then train's defaults carry the critic at 0.1 on
 # samples too, so rerun them with --adversarial-weight 0 to reproduce round 4.) "default" is train's
 # recipe as it stands, -sm<W> adds the speed-matching term at weight W, -am<W> the acceleration-matching
-# term, -mom<W> the prior samples' moment term (round 8 ran it with three kinds of feature, round 9 with four).
+# term, -mom<W> the prior samples' moment term (round 8 ran it with three kinds of feature, round 9 with four),
+# -smmd<W> their features' MMD (round 10).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -55,6 +56,9 @@ declare -A extra=(
   [default-mom2]="--sample-moments 2"
   [default-mom3]="--sample-moments 3"
   [default-mom5]="--sample-moments 5"
+  [default-mom1-smmd0.3]="--sample-moments 1 --sample-mmd 0.3"
+  [default-mom1-smmd1]="--sample-moments 1 --sample-mmd 1"
+  [default-mom1-smmd3]="--sample-moments 1 --sample-mmd 3"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}

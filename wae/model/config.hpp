@@ -28,6 +28,7 @@ struct ModelConfig {
   double speed_match_weight = 0;  // the weight of the speed-matching term (model.hpp speed_match_loss)
   double accel_match_weight = 0;  // the weight of the acceleration-matching term (model.hpp accel_match_loss)
   double sample_moments = 0;      // the weight of the prior samples' moment term (model.hpp sample_moments_loss)
+  double sample_mmd = 0;          // the weight of the prior samples' feature MMD (model.hpp moments_mmd_loss)
   double position_weight = 0;     // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
   // A second decoder of the other form (residual when the first is not) from the same code, trained
@@ -56,6 +57,7 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"speed_match_weight", c.speed_match_weight},
           {"accel_match_weight", c.accel_match_weight},
           {"sample_moments", c.sample_moments},
+          {"sample_mmd", c.sample_mmd},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
@@ -76,6 +78,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"speed_match_weight", c.speed_match_weight},
           {"accel_match_weight", c.accel_match_weight},
           {"sample_moments", c.sample_moments},
+          {"sample_mmd", c.sample_mmd},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder},
@@ -122,6 +125,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);        // likewise
   if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);        // likewise
   if (j.contains("sample_moments")) get("sample_moments", c.sample_moments);                    // likewise
+  if (j.contains("sample_mmd")) get("sample_mmd", c.sample_mmd);                                // likewise
   if (j.contains("position_weight")) get("position_weight", c.position_weight);                 // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);        // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);                          // likewise

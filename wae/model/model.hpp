@@ -305,36 +305,66 @@ ad::Var<T> clip_moments(ad::Var<T> x, ad::Index batch) {
                              nn::mean_over_time(ad::abs(nn::time_differences(x, batch, 2)), batch)});
 }
 
-// The prior samples' moment term from the clips' features (clip_moments): s [N, 4D] of the decoded
-// prior draws, real [M, 4D] of the real clips (constants). For each feature j, m_j is the mean over
-// the clips and σ_j the std of the real clips' (floored at a tenth of its kind's median over the D
-// dims, so that a dim that barely moves is not divided by ~0):
-//   L = (1/(4D)) Σ_j ((m_j(s) − m_j(real)) / σ_j)².
+// The units in which the prior samples' terms compare clip features (clip_moments) with the real
+// clips' `real` [M, 4D] (constants): per feature j the real clips' mean μ_j and 1/σ_j, each [1, 4D],
+// σ_j their std floored at a tenth of its kind's median over the D dims, so that a dim that barely
+// moves is not divided by ~0. `s` [N, 4D] is the samples' features, checked against them.
+template <typename T>
+struct FeatureUnits {
+  ad::Tensor<T> mean, inverse;
+};
+
+template <typename T>
+FeatureUnits<T> feature_units(const char* op, const ad::Var<T>& s, const ad::Tensor<T>& real) {
+  const ad::Index F = real.cols(), D = F / 4;
+  if (s.cols() != F || D < 1 || F % 4 != 0 || s.rows() < 1 || real.rows() < 2)
+    throw std::invalid_argument(
+        fmt::format("{}: sample features {} against real {}: [N ≥ 1, 4D] and [M ≥ 2, 4D] with D ≥ 1", op,
+                    ad::shape_str(s.value()), ad::shape_str(real)));
+  FeatureUnits<T> u{real.colwise().mean(), ad::Tensor<T>(1, F)};
+  const ad::Tensor<T> sigma =
+      ((real.rowwise() - u.mean.row(0)).array().square().colwise().sum() / T(double(real.rows() - 1))).sqrt().matrix();
+  for (ad::Index k = 0; k < 4; ++k) {
+    std::vector<T> sorted(sigma.data() + k * D, sigma.data() + (k + 1) * D);
+    std::nth_element(sorted.begin(), sorted.begin() + long(D / 2), sorted.end());
+    const T floor = T(0.1) * sorted[std::size_t(D / 2)] + T(1e-12);
+    u.inverse.middleCols(k * D, D) = sigma.middleCols(k * D, D).cwiseMax(floor).cwiseInverse();
+  }
+  return u;
+}
+
+// The prior samples' moment term: s [N, 4D] the decoded prior draws' features, m_j the mean over
+// the clips, in the units above:
+//   L = (1/(4D)) Σ_j ((m_j(s) − μ_j) / σ_j)².
 // The critic judges one clip at a time; this asks the samples, as a set, to sit where the real
 // clips do, feature by feature, in the units that evaluate's feature offsets report (measured on
 // the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips';
 // with the first three kinds matched, spreads were among the five furthest off).
 template <typename T>
 ad::Var<T> moments_shift_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
-  const ad::Index F = real.cols(), D = F / 4;
-  if (s.cols() != F || D < 1 || F % 4 != 0 || s.rows() < 1 || real.rows() < 2)
-    throw std::invalid_argument(
-        fmt::format("moments_shift_loss: sample features {} against real {}: "
-                    "[N ≥ 1, 4D] and [M ≥ 2, 4D] with D ≥ 1",
-                    ad::shape_str(s.value()), ad::shape_str(real)));
-  const ad::Tensor<T> mean = real.colwise().mean();
-  const ad::Tensor<T> sigma =
-      ((real.rowwise() - mean.row(0)).array().square().colwise().sum() / T(double(real.rows() - 1))).sqrt().matrix();
-  ad::Tensor<T> inverse(1, F);
-  for (ad::Index k = 0; k < 4; ++k) {
-    std::vector<T> sorted(sigma.data() + k * D, sigma.data() + (k + 1) * D);
-    std::nth_element(sorted.begin(), sorted.begin() + long(D / 2), sorted.end());
-    const T floor = T(0.1) * sorted[std::size_t(D / 2)] + T(1e-12);
-    inverse.middleCols(k * D, D) = sigma.middleCols(k * D, D).cwiseMax(floor).cwiseInverse();
-  }
+  const FeatureUnits<T> u = feature_units("moments_shift_loss", s, real);
   ad::Tape<T>& tape = s.tape();
-  const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s) - tape.constant(mean), tape.constant(inverse));
-  return ad::scale(ad::sum(ad::square(shift)), 1.0 / double(F));
+  const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s) - tape.constant(u.mean), tape.constant(u.inverse));
+  return ad::scale(ad::sum(ad::square(shift)), 1.0 / double(real.cols()));
+}
+
+// The prior samples' feature MMD: mmd() (multi-scale IMQ, 4D in Z's place: standardized features
+// lie ~√(2·4D) apart, as codes of N(0, I_Z) lie √(2Z)) between the samples' features s [N, 4D] and
+// the real clips' [N, 4D], both in the units above. The shift term matches the features' means
+// only; a set of samples that all sit near the real mean pays it nothing (with it, samples' diversity
+// fell to 0.80–0.86 of real and their features' Fréchet distance stayed at 2.0–2.2× the reference).
+// This is 0 (in expectation) only when the two sets are alike in distribution, covariances and
+// spread included: its k(s_i, s_j) sum pushes samples apart.
+template <typename T>
+ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
+  const FeatureUnits<T> u = feature_units("moments_mmd_loss", s, real);
+  if (s.rows() != real.rows())
+    throw std::invalid_argument(
+        fmt::format("moments_mmd_loss: {} samples' features against {} real clips' (same n)", s.rows(), real.rows()));
+  ad::Tape<T>& tape = s.tape();
+  const ad::Tensor<T> standard =
+      ((real.rowwise() - u.mean.row(0)).array().rowwise() * u.inverse.row(0).array()).matrix();
+  return mmd(ad::mul(s - tape.constant(u.mean), tape.constant(u.inverse)), tape.constant(standard));
 }
 
 // The moment term of decoded prior draws S against real clips X, both [T·B, D] of one process's
@@ -350,7 +380,7 @@ ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
 }
 
 // Every rank's rows [total, C] in rank order, given this rank's [count, C] (nn::Communicator::gather):
-// the codes, and with config.sample_moments the clips' features.
+// the codes, and with config.sample_moments or sample_mmd the clips' features.
 template <typename T>
 using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
 
@@ -382,9 +412,10 @@ struct Losses {
   ad::Var<T> second;                   // the second decoder's weighted terms, all of them, in total
   ad::Var<T> z;                        // the codes [B, Z]
   ad::Var<T> decoded, second_decoded;  // Y [T·B, D] of each decoder (what the critic is trained on)
-  ad::Var<T> sampled;                  // the prior draws decoded [T·B, D], with adversarial_samples or sample_moments
+  ad::Var<T> sampled;                  // the prior draws decoded [T·B, D], with adversarial_samples or a sample term
   ad::Var<T> adversarial_samples;      // the critic's term of those, [1, 1]
-  ad::Var<T> sample_moments;           // their moment term (sample_moments_loss), [1, 1]
+  ad::Var<T> sample_moments;           // their moment term (moments_shift_loss), [1, 1]
+  ad::Var<T> sample_mmd;               // their features' MMD (moments_mmd_loss), [1, 1]
 };
 
 // What some terms need besides the model: the joint-position term's constants when
@@ -404,12 +435,12 @@ struct LossContext {
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
-// whole batch's samples, and `gather` brings the other ranks' codes (and, with config.sample_moments,
-// their clips' features). The rank's loss is then its part of the batch's: its distances weighted by
+// whole batch's samples, and `gather` brings the other ranks' codes (and, with config.sample_moments
+// or sample_mmd, their clips' features). The rank's loss is then its part of the batch's: its distances weighted by
 // count/total, so that the parts of the means add up to the batch's means, and the MMD of all the
 // codes, in which only its own codes are variables. The MMD couples the clips of a batch, so the
 // ranks cannot each take the MMD of their own codes; with the others' as constants, the gradients of
-// the ranks' losses add up to the batch's gradient. The moment term is taken the same way.
+// the ranks' losses add up to the batch's gradient. The samples' terms are taken the same way.
 template <typename T>
 Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> target, ad::Var<T> prior, ad::Index batch,
                    ForwardMode mode = {}, const GatherCodes<T>& gather = {}, const LossContext<T>& context = {}) {
@@ -483,22 +514,25 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     l.total = l.total + l.second;
   }
   const bool critic_samples = c.adversarial_weight > 0 && c.adversarial_samples;
-  if (critic_samples || c.sample_moments > 0) {
+  if (critic_samples || c.sample_moments > 0 || c.sample_mmd > 0) {
     // This rank's clips' draws: the prior holds the whole batch's.
     const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
     l.sampled = model.decode(model.decoder_input(draws, context.labels), frames);  // of the batch's actions
   }
-  if (c.sample_moments > 0) {
-    if (shard.whole()) {
-      l.sample_moments = sample_moments_loss(l.sampled, target, batch);
-    } else {
-      // A squared difference of batch means is not a sum over the ranks' clips: like the MMD, each
-      // rank takes the whole batch's term, the others' features as constants.
-      const ad::Var<T> mine = clip_moments(l.sampled, batch);
-      const ad::Tensor<T> real = gather(clip_moments(target, batch).value());
-      l.sample_moments = moments_shift_loss(all_codes(mine, shard, gather), real);
+  if (c.sample_moments > 0 || c.sample_mmd > 0) {
+    // Neither a squared difference of batch means nor an MMD is a sum over the ranks' clips: like
+    // the codes' MMD, each rank takes the whole batch's terms, the others' features as constants.
+    ad::Var<T> samples = clip_moments(l.sampled, batch);
+    ad::Tensor<T> real = clip_moments(target, batch).value();
+    if (!shard.whole()) samples = all_codes(samples, shard, gather), real = gather(real);
+    if (c.sample_moments > 0) {
+      l.sample_moments = moments_shift_loss(samples, real);
+      l.total = l.total + ad::scale(l.sample_moments, c.sample_moments);
     }
-    l.total = l.total + ad::scale(l.sample_moments, c.sample_moments);
+    if (c.sample_mmd > 0) {
+      l.sample_mmd = moments_mmd_loss(samples, real);
+      l.total = l.total + ad::scale(l.sample_mmd, c.sample_mmd);
+    }
   }
   if (critic_samples) {
     l.adversarial_samples =

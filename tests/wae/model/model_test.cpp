@@ -78,6 +78,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.speed_match_weight = 0.25;
   c.accel_match_weight = 0.75;
   c.sample_moments = 1.25;
+  c.sample_mmd = 0.375;
   c.actions = 15;
   c.conditional_mmd = 8;
   c.condition_every_step = true;
@@ -90,6 +91,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.speed_match_weight, 0.25);
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
   EXPECT_DOUBLE_EQ(back.sample_moments, 1.25);
+  EXPECT_DOUBLE_EQ(back.sample_mmd, 0.375);
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_TRUE(back.condition_every_step);
@@ -474,19 +476,61 @@ TEST(Model, SampleMomentsLossIsTheSquaredShiftInRealStds) {
                std::invalid_argument);
 }
 
-// The moment term's gradient with respect to the samples, on moving clips (spreads, speeds and
-// accelerations away from 0), against Jets; the real clips are constants of the term.
-TEST(Model, SampleMomentsGradientAgreesWithJets) {
+// The samples' feature MMD by hand, on the still clips of the test above: standardized, the real
+// clips' features are ∓a on both pose dims (a = 1/√2) and 0 elsewhere; samples shifted by c on dim 0
+// are the same moved by δ = c/√2 along pose dim 0. With n = 2 and F = 8 in mmd()'s estimator:
+//   MMD = 2 k(4) − ½ (2 k(δ²) + k((δ − √2)² + 2) + k((δ + √2)² + 2)),  k(d²) = Σ_s C_s / (C_s + d²), C_s = 16 s.
+TEST(Model, SampleMmdIsTheMmdOfTheStandardizedFeatures) {
+  ad::Tape<double> tape;
+  ad::Tensor<double> X = ad::Tensor<double>::Zero(6, 2);
+  for (int t = 0; t < 3; ++t) X(2 * t + 1, 0) = 2, X(2 * t + 1, 1) = 1;
+  const auto k = [](double d2) {
+    double sum = 0;
+    for (double s : {0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0}) sum += 16 * s / (16 * s + d2);
+    return sum;
+  };
+  const auto term = [&](const ad::Tensor<double>& S) {
+    return wae::moments_mmd_loss(wae::clip_moments(tape.constant(S), 2), wae::clip_moments(tape.constant(X), 2).value())
+        .value()(0, 0);
+  };
+  for (double c : {0.0, 0.6, -1.5}) {
+    ad::Tensor<double> S = X;
+    S.col(0).array() += c;
+    const double d = c / std::sqrt(2.0), r = std::sqrt(2.0);
+    EXPECT_NEAR(term(S), 2 * k(4) - 0.5 * (2 * k(d * d) + k((d - r) * (d - r) + 2) + k((d + r) * (d + r) + 2)), 1e-12)
+        << "shift " << c;
+  }
+  // In the real clips' units: the clips' units changed alike for samples and real clips change nothing.
+  ad::Tensor<double> S = X;
+  S.col(0).array() += 0.6;
+  const double before = term(S);
+  X *= 30, S *= 30;
+  EXPECT_NEAR(term(S), before, 1e-12);
+  EXPECT_THROW(wae::moments_mmd_loss(wae::clip_moments(tape.constant(S.topRows(4)), 1),
+                                     wae::clip_moments(tape.constant(X), 2).value()),
+               std::invalid_argument);
+}
+
+// Both samples' terms' gradients with respect to the samples, on moving clips (spreads, speeds and
+// accelerations away from 0), against Jets; the real clips are constants of the terms.
+TEST(Model, SampleTermsGradientsAgreeWithJets) {
   std::mt19937_64 rng(12);
   const ad::Index B = 3, frames = 5;
-  const M X = gaussian(frames * B, 4, rng);
-  auto f = [&](auto& tape, const auto& x) {
-    using S = typename std::decay_t<decltype(tape)>::Scalar;
-    return wae::sample_moments_loss(x[0], tape.constant(X.template cast<S>()), B);
-  };
-  const ad::GradcheckReport r = ad::gradcheck(f, {gaussian(frames * B, 4, rng)});
-  EXPECT_TRUE(r.ok()) << r.summary();
-  EXPECT_TRUE(r.ops.count("sqrt"));
+  const M X = gaussian(frames * B, 4, rng), start = gaussian(frames * B, 4, rng);
+  for (const bool mmd : {false, true}) {
+    auto f = [&](auto& tape, const auto& x) {
+      using S = typename std::decay_t<decltype(tape)>::Scalar;
+      const auto real = wae::clip_moments(tape.constant(X.template cast<S>()), B).value();
+      const auto samples = wae::clip_moments(x[0], B);
+      return mmd ? wae::moments_mmd_loss(samples, real) : wae::moments_shift_loss(samples, real);
+    };
+    const ad::GradcheckReport r = ad::gradcheck(f, {start});
+    EXPECT_TRUE(r.ok()) << (mmd ? "feature MMD: " : "moment term: ") << r.summary();
+    EXPECT_TRUE(r.ops.count("sqrt"));
+    if (mmd) {
+      EXPECT_TRUE(r.ops.count("pow"));
+    }
+  }
 }
 
 // A term's weight w (set by `weigh`) adds w times the term (read by `term`) to the total, the term
@@ -531,6 +575,12 @@ TEST(Model, SampleMomentsWeightAddsItsTermToTheTotal) {
   check_weight_adds_its_term(
       1.5, [](wae::ModelConfig& c, double w) { c.sample_moments = w; },
       [](const wae::Losses<float>& l) { return l.sample_moments; });
+}
+
+TEST(Model, SampleMmdWeightAddsItsTermToTheTotal) {
+  check_weight_adds_its_term(
+      2, [](wae::ModelConfig& c, double w) { c.sample_mmd = w; },
+      [](const wae::Losses<float>& l) { return l.sample_mmd; });
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {

@@ -25,7 +25,7 @@ M gaussian(ad::Index rows, ad::Index cols, std::mt19937_64& rng) {
 }
 
 struct Result {
-  double reconstruction = 0, velocity = 0, mmd = 0, sample_moments = 0;
+  double reconstruction = 0, velocity = 0, mmd = 0, sample_moments = 0, sample_mmd = 0;
   std::vector<M> grads;  // the model's parameters' gradients, in its order
 };
 
@@ -81,6 +81,7 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   r.velocity = l.velocity.value()(0, 0);
   r.mmd = l.mmd.value()(0, 0);
   r.sample_moments = l.sample_moments.value()(0, 0);
+  r.sample_mmd = l.sample_mmd.value()(0, 0);
   for (auto& [name, p] : model.parameters()) r.grads.push_back(p->grad);
   return r;
 }
@@ -93,7 +94,7 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
   c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
-  c.mmd_weight = 2, c.sample_moments = 0.8;
+  c.mmd_weight = 2, c.sample_moments = 0.8, c.sample_mmd = 0.6;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
   if (conditional) c.actions = 2, c.latent_consistency = 0.3, c.conditional_mmd = 3;
   std::mt19937_64 rng(3);
@@ -120,6 +121,8 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
     EXPECT_NEAR(part.mmd, whole.mmd, 1e-12) << "rank " << r << ": each rank's MMD is the whole batch's";
     EXPECT_NEAR(part.sample_moments, whole.sample_moments, 1e-12 * whole.sample_moments)
         << "rank " << r << ": each rank's moment term is the whole batch's";
+    EXPECT_NEAR(part.sample_mmd, whole.sample_mmd, 1e-12 * std::abs(whole.sample_mmd))
+        << "rank " << r << ": each rank's feature MMD is the whole batch's";
     if (sum.grads.empty())
       sum.grads = part.grads;
     else

@@ -205,7 +205,11 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   EXPECT_NE(message(c, options()).find("ModelConfig::mmd_weight = inf: must be finite"), std::string::npos);
   c = config();
   c.sample_moments = 1, c.frames = 2;
-  EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment term needs clips of 3 frames"),
+  EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment terms need clips of 3 frames"),
+            std::string::npos)
+      << message(c, options());
+  c.sample_moments = 0, c.sample_mmd = 1;
+  EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment terms need clips of 3 frames"),
             std::string::npos)
       << message(c, options());
 }
