@@ -43,8 +43,10 @@ if ((sanitize)); then
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -DNDEBUG"
   # One OpenMP thread a test here (ctest already runs one test per core); the Release pass above runs
   # the threaded products, and the tests that need two threads ask for them explicitly. The browser
-  # test checks a page the sanitizers cannot see into: the Release pass runs it.
+  # test checks a page the sanitizers cannot see into: the Release pass runs it. So does the demo's
+  # test, which checks the options demo builds (its stages are the commands that the sanitized
+  # Commands tests run one by one) and took 274 of this pass's 1,063 test-seconds.
   (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
-     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser|long")
+     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser|long" -E '^Commands\.DemoTrainsTheRecipeAndRunsEveryStage$')
 fi
