@@ -178,26 +178,31 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
   EXPECT_EQ(read_csv_log(root_ + "/two/train_log.csv").rows(), 8u);
 }
 
-// The samples' moment term compares the whole batch's features, which each rank gathers: 2 ranks
-// still follow 1, to the tolerance of the rest of the log (measured: the logged term the same to
-// its printed digits over the 40 steps; summed over the ranks, it doubles and fails at step 5).
-TEST_F(Distributed, TheMomentTermFollowsOneRankStepForStep) {
-  const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, "--sample-moments 1"));
+// The samples' moment term and feature MMD compare the whole batch's features, which each rank
+// gathers: 2 ranks still follow 1, to the tolerance of the rest of the log (measured: the logged
+// moment term the same to its printed digits over the 40 steps; summed over the ranks, it doubles
+// and fails at step 5). The MMD is an unbiased estimate and may be below 0: its tolerance is
+// relative to the larger of |x| and 10⁻³.
+TEST_F(Distributed, TheSamplesTermsFollowOneRankStepForStep) {
+  const std::string terms = "--sample-moments 1 --sample-mmd 1";
+  const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, terms));
   ASSERT_EQ(one.status, 0) << one.output;
-  const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40, "--sample-moments 1"));
+  const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40, terms));
   ASSERT_EQ(two.status, 0) << two.output;
   expect_same_log(root_ + "/one/train_log.csv", root_ + "/two/train_log.csv");
-  // The term itself, logged as the whole batch's (not summed over the ranks, like their parts).
+  // The terms themselves, logged as the whole batch's (not summed over the ranks, like their parts).
   const CsvLog a = read_csv_log(root_ + "/one/train_log.csv"), b = read_csv_log(root_ + "/two/train_log.csv");
   ASSERT_EQ(a.rows(), b.rows());
-  double worst = 0;
-  for (std::size_t r = 0; r < a.rows(); ++r) {
-    const double x = a.column("train_sample_moments")[r], y = b.column("train_sample_moments")[r];
-    EXPECT_GT(x, 0);
-    EXPECT_LE(std::abs(x - y), 1e-5 * x) << "at step " << a.column("step")[r];
-    worst = std::max(worst, std::abs(x - y) / x);
+  for (const char* column : {"train_sample_moments", "train_sample_mmd"}) {
+    double worst = 0;
+    for (std::size_t r = 0; r < a.rows(); ++r) {
+      const double x = a.column(column)[r], y = b.column(column)[r], scale = std::max(std::abs(x), 1e-3);
+      EXPECT_NE(x, 0) << column << " at step " << a.column("step")[r];
+      EXPECT_LE(std::abs(x - y), 1e-5 * scale) << column << " at step " << a.column("step")[r];
+      worst = std::max(worst, std::abs(x - y) / scale);
+    }
+    std::cout << column << " of 1 and 2 ranks differs by " << worst << " of itself at most\n";
   }
-  std::cout << "the moment term of 1 and 2 ranks differs by " << worst << " of itself at most\n";
   EXPECT_LT(weight_difference(root_ + "/one/final.safetensors", root_ + "/two/final.safetensors"), 1e-5);
 }
 

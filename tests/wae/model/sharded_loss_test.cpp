@@ -2,8 +2,9 @@
 // its clips with the others' codes as constants, add up to the whole batch's loss, and their
 // gradients to its gradient. Checked in double, where the only difference is the order of the sums,
 // with dropout, scheduled sampling, the velocity, speed- and acceleration-matching terms and the
-// samples' moment term on (each rank keeps its rows of the whole batch's masks), with shards of
-// unequal size, and with the second decoder and the critic (its dropout drawn likewise).
+// samples' moment term and feature MMD on (each rank keeps its rows of the whole batch's masks),
+// with shards of unequal size, and with the second decoder and the critic (its dropout drawn
+// likewise).
 
 #include <gtest/gtest.h>
 
