@@ -75,13 +75,22 @@ class Browser : public testing::Test {
     const std::string log = (dir_ / "chromium.log").string();
     const std::string window =
         action == "--dump-dom" ? "1280,900" : std::to_string(viewport_[0]) + "," + std::to_string(viewport_[1]);
-    const std::string command =
-        "timeout 120 " + chromium_ + " --headless --no-sandbox --user-data-dir=" + (dir_ / "profile").string() +
-        " --use-angle=swiftshader --enable-unsafe-swiftshader --force-device-scale-factor=1 --window-size=" + window +
-        " --run-all-compositor-stages-before-draw --virtual-time-budget=" + std::to_string(ms) +
-        " --enable-logging=stderr --v=0 " + action + " '" + url + "' 2>" + log;
-    const ShellResult r = shell(command);
-    EXPECT_EQ(r.status, 0) << command << "\n" << io::read_file(log);
+    const auto command = [&](const std::string& profile) {
+      return "timeout 60 " + chromium_ + " --headless --no-sandbox --user-data-dir=" + (dir_ / profile).string() +
+             " --use-angle=swiftshader --enable-unsafe-swiftshader --force-device-scale-factor=1 --window-size=" +
+             window + " --run-all-compositor-stages-before-draw --virtual-time-budget=" + std::to_string(ms) +
+             " --enable-logging=stderr --v=0 " + action + " '" + url + "' 2>" + log;
+    };
+    ShellResult r = shell(command("profile"));
+    // Now and then a headless Chromium hangs before it draws anything (seen once in CI: killed at
+    // 120 s where a run takes seconds, and it passed on each of three reruns). A hang is the
+    // browser's, not the page's, so it gets one more try, in a fresh profile; every check of what
+    // the page shows stays as it is.
+    if (r.status == 124) {
+      std::cerr << "chromium hung (killed after 60 s); trying once more\n";
+      r = shell(command("profile-again"));
+    }
+    EXPECT_EQ(r.status, 0) << command("profile") << "\n" << io::read_file(log);
     std::ifstream in(log);
     for (std::string line; std::getline(in, line);)
       if (line.find(":CONSOLE") != std::string::npos) console_ += line + "\n";
