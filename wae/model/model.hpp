@@ -436,9 +436,9 @@ struct LossContext {
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
 // whole batch's samples, and `gather` brings the other ranks' codes (and, with config.sample_moments
-// or sample_mmd, their clips' features). The rank's loss is then its part of the batch's: its distances weighted by
-// count/total, so that the parts of the means add up to the batch's means, and the MMD of all the
-// codes, in which only its own codes are variables. The MMD couples the clips of a batch, so the
+// or sample_mmd, their clips' features). The rank's loss is then its part of the batch's: its
+// distances weighted by count/total, so that the parts of the means add up to the batch's means,
+// and the MMD of all the codes, in which only its own codes are variables. The MMD couples the clips of a batch, so the
 // ranks cannot each take the MMD of their own codes; with the others' as constants, the gradients of
 // the ranks' losses add up to the batch's gradient. The samples' terms are taken the same way.
 template <typename T>
