@@ -62,7 +62,8 @@ Realism compare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, std::uint64_
   r.rows = std::min(a.rows(), b.rows());
   if (a.size() == 0 || b.size() == 0) return r;
   r.c2st = c2st(a, b, seed);
-  r.frechet = frechet_distance(a, b);
+  r.frechet_parts = frechet_parts(a, b);
+  r.frechet = r.frechet_parts.total();
   return r;
 }
 
@@ -274,6 +275,10 @@ namespace {
 
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
+nlohmann::json to_json(const FrechetParts& p) {
+  return {{"mean", number_or_null(p.mean)}, {"spread", number_or_null(p.spread)}, {"shape", number_or_null(p.shape)}};
+}
+
 }  // namespace
 
 nlohmann::json to_json(const Reconstruction& r) {
@@ -316,6 +321,7 @@ nlohmann::json to_json(const Evaluation& e) {
             {"c2st_reference", number_or_null(e.reference.c2st)},
             {"frechet_distance", number_or_null(e.samples.held_out.frechet)},
             {"frechet_reference", number_or_null(e.reference.frechet)},
+            {"frechet_reference_parts", to_json(e.reference.frechet_parts)},
             {"c2st_reconstructions", number_or_null(e.reconstructions.held_out.c2st)},
             {"frechet_reconstructions", number_or_null(e.reconstructions.held_out.frechet)},
             {"c2st_training_vs_held_out", number_or_null(e.new_person.c2st)},
@@ -350,6 +356,8 @@ nlohmann::json to_json(const Evaluation& e) {
                               {"frechet_held_out", number_or_null(s->held_out.frechet)},
                               {"c2st_training", number_or_null(s->training.c2st)},
                               {"frechet_training", number_or_null(s->training.frechet)},
+                              {"frechet_training_parts", to_json(s->training.frechet_parts)},
+                              {"frechet_held_out_parts", to_json(s->held_out.frechet_parts)},
                               {"diversity", number_or_null(s->diversity)},
                               {"spectrum_kl", number_or_null(s->spectrum_kl)},
                               {"spectrum_kl_training", number_or_null(s->spectrum_kl_training)},

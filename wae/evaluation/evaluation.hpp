@@ -51,6 +51,7 @@ struct Reconstruction {
 struct Realism {
   long rows = 0;  // clips a side
   double c2st = std::numeric_limits<double>::quiet_NaN(), frechet = c2st;
+  FrechetParts frechet_parts = {frechet, frechet, frechet};  // frechet's three parts (motion_metrics.hpp)
 };
 
 // Which kind of feature gives generated clips away: for each of clip_features' four groups of D

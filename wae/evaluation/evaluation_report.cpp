@@ -13,6 +13,10 @@ namespace {
 
 std::string cell(double x, int decimals) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, decimals) : "n/a"; }
 
+std::string parts_cell(const FrechetParts& p) {
+  return std::isfinite(p.total()) ? fmt::format("{:.1f}+{:.1f}+{:.1f}", p.mean, p.spread, p.shape) : "n/a";
+}
+
 void print_reconstruction(std::FILE* out, const Evaluation& e, const EvaluationOptions& o,
                           const std::string& test_subjects, long dims, long frames) {
   fmt::print(
@@ -75,6 +79,9 @@ void print_realism(std::FILE* out, const Evaluation& e, const EvaluationOptions&
   line(
       "Frechet against training clips", [](Set s) { return cell(s.training.frechet, 2); },
       cell(e.reference.frechet, 2) + " h");
+  line(
+      "  of it: means + total spread + shape", [](Set s) { return parts_cell(s.training.frechet_parts); },
+      parts_cell(e.reference.frechet_parts) + " h");
   line(
       "diversity (mean pairwise distance)", [](Set s) { return cell(s.diversity, 4); },
       cell(e.real_diversity, 4) + " r");

@@ -108,7 +108,7 @@ Eigen::MatrixXd sqrt_psd(const Eigen::MatrixXd& m) {
 
 }  // namespace
 
-double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+FrechetParts frechet_parts(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   if (a.rows() < 2 || b.rows() < 2 || a.cols() != b.cols())
     throw std::invalid_argument(
         fmt::format("frechet_distance: feature sets [{}, {}] and [{}, {}]: need ≥ 2 rows each, equal width", a.rows(),
@@ -120,8 +120,13 @@ double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   // tr((Σa Σb)^½) = tr((Σa^½ Σb Σa^½)^½): the second is a symmetric PSD root, stable to compute
   const Eigen::MatrixXd ra = sqrt_psd(sa);
   const double cross = sqrt_psd(ra * sb * ra).trace();
-  return (ma - mb).squaredNorm() + sa.trace() + sb.trace() - 2 * cross;
+  const double covariance = sa.trace() + sb.trace() - 2 * cross;
+  const double spread = std::pow(std::sqrt(sa.trace()) - std::sqrt(sb.trace()), 2);
+  // the square roots' rounding can leave a shape of −1e-15 where it is 0
+  return {(ma - mb).squaredNorm(), spread, std::max(covariance - spread, 0.0)};
 }
+
+double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return frechet_parts(a, b).total(); }
 
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b) {
   if (!a.empty() && !b.empty() && a[0].cols() != b[0].cols())

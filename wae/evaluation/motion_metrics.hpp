@@ -12,6 +12,8 @@
 //   feature_matrix(clips) [N, 4D]: one clip's features a row
 //   frechet_distance      between Gaussians fitted to two sets of features,
 //                         ‖μ₁ − μ₂‖² + tr(Σ₁ + Σ₂ − 2 (Σ₁^½ Σ₂ Σ₁^½)^½): 0 for identical statistics
+//   frechet_parts         the same distance in three parts that say where two sets differ: the
+//                         means', the total spread's and the spread's shape (FrechetParts)
 //   feature_offsets       which single features set generated clips apart from real ones: per
 //                         feature, (μ_gen − μ_real)/σ_real and σ_gen/σ_real, the largest |shift| first
 
@@ -33,6 +35,18 @@ Eigen::MatrixXd feature_matrix(const std::vector<Frames>& clips);
 double frechet_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 // Of the clips' features; throws naming both widths when a's clips and b's differ in width.
 double frechet_distance(const std::vector<Frames>& a, const std::vector<Frames>& b);
+
+// frechet_distance = mean + spread + shape, each ≥ 0:
+//   mean    ‖μ₁ − μ₂‖²
+//   spread  (√tr Σ₁ − √tr Σ₂)²: the total variances alone, as if the two spreads had one shape
+//   shape   the covariance term's rest, tr(Σ₁ + Σ₂ − 2 (Σ₁^½ Σ₂ Σ₁^½)^½) − spread: ≥ 0 because
+//           tr (Σ₁^½ Σ₂ Σ₁^½)^½ ≤ √(tr Σ₁ tr Σ₂) (Cauchy–Schwarz), 0 when Σ₂ = c² Σ₁; a set spread as
+//           much as the other in total but along other directions scores here.
+struct FrechetParts {
+  double mean = 0, spread = 0, shape = 0;
+  double total() const { return mean + spread + shape; }
+};
+FrechetParts frechet_parts(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 // clip_features' 4D names for clips of the raw dims `used` (Normalization::used): "pose of
 // LeftUpLeg x (dim 21)", "speed of …", the joint and axis of each exponential-map dim.

@@ -66,6 +66,28 @@ TEST(MotionMetrics, FrechetDistanceOfGaussians) {
   EXPECT_NEAR(wae::frechet_distance(a, a), 0.0, 1e-9);
 }
 
+// Four rows at (±2, ±1): mean 0, Σ = diag(16/3, 4/3), tr Σ = 20/3. Each change of them moves one
+// part alone: a shift the means', a scaling the total spread's, a swap of the columns (the same
+// total, another direction) the shape's: tr(Σ + Σ') − 2 tr(Σ Σ')^½ = 40/3 − 2 · 2 · 8/3 = 8/3.
+TEST(MotionMetrics, FrechetPartsSayWhereTwoSetsDiffer) {
+  Eigen::MatrixXd a(4, 2);
+  a << 2, 1, -2, -1, 2, -1, -2, 1;
+  auto expect_parts = [&](const Eigen::MatrixXd& b, double mean, double spread, double shape) {
+    const wae::FrechetParts p = wae::frechet_parts(a, b);
+    EXPECT_NEAR(p.mean, mean, 1e-9);
+    EXPECT_NEAR(p.spread, spread, 1e-9);
+    EXPECT_NEAR(p.shape, shape, 1e-9);
+    EXPECT_NEAR(p.total(), wae::frechet_distance(a, b), 1e-12);
+  };
+  Eigen::MatrixXd shifted = a;
+  shifted.col(0).array() += 1.5;
+  expect_parts(shifted, 2.25, 0, 0);
+  expect_parts(2 * a, 0, 20.0 / 3, 0);  // (√(4t) − √t)² = t
+  const Eigen::MatrixXd swapped = a.rowwise().reverse();
+  expect_parts(swapped, 0, 0, 8.0 / 3);
+  expect_parts(a, 0, 0, 0);
+}
+
 // Clips of two widths cannot share one feature space: a clear error naming both widths (it used to
 // write a wider feature row into a narrower matrix, an Eigen assert or worse in a Release build).
 TEST(MotionMetrics, FrechetDistanceOfClipsOfMixedWidthsNamesBothWidths) {
