@@ -57,6 +57,7 @@ std::vector<ExtraTerm> extra_terms(const wae::ModelConfig& c) {
   if (c.accel_match_weight > 0) terms.push_back({"train_accel_match", &wae::StepLosses::accel_match});
   if (c.sample_moments > 0) terms.push_back({"train_sample_moments", &wae::StepLosses::sample_moments});
   if (c.sample_mmd > 0) terms.push_back({"train_sample_mmd", &wae::StepLosses::sample_mmd});
+  if (c.sample_covariance > 0) terms.push_back({"train_sample_covariance", &wae::StepLosses::sample_covariance});
   if (c.conditional_mmd > 0) terms.push_back({"train_mmd_within_actions", &wae::StepLosses::action_mmd});
   if (c.dual_decoder) terms.push_back({"train_second_reconstruction", &wae::StepLosses::second_reconstruction});
   if (c.adversarial_weight > 0) {
@@ -137,6 +138,11 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option("--sample-mmd", c.sample_mmd,
                  "the weight of the prior samples' feature MMD (the same features of the batch's decoded prior draws "
                  "against the real clips', as distributions: their covariances and spread too)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  cmd.add_option("--sample-covariance", c.sample_covariance,
+                 "the weight of the prior samples' second-moment term (the covariances of the same features, "
+                 "samples against real clips)")
       ->check(at_least(0))
       ->capture_default_str();
   cmd.add_option("--position-weight", c.position_weight,

@@ -178,13 +178,13 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
   EXPECT_EQ(read_csv_log(root_ + "/two/train_log.csv").rows(), 8u);
 }
 
-// The samples' moment term and feature MMD compare the whole batch's features, which each rank
+// The samples' moment term, feature MMD and second-moment term compare the whole batch's features, which each rank
 // gathers: 2 ranks still follow 1, to the tolerance of the rest of the log (measured: the logged
 // moment term the same to its printed digits over the 40 steps; summed over the ranks, it doubles
 // and fails at step 5). The MMD is an unbiased estimate and may be below 0: its tolerance is
-// relative to the larger of |x| and 10⁻³.
+// relative to the larger of |x| and 10⁻³ (the second-moment term's too).
 TEST_F(Distributed, TheSamplesTermsFollowOneRankStepForStep) {
-  const std::string terms = "--sample-moments 1 --sample-mmd 1";
+  const std::string terms = "--sample-moments 1 --sample-mmd 1 --sample-covariance 1";
   const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, terms));
   ASSERT_EQ(one.status, 0) << one.output;
   const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40, terms));
@@ -193,7 +193,7 @@ TEST_F(Distributed, TheSamplesTermsFollowOneRankStepForStep) {
   // The terms themselves, logged as the whole batch's (not summed over the ranks, like their parts).
   const CsvLog a = read_csv_log(root_ + "/one/train_log.csv"), b = read_csv_log(root_ + "/two/train_log.csv");
   ASSERT_EQ(a.rows(), b.rows());
-  for (const char* column : {"train_sample_moments", "train_sample_mmd"}) {
+  for (const char* column : {"train_sample_moments", "train_sample_mmd", "train_sample_covariance"}) {
     double worst = 0;
     for (std::size_t r = 0; r < a.rows(); ++r) {
       const double x = a.column(column)[r], y = b.column(column)[r], scale = std::max(std::abs(x), 1e-3);

@@ -29,6 +29,7 @@ struct ModelConfig {
   double accel_match_weight = 0;  // the weight of the acceleration-matching term (model.hpp accel_match_loss)
   double sample_moments = 0;      // the weight of the prior samples' moment term (model.hpp sample_moments_loss)
   double sample_mmd = 0;          // the weight of the prior samples' feature MMD (model.hpp moments_mmd_loss)
+  double sample_covariance = 0;   // the weight of their second-moment term (model.hpp moments_covariance_loss)
   double position_weight = 0;     // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
   // A second decoder of the other form (residual when the first is not) from the same code, trained
@@ -58,6 +59,7 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"accel_match_weight", c.accel_match_weight},
           {"sample_moments", c.sample_moments},
           {"sample_mmd", c.sample_mmd},
+          {"sample_covariance", c.sample_covariance},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
@@ -79,6 +81,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"accel_match_weight", c.accel_match_weight},
           {"sample_moments", c.sample_moments},
           {"sample_mmd", c.sample_mmd},
+          {"sample_covariance", c.sample_covariance},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder},
@@ -126,6 +129,7 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);        // likewise
   if (j.contains("sample_moments")) get("sample_moments", c.sample_moments);                    // likewise
   if (j.contains("sample_mmd")) get("sample_mmd", c.sample_mmd);                                // likewise
+  if (j.contains("sample_covariance")) get("sample_covariance", c.sample_covariance);           // likewise
   if (j.contains("position_weight")) get("position_weight", c.position_weight);                 // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);        // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);                          // likewise

@@ -367,6 +367,35 @@ ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
   return mmd(ad::mul(s - tape.constant(u.mean), tape.constant(u.inverse)), tape.constant(standard));
 }
 
+// The prior samples' second-moment term: with x = (s − μ)/σ and y = (r − μ)/σ the samples' and
+// the real clips' features in the units above, the unbiased MMD estimate under the kernel
+// k(x, y) = (x·y / F)², F = 4D:
+//   L = 1/(n(n−1)) Σ_{i≠j} k(x_i, x_j) + 1/(m(m−1)) Σ_{i≠j} k(y_i, y_j) − 2/(nm) Σ_{i,j} k(x_i, y_j)
+// whose expectation is ‖M_x − M_y‖²_F / F², M = E[x xᵀ] the features' second moments about the real
+// mean (E (x·x')² = ‖E x xᵀ‖²_F for independent x, x'). The feature MMD above made the samples'
+// total spread the real clips' but not its directions (round 10: the Fréchet distance's shape part
+// 12.8 → 18.7, its spread part 2.2 → 0.0); this asks for the F × F covariances themselves. The
+// plain ‖Ĉ_x − Ĉ_y‖²_F of 32 clips' covariances would not do: its noise, (tr Σ)²/n in
+// expectation, pays the samples to shrink their variances. (The units, the batch's own real clips',
+// still leave a bias of order 1/m: tests/wae/model/model_test.cpp measures both.)
+template <typename T>
+ad::Var<T> moments_covariance_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
+  const FeatureUnits<T> u = feature_units("moments_covariance_loss", s, real);
+  if (s.rows() < 2)
+    throw std::invalid_argument(fmt::format("moments_covariance_loss: {} samples' features: need 2 or more", s.rows()));
+  ad::Tape<T>& tape = s.tape();
+  const double n = double(s.rows()), m = double(real.rows()), F = double(real.cols());
+  const ad::Tensor<T> y = ((real.rowwise() - u.mean.row(0)).array().rowwise() * u.inverse.row(0).array()).matrix();
+  const ad::Var<T> x = ad::mul(s - tape.constant(u.mean), tape.constant(u.inverse));
+  const auto off_diagonal = [](ad::Index k) { return ad::Tensor<T>::Ones(k, k) - ad::Tensor<T>::Identity(k, k); };
+  const ad::Tensor<T> k_yy = (y * y.transpose() / T(F)).array().square().matrix();
+  const T real_term = k_yy.cwiseProduct(off_diagonal(real.rows())).sum() / T(m * (m - 1));
+  const ad::Var<T> k_xx = ad::square(ad::scale(ad::matmul_nt(x, x), 1.0 / F));
+  const ad::Var<T> k_xy = ad::square(ad::scale(ad::matmul_nt(x, tape.constant(y)), 1.0 / F));
+  return ad::scale(ad::sum(ad::mul(k_xx, tape.constant(off_diagonal(s.rows())))), 1.0 / (n * (n - 1))) -
+         ad::scale(ad::sum(k_xy), 2.0 / (n * m)) + tape.constant(ad::Tensor<T>::Constant(1, 1, real_term));
+}
+
 // The moment term of decoded prior draws S against real clips X, both [T·B, D] of one process's
 // whole batch: moments_shift_loss of their clip_moments.
 template <typename T>
@@ -416,6 +445,7 @@ struct Losses {
   ad::Var<T> adversarial_samples;      // the critic's term of those, [1, 1]
   ad::Var<T> sample_moments;           // their moment term (moments_shift_loss), [1, 1]
   ad::Var<T> sample_mmd;               // their features' MMD (moments_mmd_loss), [1, 1]
+  ad::Var<T> sample_covariance;        // their features' second-moment term (moments_covariance_loss), [1, 1]
 };
 
 // What some terms need besides the model: the joint-position term's constants when
@@ -514,12 +544,13 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     l.total = l.total + l.second;
   }
   const bool critic_samples = c.adversarial_weight > 0 && c.adversarial_samples;
-  if (critic_samples || c.sample_moments > 0 || c.sample_mmd > 0) {
+  const bool sample_features = c.sample_moments > 0 || c.sample_mmd > 0 || c.sample_covariance > 0;
+  if (critic_samples || sample_features) {
     // This rank's clips' draws: the prior holds the whole batch's.
     const ad::Var<T> draws = shard.whole() ? prior : X.tape().constant(shard.rows_of(prior.value()));
     l.sampled = model.decode(model.decoder_input(draws, context.labels), frames);  // of the batch's actions
   }
-  if (c.sample_moments > 0 || c.sample_mmd > 0) {
+  if (sample_features) {
     // Neither a squared difference of batch means nor an MMD is a sum over the ranks' clips: like
     // the codes' MMD, each rank takes the whole batch's terms, the others' features as constants.
     ad::Var<T> samples = clip_moments(l.sampled, batch);
@@ -532,6 +563,10 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     if (c.sample_mmd > 0) {
       l.sample_mmd = moments_mmd_loss(samples, real);
       l.total = l.total + ad::scale(l.sample_mmd, c.sample_mmd);
+    }
+    if (c.sample_covariance > 0) {
+      l.sample_covariance = moments_covariance_loss(samples, real);
+      l.total = l.total + ad::scale(l.sample_covariance, c.sample_covariance);
     }
   }
   if (critic_samples) {

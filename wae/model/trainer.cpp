@@ -58,7 +58,7 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if (c.adversarial_weight > 0 && c.frames < Critic<float>::kMinFrames)
     throw std::invalid_argument(fmt::format("ModelConfig::frames = {}: the critic needs clips of {} frames or more",
                                             c.frames, Critic<float>::kMinFrames));
-  if ((c.sample_moments > 0 || c.sample_mmd > 0) && c.frames < 3)
+  if ((c.sample_moments > 0 || c.sample_mmd > 0 || c.sample_covariance > 0) && c.frames < 3)
     throw std::invalid_argument(
         fmt::format("ModelConfig::frames = {}: the samples' moment terms need clips of 3 frames or more", c.frames));
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
@@ -286,6 +286,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   out.action_mmd = value_of(l.action_mmd);
   out.sample_moments = value_of(l.sample_moments);  // like the MMD, the whole batch's on every rank
   out.sample_mmd = value_of(l.sample_mmd);          // likewise
+  out.sample_covariance = value_of(l.sample_covariance);
   out.lr = lr();
   const auto finish = [&] {
     out.reconstruction = parts[0];
@@ -295,7 +296,8 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
     out.total = out.reconstruction + config_.mmd_weight * out.mmd + config_.velocity_weight * double(parts[1]) +
                 config_.speed_match_weight * out.speed_match + config_.accel_match_weight * out.accel_match +
                 config_.sample_moments * out.sample_moments + config_.sample_mmd * out.sample_mmd +
-                config_.position_weight * out.position + config_.latent_consistency * out.consistency +
+                config_.sample_covariance * out.sample_covariance + config_.position_weight * out.position +
+                config_.latent_consistency * out.consistency +
                 config_.adversarial_weight * (out.adversarial + out.adversarial_samples) + double(parts[6]) +
                 config_.conditional_mmd * out.action_mmd;
     out.exchange_seconds = ranks_.take_seconds();

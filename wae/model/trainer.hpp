@@ -73,6 +73,7 @@ struct StepLosses {
   double accel_match = 0;          // the acceleration-matching term, unweighted (0 when config.accel_match_weight is 0)
   double sample_moments = 0;       // the prior samples' moment term, unweighted (0 when config.sample_moments is 0)
   double sample_mmd = 0;           // the prior samples' feature MMD, unweighted (0 when config.sample_mmd is 0)
+  double sample_covariance = 0;    // their second-moment term, unweighted (0 when config.sample_covariance is 0)
   double position = 0;             // the joint-position term, unweighted (0 when config.position_weight is 0)
   double consistency = 0;          // |E(D(z)) − z|₁, unweighted (0 when config.latent_consistency is 0)
   double adversarial = 0;          // the decoder's LSGAN term, unweighted (0 without a critic)

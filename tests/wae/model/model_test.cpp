@@ -79,6 +79,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.accel_match_weight = 0.75;
   c.sample_moments = 1.25;
   c.sample_mmd = 0.375;
+  c.sample_covariance = 0.625;
   c.actions = 15;
   c.conditional_mmd = 8;
   c.condition_every_step = true;
@@ -92,6 +93,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.accel_match_weight, 0.75);
   EXPECT_DOUBLE_EQ(back.sample_moments, 1.25);
   EXPECT_DOUBLE_EQ(back.sample_mmd, 0.375);
+  EXPECT_DOUBLE_EQ(back.sample_covariance, 0.625);
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_TRUE(back.condition_every_step);
@@ -511,24 +513,87 @@ TEST(Model, SampleMmdIsTheMmdOfTheStandardizedFeatures) {
                std::invalid_argument);
 }
 
+// The second-moment term written out for 3 samples and 4 real clips of F = 4 features: each
+// feature standardized by the real clips' mean and std, then the unbiased MMD under (x·y / F)².
+TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
+  ad::Tape<double> tape;
+  M real(4, 4), samples(3, 4);
+  real << 1, 0, 2, 5, -1, 1, 0, 4, 0, 3, 1, 6, 2, -2, 1, 5;
+  samples << 0.5, 1, 2, 4, -2, 0, 1, 7, 1, 2, -1, 5;
+  const auto standard = [&](const M& a) {
+    M x = a;
+    for (int j = 0; j < 4; ++j) {
+      const double mean = real.col(j).mean();
+      const double sd = std::sqrt((real.col(j).array() - mean).square().sum() / 3);
+      x.col(j) = (a.col(j).array() - mean) / sd;
+    }
+    return x;
+  };
+  const M x = standard(samples), y = standard(real);
+  const auto k = [](const M& a, int i, const M& b, int j) { return std::pow(a.row(i).dot(b.row(j)) / 4, 2); };
+  double xx = 0, yy = 0, xy = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) xx += i == j ? 0 : k(x, i, x, j);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) yy += i == j ? 0 : k(y, i, y, j);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) xy += k(x, i, y, j);
+  const auto term = [&](const M& s, const M& r) {
+    return wae::moments_covariance_loss(tape.constant(s), r).value()(0, 0);
+  };
+  EXPECT_NEAR(term(samples, real), xx / 6 + yy / 12 - 2 * xy / 12, 1e-12);
+  // Units changed alike for samples and real clips change nothing.
+  EXPECT_NEAR(term(samples * 30, real * 30), term(samples, real), 1e-12);
+  EXPECT_THROW(wae::moments_covariance_loss(tape.constant(samples.topRows(1)), real), std::invalid_argument);
+}
+
+// Its expectation is ‖M_x − M_y‖²_F / F², with no term in the number of samples: 32 Gaussian
+// samples (F = 8) against 512 real clips, whose units are then nearly exact, over 100 batches: ≈ 0
+// when the two are alike, ≈ 9/64 when the samples' first feature spreads twice as far
+// (M_x − M_y = diag(3, 0, …)). The plain distance of the two batches' covariance matrices would
+// add about (tr M)²/32 / F² = 0.03 to both, which the samples could lower by shrinking their
+// spread. Against 32 real clips, the batch's own units leave a bias of order 1/32 (0.011 here).
+TEST(Model, SampleCovarianceEstimatesTheSecondMomentsDistanceWithoutBias) {
+  std::mt19937_64 rng(21);
+  const auto mean_term = [&](double spread, ad::Index real_clips) {
+    double sum = 0;
+    const int batches = 100;
+    for (int b = 0; b < batches; ++b) {
+      ad::Tape<double> tape;
+      M samples = gaussian(32, 8, rng);
+      samples.col(0) *= spread;
+      sum += wae::moments_covariance_loss(tape.constant(samples), gaussian(real_clips, 8, rng)).value()(0, 0);
+    }
+    return sum / batches;
+  };
+  EXPECT_NEAR(mean_term(1, 512), 0, 0.005);
+  EXPECT_NEAR(mean_term(2, 512), 9.0 / 64, 0.015);
+  EXPECT_NEAR(mean_term(1, 32), 0, 0.02);
+}
+
 // Both samples' terms' gradients with respect to the samples, on moving clips (spreads, speeds and
 // accelerations away from 0), against Jets; the real clips are constants of the terms.
 TEST(Model, SampleTermsGradientsAgreeWithJets) {
   std::mt19937_64 rng(12);
   const ad::Index B = 3, frames = 5;
   const M X = gaussian(frames * B, 4, rng), start = gaussian(frames * B, 4, rng);
-  for (const bool mmd : {false, true}) {
+  for (const std::string term : {"moment term", "feature MMD", "second moments"}) {
     auto f = [&](auto& tape, const auto& x) {
       using S = typename std::decay_t<decltype(tape)>::Scalar;
       const auto real = wae::clip_moments(tape.constant(X.template cast<S>()), B).value();
       const auto samples = wae::clip_moments(x[0], B);
-      return mmd ? wae::moments_mmd_loss(samples, real) : wae::moments_shift_loss(samples, real);
+      return term == "feature MMD"      ? wae::moments_mmd_loss(samples, real)
+             : term == "second moments" ? wae::moments_covariance_loss(samples, real)
+                                        : wae::moments_shift_loss(samples, real);
     };
     const ad::GradcheckReport r = ad::gradcheck(f, {start});
-    EXPECT_TRUE(r.ok()) << (mmd ? "feature MMD: " : "moment term: ") << r.summary();
+    EXPECT_TRUE(r.ok()) << term << ": " << r.summary();
     EXPECT_TRUE(r.ops.count("sqrt"));
-    if (mmd) {
+    if (term == "feature MMD") {
       EXPECT_TRUE(r.ops.count("pow"));
+    }
+    if (term == "second moments") {
+      EXPECT_TRUE(r.ops.count("matmul_nt"));
     }
   }
 }
@@ -581,6 +646,12 @@ TEST(Model, SampleMmdWeightAddsItsTermToTheTotal) {
   check_weight_adds_its_term(
       2, [](wae::ModelConfig& c, double w) { c.sample_mmd = w; },
       [](const wae::Losses<float>& l) { return l.sample_mmd; });
+}
+
+TEST(Model, SampleCovarianceWeightAddsItsTermToTheTotal) {
+  check_weight_adds_its_term(
+      2, [](wae::ModelConfig& c, double w) { c.sample_covariance = w; },
+      [](const wae::Losses<float>& l) { return l.sample_covariance; });
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {

@@ -26,7 +26,7 @@ M gaussian(ad::Index rows, ad::Index cols, std::mt19937_64& rng) {
 }
 
 struct Result {
-  double reconstruction = 0, velocity = 0, mmd = 0, sample_moments = 0, sample_mmd = 0;
+  double reconstruction = 0, velocity = 0, mmd = 0, sample_moments = 0, sample_mmd = 0, sample_covariance = 0;
   std::vector<M> grads;  // the model's parameters' gradients, in its order
 };
 
@@ -83,6 +83,7 @@ Result pass(wae::SequentialWAE<double>& model, const M& X, const M& target, cons
   r.mmd = l.mmd.value()(0, 0);
   r.sample_moments = l.sample_moments.value()(0, 0);
   r.sample_mmd = l.sample_mmd.value()(0, 0);
+  r.sample_covariance = l.sample_covariance.value()(0, 0);
   for (auto& [name, p] : model.parameters()) r.grads.push_back(p->grad);
   return r;
 }
@@ -95,7 +96,7 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
   wae::ModelConfig c;
   c.dims = kDims, c.hidden = 5, c.latent = 3, c.frames = kFrames, c.residual = true, c.fused = fused;
   c.dropout = 0.3, c.velocity_weight = 0.5, c.speed_match_weight = 0.7, c.accel_match_weight = 0.4;
-  c.mmd_weight = 2, c.sample_moments = 0.8, c.sample_mmd = 0.6;
+  c.mmd_weight = 2, c.sample_moments = 0.8, c.sample_mmd = 0.6, c.sample_covariance = 0.9;
   if (with_critic) c.dual_decoder = true, c.adversarial_weight = 0.5, c.adversarial_samples = true;
   if (conditional) c.actions = 2, c.latent_consistency = 0.3, c.conditional_mmd = 3;
   std::mt19937_64 rng(3);
@@ -124,6 +125,8 @@ TEST_P(ShardedLoss, RanksPartsAddUpToTheBatch) {
         << "rank " << r << ": each rank's moment term is the whole batch's";
     EXPECT_NEAR(part.sample_mmd, whole.sample_mmd, 1e-12 * std::abs(whole.sample_mmd))
         << "rank " << r << ": each rank's feature MMD is the whole batch's";
+    EXPECT_NEAR(part.sample_covariance, whole.sample_covariance, 1e-12 * std::abs(whole.sample_covariance))
+        << "rank " << r << ": each rank's second-moment term is the whole batch's";
     if (sum.grads.empty())
       sum.grads = part.grads;
     else

@@ -212,6 +212,10 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
   EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment terms need clips of 3 frames"),
             std::string::npos)
       << message(c, options());
+  c.sample_mmd = 0, c.sample_covariance = 1;
+  EXPECT_NE(message(c, options()).find("ModelConfig::frames = 2: the samples' moment terms need clips of 3 frames"),
+            std::string::npos)
+      << message(c, options());
 }
 
 // A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
