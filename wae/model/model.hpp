@@ -377,7 +377,7 @@ ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
 // 12.8 → 18.7, its spread part 2.2 → 0.0); this asks for the F × F covariances themselves. The
 // plain ‖Ĉ_x − Ĉ_y‖²_F of 32 clips' covariances would not do: its noise, (tr Σ)²/n in
 // expectation, pays the samples to shrink their variances. (The units, the batch's own real clips',
-// still leave a bias of order 1/m: tests/wae/model/model_test.cpp measures both.)
+// still leave a bias of order 1/m towards narrower samples: tests/wae/model/model_test.cpp pins both.)
 template <typename T>
 ad::Var<T> moments_covariance_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
   const FeatureUnits<T> u = feature_units("moments_covariance_loss", s, real);
@@ -409,7 +409,8 @@ ad::Var<T> sample_moments_loss(ad::Var<T> S, ad::Var<T> X, ad::Index batch) {
 }
 
 // Every rank's rows [total, C] in rank order, given this rank's [count, C] (nn::Communicator::gather):
-// the codes, and with config.sample_moments or sample_mmd the clips' features.
+// the codes, and with any of the samples' feature terms (config.sample_moments, sample_mmd,
+// sample_covariance) the clips' features.
 template <typename T>
 using GatherCodes = std::function<ad::Tensor<T>(const ad::Tensor<T>&)>;
 
@@ -465,8 +466,8 @@ struct LossContext {
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
 //
 // In a data-parallel run, X and target hold one rank's clips, mode.shard says which, prior holds the
-// whole batch's samples, and `gather` brings the other ranks' codes (and, with config.sample_moments
-// or sample_mmd, their clips' features). The rank's loss is then its part of the batch's: its
+// whole batch's samples, and `gather` brings the other ranks' codes (and, with a samples' feature
+// term, their clips' features). The rank's loss is then its part of the batch's: its
 // distances weighted by count/total, so that the parts of the means add up to the batch's means,
 // and the MMD of all the codes, in which only its own codes are variables. The MMD couples the clips of a batch, so the
 // ranks cannot each take the MMD of their own codes; with the others' as constants, the gradients of

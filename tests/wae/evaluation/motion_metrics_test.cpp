@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/LU>
+
 #include "tests/expect_error.hpp"
 #include "wae/evaluation/motion_metrics.hpp"
 
@@ -86,6 +88,21 @@ TEST(MotionMetrics, FrechetPartsSayWhereTwoSetsDiffer) {
   const Eigen::MatrixXd swapped = a.rowwise().reverse();
   expect_parts(swapped, 0, 0, 8.0 / 3);
   expect_parts(a, 0, 0, 0);
+  // Scaled, turned by 30° and shifted: all three parts at once, and covariances that do not commute.
+  // For 2 × 2 PSD matrices tr (A^½ B A^½)^½ = √(tr AB + 2 √(det A det B)), which needs no root of a
+  // matrix: the covariance term written out.
+  const double c = std::cos(std::acos(-1.0) / 6), s = std::sin(std::acos(-1.0) / 6);
+  Eigen::Matrix2d turn;
+  turn << c, -s, s, c;
+  Eigen::MatrixXd moved = 1.5 * a * turn.transpose();
+  moved.col(0).array() += 1, moved.col(1).array() -= 2;
+  const Eigen::Matrix2d A = Eigen::Vector2d(16.0 / 3, 4.0 / 3).asDiagonal();
+  const Eigen::Matrix2d B = 2.25 * turn * A * turn.transpose();
+  const double covariance =
+      A.trace() + B.trace() - 2 * std::sqrt((A * B).trace() + 2 * std::sqrt(A.determinant() * B.determinant()));
+  const double spread = 0.25 * 20.0 / 3;  // (1.5 − 1)² tr A
+  expect_parts(moved, 5, spread, covariance - spread);
+  EXPECT_GT(covariance - spread, 0.1);
 }
 
 // Clips of two widths cannot share one feature space: a clear error naming both widths (it used to

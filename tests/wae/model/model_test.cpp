@@ -8,6 +8,7 @@
 #include <array>
 
 #include <functional>
+#include <iostream>
 #include <random>
 #include <set>
 
@@ -551,24 +552,31 @@ TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
 // samples (F = 8) against 512 real clips, whose units are then nearly exact, over 100 batches: ≈ 0
 // when the two are alike, ≈ 9/64 when the samples' first feature spreads twice as far
 // (M_x − M_y = diag(3, 0, …)). The plain distance of the two batches' covariance matrices would
-// add about (tr M)²/32 / F² = 0.03 to both, which the samples could lower by shrinking their
-// spread. Against 32 real clips, the batch's own units leave a bias of order 1/32 (0.011 here).
+// add about (tr M² + (tr M)²)/((32 − 1) F²) = 0.036 to both (measured: 0.0356 with the i = j terms
+// put back), which the samples could lower by shrinking their spread. Against 32 real clips, the
+// batch's own units leave a bias of order 1/32, pinned here until the units are fixed (docs/results.md,
+// round 11): alike sets score above 0, and samples 10 % narrower than the real clips score lower
+// still (the same draws for both).
 TEST(Model, SampleCovarianceEstimatesTheSecondMomentsDistanceWithoutBias) {
-  std::mt19937_64 rng(21);
-  const auto mean_term = [&](double spread, ad::Index real_clips) {
+  const auto mean_term = [](double first, double all, ad::Index real_clips) {
+    std::mt19937_64 rng(21);
     double sum = 0;
     const int batches = 100;
     for (int b = 0; b < batches; ++b) {
       ad::Tape<double> tape;
-      M samples = gaussian(32, 8, rng);
-      samples.col(0) *= spread;
+      M samples = all * gaussian(32, 8, rng);
+      samples.col(0) *= first;
       sum += wae::moments_covariance_loss(tape.constant(samples), gaussian(real_clips, 8, rng)).value()(0, 0);
     }
     return sum / batches;
   };
-  EXPECT_NEAR(mean_term(1, 512), 0, 0.005);
-  EXPECT_NEAR(mean_term(2, 512), 9.0 / 64, 0.015);
-  EXPECT_NEAR(mean_term(1, 32), 0, 0.02);
+  EXPECT_NEAR(mean_term(1, 1, 512), 0, 0.005);
+  EXPECT_NEAR(mean_term(2, 1, 512), 9.0 / 64, 0.015);
+  const double alike = mean_term(1, 1, 32), narrower = mean_term(1, 0.9, 32);
+  EXPECT_GT(alike, 0.005);
+  EXPECT_LT(alike, 0.02);
+  EXPECT_LT(narrower, alike);
+  std::cout << "against 32 real clips: alike " << alike << ", 10 % narrower " << narrower << "\n";
 }
 
 // Both samples' terms' gradients with respect to the samples, on moving clips (spreads, speeds and
