@@ -48,5 +48,5 @@ if ((sanitize)); then
   # Commands tests run one by one) and took 274 of this pass's 1,063 test-seconds.
   (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/../../scripts/lsan.supp \
      UBSAN_OPTIONS=print_stacktrace=1 \
-     ctest --output-on-failure -j "$(nproc)" -LE "slow|browser|long" -E '^Commands\.DemoTrainsTheRecipeAndRunsEveryStage$')
+     ctest --output-on-failure -j "$(nproc)" -LE "browser|long" -E '^Commands\.DemoTrainsTheRecipeAndRunsEveryStage$')
 fi

@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# In the Release build the tests compile at -O1, and the libraries and programs they run at -O3. A
+# test's cost is instantiating the ops and the model for three scalar types (float, double, Jet),
+# and optimizing all of it at -O3 made the tests two thirds of the build's CPU time
+# (tests/wae/model/model_test.cpp: 144 s at -O3, 109 s at -O1, 65 s to parse and instantiate it)
+# for code that runs for seconds. The float paths that training runs are the libraries' code.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O1)
+endif()
+
 # mwae_test(NAME SOURCES ... LIBS ... LABELS ... [FIXTURES ...]): one GoogleTest binary, its tests
 # known to ctest (each needing the CTest fixtures named, which ctest then runs first).
 function(mwae_test name)

@@ -21,13 +21,15 @@ set_tests_properties(apps_kill_trials_50 PROPERTIES LABELS long ENVIRONMENT MWAE
                      FIXTURES_REQUIRED synthetic_folder)
 mwae_test(apps_flag_names_test SOURCES flag_names_test.cpp ${PROJECT_SOURCE_DIR}/apps/flag_names.cpp LABELS apps)
 mwae_test(apps_train_log_test SOURCES train_log_test.cpp ${PROJECT_SOURCE_DIR}/apps/train_log.cpp LIBS nn_io LABELS apps)
-# The viewer in headless Chromium (label browser: the sanitizer pass leaves it out, as what it
-# checks is the page, which the sanitizers do not see).
-mwae_test(apps_viewer_browser_test SOURCES viewer_browser_test.cpp LIBS wae_motion wae_pictures LABELS browser
-          FIXTURES synthetic_folder)
-target_compile_definitions(apps_viewer_browser_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
-                                                         MWAE_SYNTHETIC_DIR="${synthetic_dir}")
-add_dependencies(apps_viewer_browser_test motion-wae)
+# The viewer in headless Chromium (label browser). What it checks is the page, which the
+# sanitizers do not see: their builds leave it out.
+if(NOT MWAE_SANITIZE)
+  mwae_test(apps_viewer_browser_test SOURCES viewer_browser_test.cpp LIBS wae_motion wae_pictures LABELS browser
+            FIXTURES synthetic_folder)
+  target_compile_definitions(apps_viewer_browser_test PRIVATE MWAE_BINARY="$<TARGET_FILE:motion-wae>"
+                                                           MWAE_SYNTHETIC_DIR="${synthetic_dir}")
+  add_dependencies(apps_viewer_browser_test motion-wae)
+endif()
 # Data-parallel training under mpirun, 2 ranks on this machine (label mpi); built with MPI only.
 if(MWAE_HAVE_MPI)
   mwae_test(apps_distributed_test SOURCES distributed_test.cpp LIBS nn LABELS "apps;mpi" FIXTURES synthetic_folder)
