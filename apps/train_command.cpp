@@ -145,6 +145,12 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
                  "samples against real clips)")
       ->check(at_least(0))
       ->capture_default_str();
+  cmd.add_option_function<std::string>(
+         "--sample-units", [&c](const std::string& units) { c.sample_units_from_training = units == "training"; },
+         "the units (a mean and std per feature) the samples' terms compare features in: each batch's real "
+         "clips' (batch), or the training set's, fixed for the run (training)")
+      ->check(CLI::IsMember({"batch", "training"}))
+      ->default_str("batch");
   cmd.add_option("--position-weight", c.position_weight,
                  "the weight of the joint-position term (the mean distance of the joints through forward kinematics, "
                  "each coordinate over its training std; Jang & Lee's: 5)")

@@ -30,6 +30,10 @@ struct ModelConfig {
   double sample_moments = 0;      // the weight of the prior samples' moment term (model.hpp sample_moments_loss)
   double sample_mmd = 0;          // the weight of the prior samples' feature MMD (model.hpp moments_mmd_loss)
   double sample_covariance = 0;   // the weight of their second-moment term (model.hpp moments_covariance_loss)
+  // The samples' terms compare features in units (a mean and std per feature) of the training set's
+  // clips, fixed for the run (trainer.hpp sample_units); false: of each batch's real clips, whose
+  // own std is smaller than an independent set's (by ~1/B), which pays samples to shrink.
+  bool sample_units_from_training = false;
   double position_weight = 0;     // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
   // A second decoder of the other form (residual when the first is not) from the same code, trained
@@ -82,6 +86,7 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"sample_moments", c.sample_moments},
           {"sample_mmd", c.sample_mmd},
           {"sample_covariance", c.sample_covariance},
+          {"sample_units_from_training", c.sample_units_from_training},
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"dual_decoder", c.dual_decoder},
@@ -125,11 +130,12 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("fused")) get("fused", c.fused);
   if (j.contains("dropout")) get("dropout", c.dropout);                          // absent before dropout existed: 0
   if (j.contains("velocity_weight")) get("velocity_weight", c.velocity_weight);  // likewise
-  if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);        // likewise
-  if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);        // likewise
-  if (j.contains("sample_moments")) get("sample_moments", c.sample_moments);                    // likewise
-  if (j.contains("sample_mmd")) get("sample_mmd", c.sample_mmd);                                // likewise
-  if (j.contains("sample_covariance")) get("sample_covariance", c.sample_covariance);           // likewise
+  if (j.contains("speed_match_weight")) get("speed_match_weight", c.speed_match_weight);  // likewise
+  if (j.contains("accel_match_weight")) get("accel_match_weight", c.accel_match_weight);  // likewise
+  if (j.contains("sample_moments")) get("sample_moments", c.sample_moments);              // likewise
+  if (j.contains("sample_mmd")) get("sample_mmd", c.sample_mmd);                          // likewise
+  if (j.contains("sample_covariance")) get("sample_covariance", c.sample_covariance);     // likewise
+  if (j.contains("sample_units_from_training")) get("sample_units_from_training", c.sample_units_from_training);
   if (j.contains("position_weight")) get("position_weight", c.position_weight);                 // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);        // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);                          // likewise

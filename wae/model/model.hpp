@@ -306,21 +306,28 @@ ad::Var<T> clip_moments(ad::Var<T> x, ad::Index batch) {
 }
 
 // The units in which the prior samples' terms compare clip features (clip_moments) with the real
-// clips' `real` [M, 4D] (constants): per feature j the real clips' mean μ_j and 1/σ_j, each [1, 4D],
-// σ_j their std floored at a tenth of its kind's median over the D dims, so that a dim that barely
-// moves is not divided by ~0. `s` [N, 4D] is the samples' features, checked against them.
+// clips': per feature j a mean μ_j and 1/σ_j, each [1, 4D].
 template <typename T>
 struct FeatureUnits {
   ad::Tensor<T> mean, inverse;
+  // (r − μ)/σ, row by row: constants [M, 4D], and the samples' features on the tape.
+  ad::Tensor<T> standardize(const ad::Tensor<T>& r) const {
+    return ((r.rowwise() - mean.row(0)).array().rowwise() * inverse.row(0).array()).matrix();
+  }
+  ad::Var<T> standardize(ad::Var<T> s) const {
+    ad::Tape<T>& tape = s.tape();
+    return ad::mul(s - tape.constant(mean), tape.constant(inverse));
+  }
 };
 
+// The units of clips' features `real` [M, 4D] (M ≥ 2): their mean, and σ_j their std floored at a
+// tenth of its kind's median over the D dims, so that a dim that barely moves is not divided by ~0.
 template <typename T>
-FeatureUnits<T> feature_units(const char* op, const ad::Var<T>& s, const ad::Tensor<T>& real) {
+FeatureUnits<T> units_of(const ad::Tensor<T>& real) {
   const ad::Index F = real.cols(), D = F / 4;
-  if (s.cols() != F || D < 1 || F % 4 != 0 || s.rows() < 1 || real.rows() < 2)
+  if (D < 1 || F % 4 != 0 || real.rows() < 2)
     throw std::invalid_argument(
-        fmt::format("{}: sample features {} against real {}: [N ≥ 1, 4D] and [M ≥ 2, 4D] with D ≥ 1", op,
-                    ad::shape_str(s.value()), ad::shape_str(real)));
+        fmt::format("units_of: clip features {}: need [M ≥ 2, 4D] with D ≥ 1", ad::shape_str(real)));
   FeatureUnits<T> u{real.colwise().mean(), ad::Tensor<T>(1, F)};
   const ad::Tensor<T> sigma =
       ((real.rowwise() - u.mean.row(0)).array().square().colwise().sum() / T(double(real.rows() - 1))).sqrt().matrix();
@@ -333,6 +340,23 @@ FeatureUnits<T> feature_units(const char* op, const ad::Var<T>& s, const ad::Ten
   return u;
 }
 
+// The units a samples' term of op compares `s` [N, 4D] with `real` [M, 4D] in: `fixed` when given
+// (config.sample_units_from_training: the training set's, the same at every step), else the real
+// clips' own. Checks the shapes.
+template <typename T>
+FeatureUnits<T> feature_units(const char* op, const ad::Var<T>& s, const ad::Tensor<T>& real,
+                              const FeatureUnits<T>* fixed) {
+  const ad::Index F = real.cols();
+  if (s.cols() != F || F < 4 || F % 4 != 0 || s.rows() < 1 || real.rows() < 2 ||
+      (fixed && (fixed->mean.rows() != 1 || fixed->mean.cols() != F || fixed->inverse.rows() != 1 ||
+                 fixed->inverse.cols() != F)))
+    throw std::invalid_argument(
+        fmt::format("{}: sample features {} against real {}{}: [N ≥ 1, 4D] and [M ≥ 2, 4D] with D ≥ 1, units [1, 4D]",
+                    op, ad::shape_str(s.value()), ad::shape_str(real),
+                    fixed ? fmt::format(" in units {}", ad::shape_str(fixed->mean)) : std::string()));
+  return fixed ? *fixed : units_of(real);
+}
+
 // The prior samples' moment term: s [N, 4D] the decoded prior draws' features, m_j the mean over
 // the clips, in the units above:
 //   L = (1/(4D)) Σ_j ((m_j(s) − μ_j) / σ_j)².
@@ -341,10 +365,9 @@ FeatureUnits<T> feature_units(const char* op, const ad::Var<T>& s, const ad::Ten
 // the recipe's samples: head and neck accelerating 2.7–3.1 real stds above the training clips';
 // with the first three kinds matched, spreads were among the five furthest off).
 template <typename T>
-ad::Var<T> moments_shift_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
-  const FeatureUnits<T> u = feature_units("moments_shift_loss", s, real);
-  ad::Tape<T>& tape = s.tape();
-  const ad::Var<T> shift = ad::mul(ad::mean_over_rows(s) - tape.constant(u.mean), tape.constant(u.inverse));
+ad::Var<T> moments_shift_loss(ad::Var<T> s, const ad::Tensor<T>& real, const FeatureUnits<T>* units = nullptr) {
+  const FeatureUnits<T> u = feature_units("moments_shift_loss", s, real, units);
+  const ad::Var<T> shift = u.standardize(ad::mean_over_rows(s));
   return ad::scale(ad::sum(ad::square(shift)), 1.0 / double(real.cols()));
 }
 
@@ -356,15 +379,12 @@ ad::Var<T> moments_shift_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
 // This is 0 (in expectation) only when the two sets are alike in distribution, covariances and
 // spread included: its k(s_i, s_j) sum pushes samples apart.
 template <typename T>
-ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
-  const FeatureUnits<T> u = feature_units("moments_mmd_loss", s, real);
+ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real, const FeatureUnits<T>* units = nullptr) {
+  const FeatureUnits<T> u = feature_units("moments_mmd_loss", s, real, units);
   if (s.rows() != real.rows())
     throw std::invalid_argument(
         fmt::format("moments_mmd_loss: {} samples' features against {} real clips' (same n)", s.rows(), real.rows()));
-  ad::Tape<T>& tape = s.tape();
-  const ad::Tensor<T> standard =
-      ((real.rowwise() - u.mean.row(0)).array().rowwise() * u.inverse.row(0).array()).matrix();
-  return mmd(ad::mul(s - tape.constant(u.mean), tape.constant(u.inverse)), tape.constant(standard));
+  return mmd(u.standardize(s), s.tape().constant(u.standardize(real)));
 }
 
 // The prior samples' second-moment term: with x = (s − μ)/σ and y = (r − μ)/σ the samples' and
@@ -379,14 +399,14 @@ ad::Var<T> moments_mmd_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
 // expectation, pays the samples to shrink their variances. (The units, the batch's own real clips',
 // still leave a bias of order 1/m towards narrower samples: tests/wae/model/model_test.cpp pins both.)
 template <typename T>
-ad::Var<T> moments_covariance_loss(ad::Var<T> s, const ad::Tensor<T>& real) {
-  const FeatureUnits<T> u = feature_units("moments_covariance_loss", s, real);
+ad::Var<T> moments_covariance_loss(ad::Var<T> s, const ad::Tensor<T>& real, const FeatureUnits<T>* units = nullptr) {
+  const FeatureUnits<T> u = feature_units("moments_covariance_loss", s, real, units);
   if (s.rows() < 2)
     throw std::invalid_argument(fmt::format("moments_covariance_loss: {} samples' features: need 2 or more", s.rows()));
   ad::Tape<T>& tape = s.tape();
   const double n = double(s.rows()), m = double(real.rows()), F = double(real.cols());
-  const ad::Tensor<T> y = ((real.rowwise() - u.mean.row(0)).array().rowwise() * u.inverse.row(0).array()).matrix();
-  const ad::Var<T> x = ad::mul(s - tape.constant(u.mean), tape.constant(u.inverse));
+  const ad::Tensor<T> y = u.standardize(real);
+  const ad::Var<T> x = u.standardize(s);
   const auto off_diagonal = [](ad::Index k) { return ad::Tensor<T>::Ones(k, k) - ad::Tensor<T>::Identity(k, k); };
   const ad::Tensor<T> k_yy = (y * y.transpose() / T(F)).array().square().matrix();
   const T real_term = k_yy.cwiseProduct(off_diagonal(real.rows())).sum() / T(m * (m - 1));
@@ -461,6 +481,9 @@ struct LossContext {
   // With config.conditional_mmd in a data-parallel run: the whole batch's labels [total, A], in
   // rank order (the MMD is of the whole batch's codes). Unset: `labels`.
   ad::Var<T> batch_labels;
+  // With config.sample_units_from_training: the units of the samples' terms, from the training set
+  // (Trainer::sample_units). Unset: each batch's real clips' own.
+  const FeatureUnits<T>* sample_units = nullptr;
 };
 
 // X, target [T·B, D]; prior [B, Z] fresh samples of N(0, I); mode: training (dropout) or evaluation
@@ -489,6 +512,8 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     throw std::invalid_argument("wae_loss: config.position_weight > 0 needs the PositionLoss");
   if (c.adversarial_weight > 0 && !context.critic)
     throw std::invalid_argument("wae_loss: config.adversarial_weight > 0 needs the critic");
+  if (c.sample_units_from_training && !context.sample_units)
+    throw std::invalid_argument("wae_loss: config.sample_units_from_training needs the training set's feature units");
   // This rank's part of a mean over the batch's clips.
   const auto part = [&](ad::Var<T> mean) {
     return shard.whole() ? mean : ad::scale(mean, double(shard.count) / double(shard.total));
@@ -558,15 +583,15 @@ Losses<T> wae_loss(const SequentialWAE<T>& model, ad::Var<T> X, ad::Var<T> targe
     ad::Tensor<T> real = clip_moments(target, batch).value();
     if (!shard.whole()) samples = all_codes(samples, shard, gather), real = gather(real);
     if (c.sample_moments > 0) {
-      l.sample_moments = moments_shift_loss(samples, real);
+      l.sample_moments = moments_shift_loss(samples, real, context.sample_units);
       l.total = l.total + ad::scale(l.sample_moments, c.sample_moments);
     }
     if (c.sample_mmd > 0) {
-      l.sample_mmd = moments_mmd_loss(samples, real);
+      l.sample_mmd = moments_mmd_loss(samples, real, context.sample_units);
       l.total = l.total + ad::scale(l.sample_mmd, c.sample_mmd);
     }
     if (c.sample_covariance > 0) {
-      l.sample_covariance = moments_covariance_loss(samples, real);
+      l.sample_covariance = moments_covariance_loss(samples, real, context.sample_units);
       l.total = l.total + ad::scale(l.sample_covariance, c.sample_covariance);
     }
   }

@@ -23,6 +23,29 @@ namespace {
 // At most this many held-out clips are scored by validate(), evenly spread over the held-out frames.
 constexpr std::size_t kValidationClips = 256;
 
+// The fixed units of the samples' terms (config.sample_units_from_training) are those of this many
+// training clips' features, evenly spread over every clip start (mirrored copies included when the
+// run trains on them): standard errors of ~1.6 % on each std, the same at every step.
+constexpr std::size_t kUnitClips = 4096;
+
+FeatureUnits<float> training_units(const ClipSampler& sampler) {
+  const std::vector<Clip> all = spread(sampler.grid(1), kUnitClips);
+  const ad::Index T = sampler.frames(), D = sampler.dims();
+  constexpr std::size_t kChunk = 256;
+  ad::Tensor<float> features(ad::Index(all.size()), 4 * D), inputs, targets;
+  ad::Tape<float> tape;
+  const ad::NoGrad<float> no_grad(tape);
+  for (std::size_t begin = 0; begin < all.size(); begin += kChunk) {
+    const std::vector<Clip> clips(all.begin() + long(begin), all.begin() + long(std::min(all.size(), begin + kChunk)));
+    const ad::Index B = ad::Index(clips.size());
+    inputs.resize(T * B, D), targets.resize(T * B, D);
+    sampler.fill(clips, inputs, targets);
+    tape.clear();
+    features.middleRows(ad::Index(begin), B) = clip_moments(tape.constant(targets), B).value();
+  }
+  return units_of(features);
+}
+
 nlohmann::json options_json(const TrainOptions& o) {
   return {{"batch", o.batch},
           {"lr", o.lr},
@@ -61,6 +84,9 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
   if ((c.sample_moments > 0 || c.sample_mmd > 0 || c.sample_covariance > 0) && c.frames < 3)
     throw std::invalid_argument(
         fmt::format("ModelConfig::frames = {}: the samples' moment terms need clips of 3 frames or more", c.frames));
+  if (c.sample_units_from_training && !(c.sample_moments > 0 || c.sample_mmd > 0 || c.sample_covariance > 0))
+    throw std::invalid_argument(
+        "ModelConfig::sample_units_from_training = true: the units of the samples' terms, and none has a weight > 0");
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument(
         "ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
@@ -191,6 +217,8 @@ Trainer::Trainer(const ModelConfig& config, const TrainOptions& options, const M
   if (held_out_) validation_clips_ = spread(held_out_->grid(static_cast<int>(config.frames)), kValidationClips);
   if (config.position_weight > 0)
     positions_ = std::make_unique<PositionLoss<float>>(data.stats, position_std(data.train, data.stats));
+  if (config.sample_units_from_training)
+    sample_units_ = std::make_unique<FeatureUnits<float>>(training_units(sampler_));
   if (config.adversarial_weight > 0) {
     critic_ = std::make_unique<Critic<float>>(config.dims, rng_);
     typename nn::Adam<float>::Options a;
@@ -260,7 +288,7 @@ StepLosses Trainer::run(const ad::Tensor<float>& X, const ad::Tensor<float>& tar
   }
   if (critic_) critic_->place_on(tape_, /*requires_grad=*/false);  // this loss trains the decoders, not it
   const ad::Index clips = X.rows() / config_.frames;
-  LossContext<float> context{positions_.get(), critic_.get(), {}, {}};
+  LossContext<float> context{positions_.get(), critic_.get(), {}, {}, sample_units_.get()};
   if (config_.actions > 0) context.labels = tape_.constant(labels);
   // The conditional MMD's labels of every rank's codes: the step's whole batch's.
   if (config_.conditional_mmd > 0 && !shard.whole()) context.batch_labels = tape_.constant(labels_);

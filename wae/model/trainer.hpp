@@ -138,6 +138,9 @@ class Trainer {
   const ad::Tape<float>& tape() const { return tape_; }
   SequentialWAE<float>& model() { return model_; }
   const ModelConfig& config() const { return config_; }
+  // The units of the samples' terms, the training set's, with config.sample_units_from_training
+  // (else null): a function of the data alone, so every rank and every resumed run has the same.
+  const FeatureUnits<float>* sample_units() const { return sample_units_.get(); }
   const TrainOptions& options() const { return options_; }
 
  private:
@@ -170,8 +173,9 @@ class Trainer {
   ClipSampler sampler_;
   std::vector<Clip> validation_clips_;
   std::unique_ptr<ClipSampler> held_out_;
-  std::unique_ptr<PositionLoss<float>> positions_;  // when config.position_weight > 0
-  std::unique_ptr<Critic<float>> critic_;           // when config.adversarial_weight > 0, with:
+  std::unique_ptr<PositionLoss<float>> positions_;     // when config.position_weight > 0
+  std::unique_ptr<FeatureUnits<float>> sample_units_;  // with config.sample_units_from_training
+  std::unique_ptr<Critic<float>> critic_;              // when config.adversarial_weight > 0, with:
   std::unique_ptr<nn::Adam<float>> critic_optimizer_;
   ad::Tape<float> critic_tape_;
   long epoch_steps_ = 1;

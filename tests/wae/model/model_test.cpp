@@ -81,6 +81,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.sample_moments = 1.25;
   c.sample_mmd = 0.375;
   c.sample_covariance = 0.625;
+  c.sample_units_from_training = true;
   c.actions = 15;
   c.conditional_mmd = 8;
   c.condition_every_step = true;
@@ -95,6 +96,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(back.sample_moments, 1.25);
   EXPECT_DOUBLE_EQ(back.sample_mmd, 0.375);
   EXPECT_DOUBLE_EQ(back.sample_covariance, 0.625);
+  EXPECT_TRUE(back.sample_units_from_training);
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_TRUE(back.condition_every_step);
@@ -546,6 +548,26 @@ TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
   // Units changed alike for samples and real clips change nothing.
   EXPECT_NEAR(term(samples * 30, real * 30), term(samples, real), 1e-12);
   EXPECT_THROW(wae::moments_covariance_loss(tape.constant(samples.topRows(1)), real), std::invalid_argument);
+  // Fixed units (config.sample_units_from_training) replace the real clips' own: the same sums.
+  wae::FeatureUnits<double> fixed{M(1, 4), M(1, 4)};
+  fixed.mean << 1, 0.5, -2, 4;
+  fixed.inverse << 0.5, 2, 1, 0.25;
+  const auto in_fixed = [&](const M& a) {
+    return M(((a.rowwise() - fixed.mean.row(0)).array().rowwise() * fixed.inverse.row(0).array()).matrix());
+  };
+  const M fx = in_fixed(samples), fy = in_fixed(real);
+  xx = yy = xy = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) xx += i == j ? 0 : k(fx, i, fx, j);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) yy += i == j ? 0 : k(fy, i, fy, j);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) xy += k(fx, i, fy, j);
+  EXPECT_NEAR(wae::moments_covariance_loss(tape.constant(samples), real, &fixed).value()(0, 0),
+              xx / 6 + yy / 12 - 2 * xy / 12, 1e-12);
+  const wae::FeatureUnits<double> wrong{M::Zero(1, 8), M::Ones(1, 8)};  // units of 8 features, not 4
+  EXPECT_THROW(wae::moments_covariance_loss(tape.constant(samples), real, &wrong), std::invalid_argument);
+  EXPECT_THROW(wae::moments_shift_loss(tape.constant(samples), real, &wrong), std::invalid_argument);
 }
 
 // Its expectation is ‖M_x − M_y‖²_F / F², with no term in the number of samples: 32 Gaussian
@@ -558,7 +580,8 @@ TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
 // round 11): alike sets score above 0, and samples 10 % narrower than the real clips score lower
 // still (the same draws for both).
 TEST(Model, SampleCovarianceEstimatesTheSecondMomentsDistanceWithoutBias) {
-  const auto mean_term = [](double first, double all, ad::Index real_clips) {
+  const auto mean_term = [](double first, double all, ad::Index real_clips,
+                            const wae::FeatureUnits<double>* units = nullptr) {
     std::mt19937_64 rng(21);
     double sum = 0;
     const int batches = 100;
@@ -566,7 +589,7 @@ TEST(Model, SampleCovarianceEstimatesTheSecondMomentsDistanceWithoutBias) {
       ad::Tape<double> tape;
       M samples = all * gaussian(32, 8, rng);
       samples.col(0) *= first;
-      sum += wae::moments_covariance_loss(tape.constant(samples), gaussian(real_clips, 8, rng)).value()(0, 0);
+      sum += wae::moments_covariance_loss(tape.constant(samples), gaussian(real_clips, 8, rng), units).value()(0, 0);
     }
     return sum / batches;
   };
@@ -577,6 +600,14 @@ TEST(Model, SampleCovarianceEstimatesTheSecondMomentsDistanceWithoutBias) {
   EXPECT_LT(alike, 0.02);
   EXPECT_LT(narrower, alike);
   std::cout << "against 32 real clips: alike " << alike << ", 10 % narrower " << narrower << "\n";
+  // In units fixed beforehand (here the exact ones, as the training set's nearly are) the bias is
+  // gone: alike sets score ≈ 0, and the narrower samples above them, near their expectation
+  // 8 · (1 − 0.81)² / 64 = 0.0045.
+  const wae::FeatureUnits<double> exact{M::Zero(1, 8), M::Ones(1, 8)};
+  const double alike_fixed = mean_term(1, 1, 32, &exact), narrower_fixed = mean_term(1, 0.9, 32, &exact);
+  std::cout << "in fixed units: alike " << alike_fixed << ", 10 % narrower " << narrower_fixed << "\n";
+  EXPECT_NEAR(alike_fixed, 0, 0.002);
+  EXPECT_NEAR(narrower_fixed, 0.0045, 0.002);
 }
 
 // Both samples' terms' gradients with respect to the samples, on moving clips (spreads, speeds and
@@ -660,6 +691,38 @@ TEST(Model, SampleCovarianceWeightAddsItsTermToTheTotal) {
   check_weight_adds_its_term(
       2, [](wae::ModelConfig& c, double w) { c.sample_covariance = w; },
       [](const wae::Losses<float>& l) { return l.sample_covariance; });
+}
+
+// config.sample_units_from_training: the loss needs the units, and its samples' terms use them.
+// Given the batch's own real clips' units they are the plain terms to the bit; given others, not.
+TEST(Model, FixedSampleUnitsReachTheSamplesTerms) {
+  std::mt19937_64 rng(6);
+  const ad::Index B = 4, T = 12;
+  const ad::Tensor<float> X = gaussian(T * B, 6, rng).cast<float>(), target = gaussian(T * B, 6, rng).cast<float>(),
+                          prior = gaussian(B, 3, rng).cast<float>();
+  wae::ModelConfig c = tiny(T, true, true);
+  c.sample_moments = 1, c.sample_mmd = 1, c.sample_covariance = 1;
+  std::mt19937_64 init(7);
+  wae::SequentialWAE<float> model(c, init);
+  ad::Tape<float> tape;
+  model.place_on(tape);
+  const auto terms = [&](const wae::FeatureUnits<float>* units) {
+    wae::LossContext<float> context;
+    context.sample_units = units;
+    const auto l =
+        wae::wae_loss(model, tape.constant(X), tape.constant(target), tape.constant(prior), B, {}, {}, context);
+    return std::array<float, 3>{l.sample_moments.value()(0, 0), l.sample_mmd.value()(0, 0),
+                                l.sample_covariance.value()(0, 0)};
+  };
+  const auto plain = terms(nullptr);
+  model.config.sample_units_from_training = true;
+  EXPECT_THROW(terms(nullptr), std::invalid_argument);
+  const wae::FeatureUnits<float> own = wae::units_of(wae::clip_moments(tape.constant(target), B).value());
+  EXPECT_EQ(terms(&own), plain);
+  wae::FeatureUnits<float> other = own;
+  other.inverse *= 2;
+  const auto in_other = terms(&other);
+  for (int k = 0; k < 3; ++k) EXPECT_NE(in_other[k], plain[k]) << "term " << k;
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {

@@ -218,6 +218,54 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
       << message(c, options());
 }
 
+// With config.sample_units_from_training the samples' terms take their units from the training
+// set: every clip's features (fewer clips than the trainer spreads its 4,096 over), the same for a
+// run of any seed, so every rank and every resumed run has them; a step then scores the same batch
+// and draws differently from a run in the batch's own units. Without any samples' term the option
+// is an error.
+TEST_F(TrainerOptions, TheSamplesTermsCanTakeTheTrainingSetsUnits) {
+  wae::ModelConfig c = config();
+  c.sample_moments = 1, c.sample_covariance = 1;
+  wae::Trainer batch_units(c, options(), *data_);
+  EXPECT_EQ(batch_units.sample_units(), nullptr);
+  c.sample_units_from_training = true;
+  wae::TrainOptions other = options();
+  other.seed = 9;
+  wae::Trainer fixed(c, options(), *data_), fixed_other(c, other, *data_);
+  ASSERT_NE(fixed.sample_units(), nullptr);
+  ASSERT_NE(fixed_other.sample_units(), nullptr);
+  EXPECT_EQ(fixed.sample_units()->mean, fixed_other.sample_units()->mean);
+  EXPECT_EQ(fixed.sample_units()->inverse, fixed_other.sample_units()->inverse);
+
+  const wae::ClipSampler sampler(data_->train, int(c.frames));
+  const std::vector<wae::Clip> all = sampler.grid(1);
+  ASSERT_GT(all.size(), 256u) << "the trainer's features are taken 256 clips at a time: cover two chunks";
+  ASSERT_LT(all.size(), 4096u);
+  const ad::Index B = ad::Index(all.size());
+  ad::Tensor<float> X(c.frames * B, c.dims), target(c.frames * B, c.dims);
+  sampler.fill(all, X, target);
+  ad::Tape<float> tape;
+  const wae::FeatureUnits<float> expected = wae::units_of(wae::clip_moments(tape.constant(target), B).value());
+  ASSERT_EQ(fixed.sample_units()->mean.cols(), 4 * c.dims);
+  EXPECT_LT((fixed.sample_units()->mean - expected.mean).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT(((fixed.sample_units()->inverse - expected.inverse).array() / expected.inverse.array()).abs().maxCoeff(),
+            1e-4);
+
+  const wae::StepLosses a = batch_units.step(), b = fixed.step();
+  EXPECT_EQ(a.reconstruction, b.reconstruction) << "the same batch, weights and draws";
+  EXPECT_NE(a.sample_covariance, b.sample_covariance);
+  EXPECT_NE(a.sample_moments, b.sample_moments);
+  EXPECT_TRUE(std::isfinite(b.sample_covariance) && std::isfinite(b.sample_moments));
+
+  c.sample_moments = c.sample_covariance = 0;
+  try {
+    wae::Trainer none(c, options(), *data_);
+    ADD_FAILURE() << "sample_units_from_training without a samples' term was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ModelConfig::sample_units_from_training"), std::string::npos) << e.what();
+  }
+}
+
 // A step's phases (what `motion-wae bench` reports) each take time, and together no more than the
 // step.
 TEST_F(TrainerOptions, StepPhasesAddUpToAtMostTheStep) {
