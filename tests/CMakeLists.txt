@@ -1,13 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# In the Release build the tests compile at -O1, and the libraries and programs they run at -O3. A
-# test's cost is instantiating the ops and the model for three scalar types (float, double, Jet),
+# In the Release build the tests compile at -O1, and the libraries' sources and the programs at -O3.
+# A test's cost is instantiating the ops and the model for three scalar types (float, double, Jet),
 # and optimizing all of it at -O3 made the tests two thirds of the build's CPU time
 # (tests/wae/model/model_test.cpp: 144 s at -O3, 109 s at -O1, 65 s to parse and instantiate it)
-# for code that runs for seconds. The float paths that training runs are the libraries' code.
+# for code that runs for seconds. The tape's ops and most of nn are headers, so in a test binary
+# they run at -O1 too; motion-wae, which the Commands tests and the demo's test run, is all -O3.
+# So a test that compares an inline function's result, computed in the test, with the library's
+# must allow for rounding: from -O2 GCC fuses a·b + c into one FMA (-ffp-contract=fast, its
+# default for C++), as the libraries are compiled.
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O1)
+  # GCC bug 105593 again (CMakeLists.txt): below -O3, GCC 12 reports the same placeholders of its
+  # own AVX-512 intrinsics' headers, which Eigen uses, as -Wuninitialized.
+  if(MWAE_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-uninitialized)
+  endif()
 endif()
 
 # mwae_test(NAME SOURCES ... LIBS ... LABELS ... [FIXTURES ...]): one GoogleTest binary, its tests

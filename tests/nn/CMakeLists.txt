@@ -9,9 +9,10 @@ add_subdirectory(io)
 add_subdirectory(distributed)
 # The float products again through Eigen's kernel (MWAE_KERNEL=eigen), which the builds without
 # AVX-512 run, where ours (nn/tile_kernel.hpp) is the default: the fused GRU against the composed
-# one, the PyTorch references, whole training steps. Only a build for this machine's processor can
-# have AVX-512; in the others (the sanitizers' pass) Eigen's kernel is the default, and these runs
-# would repeat the plain ones (141 of that pass's 813 test-seconds).
+# one, the PyTorch references, whole training steps. Registered in the builds for this machine's
+# processor (MWAE_NATIVE), the ones that may have AVX-512 (unless CMAKE_CXX_FLAGS asks for it
+# otherwise); in the others, the sanitizers' pass among them, Eigen's kernel is the default and
+# these runs would repeat the plain ones (141 of that pass's 813 test-seconds).
 if(MWAE_NATIVE)
   foreach(name nn_gru_fused_test nn_gru_test nn_training_test)
     add_test(NAME ${name}_eigen_kernel COMMAND ${name} --gtest_brief=1)

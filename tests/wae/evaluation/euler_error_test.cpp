@@ -29,10 +29,13 @@ TEST(EulerError, ConvertsEveryJointTriple) {
   const wae::Frames x = random_frames(3, 1);
   const wae::Frames e = wae::expmap_frames_to_euler(x);
   EXPECT_EQ(e.leftCols(3), x.leftCols(3));  // translation copied
+  // To rounding: expmap_to_euler is inline, compiled here at the tests' -O1 and in the library at
+  // -O3, where GCC fuses a·b + c into one FMA (tests/CMakeLists.txt).
   for (int t = 0; t < 3; ++t) {
     for (int d = 3; d < 99; d += 3) {
       const Eigen::Vector3d want = wae::expmap_to_euler(x.row(t).segment<3>(d).transpose());
-      EXPECT_EQ(e.row(t).segment<3>(d), want.transpose()) << "frame " << t << " dim " << d;
+      EXPECT_LT((e.row(t).segment<3>(d) - want.transpose()).cwiseAbs().maxCoeff(), 1e-14)
+          << "frame " << t << " dim " << d;
     }
   }
   EXPECT_EQ(wae::expmap_frames_to_euler(wae::Frames::Zero(2, 99)), wae::Frames::Zero(2, 99));
