@@ -20,6 +20,7 @@ std::string with_flags(const std::string& message) {
     const std::string matching = "_match_weight";
     if (key.size() > matching.size() && key.compare(key.size() - matching.size(), matching.size(), matching) == 0)
       flag.resize(flag.size() - std::string("-weight").size());
+    if (key == "sample_units_from_training") flag = "--sample-units";  // a choice of two, not a switch
     const bool has_value = m[3].matched;
     const std::string value = m[4].str();
     if (!has_value)
@@ -32,6 +33,8 @@ std::string with_flags(const std::string& message) {
       out += value == "true" ? flag : "--no-" + flag.substr(2);
     else if (key == "fused")
       out += flag + (value == "true" ? " 1" : " 0");
+    else if (key == "sample_units_from_training")
+      out += flag + (value == "true" ? " training" : " batch");
     else if (key == "actions")
       out += value == "0" ? "--no-conditional" : "--conditional (" + value + " actions)";
     else

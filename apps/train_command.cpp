@@ -132,7 +132,7 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
       ->capture_default_str();
   cmd.add_option("--sample-moments", c.sample_moments,
                  "the weight of the prior samples' moment term (the batch's mean pose, spread, speed and acceleration "
-                 "of each dim, decoded from prior draws, against the real clips', in the real clips' stds)")
+                 "of each dim, decoded from prior draws, against the real clips', in their stds: see --sample-units)")
       ->check(at_least(0))
       ->capture_default_str();
   cmd.add_option("--sample-mmd", c.sample_mmd,
@@ -148,7 +148,8 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
   cmd.add_option_function<std::string>(
          "--sample-units", [&c](const std::string& units) { c.sample_units_from_training = units == "training"; },
          "the units (a mean and std per feature) the samples' terms compare features in: each batch's real "
-         "clips' (batch), or the training set's, fixed for the run (training)")
+         "clips' (batch), or the training set's, fixed for the run (training; the moment term's target is then "
+         "the training set's mean; unconditional models only)")
       ->check(CLI::IsMember({"batch", "training"}))
       ->default_str("batch");
   cmd.add_option("--position-weight", c.position_weight,

@@ -183,27 +183,32 @@ TEST_F(Distributed, TwoRanksFollowOneStepForStep) {
 // moment term the same to its printed digits over the 40 steps; summed over the ranks, it doubles
 // and fails at step 5). The MMD is an unbiased estimate and may be below 0: its tolerance is
 // relative to the larger of |x| and 10⁻³ (the second-moment term's too).
+// In either units: each batch's real clips' (gathered), or the training set's (each rank's own).
 TEST_F(Distributed, TheSamplesTermsFollowOneRankStepForStep) {
-  const std::string terms = "--sample-moments 1 --sample-mmd 1 --sample-covariance 1";
-  const ShellResult one = shell(mpirun(1) + train(root_ + "/one", 40, terms));
-  ASSERT_EQ(one.status, 0) << one.output;
-  const ShellResult two = shell(mpirun(2) + train(root_ + "/two", 40, terms));
-  ASSERT_EQ(two.status, 0) << two.output;
-  expect_same_log(root_ + "/one/train_log.csv", root_ + "/two/train_log.csv");
-  // The terms themselves, logged as the whole batch's (not summed over the ranks, like their parts).
-  const CsvLog a = read_csv_log(root_ + "/one/train_log.csv"), b = read_csv_log(root_ + "/two/train_log.csv");
-  ASSERT_EQ(a.rows(), b.rows());
-  for (const char* column : {"train_sample_moments", "train_sample_mmd", "train_sample_covariance"}) {
-    double worst = 0;
-    for (std::size_t r = 0; r < a.rows(); ++r) {
-      const double x = a.column(column)[r], y = b.column(column)[r], scale = std::max(std::abs(x), 1e-3);
-      EXPECT_NE(x, 0) << column << " at step " << a.column("step")[r];
-      EXPECT_LE(std::abs(x - y), 1e-5 * scale) << column << " at step " << a.column("step")[r];
-      worst = std::max(worst, std::abs(x - y) / scale);
+  for (const std::string units : {"batch", "training"}) {
+    SCOPED_TRACE("--sample-units " + units);
+    const std::string terms = "--sample-moments 1 --sample-mmd 1 --sample-covariance 1 --sample-units " + units;
+    const std::string dir = root_ + "/" + units;
+    const ShellResult one = shell(mpirun(1) + train(dir + "/one", 40, terms));
+    ASSERT_EQ(one.status, 0) << one.output;
+    const ShellResult two = shell(mpirun(2) + train(dir + "/two", 40, terms));
+    ASSERT_EQ(two.status, 0) << two.output;
+    expect_same_log(dir + "/one/train_log.csv", dir + "/two/train_log.csv");
+    // The terms themselves, logged as the whole batch's (not summed over the ranks, like their parts).
+    const CsvLog a = read_csv_log(dir + "/one/train_log.csv"), b = read_csv_log(dir + "/two/train_log.csv");
+    ASSERT_EQ(a.rows(), b.rows());
+    for (const char* column : {"train_sample_moments", "train_sample_mmd", "train_sample_covariance"}) {
+      double worst = 0;
+      for (std::size_t r = 0; r < a.rows(); ++r) {
+        const double x = a.column(column)[r], y = b.column(column)[r], scale = std::max(std::abs(x), 1e-3);
+        EXPECT_NE(x, 0) << column << " at step " << a.column("step")[r];
+        EXPECT_LE(std::abs(x - y), 1e-5 * scale) << column << " at step " << a.column("step")[r];
+        worst = std::max(worst, std::abs(x - y) / scale);
+      }
+      std::cout << units << " units: " << column << " of 1 and 2 ranks differs by " << worst << " of itself at most\n";
     }
-    std::cout << column << " of 1 and 2 ranks differs by " << worst << " of itself at most\n";
+    EXPECT_LT(weight_difference(dir + "/one/final.safetensors", dir + "/two/final.safetensors"), 1e-5);
   }
-  EXPECT_LT(weight_difference(root_ + "/one/final.safetensors", root_ + "/two/final.safetensors"), 1e-5);
 }
 
 TEST_F(Distributed, ACheckpointResumesWithAnyNumberOfRanks) {

@@ -19,6 +19,10 @@ TEST(FlagNames, FieldsAndValuesBecomeFlags) {
             "--speed-match 5 (this run: --accel-match 1)");
   EXPECT_EQ(app::with_flags("ModelConfig::actions = 15 (this run: ModelConfig::actions = 0)"),
             "--conditional (15 actions) (this run: --no-conditional)");
+  EXPECT_EQ(app::with_flags("ModelConfig::sample_units_from_training = true (this run: "
+                            "ModelConfig::sample_units_from_training = false)"),
+            "--sample-units training (this run: --sample-units batch)");
+  EXPECT_EQ(app::with_flags("ModelConfig::sample_units_from_training: needs"), "--sample-units: needs");
   EXPECT_EQ(app::with_flags("no field here: 3 = 3"), "no field here: 3 = 3");
 }
 

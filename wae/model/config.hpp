@@ -31,8 +31,9 @@ struct ModelConfig {
   double sample_mmd = 0;          // the weight of the prior samples' feature MMD (model.hpp moments_mmd_loss)
   double sample_covariance = 0;   // the weight of their second-moment term (model.hpp moments_covariance_loss)
   // The samples' terms compare features in units (a mean and std per feature) of the training set's
-  // clips, fixed for the run (trainer.hpp sample_units); false: of each batch's real clips, whose
-  // own std is smaller than an independent set's (by ~1/B), which pays samples to shrink.
+  // clips, fixed for the run (trainer.hpp sample_units); false: of each batch's real clips, about
+  // whose own mean they are tighter than an independent set of B (their variance by (B − 1)/B),
+  // which pays samples to shrink. Unconditional models only (the trainer checks).
   bool sample_units_from_training = false;
   double position_weight = 0;     // the weight of the joint-position term (position_loss.hpp); the anchor's: 5
   double latent_consistency = 0;  // the weight of mean |E(D(z)) − z| over B·Z (model.hpp); the anchor's: 0.001
@@ -135,7 +136,8 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("sample_moments")) get("sample_moments", c.sample_moments);              // likewise
   if (j.contains("sample_mmd")) get("sample_mmd", c.sample_mmd);                          // likewise
   if (j.contains("sample_covariance")) get("sample_covariance", c.sample_covariance);     // likewise
-  if (j.contains("sample_units_from_training")) get("sample_units_from_training", c.sample_units_from_training);
+  if (j.contains("sample_units_from_training"))                                           // likewise
+    get("sample_units_from_training", c.sample_units_from_training);
   if (j.contains("position_weight")) get("position_weight", c.position_weight);                 // likewise
   if (j.contains("latent_consistency")) get("latent_consistency", c.latent_consistency);        // likewise
   if (j.contains("dual_decoder")) get("dual_decoder", c.dual_decoder);                          // likewise

@@ -25,11 +25,18 @@ constexpr std::size_t kValidationClips = 256;
 
 // The fixed units of the samples' terms (config.sample_units_from_training) are those of this many
 // training clips' features, evenly spread over every clip start (mirrored copies included when the
-// run trains on them): standard errors of ~1.6 % on each std, the same at every step.
+// run trains on them), at the recorded speed (the samples should move like the recordings, whatever
+// the augmentation): a std from n clips has a relative standard error of about 1/√(2n), 1.1 % at
+// 4,096 (more, as neighbouring clips overlap), the same at every step.
 constexpr std::size_t kUnitClips = 4096;
 
 FeatureUnits<float> training_units(const ClipSampler& sampler) {
   const std::vector<Clip> all = spread(sampler.grid(1), kUnitClips);
+  if (all.size() < 2)
+    throw std::invalid_argument(
+        fmt::format("ModelConfig::sample_units_from_training = true: the training data holds {} clip of {} frames; the "
+                    "units' std needs 2 or more",
+                    all.size(), sampler.frames()));
   const ad::Index T = sampler.frames(), D = sampler.dims();
   constexpr std::size_t kChunk = 256;
   ad::Tensor<float> features(ad::Index(all.size()), 4 * D), inputs, targets;
@@ -86,7 +93,14 @@ void check_options(const ModelConfig& c, const TrainOptions& o) {
         fmt::format("ModelConfig::frames = {}: the samples' moment terms need clips of 3 frames or more", c.frames));
   if (c.sample_units_from_training && !(c.sample_moments > 0 || c.sample_mmd > 0 || c.sample_covariance > 0))
     throw std::invalid_argument(
-        "ModelConfig::sample_units_from_training = true: the units of the samples' terms, and none has a weight > 0");
+        "ModelConfig::sample_units_from_training = true: sets the units of the samples' terms, but none of "
+        "ModelConfig::sample_moments, ModelConfig::sample_mmd, ModelConfig::sample_covariance is > 0");
+  // The moment term's target is then the training set's mean: a conditional model's samples, decoded
+  // with the batch's actions, would be pulled to the mean of all actions.
+  if (c.sample_units_from_training && c.actions > 0)
+    throw std::invalid_argument(
+        "ModelConfig::sample_units_from_training = true: the training set's units are those of all actions, "
+        "and the model is conditioned on them (ModelConfig::actions > 0): use the batch's units");
   if (c.adversarial_samples && !(c.adversarial_weight > 0))
     throw std::invalid_argument(
         "ModelConfig::adversarial_samples = true: needs a critic, ModelConfig::adversarial_weight > 0");
@@ -574,6 +588,9 @@ void Trainer::check_ranks_agree() {
   if (critic_)
     for (const auto& [name, p] : critic_->parameters())
       mix(p->value.data(), sizeof(float) * std::size_t(p->value.size()));
+  if (sample_units_)
+    for (const ad::Tensor<float>* t : {&sample_units_->mean, &sample_units_->inverse})
+      mix(t->data(), sizeof(float) * std::size_t(t->size()));
   std::ostringstream generator;
   generator << rng_;
   const std::string text =

@@ -719,10 +719,18 @@ TEST(Model, FixedSampleUnitsReachTheSamplesTerms) {
   EXPECT_THROW(terms(nullptr), std::invalid_argument);
   const wae::FeatureUnits<float> own = wae::units_of(wae::clip_moments(tape.constant(target), B).value());
   EXPECT_EQ(terms(&own), plain);
-  wae::FeatureUnits<float> other = own;
+  wae::FeatureUnits<float> other = own;  // other stds: every term reads them
   other.inverse *= 2;
   const auto in_other = terms(&other);
   for (int k = 0; k < 3; ++k) EXPECT_NE(in_other[k], plain[k]) << "term " << k;
+  // Another mean: the moment term's target and the second moments' centre move; the feature MMD,
+  // a function of distances, stays.
+  wae::FeatureUnits<float> moved = own;
+  moved.mean.array() += 0.5f;
+  const auto in_moved = terms(&moved);
+  EXPECT_NE(in_moved[0], plain[0]);
+  EXPECT_NEAR(in_moved[1], plain[1], 1e-5f * std::abs(plain[1]));  // float rounding of the shifted features
+  EXPECT_NE(in_moved[2], plain[2]);
 }
 
 TEST(Model, VelocityWeightAddsItsTermToTheTotal) {

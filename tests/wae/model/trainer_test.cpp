@@ -219,10 +219,11 @@ TEST_F(TrainerOptions, BadOptionsNameTheOption) {
 }
 
 // With config.sample_units_from_training the samples' terms take their units from the training
-// set: every clip's features (fewer clips than the trainer spreads its 4,096 over), the same for a
-// run of any seed, so every rank and every resumed run has them; a step then scores the same batch
-// and draws differently from a run in the batch's own units. Without any samples' term the option
-// is an error.
+// set: every clip's features (fewer clips than the trainer spreads its 4,096 over), a function of
+// the data alone (two seeds, the same units; tests/apps/distributed_test.cpp runs them over two
+// ranks). A step then scores the same batch and prior draws with other values of those terms than
+// a run in the batch's own units. Without any samples' term, or with a conditional model, the
+// option is an error.
 TEST_F(TrainerOptions, TheSamplesTermsCanTakeTheTrainingSetsUnits) {
   wae::ModelConfig c = config();
   c.sample_moments = 1, c.sample_covariance = 1;
@@ -263,6 +264,13 @@ TEST_F(TrainerOptions, TheSamplesTermsCanTakeTheTrainingSetsUnits) {
     ADD_FAILURE() << "sample_units_from_training without a samples' term was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ModelConfig::sample_units_from_training"), std::string::npos) << e.what();
+  }
+  c.sample_covariance = 1, c.actions = 1;
+  try {
+    wae::Trainer conditional(c, options(), *data_);
+    ADD_FAILURE() << "sample_units_from_training with a conditional model was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("conditioned"), std::string::npos) << e.what();
   }
 }
 
