@@ -533,18 +533,22 @@ TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
     return x;
   };
   const M x = standard(samples), y = standard(real);
-  const auto k = [](const M& a, int i, const M& b, int j) { return std::pow(a.row(i).dot(b.row(j)) / 4, 2); };
-  double xx = 0, yy = 0, xy = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) xx += i == j ? 0 : k(x, i, x, j);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) yy += i == j ? 0 : k(y, i, y, j);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 4; ++j) xy += k(x, i, y, j);
+  // The estimator written out, for 3 standardized samples x and 4 real clips y.
+  const auto by_hand = [](const M& x, const M& y) {
+    const auto k = [](const M& a, int i, const M& b, int j) { return std::pow(a.row(i).dot(b.row(j)) / 4, 2); };
+    double xx = 0, yy = 0, xy = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) xx += i == j ? 0 : k(x, i, x, j);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) yy += i == j ? 0 : k(y, i, y, j);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) xy += k(x, i, y, j);
+    return xx / 6 + yy / 12 - 2 * xy / 12;
+  };
   const auto term = [&](const M& s, const M& r) {
     return wae::moments_covariance_loss(tape.constant(s), r).value()(0, 0);
   };
-  EXPECT_NEAR(term(samples, real), xx / 6 + yy / 12 - 2 * xy / 12, 1e-12);
+  EXPECT_NEAR(term(samples, real), by_hand(x, y), 1e-12);
   // Units changed alike for samples and real clips change nothing.
   EXPECT_NEAR(term(samples * 30, real * 30), term(samples, real), 1e-12);
   EXPECT_THROW(wae::moments_covariance_loss(tape.constant(samples.topRows(1)), real), std::invalid_argument);
@@ -555,16 +559,8 @@ TEST(Model, SampleCovarianceIsTheSecondMomentsMmdOfTheStandardizedFeatures) {
   const auto in_fixed = [&](const M& a) {
     return M(((a.rowwise() - fixed.mean.row(0)).array().rowwise() * fixed.inverse.row(0).array()).matrix());
   };
-  const M fx = in_fixed(samples), fy = in_fixed(real);
-  xx = yy = xy = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) xx += i == j ? 0 : k(fx, i, fx, j);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) yy += i == j ? 0 : k(fy, i, fy, j);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 4; ++j) xy += k(fx, i, fy, j);
   EXPECT_NEAR(wae::moments_covariance_loss(tape.constant(samples), real, &fixed).value()(0, 0),
-              xx / 6 + yy / 12 - 2 * xy / 12, 1e-12);
+              by_hand(in_fixed(samples), in_fixed(real)), 1e-12);
   const wae::FeatureUnits<double> wrong{M::Zero(1, 8), M::Ones(1, 8)};  // units of 8 features, not 4
   EXPECT_THROW(wae::moments_covariance_loss(tape.constant(samples), real, &wrong), std::invalid_argument);
   EXPECT_THROW(wae::moments_shift_loss(tape.constant(samples), real, &wrong), std::invalid_argument);
