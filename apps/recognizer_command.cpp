@@ -54,6 +54,11 @@ void add_recognizer_options(CLI::App& cmd, RecognizerArgs& a) {
   train->add_option("--weight-decay", a.options.weight_decay, "decoupled weight decay (AdamW)")
       ->check(at_least(0))
       ->capture_default_str();
+  train
+      ->add_option("--person-offsets", a.options.person_offsets,
+                   "share of training clips moved to another training person's average pose of their action")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   train->add_flag("--mirror,!--no-mirror", a.data.mirror, "train also on each sequence's left/right mirror image")
       ->capture_default_str();
   train->add_option("--validate-every", a.options.validate_every, "steps between validations")

@@ -10,6 +10,8 @@ declare -A flags=(
   [no_mirror]="--no-mirror"
   [speed]="--speed-min 0.8 --speed-max 1.25"
   [decay]="--weight-decay 0.1"
+  [offsets]="--person-offsets 1"
+  [offsets_half]="--person-offsets 0.5"
 )
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=(default no_mirror speed decay)

@@ -12,6 +12,7 @@
 #include "nn/adam.hpp"
 #include "nn/clip.hpp"
 #include "wae/recognition/confusion.hpp"
+#include "wae/recognition/person_offsets.hpp"
 
 namespace wae {
 
@@ -59,11 +60,15 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
         fmt::format("recognizer: speeds [{}, {}] must be positive and in order", options.speed_min, options.speed_max));
   if (!(options.weight_decay >= 0 && std::isfinite(options.weight_decay)))
     throw std::invalid_argument(fmt::format("recognizer: weight decay = {} must be ≥ 0", options.weight_decay));
+  if (!(options.person_offsets >= 0 && options.person_offsets <= 1))
+    throw std::invalid_argument(
+        fmt::format("recognizer: person offsets = {} must be a share in [0, 1]", options.person_offsets));
   std::mt19937_64 rng(options.seed);
   TrainedRecognizer r = make_recognizer(config, data.actions, data.stats, rng);
   const ClipSampler sampler(data.train, int(config.frames));
   std::vector<int> sequence_labels;
   for (const Sequence& s : sampler.sequences()) sequence_labels.push_back(label_in(r.actions, s));
+  const PersonOffsets offsets(sampler.sequences(), sequence_labels);
   const LabelledClips validation = labelled_clips(data.validation, r.actions, int(config.frames), options.stride);
 
   nn::NamedParameters<float> params = r.model->parameters();
@@ -90,6 +95,12 @@ TrainedRecognizer train_recognizer(const MotionData& data, const RecognizerConfi
     if (options.speed_min != 1 || options.speed_max != 1)
       for (long b = 0; b < B; ++b) speeds.push_back(ad::uniform_real(rng, options.speed_min, options.speed_max));
     sampler.fill(clips, X, unused, speeds);
+    if (options.person_offsets > 0)
+      for (long b = 0; b < B; ++b)
+        if (ad::uniform01(rng) < options.person_offsets) {
+          const Eigen::RowVectorXf offset = offsets.draw(clips[b].sequence, rng).cast<float>();
+          for (long t = 0; t < T; ++t) X.row(t * B + b) += offset;
+        }
     r.hide(X);
     tape.clear();
     r.model->place_on(tape);

@@ -27,6 +27,9 @@ struct RecognizerOptions {
   // people's. 1 and 1: as recorded.
   double speed_min = 1, speed_max = 1;
   double weight_decay = 0;  // AdamW's decoupled decay
+  // The share of training clips moved to another training person's average pose of their action
+  // (wae/recognition/person_offsets.hpp): 0, none; 1, every clip.
+  double person_offsets = 0;
 };
 
 // Clips with their labels: labels[n] is the index in the recognizer's actions of clips[n]'s action.
