@@ -29,7 +29,8 @@ std::string with_flags(const std::string& message) {
       out += "the data's " + value + " dims";
     else if (key == "momentum")
       out += "momentum " + value + " (no option: the optimizer's)";
-    else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples")
+    else if (key == "residual" || key == "dual_decoder" || key == "adversarial_samples" || key == "linear_encoder" ||
+             key == "linear_decoder")
       out += value == "true" ? flag : "--no-" + flag.substr(2);
     else if (key == "fused")
       out += flag + (value == "true" ? " 1" : " 0");

@@ -168,6 +168,13 @@ void add_model_options(CLI::App& cmd, wae::ModelConfig& c) {
                "train a second decoder of the other form (residual or not) from the same code, with the same terms; "
                "the commands decode with the first (Jang & Lee's: both)")
       ->capture_default_str();
+  cmd.add_flag("--linear-encoder,!--no-linear-encoder", c.linear_encoder,
+               "add a linear map of the whole clip to the encoder's code (with --linear-decoder the model holds PCA "
+               "with the same Z as a special case)")
+      ->capture_default_str();
+  cmd.add_flag("--linear-decoder,!--no-linear-decoder", c.linear_decoder,
+               "add a linear map of the code to each decoder's whole clip")
+      ->capture_default_str();
   cmd.add_option("--adversarial-weight", c.adversarial_weight,
                  "the weight of a critic's LSGAN term (a 1-D convolution over time trained alternately with its own "
                  "Adam; Jang & Lee's: 0.001)")

@@ -7,8 +7,11 @@
 //   auto speed = nn::time_differences(X, B, 1);                 // [(T−1)·B, C]
 //   auto mean = nn::mean_over_time(ad::abs(speed), B);          // [B, C]
 //   auto spread = nn::std_over_time(X, B, 1e-6);                // [B, C]
+//   auto flat = nn::sequences_as_rows(X, B);                    // [B, T·C], and back:
+//   auto again = nn::rows_as_sequences(flat, C);                // [T·B, C]
 
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -56,6 +59,29 @@ ad::Var<T> std_over_time(ad::Var<T> x, ad::Index batch, double epsilon) {
   const ad::Var<T> centred = x - ad::matmul(x.tape().constant(spread), mean);
   const ad::Var<T> variance = mean_over_time(ad::square(centred), batch);
   return ad::sqrt(variance + epsilon);
+}
+
+// Each sequence as one row, [T·B, C] → [B, T·C]: row b holds frames 0 … T−1 of sequence b side by
+// side (column t·C + c is channel c of frame t), for a layer that reads a whole clip at once.
+template <typename T>
+ad::Var<T> sequences_as_rows(ad::Var<T> x, ad::Index batch) {
+  if (batch <= 0 || x.rows() % batch != 0 || x.rows() == 0)
+    throw std::invalid_argument(
+        fmt::format("sequences_as_rows: {} rows are not whole frames of batch {}", x.rows(), batch));
+  std::vector<ad::Var<T>> frames;
+  for (ad::Index r = 0; r < x.rows(); r += batch) frames.push_back(ad::slice_rows(x, r, batch));
+  return ad::concat_cols(frames);
+}
+
+// The inverse: [B, T·C] → [T·B, C], frame t of sequence b at row t·B + b.
+template <typename T>
+ad::Var<T> rows_as_sequences(ad::Var<T> y, ad::Index channels) {
+  if (channels <= 0 || y.cols() % channels != 0 || y.cols() == 0)
+    throw std::invalid_argument(
+        fmt::format("rows_as_sequences: {} columns are not whole frames of {} channels", y.cols(), channels));
+  std::vector<ad::Var<T>> frames;
+  for (ad::Index c = 0; c < y.cols(); c += channels) frames.push_back(ad::slice_cols(y, c, channels));
+  return ad::concat_rows(frames);
 }
 
 }  // namespace nn

@@ -56,4 +56,23 @@ TEST(Sequence, StdOverTimeIsEachSequencesOwnSpread) {
   EXPECT_THROW(nn::std_over_time(tape.constant(clips()), 2, 0.0), std::invalid_argument);
 }
 
+// 2 frames of 3 sequences, 2 channels: entry (t·3 + b, c) = 100·b + 10·t + c, so each number says
+// where it must land: row b, column t·2 + c.
+TEST(Sequence, SequencesAsRowsAndBack) {
+  ad::Tensor<double> x(6, 2);
+  for (int t = 0; t < 2; ++t)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 2; ++c) x(t * 3 + b, c) = 100 * b + 10 * t + c;
+  ad::Tape<double> tape;
+  const ad::Var<double> rows = nn::sequences_as_rows(tape.constant(x), 3);
+  ASSERT_EQ(rows.rows(), 3);
+  ASSERT_EQ(rows.cols(), 4);
+  for (int b = 0; b < 3; ++b)
+    for (int t = 0; t < 2; ++t)
+      for (int c = 0; c < 2; ++c) EXPECT_EQ(rows.value()(b, t * 2 + c), 100 * b + 10 * t + c);
+  EXPECT_EQ(nn::rows_as_sequences(rows, 2).value(), x);
+  EXPECT_THROW(nn::sequences_as_rows(tape.constant(x), 4), std::invalid_argument);
+  EXPECT_THROW(nn::rows_as_sequences(rows, 3), std::invalid_argument);
+}
+
 }  // namespace

@@ -53,6 +53,12 @@ struct ModelConfig {
   // beside mmd_weight's of all the codes, so that each action's codes must fill the prior on their
   // own and z holds no action. 0: the MMD of all the codes alone.
   double conditional_mmd = 0;
+  // A linear map of the whole clip beside the GRUs, on either side (model.hpp): the encoder's z
+  // gains W_in·vec(x), each decoder's clip gains W_out·z laid out as frames. With both, the model
+  // holds PCA with the same Z as a special case (which reconstructs better than the GRUs alone:
+  // docs/results.md), and the GRUs model what a linear map misses.
+  bool linear_encoder = false;
+  bool linear_decoder = false;
 };
 
 // The loss terms' weights by field name: each finite and ≥ 0 in a configuration of this program
@@ -69,7 +75,9 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
           {"conditional_mmd", c.conditional_mmd},
-          {"condition_every_step", c.condition_every_step}};
+          {"condition_every_step", c.condition_every_step},
+          {"linear_encoder", c.linear_encoder},
+          {"linear_decoder", c.linear_decoder}};
 }
 
 inline nlohmann::json to_json(const ModelConfig& c) {
@@ -95,7 +103,9 @@ inline nlohmann::json to_json(const ModelConfig& c) {
           {"adversarial_samples", c.adversarial_samples},
           {"actions", c.actions},
           {"conditional_mmd", c.conditional_mmd},
-          {"condition_every_step", c.condition_every_step}};
+          {"condition_every_step", c.condition_every_step},
+          {"linear_encoder", c.linear_encoder},
+          {"linear_decoder", c.linear_decoder}};
 }
 
 // Reads a configuration written by to_json; a missing or mistyped field, or a value no model of
@@ -145,6 +155,8 @@ inline ModelConfig config_from_json(const nlohmann::json& j) {
   if (j.contains("adversarial_samples")) get("adversarial_samples", c.adversarial_samples);     // likewise
   if (j.contains("conditional_mmd")) get("conditional_mmd", c.conditional_mmd);                 // likewise
   if (j.contains("condition_every_step")) get("condition_every_step", c.condition_every_step);  // likewise
+  if (j.contains("linear_encoder")) get("linear_encoder", c.linear_encoder);                    // likewise
+  if (j.contains("linear_decoder")) get("linear_decoder", c.linear_decoder);                    // likewise
   for (const auto& [key, weight] : loss_weights(c))
     check(key, std::isfinite(weight) && weight >= 0, std::to_string(weight));
   check("dropout", c.dropout >= 0 && c.dropout < 1, std::to_string(c.dropout));

@@ -19,6 +19,11 @@
 //   dual:     with config.dual_decoder, a second decoder of the other form (residual when the first
 //             is not), with its own h_0 layer, GRU cell and readout, decodes the same z; the loss
 //             adds its own terms above (all but the MMD). decode() is the first's: the commands'.
+//   linear:   with config.linear_encoder, z += W_in·vec(x) + b_in; with config.linear_decoder, each
+//             decoder's Y += unvec(W_out·z + b_out); vec(x) [B, T·D] is a clip's frames side by side
+//             (nn/sequence.hpp). W_out starts at 0, so the decoder starts as the one without it; with
+//             both sides and the GRUs' parts at 0 the model is a linear autoencoder, whose best is PCA
+//             of the clips with Z components
 //   dropout:  in training, with p = config.dropout, on x (every entry) and on the decoder's h_0
 //   condition: with config.actions = A > 0, c [B, A] the one-hot of each clip's action: the encoder
 //             reads [x_t, c] at every frame, and the decoders' h_0 = Linear_{Z+A→H}([z, c]), so that
@@ -89,6 +94,12 @@ class SequentialWAE : public nn::Module<T> {
         decoder(decoder_inputs(c), c.hidden, rng),
         readout(c.hidden, c.dims, rng) {
     if (c.dual_decoder) second.emplace(c, rng);
+    if (c.linear_encoder) clip_to_latent.emplace(c.frames * c.dims, c.latent, rng);
+    if (c.linear_decoder) {
+      latent_to_clip.emplace(c.latent + c.actions, c.frames * c.dims, rng);
+      latent_to_clip->weight.value.setZero();
+      latent_to_clip->bias.value.setZero();
+    }
   }
 
   ModelConfig config;         // read at every forward: config.fused is the one switch of the fused ops
@@ -110,18 +121,26 @@ class SequentialWAE : public nn::Module<T> {
     nn::Linear<T> readout;
   };
   std::optional<SecondDecoder> second;
+  // The linear maps of config.linear_encoder, "clip_to_latent.weight" [Z, T·D], and of
+  // config.linear_decoder, "latent_to_clip.weight" [T·D, Z (+ A)] (the decoders' input: a conditional
+  // model's reads c too), shared by both decoders.
+  std::optional<nn::Linear<T>> clip_to_latent, latent_to_clip;
 
   // X [T·B, D] (and, for a conditional model, the clips' actions c [B, A]) → z [B, Z]
   ad::Var<T> encode(ad::Var<T> X, ad::Index batch, ForwardMode mode = {}, ad::Var<T> labels = {}) const {
     auto h0 = X.tape().constant(ad::Tensor<T>::Zero(batch, config.hidden));
-    ad::Var<T> input = drop(X, mode);  // the condition is not dropped: it is given, not observed
+    const ad::Var<T> seen = drop(X, mode);  // the condition is not dropped: it is given, not observed
+    ad::Var<T> input = seen;
     if (config.actions > 0) {
       check_labels(labels, batch, "encode");
       input = ad::concat_cols(std::vector<ad::Var<T>>{
           input, ad::concat_rows(std::vector<ad::Var<T>>(static_cast<size_t>(X.rows() / batch), labels))});
     }
-    return to_latent.forward(
+    const ad::Var<T> z = to_latent.forward(
         (config.fused ? nn::gru_sequence(encoder, input, h0, batch) : encoder.forward(input, h0, batch)).last);
+    if (!clip_to_latent) return z;
+    check_linear_frames(X.rows() / batch, "encode");
+    return z + clip_to_latent->forward(nn::sequences_as_rows(seen, batch));
   }
 
   // What the decoders start from: z [B, Z], and for a conditional model [z, c] [B, Z + A].
@@ -135,13 +154,15 @@ class SequentialWAE : public nn::Module<T> {
   // needs `target` [T·B, D] (what the decoder is trained to output) and runs the composed loop: the
   // fused op has no teacher input.
   ad::Var<T> decode(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
-    return decode_with(from_latent, decoder, readout, config.residual, z, frames, mode, target);
+    return with_linear_decoder(decode_with(from_latent, decoder, readout, config.residual, z, frames, mode, target), z,
+                               frames, mode);
   }
   // The same through the second decoder (config.dual_decoder), of the other form.
   ad::Var<T> decode_second(ad::Var<T> z, ad::Index frames, ForwardMode mode = {}, ad::Var<T> target = {}) const {
     if (!second) throw std::logic_error("model: decode_second needs config.dual_decoder");
-    return decode_with(second->from_latent, second->decoder, second->readout, !config.residual, z, frames, mode,
-                       target);
+    return with_linear_decoder(
+        decode_with(second->from_latent, second->decoder, second->readout, !config.residual, z, frames, mode, target),
+        z, frames, mode);
   }
 
   void collect(const std::string& prefix, nn::ConstNamedParameters<T>& out) const override {
@@ -155,6 +176,8 @@ class SequentialWAE : public nn::Module<T> {
       second->decoder.collect(prefix + "second.decoder.", out);
       second->readout.collect(prefix + "second.readout.", out);
     }
+    if (clip_to_latent) clip_to_latent->collect(prefix + "clip_to_latent.", out);
+    if (latent_to_clip) latent_to_clip->collect(prefix + "latent_to_clip.", out);
   }
 
  private:
@@ -194,6 +217,25 @@ class SequentialWAE : public nn::Module<T> {
       ys.push_back(y);
     }
     return ad::concat_rows(ys);
+  }
+
+  // A decoder's Y [T·B, D] with the linear map's clip added, from the same decoder input. The GRU
+  // reads back its own part of each frame, not the sum: scheduled sampling, which would feed it
+  // whole target frames, is refused with it.
+  ad::Var<T> with_linear_decoder(ad::Var<T> Y, ad::Var<T> z, ad::Index frames, const ForwardMode& mode) const {
+    if (!latent_to_clip) return Y;
+    check_linear_frames(frames, "decode");
+    if (mode.training && mode.teacher > 0)
+      throw std::invalid_argument(
+          "model: scheduled sampling would feed whole target frames to a decoder that reads back only its GRU's "
+          "part of them (config.linear_decoder): not both");
+    return Y + nn::rows_as_sequences(latent_to_clip->forward(z), config.dims);
+  }
+  // The linear maps' weights are of config.frames frames.
+  void check_linear_frames(ad::Index frames, const char* what) const {
+    if (frames != config.frames)
+      throw std::invalid_argument(
+          fmt::format("model: {} of {} frames, but the linear map's weights are of {}", what, frames, config.frames));
   }
 
   // The decoders' cell input: y_{t−1}, and c beside it with config.condition_every_step.

@@ -85,6 +85,7 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   c.actions = 15;
   c.conditional_mmd = 8;
   c.condition_every_step = true;
+  c.linear_decoder = true;
   const wae::ModelConfig back = wae::config_from_json(nlohmann::json::parse(wae::to_json(c).dump()));
   EXPECT_EQ(back.dims, 6);
   EXPECT_EQ(back.frames, 9);
@@ -100,6 +101,11 @@ TEST(Model, ConfigRoundTripsThroughJson) {
   EXPECT_EQ(back.actions, 15);
   EXPECT_DOUBLE_EQ(back.conditional_mmd, 8);
   EXPECT_TRUE(back.condition_every_step);
+  EXPECT_FALSE(back.linear_encoder);
+  EXPECT_TRUE(back.linear_decoder);
+  nlohmann::json older = wae::to_json(c);
+  older.erase("linear_decoder");  // written before the option: off
+  EXPECT_FALSE(wae::config_from_json(older).linear_decoder);
   EXPECT_THROW(wae::config_from_json(nlohmann::json::parse(R"({"dims": 6})")), std::runtime_error);
   // Metadata cannot ask for any size: whole numbers (a float beyond long's range would not
   // convert), at most 2²⁰, and the weights finite and ≥ 0.
@@ -177,9 +183,13 @@ TEST(Model, WholeLossGradientAgreesWithJetsWithAccelMatch) { check_whole_model(2
 // so that their gradient is checked too (in training they are constants).
 // With `every_step`, the decoders' cells also read c at every frame (on the fused path, as each
 // clip's own input bias).
-void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_step = false) {
+// With `linear_path`, the linear map of the whole clip beside the GRUs too, its weights drawn
+// (they start at 0 in training, where the check would not see the decoder's side of the path).
+void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_step = false,
+                             bool linear_path = false) {
   std::mt19937_64 rng(5);
   wae::ModelConfig config = tiny(12, true, fused);
+  config.linear_encoder = config.linear_decoder = linear_path;
   config.actions = 4;
   config.conditional_mmd = conditional_mmd;
   config.condition_every_step = every_step;
@@ -187,6 +197,10 @@ void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_
   config.dual_decoder = true;
   const ad::Index B = 3;
   wae::SequentialWAE<double> reference(config, rng);
+  if (linear_path) {
+    reference.latent_to_clip->weight.value = gaussian(12 * 6, 3 + 4, rng, 0.3);
+    reference.latent_to_clip->bias.value = gaussian(1, 12 * 6, rng, 0.3);
+  }
   M labels = M::Zero(B, 4);
   labels(0, 2) = labels(1, 2) = labels(2, 3) = 1;  // clips 0 and 1 share an action: a pair of the MMD within actions
   std::vector<M> inputs = {gaussian(12 * B, 6, rng), gaussian(12 * B, 6, rng), gaussian(B, 3, rng), labels};
@@ -207,6 +221,9 @@ void check_conditional_model(bool fused, double conditional_mmd = 0, bool every_
   const ad::GradcheckReport r = ad::gradcheck(f, inputs, options);
   EXPECT_TRUE(r.ok()) << r.summary();
   EXPECT_TRUE(r.ops.count("concat_cols"));
+  if (linear_path) {
+    EXPECT_TRUE(r.ops.count("slice_cols"));
+  }
   if (conditional_mmd > 0) {  // the check covers the MMD within actions only if a pair counts in it
     ad::Tape<double> tape;
     reference.place_on(tape);
@@ -223,6 +240,60 @@ TEST(Model, WholeLossGradientAgreesWithJetsFusedConditional) { check_conditional
 TEST(Model, WholeLossGradientAgreesWithJetsConditionalMmd) { check_conditional_model(true, 2.5); }
 TEST(Model, WholeLossGradientAgreesWithJetsConditionEveryStep) { check_conditional_model(false, 0, true); }
 TEST(Model, WholeLossGradientAgreesWithJetsFusedConditionEveryStep) { check_conditional_model(true, 2.5, true); }
+TEST(Model, WholeLossGradientAgreesWithJetsLinearPath) { check_conditional_model(true, 0, false, true); }
+TEST(Model, WholeLossGradientAgreesWithJetsComposedLinearPath) { check_conditional_model(false, 2.5, true, true); }
+
+// The linear path by hand: with the GRUs' parts at 0 (to_latent and a plain decoder's readout), the
+// code is W_in·vec(x) + b_in and the decoding W_out·z + b_out laid out as frames; it starts at 0 on
+// the decoder's side, and refuses clips of another length than its weights'.
+TEST(Model, LinearPathIsALinearMapOfTheWholeClip) {
+  std::mt19937_64 rng(8);
+  wae::ModelConfig config = tiny(4, false, true);
+  config.linear_encoder = config.linear_decoder = true;
+  wae::SequentialWAE<double> model(config, rng);
+  EXPECT_TRUE(model.latent_to_clip->weight.value.isZero());
+  EXPECT_EQ(model.parameter_count(),
+            wae::SequentialWAE<double>(tiny(4, false, true), rng).parameter_count() + (24 * 3 + 3) + (3 * 24 + 24));
+  model.to_latent.weight.value.setZero();
+  model.to_latent.bias.value.setZero();
+  model.readout.weight.value.setZero();
+  model.readout.bias.value.setZero();
+  model.latent_to_clip->weight.value = gaussian(24, 3, rng);
+  model.latent_to_clip->bias.value = gaussian(1, 24, rng);
+  const ad::Index B = 2;
+  const M X = gaussian(4 * B, 6, rng);
+  ad::Tape<double> tape;
+  model.place_on(tape);
+  const ad::Var<double> z = model.encode(tape.constant(X), B);
+  const ad::Var<double> Y = model.decode(z, 4);
+  const M& W_in = model.clip_to_latent->weight.value;
+  const M& W_out = model.latent_to_clip->weight.value;
+  for (ad::Index b = 0; b < B; ++b)
+    for (ad::Index k = 0; k < 3; ++k) {
+      double sum = model.clip_to_latent->bias.value(0, k);
+      for (ad::Index t = 0; t < 4; ++t)
+        for (ad::Index d = 0; d < 6; ++d) sum += W_in(k, t * 6 + d) * X(t * B + b, d);
+      EXPECT_NEAR(z.value()(b, k), sum, 1e-12);
+    }
+  for (ad::Index t = 0; t < 4; ++t)
+    for (ad::Index b = 0; b < B; ++b)
+      for (ad::Index d = 0; d < 6; ++d) {
+        double sum = model.latent_to_clip->bias.value(0, t * 6 + d);
+        for (ad::Index k = 0; k < 3; ++k) sum += W_out(t * 6 + d, k) * z.value()(b, k);
+        EXPECT_NEAR(Y.value()(t * B + b, d), sum, 1e-12);
+      }
+  EXPECT_THROW(model.decode(z, 5), std::invalid_argument);
+  EXPECT_THROW(model.encode(tape.constant(gaussian(5 * B, 6, rng)), B), std::invalid_argument);
+  std::mt19937_64 masks(1);
+  EXPECT_THROW(model.decode(z, 4, wae::ForwardMode::train(masks, 0.5), tape.constant(X)), std::invalid_argument);
+  // Each side alone: its own layer and no other.
+  config.linear_encoder = false;
+  wae::SequentialWAE<double> decoder_side(config, rng);
+  EXPECT_FALSE(decoder_side.clip_to_latent);
+  EXPECT_TRUE(decoder_side.latent_to_clip);
+  config.linear_encoder = true, config.linear_decoder = false;
+  EXPECT_FALSE(wae::SequentialWAE<double>(config, rng).latent_to_clip);
+}
 
 // The MMD within each action, against the sum written out on four codes of two actions; codes that
 // fill the prior as a whole but hold the action (one action's codes shifted one way, the other's
