@@ -18,7 +18,8 @@
 # recipe as it stands, -sm<W> adds the speed-matching term at weight W, -am<W> the acceleration-matching
 # term, -mom<W> the prior samples' moment term (round 8 ran it with three kinds of feature, round 9 with four),
 # -smmd<W> their features' MMD (round 10), -scov<W> their features' second-moment term (round 11);
-# -fix: those terms in the training set's units, not each batch's (round 12).
+# -fix: those terms in the training set's units, not each batch's (round 12); -lin: a linear map of the
+# whole clip beside the GRUs on both sides, -lindec: on the decoder's side alone (round 13).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -67,6 +68,8 @@ declare -A extra=(
   [default-mom1-scov1-fix]="--sample-moments 1 --sample-covariance 1 --sample-units training"
   [default-mom1-smmd1-scov1-fix]="--sample-moments 1 --sample-mmd 1 --sample-covariance 1 --sample-units training"
   [default-mom1-fix]="--sample-moments 1 --sample-units training"
+  [default-mom1-lin]="--sample-moments 1 --linear-encoder --linear-decoder"
+  [default-mom1-lindec]="--sample-moments 1 --linear-decoder"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}
