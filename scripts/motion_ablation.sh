@@ -70,6 +70,7 @@ declare -A extra=(
   [default-mom1-fix]="--sample-moments 1 --sample-units training"
   [default-mom1-lin]="--sample-moments 1 --linear-encoder --linear-decoder"
   [default-mom1-lindec]="--sample-moments 1 --linear-decoder"
+  [default-mom1-smmd1-lindec]="--sample-moments 1 --sample-mmd 1 --linear-decoder"
   [anchor]="--residual --position-weight 5 --dual-decoder --latent-consistency 0.001 --adversarial-weight 0.001"
 )
 variants=${VARIANTS:-res base res-pos5 base-pos5}
