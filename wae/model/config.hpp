@@ -74,10 +74,7 @@ inline std::vector<std::pair<const char*, double>> loss_weights(const ModelConfi
           {"position_weight", c.position_weight},
           {"latent_consistency", c.latent_consistency},
           {"adversarial_weight", c.adversarial_weight},
-          {"conditional_mmd", c.conditional_mmd},
-          {"condition_every_step", c.condition_every_step},
-          {"linear_encoder", c.linear_encoder},
-          {"linear_decoder", c.linear_decoder}};
+          {"conditional_mmd", c.conditional_mmd}};
 }
 
 inline nlohmann::json to_json(const ModelConfig& c) {
